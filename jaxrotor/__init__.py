@@ -1,0 +1,64 @@
+"""jaxrotor: a differentiable aeroelastic solver for wind-turbine rotor-blade systems.
+
+Float64 is switched on here, once, for the whole package: every physics function in
+jaxrotor expects double precision (the blade finite-element model spans eight orders of
+magnitude in stiffness, and finite-difference gradient checks need it).
+"""
+
+import jax
+
+jax.config.update("jax_enable_x64", True)
+
+from . import units  # noqa: E402
+from .turbine import (  # noqa: E402
+    AeroBlade,
+    Airfoil,
+    Drivetrain,
+    Environment,
+    OperatingPoint,
+    PolarTable,
+    Rotor,
+    StructuralBlade,
+    TorqueController,
+    Turbine,
+    load_openfast,
+    windpact15,
+)
+from .aero import (  # noqa: E402
+    BEMOptions,
+    FixedPointInduction,
+    InflowAngleBracket,
+    RotorPerformance,
+    SectionSolution,
+    cp_surface,
+    optimum_cp,
+    rotor_performance,
+    solve_sections,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AeroBlade",
+    "Airfoil",
+    "BEMOptions",
+    "Drivetrain",
+    "Environment",
+    "FixedPointInduction",
+    "InflowAngleBracket",
+    "OperatingPoint",
+    "PolarTable",
+    "Rotor",
+    "RotorPerformance",
+    "SectionSolution",
+    "StructuralBlade",
+    "TorqueController",
+    "Turbine",
+    "cp_surface",
+    "load_openfast",
+    "optimum_cp",
+    "rotor_performance",
+    "solve_sections",
+    "units",
+    "windpact15",
+]

@@ -1,0 +1,105 @@
+"""Input validation shared by the data model.
+
+Checks run when a pytree is built from concrete values (load time, in Python). Values that
+are tracers (a Module rebuilt inside ``jit``/``vmap``/``grad``) cannot be inspected and
+are skipped: the functions that consume them guard what can only be known there with
+``equinox.error_if``.
+"""
+
+from __future__ import annotations
+
+import jax
+import numpy as np
+
+
+class InputError(ValueError):
+    """Bad input data. The message names the owner, the field and the offending value."""
+
+
+def is_concrete(x) -> bool:
+    """True when ``x`` holds actual numbers (not a JAX tracer)."""
+    return not any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(x))
+
+
+def _values(x) -> np.ndarray | None:
+    if not is_concrete(x):
+        return None
+    return np.asarray(x, dtype=float)
+
+
+def _first_bad(mask: np.ndarray) -> int:
+    return int(np.flatnonzero(np.ravel(mask))[0])
+
+
+def finite(owner: str, name: str, x) -> None:
+    """Every entry of ``x`` is finite (no NaN or inf)."""
+    v = _values(x)
+    if v is None:
+        return
+    bad = ~np.isfinite(v)
+    if bad.any():
+        i = _first_bad(bad)
+        raise InputError(f"{owner}.{name}: must be finite, got {np.ravel(v)[i]!r} at index {i}")
+
+
+def positive(owner: str, name: str, x) -> None:
+    """Every entry of ``x`` is finite and > 0."""
+    finite(owner, name, x)
+    v = _values(x)
+    if v is None:
+        return
+    bad = ~(v > 0)
+    if bad.any():
+        i = _first_bad(bad)
+        raise InputError(f"{owner}.{name}: must be > 0, got {np.ravel(v)[i]!r} at index {i}")
+
+
+def nonnegative(owner: str, name: str, x) -> None:
+    """Every entry of ``x`` is finite and >= 0."""
+    finite(owner, name, x)
+    v = _values(x)
+    if v is None:
+        return
+    bad = ~(v >= 0)
+    if bad.any():
+        i = _first_bad(bad)
+        raise InputError(f"{owner}.{name}: must be >= 0, got {np.ravel(v)[i]!r} at index {i}")
+
+
+def in_range(owner: str, name: str, x, lo: float, hi: float) -> None:
+    """Every entry of ``x`` lies in the closed interval [lo, hi]."""
+    finite(owner, name, x)
+    v = _values(x)
+    if v is None:
+        return
+    bad = (v < lo) | (v > hi)
+    if bad.any():
+        i = _first_bad(bad)
+        raise InputError(
+            f"{owner}.{name}: must lie in [{lo}, {hi}], got {np.ravel(v)[i]!r} at index {i}"
+        )
+
+
+def increasing(owner: str, name: str, x) -> None:
+    """``x`` is one-dimensional and strictly increasing."""
+    finite(owner, name, x)
+    v = _values(x)
+    if v is None:
+        return
+    if v.ndim != 1:
+        raise InputError(f"{owner}.{name}: must be one-dimensional, got shape {v.shape}")
+    d = np.diff(v)
+    if (d <= 0).any():
+        i = _first_bad(d <= 0)
+        raise InputError(
+            f"{owner}.{name}: must be strictly increasing, got {v[i]!r} then {v[i + 1]!r} "
+            f"at indices {i}, {i + 1}"
+        )
+
+
+def same_shape(owner: str, **arrays) -> None:
+    """All named arrays have the same shape."""
+    shapes = {k: np.shape(v) for k, v in arrays.items()}
+    if len(set(shapes.values())) > 1:
+        desc = ", ".join(f"{k} {s}" for k, s in shapes.items())
+        raise InputError(f"{owner}: arrays must have matching lengths, got {desc}")

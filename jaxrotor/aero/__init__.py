@@ -1,0 +1,41 @@
+"""Aerodynamics: steady BEM (losses, induction solvers, rotor performance)."""
+
+from .bem import (
+    AbstractInductionSolver,
+    BEMOptions,
+    FixedPointInduction,
+    InflowAngleBracket,
+    SectionSolution,
+    section_radius,
+    solve_sections,
+)
+from .losses import (
+    axial_induction,
+    axial_induction_from_thrust,
+    buhl_thrust_coefficient,
+    prandtl_hub_loss,
+    prandtl_tip_loss,
+)
+from .rotor import CpOptimum, CpSurface, RotorPerformance, blade_thrust_torque, cp_surface, optimum_cp, rotor_performance
+
+__all__ = [
+    "AbstractInductionSolver",
+    "BEMOptions",
+    "CpOptimum",
+    "CpSurface",
+    "FixedPointInduction",
+    "InflowAngleBracket",
+    "RotorPerformance",
+    "SectionSolution",
+    "axial_induction",
+    "axial_induction_from_thrust",
+    "blade_thrust_torque",
+    "buhl_thrust_coefficient",
+    "cp_surface",
+    "optimum_cp",
+    "prandtl_hub_loss",
+    "prandtl_tip_loss",
+    "rotor_performance",
+    "section_radius",
+    "solve_sections",
+]

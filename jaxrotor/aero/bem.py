@@ -1,0 +1,423 @@
+r"""Steady blade element momentum theory at the blade sections (thesis ch. 2.1).
+
+For each section, given the local relative inflow (axial ``vx`` through the rotor, positive
+downwind; tangential ``vy`` from the blade's rotation, positive for normal rotation), solve
+for the axial and tangential induction ``a``, ``a'`` and the inflow angle ``phi``:
+
+    tan(phi) = vx (1 - a) / (vy (1 + a'))                               (thesis Eq. 2.25/2.26)
+
+with the blade-element loads balancing the annular momentum, including the Prandtl tip and
+hub losses and Buhl's high-induction correction (Eqs. 2.39-2.47). ``vx`` and ``vy`` are
+the *total* relative velocity (wind, shear, turbulence, blade motion): the induction
+factors multiply the whole of them, as in AeroDyn 15 and CCBlade. Thesis Eq. 2.26 applies
+the induction to the wind part only and adds the blade velocities afterwards; the two
+differ by ``a * V_op`` (and ``a' * V_ip``), second order in small blade motion.
+
+Two solvers:
+
+* :class:`InflowAngleBracket` (default): Ning's one-equation residual in ``phi`` (S. A. Ning,
+  "A simple solution method for the blade element momentum equations with guaranteed
+  convergence", Wind Energy 17, 2014), bracketed in (0, pi/2], [-pi/4, 0) (propeller
+  brake) or [pi/2, pi) and solved by Chandrupatla's method: guaranteed convergence.
+* :class:`FixedPointInduction`: the thesis' iteration on ``(a, a')`` (Fig. 2.4), not
+  guaranteed to converge (an optional relaxation factor helps).
+
+Gradients through either solve use the implicit function theorem (``optimistix``
+``ImplicitAdjoint``), not unrolled iterations.
+
+Sign handling. The residual is written for ``vx >= 0, vy >= 0``. Other quadrants
+(reversed flow, a rotor turning backwards) are mapped onto it by mirroring: with
+``s_x = sign(vx)``, ``s_y = sign(vy)`` the mirrored section sees ``|vx|, |vy|``, the
+inflow angle ``phi' `` with ``phi = atan2(s_x sin(phi'), s_y cos(phi'))``, and a mirrored
+polar ``c_l' = s_x s_y c_l``, ``c_d' = c_d``; the momentum balance is then the standard
+one. Zero rotor speed (``vy = 0``: parked or start-up) is the limit ``phi -> pi/2`` and
+needs no special case, because the residual below is multiplied through by ``vy`` and by
+the loss factor ``F``:
+
+    R(phi) = vy F sin(phi) / (1 - a) - vx cos(phi) (F - F k')         (windmill, phi > 0)
+    R(phi) = vy sin(phi) (F - F k) - vx cos(phi) (F - F k')           (propeller brake, phi < 0)
+
+with ``F k = sigma' c_n / (4 sin^2 phi)``, ``F k' = sigma' c_t / (4 sin(phi) cos(phi))``
+(Ning 2014, Eqs. 20-28, times ``F vy``); both stay finite where ``F -> 0`` or ``vy = 0``.
+"""
+
+from __future__ import annotations
+
+import abc
+
+import equinox as eqx
+import jax.numpy as jnp
+import lineax as lx
+import optimistix as optx
+from jaxtyping import Array, Bool, Float
+
+from ..numerics import Chandrupatla, first_point
+from ..turbine.airfoil import PolarTable
+from ..turbine.model import Turbine
+from .losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust, prandtl_hub_loss, prandtl_tip_loss
+
+_EPS_PHI = 1e-6  # rad: bracket ends stay this far from phi = 0 and phi = pi (Ning 2014)
+_TINY = 1e-300
+
+
+class BEMOptions(eqx.Module):
+    """Which corrections enter the induction (all static switches).
+
+    Attributes:
+        tip_loss: Prandtl tip loss (Eq. 2.39).
+        hub_loss: Prandtl hub loss (Eq. 2.40).
+        high_induction: Buhl's correction above a = 0.4 (Eqs. 2.42-2.43); off = plain
+            momentum theory everywhere.
+        drag_in_induction: include c_d in the normal/tangential coefficients that drive the
+            induction (the thesis does, Eqs. 2.44-2.45; CCBlade ``usecd``; AeroDyn
+            ``AIDrag``/``TIDrag``). Drag always enters the loads.
+        wake_rotation: tangential induction a' (off: a' = 0).
+    """
+
+    tip_loss: bool = eqx.field(static=True, default=True)
+    hub_loss: bool = eqx.field(static=True, default=True)
+    high_induction: bool = eqx.field(static=True, default=True)
+    drag_in_induction: bool = eqx.field(static=True, default=True)
+    wake_rotation: bool = eqx.field(static=True, default=True)
+
+
+class _Sections(eqx.Module):
+    """Per-section inputs of the induction problem, in the mirrored (vx, vy >= 0) frame."""
+
+    radius: Float[Array, " n"]
+    chord: Float[Array, " n"]
+    theta: Float[Array, " n"]  # twist + pitch, rad
+    solidity: Float[Array, " n"]  # sigma' = B c / (2 pi r)
+    vx: Float[Array, " n"]
+    vy: Float[Array, " n"]
+    sx: Float[Array, " n"]
+    sy: Float[Array, " n"]
+    polars: PolarTable
+    hub_radius: Float[Array, ""]
+    tip_radius: Float[Array, ""]
+    n_blades: int = eqx.field(static=True)
+    options: BEMOptions = eqx.field(static=True)
+
+
+class _Induction(eqx.Module):
+    residual: Float[Array, " n"]
+    a: Float[Array, " n"]
+    ap: Float[Array, " n"]
+    phi: Float[Array, " n"]  # true inflow angle (unmirrored), rad
+    alpha: Float[Array, " n"]
+    cl: Float[Array, " n"]
+    cd: Float[Array, " n"]
+    loss: Float[Array, " n"]
+
+
+def _loss_factor(s: _Sections, phi):
+    loss = jnp.ones_like(phi)
+    if s.options.tip_loss:
+        loss = loss * prandtl_tip_loss(s.radius, s.tip_radius, phi, s.n_blades)
+    if s.options.hub_loss:
+        loss = loss * prandtl_hub_loss(s.radius, s.hub_radius, phi, s.n_blades)
+    return loss
+
+
+def _airfoil(s: _Sections, phi):
+    """True inflow angle, angle of attack and polar coefficients at mirrored angle phi."""
+    sphi, cphi = jnp.sin(phi), jnp.cos(phi)
+    true_phi = jnp.arctan2(s.sx * sphi, s.sy * cphi)
+    alpha = true_phi - s.theta
+    cl, cd, _ = s.polars.coefficients(alpha)
+    return true_phi, alpha, cl, cd
+
+
+def _evaluate(phi: Float[Array, " n"], s: _Sections) -> _Induction:
+    """Ning's residual and the induction factors at inflow angle ``phi`` (mirrored frame)."""
+    opt = s.options
+    sphi, cphi = jnp.sin(phi), jnp.cos(phi)
+    true_phi, alpha, cl, cd = _airfoil(s, phi)
+    cl_m = s.sx * s.sy * cl
+    cd_i = cd if opt.drag_in_induction else jnp.zeros_like(cd)
+    cn = cl_m * cphi + cd_i * sphi
+    ct = cl_m * sphi - cd_i * cphi
+    loss = _loss_factor(s, phi)
+
+    s_safe = jnp.where(jnp.abs(sphi) > 1e-300, sphi, 1e-300)
+    sc = sphi * cphi
+    sc_safe = jnp.where(jnp.abs(sc) > 1e-300, sc, 1e-300)
+    kappa = s.solidity * cn / (4.0 * s_safe**2)  # F k
+    if opt.wake_rotation:
+        kappa_p = s.solidity * ct / (4.0 * sc_safe)  # F k'
+        # vx cos(phi) (F - F k') written without the 1/cos singularity at phi = pi/2
+        tangential = s.vx * (loss * cphi - s.solidity * ct / (4.0 * s_safe))
+    else:
+        kappa_p = jnp.zeros_like(kappa)
+        tangential = s.vx * loss * cphi
+
+    momentum = (kappa <= BUHL_SWITCH_K * loss) | (not opt.high_induction)
+    if opt.high_induction:
+        a_wm = axial_induction(kappa, loss)
+    else:
+        denom = loss + kappa
+        a_wm = kappa / jnp.where(denom == 0, 1.0, denom)
+    one_minus_a = 1.0 - a_wm
+    # F / (1 - a): = F + F k on the momentum branch (finite as F -> 0)
+    f_over = jnp.where(
+        momentum, loss + kappa, loss / jnp.where(one_minus_a == 0, 1e-300, one_minus_a)
+    )
+    r_windmill = s.vy * sphi * f_over - tangential
+    r_brake = s.vy * sphi * (loss - kappa) - tangential
+    a_brake = jnp.where(kappa > loss, kappa / jnp.where(kappa > loss, kappa - loss, 1.0), 0.0)
+
+    windmill = phi > 0
+    denom_p = loss - kappa_p
+    ap = kappa_p / jnp.where(denom_p == 0, 1e-300, denom_p)
+    return _Induction(
+        residual=jnp.where(windmill, r_windmill, r_brake),
+        a=jnp.where(windmill, a_wm, a_brake),
+        ap=ap,
+        phi=true_phi,
+        alpha=alpha,
+        cl=cl,
+        cd=cd,
+        loss=loss,
+    )
+
+
+class AbstractInductionSolver(eqx.Module):
+    """A method to solve the BEM equations of every section for the inflow angle."""
+
+    @abc.abstractmethod
+    def inflow_angle(self, s: _Sections) -> tuple[Float[Array, " n"], Bool[Array, " n"]]:
+        """Mirrored-frame inflow angle per section and whether each converged."""
+
+
+class InflowAngleBracket(AbstractInductionSolver):
+    """Bracketed root of Ning's residual in the inflow angle (guaranteed convergence).
+
+    The bracket is chosen per section as in CCBlade: (eps, pi/2] if the residual changes
+    sign there (windmill and high-induction states), else [-pi/4, -eps) (propeller brake),
+    else [pi/2, pi - eps). A section with no sign change in any of them (no physical
+    solution, e.g. no wind and no rotation) gets the geometric inflow angle with zero
+    induction and ``converged = False``.
+
+    Attributes:
+        rtol, atol: tolerances on phi (rad).
+        max_steps: iteration cap of the root finder.
+    """
+
+    rtol: float = 4.0 * float(jnp.finfo(jnp.float64).eps)
+    atol: float = 1e-13
+    max_steps: int = eqx.field(static=True, default=100)
+
+    def inflow_angle(self, s):
+        eps = _EPS_PHI
+        half_pi = 0.5 * jnp.pi
+        points = jnp.array([eps, half_pi, -0.25 * jnp.pi, -eps, jnp.pi - eps])
+        f = [_evaluate(jnp.full_like(s.vx, p), s).residual for p in points]
+        in_main = f[0] * f[1] <= 0
+        in_brake = (f[2] < 0) & (f[3] > 0)
+        in_high = f[1] * f[4] <= 0
+        lower = jnp.where(in_main, eps, jnp.where(in_brake, -0.25 * jnp.pi, half_pi))
+        upper = jnp.where(in_main, half_pi, jnp.where(in_brake, -eps, jnp.pi - eps))
+        bracketed = in_main | in_brake | in_high
+        phi_geom = jnp.arctan2(s.vx, s.vy)
+        lower = jnp.where(bracketed, lower, phi_geom - 1.0)
+        upper = jnp.where(bracketed, upper, phi_geom + 1.0)
+
+        def fn(phi, args):
+            sec, ok, phi0 = args
+            return jnp.where(ok, _evaluate(phi, sec).residual, phi - phi0)
+
+        sol = optx.root_find(
+            fn,
+            Chandrupatla(rtol=self.rtol, atol=self.atol),
+            first_point(lower, upper),
+            args=(s, bracketed, phi_geom),
+            options=dict(lower=lower, upper=upper),
+            max_steps=self.max_steps,
+            throw=False,
+            tags=frozenset({lx.diagonal_tag}),
+            adjoint=optx.ImplicitAdjoint(linear_solver=lx.Diagonal()),
+        )
+        converged = bracketed & (sol.result == optx.RESULTS.successful)
+        return sol.value, converged
+
+
+class FixedPointInduction(AbstractInductionSolver):
+    """The thesis' fixed-point iteration on (a, a') (Fig. 2.4).
+
+    From (a, a'): phi from Eq. 2.25, alpha, c_l, c_d, F (Eq. 2.41), the local thrust
+    coefficient C_T = sigma' (1 - a)^2 c_n / sin^2(phi) (Eq. 2.47 without the stray
+    "1 +" of the extracted text), then a from Eq. 2.43 (Buhl) if C_T > 0.96 F, else
+    Eq. 2.44 (momentum), and a' from Eq. 2.45. Optional under-relaxation
+    a <- a + w (a_new - a). Not guaranteed to converge; ``converged`` says.
+
+    Attributes:
+        rtol, atol: tolerances on (a, a').
+        max_steps: iteration cap.
+        relaxation: w in (0, 1].
+        initial_induction: starting a (thesis: anything in 0..0.4); a' starts at 0.
+    """
+
+    rtol: float = 1e-12
+    atol: float = 1e-12
+    max_steps: int = eqx.field(static=True, default=500)
+    relaxation: float = 1.0
+    initial_induction: float = 0.3
+
+    def inflow_angle(self, s):
+        opt = s.options
+
+        def update(y, sec):
+            a, ap = y
+            phi = jnp.arctan2(sec.vx * (1.0 - a), sec.vy * (1.0 + ap))
+            sphi, cphi = jnp.sin(phi), jnp.cos(phi)
+            _, _, cl, cd = _airfoil(sec, phi)
+            cl_m = sec.sx * sec.sy * cl
+            cd_i = cd if opt.drag_in_induction else jnp.zeros_like(cd)
+            cn = cl_m * cphi + cd_i * sphi
+            ct = cl_m * sphi - cd_i * cphi
+            loss = jnp.maximum(_loss_factor(sec, phi), 1e-12)
+            s2 = jnp.maximum(sphi**2, 1e-300)
+            thrust_coeff = sec.solidity * (1.0 - a) ** 2 * cn / s2
+            if opt.high_induction:
+                a_new = axial_induction_from_thrust(thrust_coeff, loss)
+                momentum = thrust_coeff <= 0.96 * loss
+                a_new = jnp.where(momentum, 1.0 / (1.0 + 4.0 * loss * s2 / jnp.where(cn == 0, 1e-300, sec.solidity * cn)), a_new)
+            else:
+                a_new = 1.0 / (1.0 + 4.0 * loss * s2 / jnp.where(cn == 0, 1e-300, sec.solidity * cn))
+            if opt.wake_rotation:
+                sc = jnp.where(jnp.abs(sphi * cphi) > 1e-300, sphi * cphi, 1e-300)
+                ap_new = 1.0 / (-1.0 + 4.0 * loss * sc / jnp.where(ct == 0, 1e-300, sec.solidity * ct))
+            else:
+                ap_new = jnp.zeros_like(ap)
+            w = self.relaxation
+            return (a + w * (a_new - a), ap + w * (ap_new - ap))
+
+        y0 = (jnp.full_like(s.vx, self.initial_induction), jnp.zeros_like(s.vx))
+        sol = optx.fixed_point(
+            update,
+            optx.FixedPointIteration(rtol=self.rtol, atol=self.atol),
+            y0,
+            args=s,
+            max_steps=self.max_steps,
+            throw=False,
+        )
+        a, ap = sol.value
+        phi = jnp.arctan2(s.vx * (1.0 - a), s.vy * (1.0 + ap))
+        ok = (sol.result == optx.RESULTS.successful) & jnp.isfinite(phi)
+        return phi, jnp.broadcast_to(ok, phi.shape)
+
+
+class SectionSolution(eqx.Module):
+    """BEM solution per blade section (shapes (n,)).
+
+    Attributes:
+        radius: analysis radius, m.
+        inflow_angle: phi, rad, between the relative wind and the rotor plane.
+        angle_of_attack: alpha = phi - twist - pitch, rad.
+        axial_induction: a. tangential_induction: a'.
+        cl, cd: polar coefficients at alpha.
+        loss_factor: F = F_tip F_hub.
+        relative_speed: W, m/s.
+        normal_load: force per unit span normal to the rotor plane (downwind +), N/m.
+        tangential_load: force per unit span in the rotor plane, in the direction of
+            rotation +, N/m.
+        converged: whether the induction solve converged at this section.
+    """
+
+    radius: Float[Array, " n"]
+    inflow_angle: Float[Array, " n"]
+    angle_of_attack: Float[Array, " n"]
+    axial_induction: Float[Array, " n"]
+    tangential_induction: Float[Array, " n"]
+    cl: Float[Array, " n"]
+    cd: Float[Array, " n"]
+    loss_factor: Float[Array, " n"]
+    relative_speed: Float[Array, " n"]
+    normal_load: Float[Array, " n"]
+    tangential_load: Float[Array, " n"]
+    converged: Bool[Array, " n"]
+
+
+def section_radius(turbine: Turbine) -> Float[Array, " n"]:
+    """Radii (m) at which the BEM is evaluated: the AeroDyn node radii, except that an end
+    node lying exactly on the hub or tip radius (where F = 0 and BEM is singular) is moved
+    inward to 1 % of the span from that end, as CCBlade does (chord and twist stay those of
+    the node)."""
+    r = turbine.aero_blade.radius
+    rh, rt = turbine.rotor.hub_radius, turbine.rotor.tip_radius
+    nd = (r - r[0]) / (r[-1] - r[0])
+    nd_hub = jnp.minimum(0.01, 0.5 * (nd[0] + nd[1]))
+    nd_tip = jnp.maximum(0.99, 0.5 * (nd[-2] + nd[-1]))
+    r0 = jnp.where(r[0] <= rh, jnp.interp(nd_hub, nd, r), r[0])
+    r1 = jnp.where(r[-1] >= rt, jnp.interp(nd_tip, nd, r), r[-1])
+    return r.at[0].set(r0).at[-1].set(r1)
+
+
+def solve_sections(
+    turbine: Turbine,
+    vx: Float[Array, " n"],
+    vy: Float[Array, " n"],
+    pitch: Float[Array, ""],
+    *,
+    options: BEMOptions = BEMOptions(),
+    solver: AbstractInductionSolver = InflowAngleBracket(),
+) -> SectionSolution:
+    """Solve the steady BEM equations at every section of one blade.
+
+    Args:
+        turbine: the turbine (aero blade, rotor radii, air density).
+        vx: relative inflow normal to the rotor plane at each section (wind minus blade
+            out-of-plane velocity), m/s, shape (n,); positive downwind.
+        vy: relative inflow in the rotor plane (Omega r plus blade in-plane velocity
+            against the rotation), m/s, shape (n,); positive for normal rotation.
+        pitch: blade pitch, rad (positive to feather: lowers the angle of attack).
+        options: corrections (:class:`BEMOptions`).
+        solver: :class:`InflowAngleBracket` (default) or :class:`FixedPointInduction`.
+
+    Returns:
+        :class:`SectionSolution` at the radii of :func:`section_radius`.
+    """
+    blade, rotor = turbine.aero_blade, turbine.rotor
+    radius = section_radius(turbine)
+    vx = jnp.broadcast_to(jnp.asarray(vx, float), radius.shape)
+    vy = jnp.broadcast_to(jnp.asarray(vy, float), radius.shape)
+    s = _Sections(
+        radius=radius,
+        chord=blade.chord,
+        theta=blade.twist + pitch,
+        solidity=rotor.n_blades * blade.chord / (2.0 * jnp.pi * radius),
+        vx=jnp.abs(vx),
+        vy=jnp.abs(vy),
+        sx=jnp.where(vx < 0, -1.0, 1.0),
+        sy=jnp.where(vy < 0, -1.0, 1.0),
+        polars=blade.polars,
+        hub_radius=rotor.hub_radius,
+        tip_radius=rotor.tip_radius,
+        n_blades=rotor.n_blades,
+        options=options,
+    )
+    phi_m, converged = solver.inflow_angle(s)
+    ind = _evaluate(phi_m, s)
+    a = jnp.where(converged, ind.a, 0.0)
+    ap = jnp.where(converged, ind.ap, 0.0)
+    # W from the component that is well conditioned (CCBlade's guard against the
+    # near-singular induction factors that occur at the ends of the bracket)
+    w_axial = s.vx * (1.0 - a)
+    w_tan = s.vy * (1.0 + ap)
+    w = jnp.sqrt(w_axial**2 + w_tan**2)
+    sphi, cphi = jnp.sin(ind.phi), jnp.cos(ind.phi)
+    q_c = 0.5 * turbine.environment.air_density * w**2 * blade.chord
+    return SectionSolution(
+        radius=radius,
+        inflow_angle=ind.phi,
+        angle_of_attack=ind.alpha,
+        axial_induction=a,
+        tangential_induction=ap,
+        cl=ind.cl,
+        cd=ind.cd,
+        loss_factor=ind.loss,
+        relative_speed=w,
+        normal_load=q_c * (ind.cl * cphi + ind.cd * sphi),
+        tangential_load=q_c * (ind.cl * sphi - ind.cd * cphi),
+        converged=converged,
+    )

@@ -1,0 +1,207 @@
+"""Integrated rotor performance from the section loads: thrust, torque, power, Cp, Ct,
+and batched Cp surfaces.
+
+Thrust and torque per blade (thesis Eqs. 2.35-2.36, integrated along the span):
+
+    T_b = int_{r_h}^{R} p_n dr,        Q_b = int_{r_h}^{R} p_t r dr,
+
+by the trapezoidal rule over the sections with zero load at the hub and tip radii (as
+CCBlade). Rotor: T = B T_b, Q = B Q_b, P = Q Omega,
+C_P = P / (rho/2 U^3 pi R^2), C_T = T / (rho/2 U^2 pi R^2), C_Q = Q / (rho/2 U^2 pi R^3),
+lambda = Omega R / U.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optimistix as optx
+from jaxtyping import Array, Bool, Float
+
+from ..turbine.model import OperatingPoint, Turbine
+from .bem import AbstractInductionSolver, BEMOptions, InflowAngleBracket, SectionSolution, section_radius, solve_sections
+
+
+def blade_thrust_torque(
+    radius: Float[Array, " n"],
+    normal_load: Float[Array, " n"],
+    tangential_load: Float[Array, " n"],
+    hub_radius: Float[Array, ""],
+    tip_radius: Float[Array, ""],
+) -> tuple[Float[Array, ""], Float[Array, ""]]:
+    """Thrust (N) and torque (N m) of one blade: trapezoidal integration of the section
+    loads (N/m) over ``[hub_radius, *radius, tip_radius]`` with zero load at both ends."""
+    zero = jnp.zeros((1,), radius.dtype)
+    r = jnp.concatenate([jnp.reshape(hub_radius, (1,)), radius, jnp.reshape(tip_radius, (1,))])
+    pn = jnp.concatenate([zero, normal_load, zero])
+    pt = jnp.concatenate([zero, tangential_load, zero])
+    return jnp.trapezoid(pn, r), jnp.trapezoid(pt * r, r)
+
+
+class RotorPerformance(eqx.Module):
+    """Steady rotor performance at one operating point (SI units).
+
+    Attributes:
+        thrust: N. torque: N m (aerodynamic, on the low-speed shaft). power: W.
+        cp, ct, cq: power, thrust and torque coefficients. tsr: tip-speed ratio.
+        sections: the per-section BEM solution (one blade; all blades see the same
+            uniform inflow).
+    """
+
+    thrust: Float[Array, ""]
+    torque: Float[Array, ""]
+    power: Float[Array, ""]
+    cp: Float[Array, ""]
+    ct: Float[Array, ""]
+    cq: Float[Array, ""]
+    tsr: Float[Array, ""]
+    sections: SectionSolution
+
+    @property
+    def converged(self) -> Bool[Array, ""]:
+        """All sections converged."""
+        return jnp.all(self.sections.converged, axis=-1)
+
+
+def rotor_performance(
+    turbine: Turbine,
+    op: OperatingPoint,
+    *,
+    options: BEMOptions = BEMOptions(),
+    solver: AbstractInductionSolver = InflowAngleBracket(),
+) -> RotorPerformance:
+    """Steady BEM performance of the rotor in uniform axial wind (no tilt, yaw, precone
+    or shear: the thesis' set-up).
+
+    Args:
+        turbine: the turbine.
+        op: wind speed (m/s, > 0), rotor speed (rad/s), pitch (rad).
+        options, solver: see :func:`solve_sections`.
+    """
+    rotor, env = turbine.rotor, turbine.environment
+    wind = eqx.error_if(
+        op.wind_speed, ~(op.wind_speed > 0), "OperatingPoint.wind_speed must be > 0 m/s for rotor coefficients"
+    )
+    radius = section_radius(turbine)
+    sec = solve_sections(
+        turbine, jnp.full_like(radius, wind), op.rotor_speed * radius, op.pitch, options=options, solver=solver
+    )
+    thrust_b, torque_b = blade_thrust_torque(
+        sec.radius, sec.normal_load, sec.tangential_load, rotor.hub_radius, rotor.tip_radius
+    )
+    thrust = rotor.n_blades * thrust_b
+    torque = rotor.n_blades * torque_b
+    power = torque * op.rotor_speed
+    area = jnp.pi * rotor.tip_radius**2
+    q = 0.5 * env.air_density * wind**2
+    return RotorPerformance(
+        thrust=thrust,
+        torque=torque,
+        power=power,
+        cp=power / (q * wind * area),
+        ct=thrust / (q * area),
+        cq=torque / (q * area * rotor.tip_radius),
+        tsr=op.rotor_speed * rotor.tip_radius / wind,
+        sections=sec,
+    )
+
+
+class CpSurface(eqx.Module):
+    """Rotor coefficients on a tip-speed-ratio x pitch grid.
+
+    Attributes:
+        tsr: shape (n_tsr,). pitch: rad, shape (n_pitch,). wind_speed: m/s.
+        cp, ct, cq: shape (n_tsr, n_pitch). converged: shape (n_tsr, n_pitch).
+    """
+
+    tsr: Float[Array, " n_tsr"]
+    pitch: Float[Array, " n_pitch"]
+    wind_speed: Float[Array, ""]
+    cp: Float[Array, "n_tsr n_pitch"]
+    ct: Float[Array, "n_tsr n_pitch"]
+    cq: Float[Array, "n_tsr n_pitch"]
+    converged: Bool[Array, "n_tsr n_pitch"]
+
+
+def cp_surface(
+    turbine: Turbine,
+    tsr_grid: Float[Array, " n_tsr"],
+    pitch_grid: Float[Array, " n_pitch"],
+    *,
+    wind_speed: float = 10.0,
+    options: BEMOptions = BEMOptions(),
+    solver: AbstractInductionSolver = InflowAngleBracket(),
+) -> CpSurface:
+    """Cp, Ct, Cq over a grid of tip-speed ratios and pitch angles (rad), one ``vmap``.
+
+    The coefficients of a rigid rotor in uniform wind depend on TSR and pitch only
+    (no Reynolds-number effects in the polars), so ``wind_speed`` just sets the scale.
+    """
+    tsr_grid = jnp.asarray(tsr_grid, float)
+    pitch_grid = jnp.asarray(pitch_grid, float)
+    tsr_m, pitch_m = jnp.meshgrid(tsr_grid, pitch_grid, indexing="ij")
+    wind = jnp.asarray(wind_speed, float)
+
+    def one(tsr, pitch):
+        op = OperatingPoint(wind, tsr * wind / turbine.rotor.tip_radius, pitch)
+        perf = rotor_performance(turbine, op, options=options, solver=solver)
+        return perf.cp, perf.ct, perf.cq, perf.converged
+
+    cp, ct, cq, ok = jax.vmap(one)(tsr_m.ravel(), pitch_m.ravel())
+    shape = tsr_m.shape
+    return CpSurface(
+        tsr=tsr_grid,
+        pitch=pitch_grid,
+        wind_speed=wind,
+        cp=cp.reshape(shape),
+        ct=ct.reshape(shape),
+        cq=cq.reshape(shape),
+        converged=ok.reshape(shape),
+    )
+
+
+class CpOptimum(eqx.Module):
+    """Maximum power coefficient and where it occurs.
+
+    Attributes:
+        cp: the maximum. tsr: tip-speed ratio. pitch: rad. ct: thrust coefficient there.
+    """
+
+    cp: Float[Array, ""]
+    tsr: Float[Array, ""]
+    pitch: Float[Array, ""]
+    ct: Float[Array, ""]
+
+
+def optimum_cp(
+    turbine: Turbine,
+    surface: CpSurface,
+    *,
+    refine: bool = True,
+    options: BEMOptions = BEMOptions(),
+    solver: AbstractInductionSolver = InflowAngleBracket(),
+) -> CpOptimum:
+    """The best grid point of ``surface``, then (``refine``) a gradient-based polish of
+    (TSR, pitch) with BFGS through the differentiable BEM, kept only if it improves Cp."""
+    i, j = np.unravel_index(int(np.argmax(np.asarray(surface.cp))), surface.cp.shape)
+    best = CpOptimum(surface.cp[i, j], surface.tsr[i], surface.pitch[j], surface.ct[i, j])
+    if not refine:
+        return best
+    wind = surface.wind_speed
+
+    def perf(x):
+        op = OperatingPoint(wind, x[0] * wind / turbine.rotor.tip_radius, x[1])
+        return rotor_performance(turbine, op, options=options, solver=solver)
+
+    def loss(x, _):
+        return -perf(x).cp
+
+    sol = optx.minimise(
+        loss, optx.BFGS(rtol=1e-9, atol=1e-9), jnp.stack([best.tsr, best.pitch]), max_steps=100, throw=False
+    )
+    p = perf(sol.value)
+    if bool(p.cp > best.cp) and bool(p.converged):
+        return CpOptimum(p.cp, sol.value[0], sol.value[1], p.ct)
+    return best

@@ -1,0 +1,36 @@
+"""Turbine data: validated pytrees, polars, OpenFAST loading, the bundled WindPACT 1.5 MW."""
+
+from .airfoil import Airfoil, PolarTable, wrap_angle
+from .bundled import windpact15, windpact15_path
+from .model import (
+    AeroBlade,
+    Drivetrain,
+    Environment,
+    OperatingPoint,
+    Rotor,
+    StructuralBlade,
+    TorqueController,
+    Turbine,
+)
+from .openfast import FastFile, load_openfast, read_aerodyn_blade, read_airfoil, read_elastodyn_blade
+
+__all__ = [
+    "AeroBlade",
+    "Airfoil",
+    "Drivetrain",
+    "Environment",
+    "FastFile",
+    "OperatingPoint",
+    "PolarTable",
+    "Rotor",
+    "StructuralBlade",
+    "TorqueController",
+    "Turbine",
+    "load_openfast",
+    "read_aerodyn_blade",
+    "read_airfoil",
+    "read_elastodyn_blade",
+    "windpact15",
+    "windpact15_path",
+    "wrap_angle",
+]

@@ -1,0 +1,150 @@
+"""Airfoil polars and their periodic, differentiable interpolation in angle of attack.
+
+An :class:`Airfoil` is one polar table (lift, drag and moment coefficients against angle
+of attack over the full circle, -180..180 deg, as AeroDyn requires). A blade uses a
+:class:`PolarTable`: the polars of all its sections resampled onto one common angle grid,
+the union of every airfoil's breakpoints. Linear interpolation on the union grid
+reproduces each airfoil's own linear interpolation exactly (AeroDyn's ``InterpOrd = 1``),
+and one sorted search serves all sections at once, so lookups vectorise over the blade.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from .. import _validate as check
+
+_FULL_CIRCLE_TOL = 1e-6  # rad: how close the table ends must be to -pi and +pi
+
+
+def wrap_angle(alpha: Float[Array, "..."]) -> Float[Array, "..."]:
+    """Wrap an angle (rad) into [-pi, pi)."""
+    return jnp.mod(alpha + jnp.pi, 2.0 * jnp.pi) - jnp.pi
+
+
+class Airfoil(eqx.Module):
+    """One airfoil polar.
+
+    Attributes:
+        name: label (file name or airfoil designation).
+        alpha: angles of attack, rad, shape (n,), strictly increasing from -pi to pi.
+        cl, cd, cm: lift, drag and pitching-moment coefficients, shape (n,).
+    """
+
+    name: str = eqx.field(static=True)
+    alpha: Float[Array, " n"]
+    cl: Float[Array, " n"]
+    cd: Float[Array, " n"]
+    cm: Float[Array, " n"]
+
+    def __init__(self, name, alpha, cl, cd, cm=None):
+        self.name = str(name)
+        self.alpha = jnp.asarray(alpha, dtype=float)
+        self.cl = jnp.asarray(cl, dtype=float)
+        self.cd = jnp.asarray(cd, dtype=float)
+        self.cm = jnp.zeros_like(self.alpha) if cm is None else jnp.asarray(cm, dtype=float)
+
+    def __check_init__(self):
+        owner = f"Airfoil({self.name!r})"
+        check.same_shape(owner, alpha=self.alpha, cl=self.cl, cd=self.cd, cm=self.cm)
+        check.increasing(owner, "alpha", self.alpha)
+        for field in ("cl", "cd", "cm"):
+            check.finite(owner, field, getattr(self, field))
+        if check.is_concrete(self.alpha):
+            a = np.asarray(self.alpha)
+            if a.size < 2 or abs(a[0] + np.pi) > _FULL_CIRCLE_TOL or abs(a[-1] - np.pi) > _FULL_CIRCLE_TOL:
+                raise check.InputError(
+                    f"{owner}.alpha: the polar must cover -180..180 deg, got "
+                    f"{np.degrees(a[0]):.4g}..{np.degrees(a[-1]):.4g} deg"
+                )
+
+
+class PolarTable(eqx.Module):
+    """Polars of every blade section on one common angle-of-attack grid.
+
+    Attributes:
+        alpha: common grid, rad, shape (n_alpha,), from -pi to pi.
+        cl, cd, cm: coefficients per section, shape (n_sections, n_alpha).
+        names: airfoil name of each section (static metadata).
+    """
+
+    alpha: Float[Array, " n_alpha"]
+    cl: Float[Array, "n_sections n_alpha"]
+    cd: Float[Array, "n_sections n_alpha"]
+    cm: Float[Array, "n_sections n_alpha"]
+    names: tuple[str, ...] = eqx.field(static=True)
+
+    def __check_init__(self):
+        owner = "PolarTable"
+        check.increasing(owner, "alpha", self.alpha)
+        n_sec = len(self.names)
+        for field in ("cl", "cd", "cm"):
+            v = getattr(self, field)
+            if v.shape != (n_sec, self.alpha.shape[0]):
+                raise check.InputError(
+                    f"{owner}.{field}: expected shape ({n_sec}, {self.alpha.shape[0]}), got {v.shape}"
+                )
+            check.finite(owner, field, v)
+
+    @classmethod
+    def from_airfoils(cls, airfoils: Sequence[Airfoil], index: Sequence[int]) -> PolarTable:
+        """Build the table for sections that use ``airfoils[index[i]]``.
+
+        Args:
+            airfoils: the distinct polars.
+            index: for each blade section, the (0-based) airfoil it uses.
+        """
+        index = [int(i) for i in index]
+        for j, i in enumerate(index):
+            if not 0 <= i < len(airfoils):
+                raise check.InputError(
+                    f"PolarTable: section {j} refers to airfoil {i + 1} (1-based), but only "
+                    f"{len(airfoils)} airfoils are defined"
+                )
+        grid = np.unique(np.concatenate([np.asarray(af.alpha) for af in airfoils]))
+        grid[0], grid[-1] = -np.pi, np.pi
+        # merge breakpoints closer than 1e-9 rad (round-off between files)
+        grid = grid[np.concatenate([[True], np.diff(grid) > 1e-9])]
+        grid[-1] = np.pi
+
+        def resample(af, field):
+            return np.interp(grid, np.asarray(af.alpha), np.asarray(getattr(af, field)))
+
+        tables = {f: np.stack([resample(airfoils[i], f) for i in index]) for f in ("cl", "cd", "cm")}
+        return cls(
+            alpha=jnp.asarray(grid),
+            cl=jnp.asarray(tables["cl"]),
+            cd=jnp.asarray(tables["cd"]),
+            cm=jnp.asarray(tables["cm"]),
+            names=tuple(airfoils[i].name for i in index),
+        )
+
+    def coefficients(self, alpha: Float[Array, " n_sections"]):
+        """Lift, drag and moment coefficients of every section at its angle of attack.
+
+        Linear interpolation, periodic in ``alpha`` (any real angle is wrapped into
+        [-pi, pi)). Differentiable in ``alpha`` (piecewise-constant slope) and in the
+        table values.
+
+        Args:
+            alpha: angle of attack per section, rad, shape (n_sections,).
+
+        Returns:
+            ``(cl, cd, cm)``, each shape (n_sections,).
+        """
+        a = wrap_angle(alpha)
+        n = self.alpha.shape[0]
+        j = jnp.clip(jnp.searchsorted(self.alpha, a, side="right") - 1, 0, n - 2)
+        a0 = self.alpha[j]
+        t = (a - a0) / (self.alpha[j + 1] - a0)
+        rows = jnp.arange(self.cl.shape[0])
+
+        def lerp(tab):
+            return tab[rows, j] * (1.0 - t) + tab[rows, j + 1] * t
+
+        return lerp(self.cl), lerp(self.cd), lerp(self.cm)

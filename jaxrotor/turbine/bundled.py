@@ -1,0 +1,27 @@
+"""The bundled WindPACT 1.5 MW baseline turbine (OpenFAST r-test CertTest 13 deck)."""
+
+from __future__ import annotations
+
+import functools
+from importlib import resources
+from pathlib import Path
+
+from .model import Turbine
+from .openfast import load_openfast
+
+
+def windpact15_path() -> Path:
+    """Folder of the bundled OpenFAST files (``openfast/WP_VSP_WTurb``, ``openfast/WP_Baseline``)."""
+    return Path(str(resources.files("jaxrotor") / "data" / "windpact15"))
+
+
+@functools.lru_cache(maxsize=1)
+def windpact15() -> Turbine:
+    """The WindPACT 1.5 MW baseline: 3 blades, tip radius 35 m, hub radius 1.75 m,
+    17 AeroDyn sections, 21 ElastoDyn stations, simple variable-speed torque law.
+
+    Loaded once from the package data (works from an installed wheel) and cached: the
+    returned pytree is immutable.
+    """
+    fst = windpact15_path() / "openfast" / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst"
+    return load_openfast(fst, name="WindPACT-1.5MW")
