@@ -10,6 +10,7 @@ import jax
 jax.config.update("jax_enable_x64", True)
 
 from . import units  # noqa: E402
+from ._validate import InputError  # noqa: E402
 from .turbine import (  # noqa: E402
     AeroBlade,
     Airfoil,
@@ -45,6 +46,7 @@ __all__ = [
     "Drivetrain",
     "Environment",
     "FixedPointInduction",
+    "InputError",
     "InflowAngleBracket",
     "OperatingPoint",
     "PolarTable",

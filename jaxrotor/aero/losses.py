@@ -84,11 +84,16 @@ def axial_induction_from_thrust(ct: Float[Array, "..."], loss: Float[Array, "...
     fixed-point iteration (Fig. 2.4).
     """
     f = jnp.maximum(loss, 1e-12)
-    disc_m = jnp.clip(1.0 - ct / f, 0.0, None)
-    a_momentum = 0.5 * (1.0 - jnp.sqrt(disc_m))
-    disc_b = jnp.clip(ct * (50.0 - 36.0 * f) + 12.0 * f * (3.0 * f - 4.0), 0.0, None)
-    a_buhl = (18.0 * f - 20.0 - 3.0 * jnp.sqrt(disc_b)) / (36.0 * f - 50.0)
+    a_momentum = 0.5 * (1.0 - _safe_sqrt(1.0 - ct / f))
+    a_buhl = (18.0 * f - 20.0 - 3.0 * _safe_sqrt(ct * (50.0 - 36.0 * f) + 12.0 * f * (3.0 * f - 4.0))) / (36.0 * f - 50.0)
     return jnp.where(ct > 0.96 * f, a_buhl, a_momentum)
+
+
+def _safe_sqrt(x):
+    """sqrt(max(x, 0)) whose derivative is 0, not inf, where x <= 0: the branch that
+    ``jnp.where`` discards must not poison the gradient with 0 * inf = NaN."""
+    positive = x > 0
+    return jnp.where(positive, jnp.sqrt(jnp.where(positive, x, 1.0)), 0.0)
 
 
 def axial_induction(kappa: Float[Array, "..."], loss: Float[Array, "..."]) -> Float[Array, "..."]:

@@ -1,6 +1,6 @@
 """Turbine data: validated pytrees, polars, OpenFAST loading, the bundled WindPACT 1.5 MW."""
 
-from .airfoil import Airfoil, PolarTable, wrap_angle
+from .airfoil import Airfoil, PolarTable, spline_smoothed, wrap_angle
 from .bundled import windpact15, windpact15_path
 from .model import (
     AeroBlade,
@@ -30,6 +30,7 @@ __all__ = [
     "read_aerodyn_blade",
     "read_airfoil",
     "read_elastodyn_blade",
+    "spline_smoothed",
     "windpact15",
     "windpact15_path",
     "wrap_angle",

@@ -148,3 +148,41 @@ class PolarTable(eqx.Module):
             return tab[rows, j] * (1.0 - t) + tab[rows, j + 1] * t
 
         return lerp(self.cl), lerp(self.cd), lerp(self.cm)
+
+
+def spline_smoothed(
+    airfoil: Airfoil,
+    *,
+    cl_smoothing: float = 0.01,
+    cd_smoothing: float = 0.001,
+    n_points: int = 7201,
+) -> Airfoil:
+    """The polar smoothed by splines as CCBlade's ``CCAirfoil`` does, resampled densely.
+
+    CCBlade fits ``scipy.interpolate.RectBivariateSpline`` in (alpha [rad], Re) with
+    ``kx = min(n - 1, 3)``, ``ky = 1`` over a single-Reynolds table duplicated at
+    Re = 1e1 and 1e15, and smoothing ``s = 0.01`` on c_l, ``s = 0.001`` on c_d. This
+    builds the same cubic smoothing spline in alpha once, at load time (numpy/scipy, not
+    traced), and samples it on ``n_points`` equally spaced angles over -180..180 deg (0.05
+    deg by default), where the linear interpolation of :class:`PolarTable` then follows
+    the spline to within ~1e-6. Use it to compare with CCBlade; AeroDyn interpolates the
+    raw table linearly (the default here). c_m is resampled linearly.
+    """
+    from scipy.interpolate import RectBivariateSpline
+
+    a = np.asarray(airfoil.alpha)
+    re = np.array([1e1, 1e15])
+    kx = min(a.size - 1, 3)
+    grid = np.linspace(-np.pi, np.pi, int(n_points))
+
+    def smooth(values, s):
+        spline = RectBivariateSpline(a, re, np.c_[values, values], kx=kx, ky=1, s=s)
+        return spline.ev(grid, np.full_like(grid, 1e6))
+
+    return Airfoil(
+        name=airfoil.name,
+        alpha=grid,
+        cl=smooth(np.asarray(airfoil.cl), cl_smoothing),
+        cd=smooth(np.asarray(airfoil.cd), cd_smoothing),
+        cm=np.interp(grid, a, np.asarray(airfoil.cm)),
+    )

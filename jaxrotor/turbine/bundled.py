@@ -15,13 +15,14 @@ def windpact15_path() -> Path:
     return Path(str(resources.files("jaxrotor") / "data" / "windpact15"))
 
 
-@functools.lru_cache(maxsize=1)
-def windpact15() -> Turbine:
+@functools.lru_cache(maxsize=2)
+def windpact15(polar_smoothing: str = "linear") -> Turbine:
     """The WindPACT 1.5 MW baseline: 3 blades, tip radius 35 m, hub radius 1.75 m,
     17 AeroDyn sections, 21 ElastoDyn stations, simple variable-speed torque law.
 
     Loaded once from the package data (works from an installed wheel) and cached: the
-    returned pytree is immutable.
+    returned pytree is immutable. ``polar_smoothing``: see :func:`load_openfast`
+    (``"ccblade"`` for comparisons with CCBlade).
     """
     fst = windpact15_path() / "openfast" / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst"
-    return load_openfast(fst, name="WindPACT-1.5MW")
+    return load_openfast(fst, name="WindPACT-1.5MW", polar_smoothing=polar_smoothing)

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .._validate import InputError
-from .airfoil import Airfoil, PolarTable
+from .airfoil import Airfoil, PolarTable, spline_smoothed
 from .model import (
     AeroBlade,
     Drivetrain,
@@ -290,6 +290,7 @@ def load_openfast(
     aerodyn: str | os.PathLike | None = None,
     servodyn: str | os.PathLike | None = None,
     name: str | None = None,
+    polar_smoothing: str = "linear",
 ) -> Turbine:
     """Load a :class:`Turbine` from an OpenFAST deck.
 
@@ -298,7 +299,16 @@ def load_openfast(
 
     Shaft tilt and precone are read as they are in ElastoDyn; the thesis (and our steady
     BEM) assume both are 0.
+
+    ``polar_smoothing``: ``"linear"`` (default) interpolates the polar tables linearly, as
+    AeroDyn does; ``"ccblade"`` first smooths them with CCBlade's splines
+    (:func:`~jaxrotor.turbine.airfoil.spline_smoothed`), for like-for-like comparisons with
+    CCBlade.
     """
+    if polar_smoothing not in ("linear", "ccblade"):
+        raise InputError(
+            f"load_openfast: polar_smoothing must be 'linear' or 'ccblade', got {polar_smoothing!r}"
+        )
     env_kw = {}
     if fst is not None:
         main = FastFile.read(fst)
@@ -351,18 +361,23 @@ def load_openfast(
     columns = tuple(int(ad.number(k, d)) for k, d in
                     (("InCol_Alfa", 1), ("InCol_Cl", 2), ("InCol_Cd", 3), ("InCol_Cm", 0)))
     airfoils = [read_airfoil(p, columns) for p in af_files]
+    if polar_smoothing == "ccblade":
+        airfoils = [spline_smoothed(af) for af in airfoils]
     blade_file = ad.filename("ADBlFile(1)")
     nodes = read_aerodyn_blade(blade_file)
     try:
         polars = PolarTable.from_airfoils(airfoils, (nodes["airfoil_id"] - 1).astype(int))
     except InputError as err:
         raise InputError(f"{blade_file}: {err}") from None
-    aero_blade = AeroBlade(
-        radius=rotor.hub_radius + nodes["span"],
-        chord=nodes["chord"],
-        twist=np.radians(nodes["twist_deg"]),
-        polars=polars,
-    )
+    try:
+        aero_blade = AeroBlade(
+            radius=rotor.hub_radius + nodes["span"],
+            chord=nodes["chord"],
+            twist=np.radians(nodes["twist_deg"]),
+            polars=polars,
+        )
+    except InputError as err:
+        raise InputError(f"{blade_file}: {err} (AeroBlade index i is table row i + 1)") from None
 
     controller = None
     if servodyn is not None:

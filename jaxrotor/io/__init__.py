@@ -1,0 +1,10 @@
+"""Reading and writing result files (CSV, netCDF, ROSCO performance tables)."""
+
+from .performance import (
+    read_rosco_performance,
+    surface_to_dataset,
+    write_surface_csv,
+    write_rosco_performance,
+)
+
+__all__ = ["read_rosco_performance", "surface_to_dataset", "write_surface_csv", "write_rosco_performance"]

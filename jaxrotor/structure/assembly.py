@@ -1,0 +1,622 @@
+"""Blade and rotor assembly: mass, damping, stiffness, nonlinear and generalized-force terms
+of the rotor/blade system (thesis Eqs. 3.12-3.35), as pure functions of the state.
+
+Frames and signs (all SI, angles in rad)
+----------------------------------------
+Rotating hub frame per blade: ``x`` along the rotor axis, downwind (out of plane); ``y`` in
+the rotor plane, in the direction the blade moves (rotor speed ``Omega > 0``); ``z`` radial
+along the undeformed blade. Azimuth ``phi_j = azimuth + 2 pi j / B`` of blade ``j`` (0-based)
+is 0 with the blade pointing up (OpenFAST convention; the thesis measures it from the
+horizontal, so its ``sin phi``/``cos phi`` are swapped with ours). Gravity in the hub frame:
+``g_z = -g cos(phi_j)``, ``g_y = +g sin(phi_j)``, no out-of-plane part (no tilt, as in the
+thesis; the OpenFAST deck's -5 deg tilt is ignored).
+
+Blade DOFs ``q = [q_f, q_e]`` are nodal (displacement, slope) pairs of the flapwise and
+edgewise deflections in the *pitched, untwisted* blade frame (thesis ``u^g``, frame b): at
+pitch ``theta`` (positive towards feather) the flap direction is ``cos(theta) x + sin(theta) y``
+and the edge direction (towards the leading edge) ``-sin(theta) x + cos(theta) y``; so
+
+    u_x = cos(theta) u_f - sin(theta) u_e,     u_y = sin(theta) u_f + cos(theta) u_e.
+
+Structural twist ``theta_t`` (positive towards feather, adds to pitch as in ElastoDyn) turns
+the principal axes away from frame b and couples flap and edge stiffness (Eq. 3.15):
+``EI_ff = EIf c^2 + EIe s^2, EI_ee = EIf s^2 + EIe c^2, EI_fe = (EIf - EIe) s c``.
+
+Energies (to second order in the deflection), per blade, with ``r = r_h + x`` and the
+axial foreshortening ``w(x) = 1/2 int_0^x (u_f'^2 + u_e'^2)`` (Eq. 3.18; the sum is invariant
+under the twist rotation, so the twist terms of Eq. 3.18 cancel):
+
+    T_j = 1/2 qd^T M qd + 1/2 Omega^2 (A - q^T Kc q + q^T M_yy(theta) q) + Omega b(theta)^T qd
+    V_j = 1/2 q^T K q + g cos(phi_j) (S1 - 1/2 q^T Km q) - g sin(phi_j) e_y(theta)^T q
+    T_hub = 1/2 J_h Omega^2                                                   (Eq. 3.14)
+
+with ``M = int rho N^T N`` (Eq. 3.26), ``K`` the twist-coupled bending stiffness (Eq. 3.27),
+``Kc = int F_c N'^T N'``, ``F_c(x) = int_x^L rho r ds`` (centrifugal axial force per Omega^2,
+Eqs. 3.16-3.17, 3.19, 3.28), ``Km = int m_out N'^T N'`` with ``m_out = int_x^L rho ds``
+(gravity axial force per g, Eqs. 3.20, 3.29), ``M_yy = int rho (dU_y/dq)^T (dU_y/dq)`` the
+in-plane mass, ``b = int rho r dU_y/dq`` (thesis ``E``, rotor-elastic mass coupling, Eqs.
+3.12-3.13, 3.30), ``e_y = int rho dU_y/dq`` the in-plane weight vector, ``A = int rho r^2``,
+``S1 = int rho r``.
+
+Deviations from the extracted thesis text, checked against the standard rotating-beam
+kinematics ``v = d(u)/dt + omega x R``:
+
+* the thesis velocity (Eq. 3.12) omits ``omega x u``; its square adds ``1/2 Omega^2 int rho u_y^2``
+  to T: the in-plane (lead-lag) centrifugal softening ``-Omega^2 M_yy`` (switch
+  ``inplane_softening``; ``False`` reproduces the thesis, whose edge terms equal the flap
+  terms);
+* the thesis puts the twist angle into the rotor-coupling factors (``sin(theta) cos(theta_t)
+  - cos(theta) sin(theta_t)``); with DOFs in frame b, consistent kinematics give pitch only,
+  and twist enters through the stiffness coupling;
+* the centrifugal term is kinetic (it depends on Omega = d(azimuth)/dt), which is what makes
+  the thesis' ``M_rr = J_h + A - q^T B q`` and ``N_r = -2 Omega q^T B qd`` (Eq. 3.30); we derive
+  both from T, so the equations conserve ``T + V`` exactly;
+* pitch is a prescribed parameter: pitch-rate terms are not included.
+
+Equations of motion (Lagrange, Eq. 3.4), ``D = M_yy - Kc`` (each term behind its switch):
+
+    [M_rr   b_j^T] [azimuth_dd]   [ tau + sum_j(-2 Omega q_j^T D qd_j + g sin(phi_j)(S1 - q_j^T Km q_j / 2)
+    [b_j    M    ] [q_j_dd    ] = [                    + g cos(phi_j) e_y^T q_j)                      ]
+                                  [ F_j + g sin(phi_j) e_y - C qd_j - (K - Omega^2 D - g cos(phi_j) Km) q_j ]
+
+    M_rr = J_h + sum_j (A + q_j^T D q_j),   C = alpha M + beta K (Rayleigh, Eq. 3.35).
+
+The generic :class:`BladeOperators` holds these matrices in any generalized coordinates:
+the FEM nodal DOFs, or the modal coordinates of a reduced model (``reduced.py``).
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from .. import _validate as check
+from . import elements as el
+
+
+class StructureOptions(eqx.Module):
+    """Switches for every term of the thesis energy expressions (all static).
+
+    Attributes:
+        twist_coupling: flap-edge stiffness coupling by structural twist (Eq. 3.15).
+        centrifugal_stiffening: axial centrifugal force geometric stiffness (Eqs. 3.16-3.19).
+        inplane_softening: the ``-Omega^2 M_yy`` in-plane term that the thesis omits.
+        gravity: gravity loads (in-plane weight, rotor torque) (Eq. 3.20).
+        gravity_stiffness: geometric stiffness of the gravity axial force (Eq. 3.20).
+        rotor_coupling: rotor-elastic coupling: the mass coupling ``b``, the deflection-dependent
+            rotor inertia and the nonlinear terms of Eq. 3.30 (thesis: off for FAST comparisons).
+        damping: Rayleigh damping (Eq. 3.35).
+    """
+
+    twist_coupling: bool = eqx.field(static=True, default=True)
+    centrifugal_stiffening: bool = eqx.field(static=True, default=True)
+    inplane_softening: bool = eqx.field(static=True, default=True)
+    gravity: bool = eqx.field(static=True, default=True)
+    gravity_stiffness: bool = eqx.field(static=True, default=True)
+    rotor_coupling: bool = eqx.field(static=True, default=True)
+    damping: bool = eqx.field(static=True, default=True)
+
+    @classmethod
+    def thesis(cls, **kw):
+        """The thesis' model: no in-plane softening (its Eq. 3.12)."""
+        return cls(inplane_softening=False, **kw)
+
+
+class BladeOperators(eqx.Module):
+    """Structural operators of one blade in generalized coordinates ``q`` (size k).
+
+    For the FEM, ``q = [q_f, q_e]`` (k = 4 m, nodal DOFs, root clamped); for a reduced model,
+    modal coordinates with ``q_fem = basis @ q``. Units: kg, N/m, kg m (per unit of q).
+
+    Attributes:
+        mass: M (k, k). mass_ff, mass_ee, mass_fe: the parts of M from flap x flap, edge x edge,
+            flap x edge DOFs (``M = mass_ff + mass_ee + mass_fe + mass_fe^T``).
+        stiffness: elastic K (k, k) (twist-coupled when the switch is on).
+        centrifugal: Kc (k, k), per (rad/s)^2. gravity_geometric: Km (k, k), per m/s^2.
+        damping: Rayleigh C (k, k).
+        coupling_f, coupling_e: ``int rho r N`` on the flap / edge DOFs (k,), kg m.
+        weight_f, weight_e: ``int rho N`` on the flap / edge DOFs (k,), kg.
+        tip_f, tip_e: tip flap / edge displacement per unit q (k,).
+        crack_stiffness: stiffness change of an open crack (k, k); crack_curvature: the map
+            from q to the cracked element's mean principal flap curvature (k,), 1/m.
+        basis: (4 m, k) map to FEM DOFs (identity for the FEM).
+        blade_mass, first_moment, inertia: ``int rho``, ``int rho r``, ``int rho r^2`` (kg, kg m,
+            kg m^2), about the rotor apex.
+        alpha, beta: Rayleigh coefficients (1/s, s).
+    """
+
+    mass: Float[Array, "k k"]
+    mass_ff: Float[Array, "k k"]
+    mass_ee: Float[Array, "k k"]
+    mass_fe: Float[Array, "k k"]
+    stiffness: Float[Array, "k k"]
+    centrifugal: Float[Array, "k k"]
+    gravity_geometric: Float[Array, "k k"]
+    damping: Float[Array, "k k"]
+    coupling_f: Float[Array, " k"]
+    coupling_e: Float[Array, " k"]
+    weight_f: Float[Array, " k"]
+    weight_e: Float[Array, " k"]
+    tip_f: Float[Array, " k"]
+    tip_e: Float[Array, " k"]
+    crack_stiffness: Float[Array, "k k"]
+    crack_curvature: Float[Array, " k"]
+    basis: Float[Array, "n k"]
+    blade_mass: Float[Array, ""]
+    first_moment: Float[Array, ""]
+    inertia: Float[Array, ""]
+    alpha: Float[Array, ""]
+    beta: Float[Array, ""]
+
+    def project(self, phi):
+        """The operators in the coordinates ``q = phi @ p`` (Ritz projection); phi (k, k')."""
+        mat = lambda a: phi.T @ a @ phi
+        vec = lambda v: phi.T @ v
+        return BladeOperators(
+            mass=mat(self.mass), mass_ff=mat(self.mass_ff), mass_ee=mat(self.mass_ee),
+            mass_fe=mat(self.mass_fe), stiffness=mat(self.stiffness),
+            centrifugal=mat(self.centrifugal), gravity_geometric=mat(self.gravity_geometric),
+            damping=mat(self.damping), coupling_f=vec(self.coupling_f),
+            coupling_e=vec(self.coupling_e), weight_f=vec(self.weight_f),
+            weight_e=vec(self.weight_e), tip_f=vec(self.tip_f), tip_e=vec(self.tip_e),
+            crack_stiffness=mat(self.crack_stiffness), crack_curvature=vec(self.crack_curvature),
+            basis=self.basis @ phi, blade_mass=self.blade_mass, first_moment=self.first_moment,
+            inertia=self.inertia, alpha=self.alpha, beta=self.beta,
+        )
+
+    # -- pitch-dependent combinations ------------------------------------------------------
+    def inplane_mass(self, pitch):
+        """``M_yy(theta) = int rho (dU_y/dq)^T (dU_y/dq)``, (k, k)."""
+        s, c = jnp.sin(pitch), jnp.cos(pitch)
+        return s**2 * self.mass_ff + c**2 * self.mass_ee + s * c * (self.mass_fe + self.mass_fe.T)
+
+    def inplane_coupling(self, pitch):
+        """``b(theta) = int rho r dU_y/dq`` (thesis ``M_rq``), (k,)."""
+        return jnp.sin(pitch) * self.coupling_f + jnp.cos(pitch) * self.coupling_e
+
+    def inplane_weight(self, pitch):
+        """``e_y(theta) = int rho dU_y/dq``, (k,)."""
+        return jnp.sin(pitch) * self.weight_f + jnp.cos(pitch) * self.weight_e
+
+
+def _crack_factor(kappa, smoothing):
+    if smoothing > 0:
+        return jax.nn.sigmoid(kappa / smoothing)
+    return jnp.where(kappa > 0, 1.0, 0.0)
+
+
+def effective_stiffness(ops: BladeOperators, options: StructureOptions, rotor_speed, pitch,
+                        azimuth=0.0, gravity=9.80665, q=None, crack_smoothing: float = 0.0,
+                        crack_open=None):
+    """Linearised stiffness of one blade at fixed rotor speed (rad/s), pitch and azimuth (rad):
+    ``K + Omega^2 (Kc - M_yy) - g cos(phi) Km [+ crack]``, (k, k).
+
+    The crack term is added when its element is in tension: with ``q`` given, from the
+    curvature sign (bilinear stiffness); else when ``crack_open`` is True.
+    """
+    k = ops.stiffness
+    if options.centrifugal_stiffening:
+        k = k + rotor_speed**2 * ops.centrifugal
+    if options.inplane_softening:
+        k = k - rotor_speed**2 * ops.inplane_mass(pitch)
+    if options.gravity and options.gravity_stiffness:
+        k = k - gravity * jnp.cos(azimuth) * ops.gravity_geometric
+    if q is not None:
+        k = k + _crack_factor(ops.crack_curvature @ q, crack_smoothing) * ops.crack_stiffness
+    elif crack_open is not None:
+        k = k + jnp.asarray(crack_open, float) * ops.crack_stiffness
+    return k
+
+
+class RotorModel(eqx.Module):
+    """Structural model of the rotor: B blades (operators stacked on a leading axis) and the
+    rotor azimuth DOF with the hub (and drivetrain-equivalent) inertia (Eqs. 3.32-3.35).
+
+    Attributes:
+        blades: :class:`BladeOperators` with leading axis B on every array.
+        elements: :class:`elements.ElementProperties` per blade (leading axis B), for the load
+            projection and shape functions.
+        hub_inertia: kg m^2 (rotor-side; add the generator inertia referred to the low-speed
+            shaft for a rigid drivetrain).
+        gravity: m/s^2.
+        options: :class:`StructureOptions` (static).
+        n_blades: B (static). crack_smoothing: curvature scale of the smoothed bilinear
+            crack switch, 1/m (0: sharp), static.
+    """
+
+    blades: BladeOperators
+    elements: el.ElementProperties
+    hub_inertia: Float[Array, ""]
+    gravity: Float[Array, ""]
+    options: StructureOptions = eqx.field(static=True)
+    n_blades: int = eqx.field(static=True)
+    crack_smoothing: float = eqx.field(static=True, default=0.0)
+
+    @property
+    def n_dof(self) -> int:
+        """Generalized coordinates per blade."""
+        return self.blades.mass.shape[-1]
+
+    def blade(self, j: int) -> BladeOperators:
+        """The operators of blade ``j`` (0-based)."""
+        return jax.tree_util.tree_map(lambda a: a[j], self.blades)
+
+
+# ----------------------------------------------------------------------------------------
+# building the FEM operators
+# ----------------------------------------------------------------------------------------
+
+
+def _two_direction(a_ff, a_ee, a_fe=None):
+    z = jnp.zeros_like(a_ff)
+    a_fe = z if a_fe is None else a_fe
+    return jnp.block([[a_ff, a_fe], [a_fe.T, a_ee]])
+
+
+def fem_operators(props: el.ElementProperties, options: StructureOptions = StructureOptions(),
+                  crack=None) -> BladeOperators:
+    """FEM operators of one blade (Eqs. 3.26-3.29 assembled, Eq. 3.32), k = 4 m.
+
+    Args:
+        props: element properties. options: switches (twist coupling is applied here).
+        crack: ``None`` or ``(element, fraction, side)``: the open crack lowers the element's
+            principal flap stiffness by ``fraction``; ``side = +1`` opens under positive
+            (downwind-bending) curvature. See ``faults.py``.
+
+    Rayleigh coefficients are left at zero; see :func:`with_rayleigh_damping`.
+    """
+    m = props.n_elements
+    n = 2 * m
+    asm = lambda a: el.assemble(a, m)
+    mass1 = asm(el.element_mass(props))
+    xi = el.GAUSS_XI
+    eif, eie = props.at("flap_stiffness", xi), props.at("edge_stiffness", xi)
+    if options.twist_coupling:
+        tw = props.at("twist", xi)
+        c, s = jnp.cos(tw), jnp.sin(tw)
+        k_ff = asm(el.element_bending(props, eif * c**2 + eie * s**2))
+        k_ee = asm(el.element_bending(props, eif * s**2 + eie * c**2))
+        k_fe = asm(el.element_bending(props, (eif - eie) * s * c))
+    else:
+        k_ff = asm(el.element_bending(props, eif))
+        k_ee = asm(el.element_bending(props, eie))
+        k_fe = jnp.zeros_like(k_ff)
+    kc1 = asm(el.element_geometric(props, el.outboard_integral(props, 1)))
+    km1 = asm(el.element_geometric(props, el.outboard_integral(props, 0)))
+    e0 = asm(el.element_weighted_shape(props, 0))
+    e1 = asm(el.element_weighted_shape(props, 1))
+    z = jnp.zeros((n,))
+    zz = jnp.zeros((n, n))
+    tip = jnp.zeros((n,)).at[n - 2].set(1.0)
+
+    crack_k = jnp.zeros((2 * n, 2 * n))
+    crack_kappa = jnp.zeros((2 * n,))
+    if crack is not None:
+        e_idx, frac, side = crack
+        # the cracked element alone, principal flap direction at its (mean) twist
+        sel = jnp.zeros((m,)).at[e_idx].set(1.0)[:, None]
+        tw = props.at("twist", xi) if options.twist_coupling else jnp.zeros_like(eif)
+        c, s = jnp.cos(tw), jnp.sin(tw)
+        d = -frac * eif * sel
+        dk = _two_direction(asm(el.element_bending(props, d * c**2)),
+                            asm(el.element_bending(props, d * s**2)),
+                            asm(el.element_bending(props, d * s * c)))
+        crack_k = dk
+        l = props.element_length
+        # mean curvature (theta_2 - theta_1) / l of the element, flap and edge parts
+        g = jnp.zeros((2 * (m + 1),)).at[2 * e_idx + 1].set(-1.0 / l).at[2 * e_idx + 3].set(1.0 / l)[2:]
+        twm = jnp.mean(tw[e_idx])
+        crack_kappa = side * jnp.concatenate([jnp.cos(twm) * g, jnp.sin(twm) * g])
+
+    return BladeOperators(
+        mass=_two_direction(mass1, mass1),
+        mass_ff=_two_direction(mass1, zz),
+        mass_ee=_two_direction(zz, mass1),
+        mass_fe=jnp.zeros((2 * n, 2 * n)),
+        stiffness=_two_direction(k_ff, k_ee, k_fe),
+        centrifugal=_two_direction(kc1, kc1),
+        gravity_geometric=_two_direction(km1, km1),
+        damping=jnp.zeros((2 * n, 2 * n)),
+        coupling_f=jnp.concatenate([e1, z]),
+        coupling_e=jnp.concatenate([z, e1]),
+        weight_f=jnp.concatenate([e0, z]),
+        weight_e=jnp.concatenate([z, e0]),
+        tip_f=jnp.concatenate([tip, z]),
+        tip_e=jnp.concatenate([z, tip]),
+        crack_stiffness=crack_k,
+        crack_curvature=crack_kappa,
+        basis=jnp.eye(2 * n),
+        blade_mass=jnp.sum(el.element_integral(props, 0)),
+        first_moment=jnp.sum(el.element_integral(props, 1)),
+        inertia=jnp.sum(el.element_integral(props, 2)),
+        alpha=jnp.asarray(0.0),
+        beta=jnp.asarray(0.0),
+    )
+
+
+def rayleigh_coefficients(omega_1, zeta_1, omega_2, zeta_2):
+    """Rayleigh ``(alpha, beta)`` with ``zeta(omega) = alpha / (2 omega) + beta omega / 2`` equal
+    to ``zeta_1`` at ``omega_1`` and ``zeta_2`` at ``omega_2`` (rad/s). Differentiable."""
+    a = jnp.array([[0.5 / omega_1, 0.5 * omega_1], [0.5 / omega_2, 0.5 * omega_2]])
+    return tuple(jnp.linalg.solve(a, jnp.array([zeta_1, zeta_2])))
+
+
+def with_rayleigh_damping(ops: BladeOperators, alpha, beta) -> BladeOperators:
+    """``C = alpha M + beta K`` (thesis Eq. 3.35)."""
+    alpha, beta = jnp.asarray(alpha, float), jnp.asarray(beta, float)
+    c = alpha * ops.mass + beta * ops.stiffness
+    return eqx.tree_at(lambda o: (o.damping, o.alpha, o.beta), ops, (c, alpha, beta))
+
+
+def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions = StructureOptions(),
+                      faults=(), sampling: str = "mean", damping="elastodyn",
+                      hub_inertia=None, crack_smoothing: float = 0.0) -> RotorModel:
+    """The full FEM rotor model of a :class:`jaxrotor.Turbine` (thesis Eq. 3.35).
+
+    Args:
+        turbine: the turbine (``structural_blade``, ``rotor``, ``environment`` are used).
+        n_elements: elements per blade (static; thesis 15). options: switches.
+        faults: a sequence of fault objects from :mod:`jaxrotor.structure.faults`.
+        sampling: element property sampling, see :mod:`jaxrotor.structure.elements`.
+        damping: ``"elastodyn"``: Rayleigh alpha, beta matching the blade's first flap and first
+            edge damping ratios (``flap_damping[0]``, ``edge_damping[0]``) at the blade's own
+            non-rotating first flap and edge frequencies; or ``(alpha, beta)``; or ``None``.
+        hub_inertia: kg m^2; default ``rotor.hub_inertia``.
+        crack_smoothing: see :class:`RotorModel`.
+    """
+    from . import faults as flt  # local import: faults builds on element properties
+
+    sb = turbine.structural_blade
+    if sb is None:
+        raise check.InputError(f"Turbine({turbine.name!r}).structural_blade: required, got None")
+    nb = turbine.rotor.n_blades
+    base = el.element_properties(sb, turbine.rotor.hub_radius, turbine.rotor.tip_radius,
+                                 n_elements, sampling)
+    props, cracks = flt.apply_faults(base, nb, faults)
+    ops = []
+    for j in range(nb):
+        pj = jax.tree_util.tree_map(lambda a: a[j], props)
+        ops.append(fem_operators(pj, options, cracks.get(j)))
+    if damping == "elastodyn":
+        from .modal import blade_modes
+
+        intact = fem_operators(base, options)
+        res = blade_modes(intact, options, 0.0, 0.0, gravity=False)
+        f1, e1 = res.first_flap_edge(1)
+        w_f, w_e = 2 * jnp.pi * f1[0], 2 * jnp.pi * e1[0]
+        alpha, beta = rayleigh_coefficients(w_f, sb.flap_damping[0], w_e, sb.edge_damping[0])
+    elif damping is None:
+        alpha, beta = 0.0, 0.0
+    else:
+        alpha, beta = damping
+    if not options.damping:
+        alpha, beta = 0.0, 0.0
+    ops = [with_rayleigh_damping(o, alpha, beta) for o in ops]
+    blades = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *ops)
+    hub = turbine.rotor.hub_inertia if hub_inertia is None else jnp.asarray(hub_inertia, float)
+    return RotorModel(blades=blades, elements=props, hub_inertia=hub,
+                      gravity=turbine.environment.gravity, options=options, n_blades=nb,
+                      crack_smoothing=float(crack_smoothing))
+
+
+# ----------------------------------------------------------------------------------------
+# equations of motion
+# ----------------------------------------------------------------------------------------
+
+
+def blade_azimuths(azimuth, n_blades: int):
+    """Azimuth of each blade, ``azimuth + 2 pi j / B``, rad, (B,)."""
+    return azimuth + 2 * jnp.pi * jnp.arange(n_blades) / n_blades
+
+
+def _per_blade(x, nb):
+    return jnp.broadcast_to(jnp.asarray(x, float), (nb,))
+
+
+def _blade_terms(ops: BladeOperators, options, q, qd, phi_j, omega, theta, g, smoothing):
+    """Per-blade pieces of Eq. 3.35 (to be vmapped over blades)."""
+    d = jnp.zeros_like(ops.mass)
+    if options.inplane_softening:
+        d = d + ops.inplane_mass(theta)
+    if options.centrifugal_stiffening:
+        d = d - ops.centrifugal
+    b = ops.inplane_coupling(theta) if options.rotor_coupling else jnp.zeros_like(q)
+    k_eff = effective_stiffness(ops, options, omega, theta, phi_j, g, q=q, crack_smoothing=smoothing)
+    rhs_q = -k_eff @ q
+    if options.damping:
+        rhs_q = rhs_q - ops.damping @ qd
+    rot_m = ops.inertia
+    rot_rhs = jnp.asarray(0.0)
+    if options.gravity:
+        ey = ops.inplane_weight(theta)
+        rhs_q = rhs_q + g * jnp.sin(phi_j) * ey
+        s1 = ops.first_moment
+        if options.gravity_stiffness and options.rotor_coupling:
+            s1 = s1 - 0.5 * q @ ops.gravity_geometric @ q
+        rot_rhs = rot_rhs + g * jnp.sin(phi_j) * s1
+        if options.rotor_coupling:
+            rot_rhs = rot_rhs + g * jnp.cos(phi_j) * (ey @ q)
+    if options.rotor_coupling:
+        rot_m = rot_m + q @ d @ q
+        rot_rhs = rot_rhs - 2 * omega * (q @ d @ qd)
+    return rot_m, rot_rhs, b, rhs_q
+
+
+def rotor_dynamics(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch,
+                   blade_forces=None, rotor_torque=0.0):
+    """Mass matrix and right-hand side of the rotor/blade equations (thesis Eq. 3.35).
+
+    Args:
+        model: :class:`RotorModel` (full FEM or reduced).
+        q, qdot: blade coordinates and rates, (B, k).
+        azimuth: rotor azimuth, rad (blade 0 up at 0). rotor_speed: d(azimuth)/dt, rad/s.
+        pitch: rad, scalar or (B,).
+        blade_forces: generalized blade forces (B, k), e.g. from :func:`project_distributed_loads`.
+        rotor_torque: external torque about the rotor axis, N m (aero torque ``T_a`` minus the
+            generator torque on the low-speed shaft).
+
+    Returns:
+        ``(M, rhs)`` with ``M (1 + B k, 1 + B k)`` symmetric and ``rhs (1 + B k,)``; the unknown
+        vector is ``[azimuth_dd, q_0_dd, ..., q_{B-1}_dd]``.
+    """
+    nb, k = model.n_blades, model.n_dof
+    phis = blade_azimuths(azimuth, nb)
+    th = _per_blade(pitch, nb)
+    rot_m, rot_rhs, b, rhs_q = jax.vmap(
+        lambda o, qq, qqd, ph, t: _blade_terms(o, model.options, qq, qqd, ph, rotor_speed, t,
+                                               model.gravity, model.crack_smoothing)
+    )(model.blades, q, qdot, phis, th)
+    if blade_forces is not None:
+        rhs_q = rhs_q + blade_forces
+    m_rr = model.hub_inertia + jnp.sum(rot_m)
+    mqq = jax.scipy.linalg.block_diag(*[model.blades.mass[j] for j in range(nb)])
+    brow = b.reshape(-1)
+    mass = jnp.block([[m_rr[None, None], brow[None, :]], [brow[:, None], mqq]])
+    rhs = jnp.concatenate([(rotor_torque + jnp.sum(rot_rhs))[None], rhs_q.reshape(-1)])
+    return mass, rhs
+
+
+def accelerations(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, blade_forces=None,
+                  rotor_torque=0.0):
+    """Rotor angular acceleration (rad/s^2) and blade accelerations (B, k) from Eq. 3.35.
+
+    The blade mass blocks are inverted blade by blade through a Schur complement on the
+    single rotor DOF (``B`` small solves instead of one ``1 + B k`` solve).
+    """
+    nb = model.n_blades
+    phis = blade_azimuths(azimuth, nb)
+    th = _per_blade(pitch, nb)
+    rot_m, rot_rhs, b, rhs_q = jax.vmap(
+        lambda o, qq, qqd, ph, t: _blade_terms(o, model.options, qq, qqd, ph, rotor_speed, t,
+                                               model.gravity, model.crack_smoothing)
+    )(model.blades, q, qdot, phis, th)
+    if blade_forces is not None:
+        rhs_q = rhs_q + blade_forces
+    chol = jax.vmap(jnp.linalg.cholesky)(model.blades.mass)
+    solve = jax.vmap(lambda c, v: jax.scipy.linalg.cho_solve((c, True), v))
+    minv_rhs = solve(chol, rhs_q)
+    minv_b = solve(chol, b)
+    m_rr = model.hub_inertia + jnp.sum(rot_m)
+    schur = m_rr - jnp.sum(b * minv_b)
+    acc_r = (rotor_torque + jnp.sum(rot_rhs) - jnp.sum(b * minv_rhs)) / schur
+    qdd = minv_rhs - minv_b * acc_r
+    return acc_r, qdd
+
+
+# ----------------------------------------------------------------------------------------
+# loads and outputs
+# ----------------------------------------------------------------------------------------
+
+
+def element_shape_at(props: el.ElementProperties, x):
+    """Hermite shape functions at blade positions ``x`` (m from the root, shape (P,)) as rows
+    of the clamped one-direction FEM vector: (P, 2 m)."""
+    m = props.n_elements
+    l = props.element_length
+    e = jnp.clip(jnp.floor(x / l).astype(int), 0, m - 1)
+    xi = x / l - e
+    n, _, _ = el.hermite(xi, l)  # (P, 4)
+    idx = 2 * e[:, None] + jnp.arange(4)[None, :]
+    rows = jnp.zeros((x.shape[0], 2 * (m + 1))).at[jnp.arange(x.shape[0])[:, None], idx].add(n)
+    return rows[:, 2:]
+
+
+def _load_quadrature(props: el.ElementProperties):
+    """Gauss points on every element (radii, weights), flattened (m K,)."""
+    l = props.element_length
+    x = ((jnp.arange(props.n_elements)[:, None] + el.GAUSS_XI[None, :]) * l).reshape(-1)
+    w = jnp.tile(el.GAUSS_W * l, props.n_elements)
+    return x, w
+
+
+def project_distributed_loads(model: RotorModel, radii, out_of_plane, in_plane, pitch):
+    """Generalized blade forces and blade torques from distributed loads (thesis Eq. 3.31).
+
+    ``F = int N^T (dU_x/dq p_x + dU_y/dq p_y) dx`` by Gauss quadrature on every element, with
+    the loads interpolated linearly between the given radii (constant beyond the first and
+    last one) and zero outside the blade.
+
+    Args:
+        radii: radii from the rotor apex where the loads are given, m, (P,), increasing.
+        out_of_plane: load per unit length along the rotor axis (downwind), N/m, (P,) or (B, P).
+        in_plane: load per unit length in the direction of rotation, N/m, (P,) or (B, P).
+        pitch: rad, scalar or (B,).
+
+    Returns:
+        ``(forces (B, k), torque (B,))``: generalized forces in the model's coordinates and the
+        aerodynamic torque of each blade about the rotor axis, ``int p_y r dr`` (N m).
+    """
+    nb = model.n_blades
+    radii = jnp.asarray(radii, float)
+    px = jnp.broadcast_to(jnp.asarray(out_of_plane, float), (nb, radii.shape[0]))
+    py = jnp.broadcast_to(jnp.asarray(in_plane, float), (nb, radii.shape[0]))
+    th = _per_blade(pitch, nb)
+
+    def one(props, ops, px_j, py_j, t):
+        x, w = _load_quadrature(props)
+        r = props.hub_radius + x
+        fx = jnp.interp(r, radii, px_j)
+        fy = jnp.interp(r, radii, py_j)
+        nmat = element_shape_at(props, x)  # (Q, 2m)
+        s, c = jnp.sin(t), jnp.cos(t)
+        ff = nmat.T @ (w * (c * fx + s * fy))
+        fe = nmat.T @ (w * (-s * fx + c * fy))
+        f_full = jnp.concatenate([ff, fe])
+        return ops.basis.T @ f_full, jnp.sum(w * fy * r)
+
+    return jax.vmap(one)(model.elements, model.blades, px, py, th)
+
+
+def tip_deflection(model: RotorModel, q, pitch):
+    """Tip deflections out of plane (downwind, OpenFAST ``OoPDefl``) and in plane (direction of
+    rotation; OpenFAST ``IPDefl`` is positive the other way), m, each (B,)."""
+    th = _per_blade(pitch, model.n_blades)
+    uf = jnp.sum(model.blades.tip_f * q, -1)
+    ue = jnp.sum(model.blades.tip_e * q, -1)
+    return jnp.cos(th) * uf - jnp.sin(th) * ue, jnp.sin(th) * uf + jnp.cos(th) * ue
+
+
+def energies(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch):
+    """Energies of the rotor/blade system (J), as dict, consistent with :func:`rotor_dynamics`:
+
+    * ``kinetic``: total T (hub, rigid rotation, deflection rates, coupling, Omega^2 terms),
+    * ``strain``: ``sum 1/2 q^T K q`` (Eq. 3.27; the crack is not included),
+    * ``centrifugal``: ``1/2 Omega^2 sum q^T (Kc - M_yy) q``, the part of ``-T`` that acts as the
+      thesis' centrifugal potential (Eq. 3.28; already inside ``kinetic`` with a minus sign),
+    * ``gravity``: ``sum g cos(phi_j)(S1 - 1/2 q^T Km q) - g sin(phi_j) e_y^T q`` (Eq. 3.29),
+    * ``total``: ``kinetic + strain + gravity``, conserved without damping and external loads
+      (when all coupling terms are on).
+    """
+    opt = model.options
+    nb = model.n_blades
+    phis = blade_azimuths(azimuth, nb)
+    th = _per_blade(pitch, nb)
+    g = model.gravity
+
+    def one(ops, qq, qqd, ph, t):
+        d = jnp.zeros_like(ops.mass)
+        if opt.inplane_softening:
+            d = d + ops.inplane_mass(t)
+        if opt.centrifugal_stiffening:
+            d = d - ops.centrifugal
+        kin = 0.5 * qqd @ ops.mass @ qqd + 0.5 * rotor_speed**2 * (ops.inertia + qq @ d @ qq)
+        if opt.rotor_coupling:
+            kin = kin + rotor_speed * ops.inplane_coupling(t) @ qqd
+        strain = 0.5 * qq @ ops.stiffness @ qq
+        grav = jnp.asarray(0.0)
+        if opt.gravity:
+            s1 = ops.first_moment
+            if opt.gravity_stiffness:
+                s1 = s1 - 0.5 * qq @ ops.gravity_geometric @ qq
+            grav = g * jnp.cos(ph) * s1 - g * jnp.sin(ph) * ops.inplane_weight(t) @ qq
+        return kin, strain, -0.5 * rotor_speed**2 * qq @ d @ qq, grav
+
+    kin, strain, cf, grav = jax.vmap(one)(model.blades, q, qdot, phis, th)
+    kinetic = 0.5 * model.hub_inertia * rotor_speed**2 + jnp.sum(kin)
+    out = dict(kinetic=kinetic, strain=jnp.sum(strain), centrifugal=jnp.sum(cf),
+               gravity=jnp.sum(grav))
+    out["total"] = out["kinetic"] + out["strain"] + out["gravity"]
+    return out

@@ -1,0 +1,124 @@
+"""Blade faults as parameter changes on chosen elements of a chosen blade (thesis 4.5.2, 4.6.2).
+
+Blade and element indices are 0-based: the thesis' "element 6 of blade 3" is
+``blade=2, elements=(5,)``. Magnitudes are array leaves, so results are differentiable in
+them (e.g. for gradient-based fault identification); indices are static.
+
+* :class:`IceAccretion`: ``rho -> rho * mass_factor + added_mass_density`` (thesis: density
+  doubled, ``mass_factor=2``).
+* :class:`StiffnessLoss`: ``EI -> EI (1 - fraction)`` in flap and/or edge.
+* :class:`BilinearCrack`: a breathing crack; the element's principal flap stiffness drops by
+  ``fraction`` while the element is in tension on the cracked side (mean curvature of the
+  element ``side * kappa > 0``; ``side=+1``: crack on the upwind surface, which is in tension
+  when the blade bends downwind). Implemented as a state-dependent stiffness
+  ``K + H(kappa(q)) dK`` (force-based, the usual bilinear-oscillator model; the restoring
+  force is continuous in q only at ``kappa = 0`` for the element's own curvature, so the
+  energy is not exactly conserved through switches). ``RotorModel.crack_smoothing > 0``
+  replaces the step ``H`` with a logistic function for smooth gradients. One crack per blade.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from .. import _validate as check
+from .elements import ElementProperties
+
+
+def _idx(owner, elements, m):
+    els = tuple(int(e) for e in (elements if isinstance(elements, (tuple, list)) else (elements,)))
+    for e in els:
+        if not 0 <= e < m:
+            raise check.InputError(f"{owner}.elements: element index {e} outside 0..{m - 1}")
+    return els
+
+
+class IceAccretion(eqx.Module):
+    """Added mass on ``elements`` of ``blade``: ``rho * mass_factor + added_mass_density``."""
+
+    blade: int = eqx.field(static=True)
+    elements: tuple = eqx.field(static=True)
+    mass_factor: Float[Array, ""] = 2.0
+    added_mass_density: Float[Array, ""] = 0.0
+
+    def __init__(self, blade, elements, mass_factor=2.0, added_mass_density=0.0):
+        self.blade = int(blade)
+        self.elements = tuple(int(e) for e in (elements if isinstance(elements, (tuple, list)) else (elements,)))
+        self.mass_factor = jnp.asarray(mass_factor, float)
+        self.added_mass_density = jnp.asarray(added_mass_density, float)
+
+    def __check_init__(self):
+        check.nonnegative("IceAccretion", "mass_factor", self.mass_factor)
+        check.nonnegative("IceAccretion", "added_mass_density", self.added_mass_density)
+
+    def apply(self, p: ElementProperties) -> ElementProperties:
+        els = jnp.asarray(_idx("IceAccretion", self.elements, p.n_elements))
+        rho = p.mass_density.at[els].set(p.mass_density[els] * self.mass_factor + self.added_mass_density)
+        return eqx.tree_at(lambda q: q.mass_density, p, rho)
+
+
+class StiffnessLoss(eqx.Module):
+    """Reduced bending stiffness on ``elements`` of ``blade``: ``EI (1 - fraction)``."""
+
+    blade: int = eqx.field(static=True)
+    elements: tuple = eqx.field(static=True)
+    flap_fraction: Float[Array, ""]
+    edge_fraction: Float[Array, ""]
+
+    def __init__(self, blade, elements, flap_fraction=0.0, edge_fraction=0.0):
+        self.blade = int(blade)
+        self.elements = tuple(int(e) for e in (elements if isinstance(elements, (tuple, list)) else (elements,)))
+        self.flap_fraction = jnp.asarray(flap_fraction, float)
+        self.edge_fraction = jnp.asarray(edge_fraction, float)
+
+    def __check_init__(self):
+        check.in_range("StiffnessLoss", "flap_fraction", self.flap_fraction, 0.0, 0.999999)
+        check.in_range("StiffnessLoss", "edge_fraction", self.edge_fraction, 0.0, 0.999999)
+
+    def apply(self, p: ElementProperties) -> ElementProperties:
+        els = jnp.asarray(_idx("StiffnessLoss", self.elements, p.n_elements))
+        ef = p.flap_stiffness.at[els].multiply(1.0 - self.flap_fraction)
+        ee = p.edge_stiffness.at[els].multiply(1.0 - self.edge_fraction)
+        return eqx.tree_at(lambda q: (q.flap_stiffness, q.edge_stiffness), p, (ef, ee))
+
+
+class BilinearCrack(eqx.Module):
+    """Breathing crack on ``element`` of ``blade`` (module docstring)."""
+
+    blade: int = eqx.field(static=True)
+    element: int = eqx.field(static=True)
+    fraction: Float[Array, ""]
+    side: int = eqx.field(static=True, default=1)
+
+    def __init__(self, blade, element, fraction=0.5, side=1):
+        self.blade = int(blade)
+        self.element = int(element)
+        self.fraction = jnp.asarray(fraction, float)
+        self.side = int(side)
+
+    def __check_init__(self):
+        check.in_range("BilinearCrack", "fraction", self.fraction, 0.0, 0.999999)
+        if self.side not in (1, -1):
+            raise check.InputError(f"BilinearCrack.side: must be +1 or -1, got {self.side!r}")
+
+
+def apply_faults(base: ElementProperties, n_blades: int, faults=()):
+    """Per-blade element properties (leading axis B) and the cracks ``{blade: (element,
+    fraction, side)}``."""
+    per = [base] * n_blades
+    cracks = {}
+    for f in faults:
+        if not 0 <= f.blade < n_blades:
+            raise check.InputError(f"{type(f).__name__}.blade: blade index {f.blade} outside 0..{n_blades - 1}")
+        if isinstance(f, BilinearCrack):
+            _idx("BilinearCrack", f.element, base.n_elements)
+            if f.blade in cracks:
+                raise check.InputError(f"BilinearCrack.blade: one crack per blade, blade {f.blade} has two")
+            cracks[f.blade] = (f.element, f.fraction, f.side)
+        else:
+            per[f.blade] = f.apply(per[f.blade])
+    props = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *per)
+    return props, cracks

@@ -1,0 +1,145 @@
+"""Reduced structural models: modal (Ritz) reduction of the FEM and the thesis' two-mode
+assumed-mode model (Eqs. 3.36-3.37).
+
+Ritz reduction: ``q_fem = Phi p`` with ``Phi`` (4 m, n) the first modes of each blade at a
+reference rotor speed and pitch. Every operator of :class:`assembly.BladeOperators` is
+projected separately (``Phi^T M Phi``, ``Phi^T K Phi``, ``Phi^T Kc Phi``, ``Phi^T Km Phi``,
+the flap/edge mass parts, coupling and weight vectors), so ``K(Omega, theta) = K0 +
+Omega^2 (Kc - M_yy(theta))`` stays exact in the reduced space and the reduced model runs
+through the same :func:`assembly.rotor_dynamics`. With the highest element modes (kHz) gone
+an explicit solver can take large steps.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .. import _validate as check
+from .assembly import RotorModel, effective_stiffness, fem_operators
+from .modal import _with_gravity, blade_modes
+
+
+def _reduce(model: RotorModel, bases):
+    ops = jax.vmap(lambda o, phi: o.project(phi))(model.blades, bases)
+    return eqx.tree_at(lambda m: m.blades, model, ops)
+
+
+def modal_basis(model: RotorModel, blade: int = 0, n_flap: int = 4, n_edge: int = 4,
+                rotor_speed=0.0, pitch=0.0):
+    """Mass-normalised mode shapes (k, n_flap + n_edge) of one blade: its first ``n_flap``
+    flap and ``n_edge`` edge modes at ``rotor_speed`` (rad/s) and ``pitch`` (rad)."""
+    res = blade_modes(model.blade(blade), model.options, rotor_speed, pitch)
+    idx = res.mode_indices(n_flap, n_edge)
+    return res.shapes[:, idx]
+
+
+def modal_reduction(model: RotorModel, n_flap: int = 4, n_edge: int = 4, cutoff_hz=None,
+                    rotor_speed=0.0, pitch=0.0) -> RotorModel:
+    """Ritz-reduced :class:`RotorModel` keeping each blade's first ``n_flap`` flap and ``n_edge``
+    edge modes (computed for each blade, so faults are kept), or, with ``cutoff_hz``, all
+    modes below that frequency (needs concrete values; not under jit).
+
+    The basis is computed at ``rotor_speed`` (rad/s) and ``pitch`` (rad); the full
+    rotor-speed and pitch dependence is kept in the projected operators.
+    """
+    nb = model.n_blades
+    if cutoff_hz is not None:
+        res = [blade_modes(model.blade(j), model.options, rotor_speed, pitch) for j in range(nb)]
+        counts = [int(np.sum(np.asarray(r.frequencies_hz) < cutoff_hz)) for r in res]
+        n = max(counts)
+        if n < 1:
+            raise check.InputError(f"modal_reduction.cutoff_hz: no mode below {cutoff_hz!r} Hz")
+        bases = jnp.stack([r.shapes[:, :n] for r in res])
+    else:
+        bases = jnp.stack([modal_basis(model, j, n_flap, n_edge, rotor_speed, pitch) for j in range(nb)])
+    return _reduce(model, bases)
+
+
+def static_deflection(model: RotorModel, forces, rotor_speed=0.0, pitch=0.0, blade: int = 0):
+    """Static blade coordinates ``K(Omega, theta)^-1 F`` of one blade (gravity off), (k,)."""
+    ops = model.blade(blade)
+    opt = model.options
+    k = effective_stiffness(ops, _with_gravity(opt, False), rotor_speed, pitch, 0.0, 0.0)
+    return jnp.linalg.solve(k, forces)
+
+
+def compare_reduction(model: RotorModel, n_modes_list=(1, 2, 4, 6, 8), rotor_speed=0.0, pitch=0.0,
+                      uniform_load=1000.0, n_compare: int = 3):
+    """Reduced vs full FEM as the number of kept modes per direction grows.
+
+    For each ``n`` in ``n_modes_list`` (n flap + n edge modes): the first ``n_compare`` flap and
+    edge frequencies at ``rotor_speed`` and the static out-of-plane tip deflection under a
+    uniform out-of-plane load (N/m), gravity off.
+
+    Returns a dict: ``full`` (``flap_hz``, ``edge_hz``, ``tip``) and ``reduced``: a list of dicts
+    with ``n``, ``flap_hz``, ``edge_hz``, ``tip``, ``flap_err``, ``edge_err`` (relative, NaN where
+    the reduced model has fewer modes) and ``tip_err`` (relative).
+    """
+    from .assembly import project_distributed_loads, tip_deflection
+
+    radii = jnp.array([model.elements.hub_radius[0], model.elements.hub_radius[0] + model.elements.length[0]])
+    p = jnp.full((2,), float(uniform_load))
+
+    def summary(mdl):
+        res = blade_modes(mdl.blade(0), mdl.options, rotor_speed, pitch)
+        nf = int(np.sum(np.asarray(res.is_flap)))
+        ne = res.frequencies_hz.shape[0] - nf
+        f, e = res.first_flap_edge(n_compare)
+        f = np.where(np.arange(n_compare) < nf, np.asarray(f), np.nan)
+        e = np.where(np.arange(n_compare) < ne, np.asarray(e), np.nan)
+        forces, _ = project_distributed_loads(mdl, radii, p, 0.0 * p, pitch)
+        q0 = static_deflection(mdl, forces[0], rotor_speed, pitch)
+        q = jnp.zeros((mdl.n_blades, q0.shape[0])).at[0].set(q0)
+        tip = float(tip_deflection(mdl, q, pitch)[0][0])
+        return f, e, tip
+
+    ff, fe, ft = summary(model)
+    rows = []
+    for n in n_modes_list:
+        red = modal_reduction(model, n, n, rotor_speed=0.0, pitch=pitch)
+        f, e, t = summary(red)
+        rows.append(dict(n=int(n), flap_hz=f, edge_hz=e, tip=t, flap_err=f / ff - 1,
+                         edge_err=e / fe - 1, tip_err=t / ft - 1))
+    return dict(full=dict(flap_hz=ff, edge_hz=fe, tip=ft), reduced=rows)
+
+
+def _poly_mode(coeffs, x, length):
+    """ElastoDyn mode shape ``sum_k c_k (x/L)^k`` (k = 2..6) and its slope at x, m."""
+    s = x / length
+    pw = jnp.arange(2, 7)
+    w = jnp.sum(coeffs[None, :] * s[:, None] ** pw[None, :], -1)
+    dw = jnp.sum(coeffs[None, :] * pw[None, :] * s[:, None] ** (pw[None, :] - 1), -1) / length
+    return w, dw
+
+
+def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1")) -> RotorModel:
+    """The thesis' assumed-mode model (Eqs. 3.36-3.37): ``u(x, t) = sum_i phi_i(x) q_i(t)`` with
+    the ElastoDyn polynomial mode shapes of ``blade_data`` (:class:`jaxrotor.StructuralBlade`,
+    ``flap_mode_1``, ``flap_mode_2``, ``edge_mode_1``; unit tip deflection).
+
+    The mode shapes are Hermite-interpolated onto the FEM nodes (displacement and slope) and
+    the FEM operators projected on them (a Ritz model with the assumed shapes; the energy
+    integrals are the FEM's, so the element properties and all coupling, gravity and
+    centrifugal terms are the same as the FEM's). Default: one flap and one edge mode per
+    blade (two modes), the model the thesis linearises for its observer (ch. 5).
+    """
+    coeff = {"flap1": blade_data.flap_mode_1, "flap2": blade_data.flap_mode_2, "edge1": blade_data.edge_mode_1}
+    for m in modes:
+        if m not in coeff:
+            raise check.InputError(f"assumed_mode_model.modes: unknown mode {m!r}, use {tuple(coeff)}")
+    p = model.elements
+    length = p.length[0]
+    x = jnp.linspace(0.0, 1.0, p.n_elements + 1)[1:] * length
+    n = 2 * x.shape[0]
+    cols = []
+    for m in modes:
+        w, dw = _poly_mode(coeff[m], x, length)
+        nodal = jnp.stack([w, dw], -1).reshape(-1)
+        z = jnp.zeros((n,))
+        cols.append(jnp.concatenate([nodal, z]) if m.startswith("flap") else jnp.concatenate([z, nodal]))
+    phi = jnp.stack(cols, -1)
+    bases = jnp.broadcast_to(phi, (model.n_blades,) + phi.shape)
+    return _reduce(model, bases)

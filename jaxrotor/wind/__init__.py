@@ -1,0 +1,40 @@
+"""Wind input: uniform, sheared and turbulent wind fields, TurbSim ``.bts`` I/O and an
+IEC Kaimal turbulence generator.
+
+Every field implements :class:`AbstractWindField`: ``velocity(t, y, z)`` (longitudinal
+speed, m/s; ``t`` s, ``y`` lateral m, ``z`` height above ground m; broadcasting, jit-,
+vmap- and grad-safe) and ``velocity_uvw(t, y, z)``.
+"""
+
+from .fields import (
+    AbstractWindField,
+    PowerLawShear,
+    SteadyWind,
+    TurbulentField,
+    WindTimeSeries,
+)
+from .turbsim import BtsHeader, read_bts, read_bts_header, write_bts
+from .turbulence import (
+    IEC_REFERENCE_INTENSITY,
+    TurbulenceParams,
+    generate_turbulence,
+    iec_coherence,
+    kaimal_spectrum,
+)
+
+__all__ = [
+    "AbstractWindField",
+    "BtsHeader",
+    "IEC_REFERENCE_INTENSITY",
+    "PowerLawShear",
+    "SteadyWind",
+    "TurbulenceParams",
+    "TurbulentField",
+    "WindTimeSeries",
+    "generate_turbulence",
+    "iec_coherence",
+    "kaimal_spectrum",
+    "read_bts",
+    "read_bts_header",
+    "write_bts",
+]

@@ -1,0 +1,337 @@
+"""Seeded turbulent wind fields: IEC 61400-1 Ed. 3 Kaimal spectra and exponential
+coherence, synthesised with Veers' method.
+
+Model (IEC 61400-1 Ed. 3, Annex B, normal turbulence model NTM):
+
+- Longitudinal standard deviation ``sigma_1 = I_ref (0.75 V_hub + 5.6)`` with
+  ``I_ref = 0.18 / 0.16 / 0.14 / 0.12`` for classes A+ (Ed. 4) / A / B / C, or
+  ``sigma_1 = I V_hub`` for a given turbulence intensity ``I``. ``sigma_v = 0.8 sigma_1``,
+  ``sigma_w = 0.5 sigma_1``.
+- Turbulence scale parameter ``Lambda_1 = 0.7 min(z_hub, 60 m)``; Kaimal integral scales
+  ``L_u = 8.1 Lambda_1``, ``L_v = 2.7 Lambda_1``, ``L_w = 0.66 Lambda_1``.
+- Kaimal one-sided spectrum (variance per Hz, ``int_0^inf S_k df = sigma_k^2``):
+
+      S_k(f) = 4 sigma_k^2 (L_k / V_hub) / (1 + 6 f L_k / V_hub)^(5/3).
+
+- Coherence of ``u`` between two points a distance ``r`` apart in the rotor plane:
+
+      Coh(r, f) = exp(-12 sqrt((f r / V_hub)^2 + (0.12 r / L_c)^2)),   L_c = 8.1 Lambda_1.
+
+  IEC specifies coherence for ``u`` only; when ``v`` and ``w`` are generated they reuse
+  this coherence (an assumption of this module, not of the standard).
+- Mean profile: power law ``U(z) = V_hub (z / z_hub)^alpha`` (NTM: ``alpha = 0.2``).
+
+Synthesis (Veers 1988, "Three-dimensional wind simulation", SAND88-0152; as TurbSim):
+at each Fourier frequency ``f_k = k / (nt dt)``, ``k = 1 .. K`` (``K = (nt - 1) // 2``;
+the mean and, for even ``nt``, the Nyquist bin carry no turbulence), with
+``C(f_k) = L L^T`` the Cholesky factorisation of the coherence matrix over the
+``N = ny nz`` grid points, the complex amplitude at point ``j`` is
+
+    c_jk = sqrt(2 S(f_k) df) sum_m L_jm(f_k) exp(i theta_mk),   theta_mk ~ U[0, 2 pi),
+
+independent phases per frequency, point and component, and the fluctuation is
+``u'_j(t_n) = Re sum_k c_jk exp(2 pi i k n / nt)`` (an inverse real FFT). The expected
+cross-spectrum of points ``j``, ``l`` is ``S(f) Coh(r_jl, f)`` and the expected variance
+``sum_k S(f_k) df``: a little below ``sigma^2``, since the record resolves neither
+periods longer than ``nt dt`` nor frequencies above Nyquist (about 4 % of ``sigma_1`` for
+10 min at 12 m/s). ``variance_correction = True`` rescales the discrete spectrum so that
+the expected variance is exactly ``sigma_k^2`` (TurbSim's ``ScaleIEC`` serves the same
+purpose, but scales each realisation instead). The field is periodic with period
+``nt dt``.
+
+Everything is a pure JAX function of ``(params, key)``: ``jax.jit(generate_turbulence)``
+and ``jax.vmap(generate_turbulence, in_axes=(None, 0))(params, keys)`` (many seeds in one
+call; the Cholesky factors do not depend on the key and are computed once) both work,
+and the field is differentiable with respect to the float parameters.
+"""
+
+from __future__ import annotations
+
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, ArrayLike, Float, PRNGKeyArray
+
+from .. import _validate as check
+from .fields import TurbulentField
+
+#: IEC 61400-1 reference turbulence intensities I_ref (Ed. 3 Table 1; A+ from Ed. 4).
+IEC_REFERENCE_INTENSITY = {"A+": 0.18, "A": 0.16, "B": 0.14, "C": 0.12}
+#: sigma_k / sigma_1 for (u, v, w), IEC 61400-1 Ed. 3 Table B.1.
+SIGMA_RATIO = (1.0, 0.8, 0.5)
+#: Kaimal integral scale L_k / Lambda_1 for (u, v, w), IEC 61400-1 Ed. 3 Table B.1.
+LENGTH_RATIO = (8.1, 2.7, 0.66)
+
+
+def _f(x):
+    return jnp.asarray(x, dtype=float)
+
+
+def kaimal_spectrum(
+    f: ArrayLike, sigma: ArrayLike, length: ArrayLike, mean_speed: ArrayLike
+) -> Float[Array, "..."]:
+    """One-sided Kaimal spectrum ``S(f) = 4 sigma^2 (L/V) / (1 + 6 f L / V)^(5/3)``,
+    (m/s)^2/Hz, for frequency ``f`` (Hz), standard deviation ``sigma`` (m/s), integral
+    scale ``L`` (m) and mean speed ``V`` (m/s) (IEC 61400-1 Ed. 3 Eq. B.14). Broadcasts."""
+    tau = _f(length) / _f(mean_speed)
+    return 4.0 * _f(sigma) ** 2 * tau / (1.0 + 6.0 * _f(f) * tau) ** (5.0 / 3.0)
+
+
+def iec_coherence(
+    f: ArrayLike, r: ArrayLike, mean_speed: ArrayLike, coherence_length: ArrayLike
+) -> Float[Array, "..."]:
+    """IEC exponential coherence ``exp(-12 sqrt((f r / V)^2 + (0.12 r / L_c)^2))``
+    (IEC 61400-1 Ed. 3 Eq. B.16) for frequency ``f`` (Hz), separation ``r`` (m), mean
+    speed ``V`` (m/s) and coherence scale ``L_c`` (m). Broadcasts; 1 at ``r = 0``."""
+    r = _f(r)
+    a = _f(f) * r / _f(mean_speed)
+    b = 0.12 * r / _f(coherence_length)
+    return jnp.exp(-12.0 * jnp.sqrt(a * a + b * b))
+
+
+class TurbulenceParams(eqx.Module):
+    """Parameters of an IEC Kaimal turbulent field on a rotor-plane grid (SI units).
+
+    The grid has ``ny x nz`` points spanning ``width x height``, centred laterally on the
+    tower (``y = 0``) and vertically on the hub height; an odd ``ny`` and ``nz`` put a
+    point at the hub. Time step ``dt`` and record ``duration`` give
+    ``nt = round(duration / dt)`` slices.
+
+    Attributes:
+        mean_speed: hub-height mean wind speed ``V_hub``, m/s, > 0.
+        hub_height: m, > 0.
+        width, height: grid extent, m, > 0; the grid bottom ``hub_height - height/2``
+            must be above the ground.
+        shear_exponent: power-law exponent ``alpha`` of the mean profile, in [0, 1].
+        turbulence_intensity: ``sigma_1 / V_hub``, in (0, 1]; ``None`` (default): from
+            ``turbulence_class``.
+        turbulence_class: static, IEC class ``"A+"``, ``"A"``, ``"B"`` or ``"C"`` (NTM),
+            used when ``turbulence_intensity`` is ``None``.
+        ny, nz: static, grid points laterally and vertically, >= 2.
+        dt: static, time step, s, > 0.
+        duration: static, record length, s; ``nt = round(duration/dt) >= 4``.
+        components: static, 1 (``u``) or 3 (``u, v, w``).
+        variance_correction: static; scale the discrete spectrum so the expected variance
+            equals ``sigma_k^2`` exactly (see the module docstring).
+        frequency_batch: static, frequencies per batch of Cholesky factorisations
+            (bounds memory at ``frequency_batch * N^2`` numbers).
+    """
+
+    mean_speed: Float[Array, ""]
+    hub_height: Float[Array, ""]
+    width: Float[Array, ""]
+    height: Float[Array, ""]
+    shear_exponent: Float[Array, ""]
+    turbulence_intensity: Float[Array, ""] | None
+    turbulence_class: str = eqx.field(static=True)
+    ny: int = eqx.field(static=True)
+    nz: int = eqx.field(static=True)
+    dt: float = eqx.field(static=True)
+    duration: float = eqx.field(static=True)
+    components: int = eqx.field(static=True)
+    variance_correction: bool = eqx.field(static=True)
+    frequency_batch: int = eqx.field(static=True)
+
+    def __init__(
+        self,
+        mean_speed: ArrayLike,
+        *,
+        hub_height: ArrayLike = 84.0,
+        width: ArrayLike = 84.0,
+        height: ArrayLike = 84.0,
+        shear_exponent: ArrayLike = 0.2,
+        turbulence_intensity: ArrayLike | None = None,
+        turbulence_class: str = "A",
+        ny: int = 7,
+        nz: int = 7,
+        dt: float = 0.05,
+        duration: float = 600.0,
+        components: int = 1,
+        variance_correction: bool = False,
+        frequency_batch: int = 256,
+    ):
+        self.mean_speed = _f(mean_speed)
+        self.hub_height = _f(hub_height)
+        self.width = _f(width)
+        self.height = _f(height)
+        self.shear_exponent = _f(shear_exponent)
+        self.turbulence_intensity = None if turbulence_intensity is None else _f(turbulence_intensity)
+        self.turbulence_class = turbulence_class
+        self.ny = ny
+        self.nz = nz
+        self.dt = dt
+        self.duration = duration
+        self.components = components
+        self.variance_correction = bool(variance_correction)
+        self.frequency_batch = frequency_batch
+
+    def __check_init__(self):
+        owner = "TurbulenceParams"
+        for name in ("mean_speed", "hub_height", "width", "height", "shear_exponent"):
+            if np.ndim(getattr(self, name)) != 0:
+                raise check.InputError(f"{owner}.{name}: must be a scalar, got shape {np.shape(getattr(self, name))}")
+        check.positive(owner, "mean_speed", self.mean_speed)
+        check.positive(owner, "hub_height", self.hub_height)
+        check.positive(owner, "width", self.width)
+        check.positive(owner, "height", self.height)
+        check.in_range(owner, "shear_exponent", self.shear_exponent, 0.0, 1.0)
+        if self.turbulence_intensity is None:
+            if self.turbulence_class not in IEC_REFERENCE_INTENSITY:
+                raise check.InputError(
+                    f"{owner}.turbulence_class: must be one of {tuple(IEC_REFERENCE_INTENSITY)}, "
+                    f"got {self.turbulence_class!r}"
+                )
+        else:
+            if np.ndim(self.turbulence_intensity) != 0:
+                raise check.InputError(f"{owner}.turbulence_intensity: must be a scalar")
+            check.positive(owner, "turbulence_intensity", self.turbulence_intensity)
+            check.in_range(owner, "turbulence_intensity", self.turbulence_intensity, 0.0, 1.0)
+        for name in ("ny", "nz"):
+            n = getattr(self, name)
+            if not isinstance(n, (int, np.integer)) or n < 2:
+                raise check.InputError(f"{owner}.{name}: must be an integer >= 2, got {n!r}")
+        if self.components not in (1, 3):
+            raise check.InputError(f"{owner}.components: must be 1 or 3, got {self.components!r}")
+        if not isinstance(self.frequency_batch, (int, np.integer)) or self.frequency_batch < 1:
+            raise check.InputError(f"{owner}.frequency_batch: must be an integer >= 1, got {self.frequency_batch!r}")
+        if not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0):
+            raise check.InputError(f"{owner}.dt: must be a finite Python float > 0, got {self.dt!r}")
+        if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration) and self.duration > 0):
+            raise check.InputError(f"{owner}.duration: must be a finite Python float > 0, got {self.duration!r}")
+        if self.n_steps < 4:
+            raise check.InputError(
+                f"{owner}.duration: gives nt = round(duration/dt) = {self.n_steps} time steps, need >= 4 "
+                f"(duration {self.duration!r}, dt {self.dt!r})"
+            )
+        if check.is_concrete((self.hub_height, self.height)):
+            bottom = float(self.hub_height) - 0.5 * float(self.height)
+            if not bottom > 0:
+                raise check.InputError(
+                    f"{owner}.height: grid bottom hub_height - height/2 = {bottom!r} m must be above "
+                    f"the ground (> 0); got hub_height {float(self.hub_height)!r}, height "
+                    f"{float(self.height)!r}"
+                )
+
+    # -- derived quantities ---------------------------------------------------------
+    @property
+    def n_steps(self) -> int:
+        """Number of time slices ``nt = round(duration / dt)``."""
+        return int(round(self.duration / self.dt))
+
+    def sigma1(self) -> Float[Array, ""]:
+        """Longitudinal standard deviation ``sigma_1``, m/s (IEC NTM or ``I V_hub``)."""
+        if self.turbulence_intensity is not None:
+            return self.turbulence_intensity * self.mean_speed
+        iref = IEC_REFERENCE_INTENSITY[self.turbulence_class]
+        return iref * (0.75 * self.mean_speed + 5.6)
+
+    def scale_parameter(self) -> Float[Array, ""]:
+        """IEC turbulence scale parameter ``Lambda_1 = 0.7 min(z_hub, 60)``, m."""
+        return 0.7 * jnp.minimum(self.hub_height, 60.0)
+
+    def sigmas(self) -> Float[Array, " c"]:
+        """Standard deviations of the generated components, m/s."""
+        return self.sigma1() * jnp.asarray(SIGMA_RATIO[: self.components])
+
+    def length_scales(self) -> Float[Array, " c"]:
+        """Kaimal integral scales of the generated components, m."""
+        return self.scale_parameter() * jnp.asarray(LENGTH_RATIO[: self.components])
+
+    def coherence_length(self) -> Float[Array, ""]:
+        """IEC coherence scale ``L_c = 8.1 Lambda_1``, m."""
+        return 8.1 * self.scale_parameter()
+
+    def grid(self) -> tuple[Float[Array, " ny"], Float[Array, " nz"]]:
+        """Grid coordinates ``(y, z)``, m."""
+        y = self.width * (jnp.arange(self.ny) / (self.ny - 1) - 0.5)
+        z = self.hub_height + self.height * (jnp.arange(self.nz) / (self.nz - 1) - 0.5)
+        return y, z
+
+    def frequencies(self) -> Float[Array, " K"]:
+        """The Fourier frequencies carrying turbulence, ``f_k = k / (nt dt)``,
+        ``k = 1 .. (nt - 1) // 2``, Hz."""
+        nt = self.n_steps
+        return jnp.arange(1, (nt - 1) // 2 + 1) / (nt * self.dt)
+
+    def discrete_spectra(self) -> Float[Array, "c K"]:
+        """One-sided spectra ``S_k(f)`` used for synthesis at :meth:`frequencies`,
+        (m/s)^2/Hz, rescaled when ``variance_correction``."""
+        f = self.frequencies()
+        s = kaimal_spectrum(f[None, :], self.sigmas()[:, None], self.length_scales()[:, None], self.mean_speed)
+        if self.variance_correction:
+            df = 1.0 / (self.n_steps * self.dt)
+            s = s * (self.sigmas() ** 2 / (jnp.sum(s, axis=1) * df))[:, None]
+        return s
+
+
+def generate_turbulence(params: TurbulenceParams, key: PRNGKeyArray) -> TurbulentField:
+    """A seeded IEC Kaimal turbulent field (Veers' method; see the module docstring).
+
+    Args:
+        params: the field parameters.
+        key: a JAX PRNG key (``jax.random.key(seed)`` or ``jax.random.PRNGKey(seed)``);
+            the same key gives the same field.
+
+    Returns:
+        A periodic :class:`TurbulentField` with ``params.components`` components of
+        shape ``(nt, ny, nz)`` each: the mean power-law profile plus turbulence on ``u``,
+        turbulence only on ``v``, ``w``; advected at ``mean_speed``; ``x_start = 0``.
+
+    Jit-able; ``jax.vmap(generate_turbulence, in_axes=(None, 0))`` over a batch of keys
+    gives a batch of fields in one call.
+    """
+    nt, ny, nz, nc = params.n_steps, params.ny, params.nz, params.components
+    npts = ny * nz
+    U = eqx.error_if(params.mean_speed, ~(params.mean_speed > 0), "TurbulenceParams.mean_speed: must be > 0")
+    y, z = params.grid()
+    z = eqx.error_if(z, ~(z[0] > 0), "TurbulenceParams.height: the grid bottom must be above the ground")
+    yy, zz = jnp.meshgrid(y, z, indexing="ij")  # (ny, nz); point j = iy * nz + iz
+    pts = jnp.stack([yy.ravel(), zz.ravel()], axis=-1)
+    diff = pts[:, None, :] - pts[None, :, :]
+    r2 = jnp.sum(diff * diff, axis=-1)
+    offdiag = ~jnp.eye(npts, dtype=bool)
+    r = jnp.where(offdiag, jnp.sqrt(jnp.where(offdiag, r2, 1.0)), 0.0)  # gradient-safe at r = 0
+    lc = params.coherence_length()
+
+    freqs = params.frequencies()  # (K,)
+    df = 1.0 / (nt * params.dt)
+    amplitude = jnp.sqrt(2.0 * params.discrete_spectra() * df)  # (c, K)
+    nf = freqs.shape[0]
+    theta = jax.random.uniform(key, (nf, nc, npts), maxval=2.0 * jnp.pi)
+    phasor = jnp.exp(1j * theta)  # (K, c, N)
+
+    def at_frequency(args):
+        f, ph = args
+        coh = iec_coherence(f, r, U, lc)
+        low = jnp.linalg.cholesky(coh)
+        return jnp.einsum("jm,cm->cj", low, ph)  # (c, N)
+
+    correlated = jax.lax.map(at_frequency, (freqs, phasor), batch_size=params.frequency_batch)  # (K, c, N)
+    coeff = amplitude.T[:, :, None] * correlated  # (K, c, N)
+    nbins = nt // 2 + 1
+    spec = jnp.zeros((nbins, nc, npts), dtype=coeff.dtype)
+    spec = spec.at[1 : nf + 1].set(0.5 * nt * coeff)
+    fluct = jnp.fft.irfft(spec, n=nt, axis=0)  # (nt, c, N)
+    fluct = eqx.error_if(
+        fluct,
+        ~jnp.all(jnp.isfinite(fluct)),
+        "generate_turbulence: non-finite field (coherence matrix not positive definite?)",
+    )
+    fluct = jnp.transpose(fluct, (1, 0, 2)).reshape(nc, nt, ny, nz)
+    profile = U * (z / params.hub_height) ** params.shear_exponent  # (nz,)
+    mean = jnp.zeros((nc, 1, 1, nz)).at[0, 0, 0].set(profile)
+    return TurbulentField(
+        fluct + mean,
+        params.dt,
+        y[0],
+        params.width / (ny - 1),
+        z[0],
+        params.height / (nz - 1),
+        U,
+        reference_height=params.hub_height,
+        x_start=0.0,
+        periodic=True,
+    )
