@@ -121,8 +121,10 @@ def _loss_factor(s: _Sections, phi):
 
 def _airfoil(s: _Sections, phi):
     """True inflow angle, angle of attack and polar coefficients at mirrored angle phi."""
-    sphi, cphi = jnp.sin(phi), jnp.cos(phi)
-    true_phi = jnp.arctan2(s.sx * sphi, s.sy * cphi)
+    # unmirror: atan2(s_x sin(phi), s_y cos(phi)) without the atan2 (phi in (-pi/2, pi))
+    true_phi = jnp.where(s.sy > 0, s.sx * phi, s.sx * (jnp.pi - phi))
+    true_phi = jnp.where(true_phi > jnp.pi, true_phi - 2.0 * jnp.pi,
+                         jnp.where(true_phi <= -jnp.pi, true_phi + 2.0 * jnp.pi, true_phi))
     alpha = true_phi - s.theta
     cl, cd, _ = s.polars.coefficients(alpha)
     return true_phi, alpha, cl, cd
@@ -217,10 +219,15 @@ class InflowAngleBracket(AbstractInductionSolver):
         in_high = f[1] * f[4] <= 0
         lower = jnp.where(in_main, eps, jnp.where(in_brake, -0.25 * jnp.pi, half_pi))
         upper = jnp.where(in_main, half_pi, jnp.where(in_brake, -eps, jnp.pi - eps))
+        f_lower = jnp.where(in_main, f[0], jnp.where(in_brake, f[2], f[1]))
+        f_upper = jnp.where(in_main, f[1], jnp.where(in_brake, f[3], f[4]))
         bracketed = in_main | in_brake | in_high
         phi_geom = jnp.arctan2(s.vx, s.vy)
         lower = jnp.where(bracketed, lower, phi_geom - 1.0)
         upper = jnp.where(bracketed, upper, phi_geom + 1.0)
+        # the unbracketed fallback solves phi - phi_geom = 0
+        f_lower = jnp.where(bracketed, f_lower, -1.0)
+        f_upper = jnp.where(bracketed, f_upper, 1.0)
 
         def fn(phi, args):
             sec, ok, phi0 = args
@@ -231,7 +238,7 @@ class InflowAngleBracket(AbstractInductionSolver):
             Chandrupatla(rtol=self.rtol, atol=self.atol),
             first_point(lower, upper),
             args=(s, bracketed, phi_geom),
-            options=dict(lower=lower, upper=upper),
+            options=dict(lower=lower, upper=upper, f_lower=f_lower, f_upper=f_upper),
             max_steps=self.max_steps,
             throw=False,
             tags=frozenset({lx.diagonal_tag}),

@@ -45,6 +45,8 @@ class Chandrupatla(optx.AbstractRootFinder):
 
     Requires ``options=dict(lower=..., upper=...)``: arrays of the same shape as ``y``
     with ``fn(lower)`` and ``fn(upper)`` of opposite sign (or zero) in every component.
+    Optional ``f_lower``, ``f_upper`` in ``options``: those values, if the caller already
+    has them (saves two evaluations).
 
     Attributes:
         rtol: relative tolerance on the root.
@@ -58,8 +60,12 @@ class Chandrupatla(optx.AbstractRootFinder):
     def init(self, fn, y, args, options, f_struct, aux_struct, tags):
         lower = jnp.broadcast_to(jnp.asarray(options["lower"], f_struct.dtype), y.shape)
         upper = jnp.broadcast_to(jnp.asarray(options["upper"], f_struct.dtype), y.shape)
-        f_lower, _ = fn(lower, args)
-        f_upper, _ = fn(upper, args)
+        if "f_lower" in options:  # the caller has evaluated the bracket ends already
+            f_lower = jnp.broadcast_to(jnp.asarray(options["f_lower"], f_struct.dtype), y.shape)
+            f_upper = jnp.broadcast_to(jnp.asarray(options["f_upper"], f_struct.dtype), y.shape)
+        else:
+            f_lower, _ = fn(lower, args)
+            f_upper, _ = fn(upper, args)
         exact = (f_lower == 0) | (f_upper == 0)
         best = jnp.where(f_lower == 0, lower, jnp.where(f_upper == 0, upper, 0.5 * (lower + upper)))
         return _ChandrupatlaState(

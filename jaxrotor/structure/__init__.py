@@ -12,6 +12,7 @@ from .assembly import (
     RotorModel,
     StructureOptions,
     accelerations,
+    blade_fem_operators,
     blade_azimuths,
     build_rotor_model,
     effective_stiffness,
@@ -40,7 +41,7 @@ from .reduced import assumed_mode_model, compare_reduction, modal_basis, modal_r
 __all__ = [
     "BilinearCrack", "BladeOperators", "CampbellData", "ElementProperties", "IceAccretion",
     "ModalResult", "RotorModel", "StiffnessLoss", "StructureOptions", "accelerations",
-    "assumed_mode_model", "blade_azimuths", "blade_modes", "blade_modes_summary",
+    "assumed_mode_model", "blade_azimuths", "blade_fem_operators", "blade_modes", "blade_modes_summary",
     "build_rotor_model", "campbell", "compare_reduction", "effective_stiffness",
     "element_properties", "energies", "fem_operators", "generalized_eigh", "hermite",
     "modal_basis", "modal_reduction", "plot_campbell", "project_distributed_loads",

@@ -367,14 +367,28 @@ def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions =
         hub_inertia: kg m^2; default ``rotor.hub_inertia``.
         crack_smoothing: see :class:`RotorModel`.
     """
-    from . import faults as flt  # local import: faults builds on element properties
-
     sb = turbine.structural_blade
     if sb is None:
         raise check.InputError(f"Turbine({turbine.name!r}).structural_blade: required, got None")
-    nb = turbine.rotor.n_blades
-    base = el.element_properties(sb, turbine.rotor.hub_radius, turbine.rotor.tip_radius,
-                                 n_elements, sampling)
+    if not isinstance(n_elements, (int, np.integer)) or n_elements < 1:
+        raise check.InputError(f"build_rotor_model.n_elements: must be an integer >= 1, got {n_elements!r}")
+    if sampling not in el.SAMPLINGS:
+        raise check.InputError(f"build_rotor_model.sampling: must be one of {el.SAMPLINGS}, got {sampling!r}")
+    if not (damping is None or (isinstance(damping, str) and damping == "elastodyn")
+            or (isinstance(damping, (tuple, list)) and len(damping) == 2)):
+        raise check.InputError(f"build_rotor_model.damping: 'elastodyn', None or (alpha, beta), got {damping!r}")
+    if isinstance(damping, list):
+        damping = tuple(damping)
+    return _build_jit(sb, turbine.rotor, turbine.environment.gravity, int(n_elements), options,
+                      tuple(faults), sampling, damping, hub_inertia, float(crack_smoothing))
+
+
+def _build(sb, rotor, gravity, n_elements, options, faults, sampling, damping, hub_inertia,
+           crack_smoothing):
+    from . import faults as flt  # local import: faults builds on element properties
+
+    nb = rotor.n_blades
+    base = el.element_properties(sb, rotor.hub_radius, rotor.tip_radius, n_elements, sampling)
     props, cracks = flt.apply_faults(base, nb, faults)
     ops = []
     for j in range(nb):
@@ -396,10 +410,12 @@ def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions =
         alpha, beta = 0.0, 0.0
     ops = [with_rayleigh_damping(o, alpha, beta) for o in ops]
     blades = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *ops)
-    hub = turbine.rotor.hub_inertia if hub_inertia is None else jnp.asarray(hub_inertia, float)
-    return RotorModel(blades=blades, elements=props, hub_inertia=hub,
-                      gravity=turbine.environment.gravity, options=options, n_blades=nb,
-                      crack_smoothing=float(crack_smoothing))
+    hub = rotor.hub_inertia if hub_inertia is None else jnp.asarray(hub_inertia, float)
+    return RotorModel(blades=blades, elements=props, hub_inertia=hub, gravity=gravity,
+                      options=options, n_blades=nb, crack_smoothing=crack_smoothing)
+
+
+_build_jit = eqx.filter_jit(_build)
 
 
 # ----------------------------------------------------------------------------------------
@@ -620,3 +636,12 @@ def energies(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch):
                gravity=jnp.sum(grav))
     out["total"] = out["kinetic"] + out["strain"] + out["gravity"]
     return out
+
+
+@eqx.filter_jit
+def blade_fem_operators(blade, hub_radius, tip_radius, n_elements: int = 15,
+                        options: StructureOptions = StructureOptions(), sampling: str = "mean"):
+    """FEM operators of one intact blade straight from its stations (jit-compiled;
+    ``n_elements``, ``options`` and ``sampling`` static). No damping."""
+    return fem_operators(el.element_properties(blade, hub_radius, tip_radius, n_elements, sampling),
+                         options)

@@ -63,14 +63,23 @@ class ModalResult(eqx.Module):
 
 def generalized_eigh(k, m):
     """``K v = lambda M v`` for symmetric K and SPD M via Cholesky; ``(lambda (k,), V (k, k))``,
-    ``V^T M V = I``. Differentiable (``jnp.linalg.eigh``)."""
+    ``V^T M V = I``: ``eigh(L^-1 K L^-T)`` after a Jacobi scaling, eigenvalues refined by the
+    Rayleigh quotient. Differentiable (``jnp.linalg.eigh``; distinct eigenvalues)."""
+    # Jacobi scaling first (displacement and slope DOFs differ by the element length)
+    d = 1.0 / jnp.sqrt(jnp.diag(m))
+    m = d[:, None] * m * d[None, :]
+    k = d[:, None] * k * d[None, :]
     chol = jnp.linalg.cholesky(m)
     linv_k = jax.scipy.linalg.solve_triangular(chol, k, lower=True)
     a = jax.scipy.linalg.solve_triangular(chol, linv_k.T, lower=True)
     a = 0.5 * (a + a.T)
     lam, y = jnp.linalg.eigh(a)
     v = jax.scipy.linalg.solve_triangular(chol.T, y, lower=False)
-    return lam, v
+    # Rayleigh-quotient refinement: eigh's absolute error ~ eps * lambda_max (kHz element
+    # modes) would cost the low modes ~1e-9 relative accuracy; the quotient's error is
+    # quadratic in the eigenvector error.
+    lam = jnp.einsum("ij,ik,kj->j", v, k, v) / jnp.einsum("ij,ik,kj->j", v, m, v)
+    return lam, d[:, None] * v
 
 
 def blade_modes(ops: BladeOperators, options: StructureOptions = StructureOptions(), rotor_speed=0.0,

@@ -53,8 +53,14 @@ def modal_reduction(model: RotorModel, n_flap: int = 4, n_edge: int = 4, cutoff_
         if n < 1:
             raise check.InputError(f"modal_reduction.cutoff_hz: no mode below {cutoff_hz!r} Hz")
         bases = jnp.stack([r.shapes[:, :n] for r in res])
-    else:
-        bases = jnp.stack([modal_basis(model, j, n_flap, n_edge, rotor_speed, pitch) for j in range(nb)])
+        return _reduce(model, bases)
+    return _modal_reduction_jit(model, int(n_flap), int(n_edge), rotor_speed, pitch)
+
+
+@eqx.filter_jit
+def _modal_reduction_jit(model, n_flap, n_edge, rotor_speed, pitch):
+    bases = jnp.stack([modal_basis(model, j, n_flap, n_edge, rotor_speed, pitch)
+                       for j in range(model.n_blades)])
     return _reduce(model, bases)
 
 
@@ -78,22 +84,14 @@ def compare_reduction(model: RotorModel, n_modes_list=(1, 2, 4, 6, 8), rotor_spe
     with ``n``, ``flap_hz``, ``edge_hz``, ``tip``, ``flap_err``, ``edge_err`` (relative, NaN where
     the reduced model has fewer modes) and ``tip_err`` (relative).
     """
-    from .assembly import project_distributed_loads, tip_deflection
-
-    radii = jnp.array([model.elements.hub_radius[0], model.elements.hub_radius[0] + model.elements.length[0]])
-    p = jnp.full((2,), float(uniform_load))
-
     def summary(mdl):
-        res = blade_modes(mdl.blade(0), mdl.options, rotor_speed, pitch)
-        nf = int(np.sum(np.asarray(res.is_flap)))
-        ne = res.frequencies_hz.shape[0] - nf
-        f, e = res.first_flap_edge(n_compare)
-        f = np.where(np.arange(n_compare) < nf, np.asarray(f), np.nan)
-        e = np.where(np.arange(n_compare) < ne, np.asarray(e), np.nan)
-        forces, _ = project_distributed_loads(mdl, radii, p, 0.0 * p, pitch)
-        q0 = static_deflection(mdl, forces[0], rotor_speed, pitch)
-        q = jnp.zeros((mdl.n_blades, q0.shape[0])).at[0].set(q0)
-        tip = float(tip_deflection(mdl, q, pitch)[0][0])
+        f, e, isf, tip = _summary(mdl, rotor_speed, pitch, float(uniform_load), n_compare)
+        nf = int(np.sum(np.asarray(isf)))
+        ne = isf.shape[0] - nf
+        tip = float(tip)
+        pad = lambda a: np.pad(np.asarray(a), (0, n_compare - len(a)), constant_values=np.nan)
+        f = np.where(np.arange(n_compare) < nf, pad(f), np.nan)
+        e = np.where(np.arange(n_compare) < ne, pad(e), np.nan)
         return f, e, tip
 
     ff, fe, ft = summary(model)
@@ -104,6 +102,21 @@ def compare_reduction(model: RotorModel, n_modes_list=(1, 2, 4, 6, 8), rotor_spe
         rows.append(dict(n=int(n), flap_hz=f, edge_hz=e, tip=t, flap_err=f / ff - 1,
                          edge_err=e / fe - 1, tip_err=t / ft - 1))
     return dict(full=dict(flap_hz=ff, edge_hz=fe, tip=ft), reduced=rows)
+
+
+@eqx.filter_jit
+def _summary(mdl, rotor_speed, pitch, uniform_load, n_compare):
+    from .assembly import project_distributed_loads, tip_deflection
+
+    res = blade_modes(mdl.blade(0), mdl.options, rotor_speed, pitch)
+    f, e = res.first_flap_edge(n_compare)
+    r0 = mdl.elements.hub_radius[0]
+    radii = jnp.stack([r0, r0 + mdl.elements.length[0]])
+    p = jnp.full((2,), uniform_load)
+    forces, _ = project_distributed_loads(mdl, radii, p, 0.0 * p, pitch)
+    q0 = static_deflection(mdl, forces[0], rotor_speed, pitch)
+    q = jnp.zeros((mdl.n_blades, q0.shape[0])).at[0].set(q0)
+    return f, e, res.is_flap, tip_deflection(mdl, q, pitch)[0][0]
 
 
 def _poly_mode(coeffs, x, length):

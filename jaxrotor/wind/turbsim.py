@@ -76,7 +76,7 @@ class BtsHeader(NamedTuple):
 def _float32_decimal(x: float) -> float:
     """The shortest decimal that rounds to float32 ``x`` (``dt`` stored as float32 0.05
     reads back as 0.05, not 0.0500000007)."""
-    return float(repr(np.float32(x)))
+    return float(str(np.float32(x)))
 
 
 def _bad(path, what: str) -> check.InputError:

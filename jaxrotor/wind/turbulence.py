@@ -89,7 +89,10 @@ def iec_coherence(
     r = _f(r)
     a = _f(f) * r / _f(mean_speed)
     b = 0.12 * r / _f(coherence_length)
-    return jnp.exp(-12.0 * jnp.sqrt(a * a + b * b))
+    s2 = a * a + b * b
+    positive = s2 > 0
+    # double where: d sqrt / d s2 is infinite at r = 0, where the coherence is 1
+    return jnp.where(positive, jnp.exp(-12.0 * jnp.sqrt(jnp.where(positive, s2, 1.0))), 1.0)
 
 
 class TurbulenceParams(eqx.Module):

@@ -311,3 +311,16 @@ def test_gradients_finite_over_the_envelope(windpact):
     g = jax.jit(jax.vmap(jax.grad(thrust_and_torque, argnums=(0, 1, 2))))(w, x, p)
     for gi in g:
         assert bool(jnp.all(jnp.isfinite(gi)))
+
+
+@pytest.mark.parametrize("sx,sy", [(1, 1), (1, -1), (-1, 1), (-1, -1)])
+def test_inflow_angle_kinematics_in_every_flow_quadrant(windpact, sections, sx, sy):
+    """tan(phi) = vx (1 - a) / (vy (1 + a')) (thesis Eq. 2.25) for normal, reversed and
+    backwards-turning flow: the mirroring of the solver is consistent."""
+    r = section_radius(windpact)
+    omega = jr.units.rpm_to_rad_s(13.44)
+    s = sections(windpact, jnp.full_like(r, 8.0 * sx), sy * omega * r, jnp.radians(5.0))
+    assert bool(jnp.all(s.converged))
+    phi = jnp.arctan2(8.0 * sx * (1 - s.axial_induction), sy * omega * r * (1 + s.tangential_induction))
+    np.testing.assert_allclose(jnp.angle(jnp.exp(1j * (s.inflow_angle - phi))), 0.0, atol=1e-12)
+    assert bool(jnp.all(jnp.abs(s.inflow_angle) <= jnp.pi))

@@ -18,13 +18,15 @@ from jaxrotor.wind import (
 )
 
 
-@eqx.filter_jit
-def _u(field, t, y, z, **kw):
+@jax.jit
+def _u(field, t, y, z, x=0.0):
     """``field.velocity`` compiled once per shape (eager JAX compiles every primitive)."""
-    return field.velocity(t, y, z, **kw)
+    if isinstance(field, TurbulentField):
+        return field.velocity(t, y, z, x=x)
+    return field.velocity(t, y, z)
 
 
-@eqx.filter_jit
+@jax.jit
 def _uvw(field, t, y, z):
     return field.velocity_uvw(t, y, z)
 
@@ -68,9 +70,9 @@ def test_time_series_exact_at_nodes_and_linear_between():
 
 def test_time_series_gradients():
     ts = WindTimeSeries([0.0, 10.0], [8.0, 12.0])
-    du_dt = jax.grad(lambda t: _u(ts, t, 0.0, 84.0))(3.0)
+    du_dt = jax.jit(jax.grad(lambda t: _u(ts, t, 0.0, 84.0)))(3.0)
     np.testing.assert_allclose(du_dt, 0.4)
-    g = jax.grad(lambda s: WindTimeSeries([0.0, 10.0], s).velocity(2.5, 0.0, 84.0))(jnp.array([8.0, 12.0]))
+    g = jax.jit(jax.grad(lambda s: WindTimeSeries([0.0, 10.0], s).velocity(2.5, 0.0, 84.0)))(jnp.array([8.0, 12.0]))
     np.testing.assert_allclose(g, [0.75, 0.25])
 
 
@@ -147,6 +149,7 @@ def test_zero_exponent_is_uniform():
 
 
 def test_shear_gradient_wrt_exponent_matches_finite_differences():
+    @jax.jit
     def u(alpha, z):
         return PowerLawShear(SteadyWind(10.0), hub_height=84.0, exponent=alpha).velocity(0.0, 0.0, z)
 
@@ -176,9 +179,9 @@ def test_shear_on_time_series_uses_hub_speed():
 
 def test_shear_traced_bad_exponent_raises_at_runtime():
     f = eqx.filter_jit(lambda a: PowerLawShear(SteadyWind(10.0), 84.0, a).velocity(0.0, 0.0, 50.0))
-    assert np.isfinite(f(0.3))
+    assert np.isfinite(f(jnp.asarray(0.3)))
     with pytest.raises(eqx.EquinoxRuntimeError, match="exponent"):
-        f(1.5)
+        f(jnp.asarray(1.5))
 
 
 # --------------------------------------------------------------------------- gridded field
@@ -225,7 +228,11 @@ def test_turbulent_field_clamps_outside_grid_and_record():
 
 def test_turbulent_field_error_mode():
     f = _linear_field(outside="error")
-    ev = eqx.filter_jit(lambda fld, t, y, z: fld.velocity(t, y, z))
+    _ev = eqx.filter_jit(lambda fld, t, y, z: fld.velocity(t, y, z))
+
+    def ev(fld, t, y, z):
+        return _ev(fld, *map(jnp.asarray, (t, y, z)))
+
     assert np.isfinite(ev(f, 2.0, 20.0, 84.0))  # on the edge is inside
     with pytest.raises(eqx.EquinoxRuntimeError, match="outside the grid in y"):
         ev(f, 2.0, 25.0, 70.0)
