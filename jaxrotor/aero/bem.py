@@ -46,10 +46,11 @@ from __future__ import annotations
 import abc
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import lineax as lx
 import optimistix as optx
-from jaxtyping import Array, Bool, Float
+from jaxtyping import Array, Bool, Float, Int
 
 from ..numerics import Chandrupatla, first_point
 from ..turbine.airfoil import PolarTable
@@ -93,6 +94,7 @@ class _Sections(eqx.Module):
     sx: Float[Array, " n"]
     sy: Float[Array, " n"]
     polars: PolarTable
+    section: Int[Array, " n"]  # polar table row of each entry
     hub_radius: Float[Array, ""]
     tip_radius: Float[Array, ""]
     n_blades: int = eqx.field(static=True)
@@ -126,7 +128,7 @@ def _airfoil(s: _Sections, phi):
     true_phi = jnp.where(true_phi > jnp.pi, true_phi - 2.0 * jnp.pi,
                          jnp.where(true_phi <= -jnp.pi, true_phi + 2.0 * jnp.pi, true_phi))
     alpha = true_phi - s.theta
-    cl, cd, _ = s.polars.coefficients(alpha)
+    cl, cd, _ = s.polars.coefficients(alpha, s.section)
     return true_phi, alpha, cl, cd
 
 
@@ -196,31 +198,48 @@ class InflowAngleBracket(AbstractInductionSolver):
 
     The bracket is chosen per section as in CCBlade: (eps, pi/2] if the residual changes
     sign there (windmill and high-induction states), else [-pi/4, -eps) (propeller brake),
-    else [pi/2, pi - eps). A section with no sign change in any of them (no physical
+    else [pi/2, pi - eps). The main bracket is first narrowed by scanning it on
+    ``n_scan`` equal sub-intervals (one vectorised evaluation) and keeping the first with a
+    sign change, i.e. the root of smallest inflow angle where several exist (AeroDyn
+    searches from the low end as well; CCBlade's Brent search may land on another). A section with no sign change in any of them (no physical
     solution, e.g. no wind and no rotation) gets the geometric inflow angle with zero
     induction and ``converged = False``.
 
     Attributes:
         rtol, atol: tolerances on phi (rad).
         max_steps: iteration cap of the root finder.
+        n_scan: sub-intervals of the initial scan of the main bracket.
     """
 
     rtol: float = 4.0 * float(jnp.finfo(jnp.float64).eps)
     atol: float = 1e-13
     max_steps: int = eqx.field(static=True, default=100)
+    n_scan: int = eqx.field(static=True, default=4)
 
     def inflow_angle(self, s):
         eps = _EPS_PHI
         half_pi = 0.5 * jnp.pi
-        points = jnp.array([eps, half_pi, -0.25 * jnp.pi, -eps, jnp.pi - eps])
-        f = [_evaluate(jnp.full_like(s.vx, p), s).residual for p in points]
-        in_main = f[0] * f[1] <= 0
-        in_brake = (f[2] < 0) & (f[3] > 0)
-        in_high = f[1] * f[4] <= 0
-        lower = jnp.where(in_main, eps, jnp.where(in_brake, -0.25 * jnp.pi, half_pi))
-        upper = jnp.where(in_main, half_pi, jnp.where(in_brake, -eps, jnp.pi - eps))
-        f_lower = jnp.where(in_main, f[0], jnp.where(in_brake, f[2], f[1]))
-        f_upper = jnp.where(in_main, f[1], jnp.where(in_brake, f[3], f[4]))
+        # the main bracket (eps, pi/2] is scanned on a grid, in one vectorised evaluation,
+        # and the root finder starts from the first sub-interval with a sign change (the
+        # root of smallest inflow angle): a bracket n_scan times narrower saves iterations
+        # of the (much more expensive per evaluation) root-finding loop.
+        grid = jnp.linspace(eps, half_pi, self.n_scan + 1)
+        f_grid = jax.vmap(lambda p: _evaluate(jnp.full_like(s.vx, p), s).residual)(grid)  # (n_scan + 1, n)
+        change = f_grid[:-1] * f_grid[1:] <= 0
+        k = jnp.argmax(change, axis=0)
+        in_main = jnp.any(change, axis=0)
+        cols = jnp.arange(s.vx.shape[0])
+        lo_main, hi_main = grid[k], grid[k + 1]
+        f_lo_main, f_hi_main = f_grid[k, cols], f_grid[k + 1, cols]
+        f_half = f_grid[-1]
+        points = jnp.array([-0.25 * jnp.pi, -eps, jnp.pi - eps])
+        f2, f3, f4 = (_evaluate(jnp.full_like(s.vx, p), s).residual for p in points)
+        in_brake = (f2 < 0) & (f3 > 0)
+        in_high = f_half * f4 <= 0
+        lower = jnp.where(in_main, lo_main, jnp.where(in_brake, -0.25 * jnp.pi, half_pi))
+        upper = jnp.where(in_main, hi_main, jnp.where(in_brake, -eps, jnp.pi - eps))
+        f_lower = jnp.where(in_main, f_lo_main, jnp.where(in_brake, f2, f_half))
+        f_upper = jnp.where(in_main, f_hi_main, jnp.where(in_brake, f3, f4))
         bracketed = in_main | in_brake | in_high
         phi_geom = jnp.arctan2(s.vx, s.vy)
         lower = jnp.where(bracketed, lower, phi_geom - 1.0)
@@ -374,30 +393,43 @@ def solve_sections(
     Args:
         turbine: the turbine (aero blade, rotor radii, air density).
         vx: relative inflow normal to the rotor plane at each section (wind minus blade
-            out-of-plane velocity), m/s, shape (n,); positive downwind.
+            out-of-plane velocity), m/s, shape (n,) or (B, n) for B blades at once;
+            positive downwind.
         vy: relative inflow in the rotor plane (Omega r plus blade in-plane velocity
-            against the rotation), m/s, shape (n,); positive for normal rotation.
-        pitch: blade pitch, rad (positive to feather: lowers the angle of attack).
+            against the rotation), m/s, shape (n,) or (B, n); positive for normal rotation.
+        pitch: blade pitch, rad (positive to feather: lowers the angle of attack), scalar
+            or (B,).
         options: corrections (:class:`BEMOptions`).
         solver: :class:`InflowAngleBracket` (default) or :class:`FixedPointInduction`.
 
     Returns:
-        :class:`SectionSolution` at the radii of :func:`section_radius`.
+        :class:`SectionSolution` at the radii of :func:`section_radius`, every field of the
+        broadcast shape of ``vx`` and ``vy`` ((n,) or (B, n)).
     """
     blade, rotor = turbine.aero_blade, turbine.rotor
-    radius = section_radius(turbine)
-    vx = jnp.broadcast_to(jnp.asarray(vx, float), radius.shape)
-    vy = jnp.broadcast_to(jnp.asarray(vy, float), radius.shape)
+    radius0 = section_radius(turbine)
+    vx = jnp.asarray(vx, float)
+    vy = jnp.asarray(vy, float)
+    shape = jnp.broadcast_shapes(vx.shape, vy.shape, radius0.shape)
+    # several blades (shape (B, n)) are solved as one flat problem: one root-finding loop
+    # over all B n sections is much cheaper than a vmap of B loops
+    tile = lambda v: jnp.broadcast_to(v, shape).reshape(-1)  # noqa: E731
+    radius = tile(radius0)
+    chord = tile(blade.chord)
+    vx, vy = tile(vx), tile(vy)
+    pitch = jnp.asarray(pitch, float)
+    pitch_b = jnp.broadcast_to(pitch[..., None] if pitch.ndim else pitch, shape[:-1] + (1,)) if len(shape) > 1 else pitch
     s = _Sections(
         radius=radius,
-        chord=blade.chord,
-        theta=blade.twist + pitch,
-        solidity=rotor.n_blades * blade.chord / (2.0 * jnp.pi * radius),
+        chord=chord,
+        theta=tile(blade.twist + pitch_b),
+        solidity=rotor.n_blades * chord / (2.0 * jnp.pi * radius),
         vx=jnp.abs(vx),
         vy=jnp.abs(vy),
         sx=jnp.where(vx < 0, -1.0, 1.0),
         sy=jnp.where(vy < 0, -1.0, 1.0),
         polars=blade.polars,
+        section=tile(jnp.arange(radius0.shape[0])),
         hub_radius=rotor.hub_radius,
         tip_radius=rotor.tip_radius,
         n_blades=rotor.n_blades,
@@ -413,8 +445,8 @@ def solve_sections(
     w_tan = s.vy * (1.0 + ap)
     w = jnp.sqrt(w_axial**2 + w_tan**2)
     sphi, cphi = jnp.sin(ind.phi), jnp.cos(ind.phi)
-    q_c = 0.5 * turbine.environment.air_density * w**2 * blade.chord
-    return SectionSolution(
+    q_c = 0.5 * turbine.environment.air_density * w**2 * chord
+    out = SectionSolution(
         radius=radius,
         inflow_angle=ind.phi,
         angle_of_attack=ind.alpha,
@@ -428,3 +460,4 @@ def solve_sections(
         tangential_load=q_c * (ind.cl * sphi - ind.cd * cphi),
         converged=converged,
     )
+    return jax.tree_util.tree_map(lambda v: v.reshape(shape), out)

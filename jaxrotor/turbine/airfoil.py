@@ -124,7 +124,7 @@ class PolarTable(eqx.Module):
             names=tuple(airfoils[i].name for i in index),
         )
 
-    def coefficients(self, alpha: Float[Array, " n_sections"]):
+    def coefficients(self, alpha: Float[Array, " n"], section=None):
         """Lift, drag and moment coefficients of every section at its angle of attack.
 
         Linear interpolation, periodic in ``alpha`` (any real angle is wrapped into
@@ -132,17 +132,20 @@ class PolarTable(eqx.Module):
         table values.
 
         Args:
-            alpha: angle of attack per section, rad, shape (n_sections,).
+            alpha: angle of attack per section, rad, shape (n_sections,), or any shape
+                (n,) with ``section``.
+            section: which table row each entry of ``alpha`` uses, int (n,); default
+                ``0..n_sections-1`` (e.g. several blades flattened into one array).
 
         Returns:
-            ``(cl, cd, cm)``, each shape (n_sections,).
+            ``(cl, cd, cm)``, each shape of ``alpha``.
         """
         a = wrap_angle(alpha)
         n = self.alpha.shape[0]
         j = jnp.clip(jnp.searchsorted(self.alpha, a, side="right") - 1, 0, n - 2)
         a0 = self.alpha[j]
         t = (a - a0) / (self.alpha[j + 1] - a0)
-        rows = jnp.arange(self.cl.shape[0])
+        rows = jnp.arange(self.cl.shape[0]) if section is None else section
 
         def lerp(tab):
             return tab[rows, j] * (1.0 - t) + tab[rows, j + 1] * t

@@ -1,0 +1,77 @@
+"""One call from a turbine to a ready-to-integrate :class:`RotorSystem`."""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+
+from .. import _validate as check
+from ..aero.bem import BEMOptions, InflowAngleBracket
+from ..control.pitch import PitchSchedule
+from ..structure.assembly import StructureOptions, build_rotor_model
+from ..structure.reduced import modal_reduction
+from ..turbine.model import Turbine
+from ..wind.fields import AbstractWindField, SteadyWind
+from .rotor_system import CouplingOptions, RotorSystem, make_system
+
+STRUCTURAL_MODELS = ("reduced", "fem")
+
+
+def build_system(
+    turbine: Turbine,
+    *,
+    wind: AbstractWindField | float = 15.0,
+    pitch: PitchSchedule | float = 0.2617993877991494,
+    structural_model: str = "reduced",
+    n_elements: int = 15,
+    n_flap: int = 2,
+    n_edge: int = 1,
+    structure_options: StructureOptions = StructureOptions(),
+    coupling: CouplingOptions = CouplingOptions(),
+    bem_options: BEMOptions = BEMOptions(),
+    faults=(),
+    basis_rotor_speed: float | None = None,
+) -> RotorSystem:
+    """Build the coupled rotor-blade system.
+
+    Args:
+        turbine: the turbine (structural blade, drivetrain and controller required).
+        wind: a wind field, or a steady uniform speed (m/s). Default 15 m/s.
+        pitch: a :class:`PitchSchedule` or a fixed pitch (rad). Default 15 deg.
+        structural_model: ``"reduced"`` (default): Ritz reduction of the FEM to the first
+            ``n_flap`` flap and ``n_edge`` edge modes of each blade (2 + 1 by default, the
+            mode count of OpenFAST's ElastoDyn; see ``benchmarks/bench_simulate.py`` for the
+            accuracy against the full FEM as the count grows); ``"fem"``: all
+            ``4 n_elements`` nodal DOFs per blade (stiff: use an implicit solver).
+        n_elements: FEM elements per blade (thesis: 15).
+        structure_options: the structural switches (gravity, centrifugal stiffening,
+            rotor-elastic coupling, ...). coupling: FSI, aerodynamics, generator switches.
+        bem_options: BEM corrections. faults: blade faults (:mod:`jaxrotor.structure.faults`).
+        basis_rotor_speed: rotor speed (rad/s) at which the reduction's mode shapes are
+            computed; default the rated rotor speed. The rotor-speed dependence itself is
+            kept exactly in the reduced operators.
+    """
+    if structural_model not in STRUCTURAL_MODELS:
+        raise check.InputError(f"build_system.structural_model: must be one of {STRUCTURAL_MODELS}, got {structural_model!r}")
+    if not isinstance(wind, AbstractWindField):
+        wind = SteadyWind(wind)
+    if not isinstance(pitch, PitchSchedule):
+        pitch = PitchSchedule.constant(pitch)
+    model = build_rotor_model(turbine, n_elements, structure_options, faults=faults)
+    if structural_model == "reduced":
+        for name, n in (("n_flap", n_flap), ("n_edge", n_edge)):
+            if not isinstance(n, int) or n < 0:
+                raise check.InputError(f"build_system.{name}: must be an integer >= 0, got {n!r}")
+        if n_flap + n_edge < 1:
+            raise check.InputError("build_system: keep at least one mode (n_flap + n_edge >= 1)")
+        if basis_rotor_speed is None:
+            basis_rotor_speed = (
+                turbine.controller.rated_generator_speed / turbine.drivetrain.gearbox_ratio
+                if turbine.controller is not None and turbine.drivetrain is not None
+                else 0.0
+            )
+        model = modal_reduction(model, n_flap=n_flap, n_edge=n_edge, rotor_speed=jnp.asarray(basis_rotor_speed),
+                                pitch=pitch(0.0))
+    return make_system(
+        turbine, model, wind, pitch, coupling=coupling, bem_options=bem_options,
+        bem_solver=InflowAngleBracket(), structural_model=structural_model,
+    )

@@ -1,0 +1,141 @@
+"""Time integration of the rotor-blade system with diffrax.
+
+Solver choice (measured, see ``benchmarks/bench_simulate.py`` and MODEL_NOTES):
+
+* reduced model (default): the highest kept blade mode is a few tens of Hz, so an
+  explicit adaptive Runge-Kutta method (``diffrax.Tsit5``, PID step control) is stable
+  with steps of ~10-20 ms and the cheapest per step;
+* full FEM: element modes reach 2-3 kHz, so the system is stiff; an L-stable implicit
+  ESDIRK method (``diffrax.Kvaerno5``) takes steps set by accuracy, not stability.
+
+Any diffrax solver and tolerances can be passed instead.
+"""
+
+from __future__ import annotations
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from .. import _validate as check
+from .rotor_system import Loads, RotorSystem, evaluate, vector_field
+from .state import SystemState
+
+
+class SimulationError(RuntimeError):
+    """The time integration did not reach the end (step limit, step size collapse, ...)."""
+
+
+class Simulation(eqx.Module):
+    """A finished run: the saved states and the loads at those times.
+
+    Attributes:
+        ts: output times, s, (n,).
+        states: :class:`SystemState` with a leading time axis.
+        loads: :class:`Loads` with a leading time axis.
+        stats: diffrax statistics (``num_steps``, ``num_accepted_steps``, ...).
+        result: diffrax result code.
+    """
+
+    ts: Float[Array, " n"]
+    states: SystemState
+    loads: Loads
+    stats: dict
+    result: diffrax.RESULTS
+
+
+def default_solver(system: RotorSystem):
+    """Tsit5 for the reduced model, Kvaerno5 for the full FEM (module docstring)."""
+    return diffrax.Kvaerno5() if system.structural_model == "fem" else diffrax.Tsit5()
+
+
+def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
+    """Undeflected blades at rest relative to the rotor, turning at ``rotor_speed`` (rad/s)
+    (OpenFAST's default initial condition)."""
+    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth)
+
+
+def loads_at(system: RotorSystem, ts, states: SystemState) -> Loads:
+    """The :class:`Loads` at every saved time (one vmapped evaluation)."""
+    return jax.vmap(lambda t, y: evaluate(system, t, y)[1])(ts, states)
+
+
+def _solve(system, y0, t0, t1, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint):
+    term = diffrax.ODETerm(vector_field)
+    controller = diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=0.0, icoeff=1.0)
+    return diffrax.diffeqsolve(
+        term,
+        solver,
+        t0,
+        t1,
+        dt0,
+        y0,
+        args=system,
+        saveat=diffrax.SaveAt(ts=ts),
+        stepsize_controller=controller,
+        max_steps=max_steps,
+        throw=False,
+        progress_meter=diffrax.TextProgressMeter() if progress else diffrax.NoProgressMeter(),
+        adjoint=adjoint,
+    )
+
+
+def simulate(
+    system: RotorSystem,
+    t_final: float,
+    y0: SystemState,
+    *,
+    t0: float = 0.0,
+    dt_save: float = 0.05,
+    solver=None,
+    rtol: float = 1e-6,
+    atol: float = 1e-6,
+    dt0: float = 1e-3,
+    max_steps: int = 200_000,
+    progress: bool = False,
+    adjoint=diffrax.RecursiveCheckpointAdjoint(),
+    check_result: bool = True,
+) -> Simulation:
+    """Integrate the system from ``t0`` to ``t_final`` (s), saving every ``dt_save`` (s).
+
+    Pure and differentiable (``jax.grad`` through ``adjoint``); works under ``vmap`` over any
+    array in ``system`` or ``y0`` when ``check_result=False`` (the result code is then in
+    ``Simulation.result``).
+
+    Raises:
+        InputError: bad times.
+        SimulationError: (``check_result``) the solver stopped early, e.g. it ran out of its
+            ``max_steps`` steps.
+    """
+    for name, v in (("t_final", t_final), ("dt_save", dt_save), ("dt0", dt0)):
+        if check.is_concrete(v) and not np.isfinite(float(v)):
+            raise check.InputError(f"simulate.{name}: must be finite, got {v!r}")
+    if check.is_concrete((t0, t_final)) and not float(t_final) > float(t0):
+        raise check.InputError(f"simulate.t_final: must be > t0 = {t0!r} s, got {t_final!r}")
+    if check.is_concrete(dt_save) and not float(dt_save) > 0:
+        raise check.InputError(f"simulate.dt_save: must be > 0 s, got {dt_save!r}")
+    if not isinstance(max_steps, int) or max_steps < 1:
+        raise check.InputError(f"simulate.max_steps: must be a positive integer, got {max_steps!r}")
+    n_save = int(np.floor((float(t_final) - float(t0)) / float(dt_save) + 1e-9)) + 1
+    ts = float(t0) + float(dt_save) * jnp.arange(n_save)
+    solver = default_solver(system) if solver is None else solver
+    sol = _solve_jit(system, y0, t0, t_final, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint)
+    if check_result and check.is_concrete(sol.result._value):
+        if sol.result != diffrax.RESULTS.successful:
+            steps = int(sol.stats["num_steps"])
+            msg = diffrax.RESULTS[sol.result]
+            raise SimulationError(
+                f"simulate: the {type(solver).__name__} integration stopped early after {steps} steps "
+                f"(max_steps={max_steps}): {msg}. Raise max_steps, loosen rtol/atol, or use a "
+                "stiff solver (Kvaerno5) for the full FEM."
+            )
+    states = sol.ys
+    return Simulation(ts=ts, states=states, loads=_loads_jit(system, ts, states), stats=dict(sol.stats),
+                      result=sol.result)
+
+
+_solve_jit = eqx.filter_jit(_solve)
+_loads_jit = eqx.filter_jit(loads_at)

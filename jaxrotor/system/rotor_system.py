@@ -1,0 +1,287 @@
+r"""The coupled aeroelastic rotor-blade system (thesis ch. 3.3.4 and 4.1) and its
+right-hand side.
+
+At every evaluation, for the state (azimuth ``psi``, rotor speed ``Omega``, blade
+coordinates ``q``, ``qdot``) at time ``t``:
+
+1. wind at every blade section's rotating position: blade ``j`` at azimuth
+   ``psi_j = psi + 2 pi j / B`` puts the section at radius ``r`` at ``y = -r sin(psi_j)``,
+   ``z = z_hub + r cos(psi_j)`` (OpenFAST: azimuth 0 with blade 1 up, the rotor turning
+   clockwise seen from upwind, InflowWind's ``y`` to the left looking downwind);
+2. blade elastic velocities at the sections, out of plane ``xdot`` (downwind) and in plane
+   ``ydot`` (direction of rotation), from the shape functions (fluid-structure interaction,
+   thesis Eq. 2.26): relative inflow ``vx = U - xdot``, ``vy = Omega r + ydot``;
+3. steady BEMT per blade (:func:`jaxrotor.aero.solve_sections`) -> normal and tangential
+   loads per unit length, projected to generalized forces and rotor torque by the shape
+   functions (thesis Eq. 3.31, :func:`jaxrotor.structure.project_distributed_loads`,
+   precomputed as matrices by :func:`load_matrices`);
+4. generator torque (ServoDyn simple variable-speed law) on the high-speed shaft, referred
+   to the rotor through the gearbox ratio ``N``: ``T_lss = N T_gen``; the generator inertia
+   enters the rotor inertia as ``N^2 J_gen`` (rigid drivetrain, as in the thesis);
+5. the rotor/blade equations of motion (thesis Eq. 3.35,
+   :func:`jaxrotor.structure.accelerations`).
+
+The blade deflection does not move the sections in the wind field (small deflections).
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from .. import _validate as check
+from ..aero.bem import BEMOptions, InflowAngleBracket, section_radius, solve_sections
+from ..control.pitch import PitchSchedule
+from ..control.torque import generator_torque
+from ..structure import assembly as asm
+from ..structure.assembly import RotorModel
+from ..turbine.model import Turbine
+from ..wind.fields import AbstractWindField
+from .state import SystemState
+
+
+class CouplingOptions(eqx.Module):
+    """Switches of the aeroelastic coupling (static). The structural switches (gravity,
+    centrifugal stiffening, rotor-elastic coupling, ...) are in
+    :class:`jaxrotor.structure.StructureOptions`.
+
+    Attributes:
+        fsi: blade elastic velocities in the BEM inflow (thesis Eq. 2.26).
+        aerodynamics: aerodynamic loads on (off: a rotor spinning in vacuum).
+        generator: generator torque on (off: free-wheeling rotor).
+    """
+
+    fsi: bool = eqx.field(static=True, default=True)
+    aerodynamics: bool = eqx.field(static=True, default=True)
+    generator: bool = eqx.field(static=True, default=True)
+
+
+class RotorSystem(eqx.Module):
+    """Everything the right-hand side needs; a pytree (differentiable in every array).
+
+    Attributes:
+        turbine: aerodynamic data, drivetrain and controller.
+        structure: the structural model (full FEM or reduced), with the generator inertia
+            included in ``structure.hub_inertia``.
+        wind: the wind field.
+        pitch: the collective pitch schedule.
+        radius: BEM section radii, m, (P,).
+        shape_flap, shape_edge: flap / edge displacement at each section per unit of the
+            blade coordinates, (B, P, k).
+        load_flap, load_edge, load_torque: the load projection of thesis Eq. 3.31 as
+            matrices (it is linear in the loads): generalized forces
+            ``F = load_flap (c p_x + s p_y) + load_edge (-s p_x + c p_y)`` (``c, s`` of the
+            pitch) and blade torque ``load_torque p_y``, for loads given at the P + 2 radii
+            ``[r_hub, radius, r_tip]`` (zero at both ends), (B, k, P + 2) and (B, P + 2).
+        coupling: :class:`CouplingOptions`. bem_options, bem_solver: the steady BEMT.
+        structural_model: ``"reduced"`` or ``"fem"`` (label; picks the default ODE solver).
+    """
+
+    turbine: Turbine
+    structure: RotorModel
+    wind: AbstractWindField
+    pitch: PitchSchedule
+    radius: Float[Array, " P"]
+    shape_flap: Float[Array, "B P k"]
+    shape_edge: Float[Array, "B P k"]
+    load_flap: Float[Array, "B k P2"]
+    load_edge: Float[Array, "B k P2"]
+    load_torque: Float[Array, "B P2"]
+    coupling: CouplingOptions = eqx.field(static=True, default=CouplingOptions())
+    bem_options: BEMOptions = eqx.field(static=True, default=BEMOptions())
+    bem_solver: InflowAngleBracket = eqx.field(static=True, default=InflowAngleBracket())
+    structural_model: str = eqx.field(static=True, default="reduced")
+
+    @property
+    def n_blades(self) -> int:
+        return self.structure.n_blades
+
+    @property
+    def n_dof(self) -> int:
+        return self.structure.n_dof
+
+
+def section_shapes(structure: RotorModel, radius: Float[Array, " P"]):
+    """Flap and edge displacement at radii ``radius`` (m from the apex) per unit of each
+    blade's coordinates: two arrays (B, P, k)."""
+
+    def one(props, ops):
+        rows = asm.element_shape_at(props, radius - props.hub_radius)  # (P, 2m)
+        n = rows.shape[1]
+        return rows @ ops.basis[:n], rows @ ops.basis[n:]
+
+    return jax.vmap(one)(structure.elements, structure.blades)
+
+
+def make_system(
+    turbine: Turbine,
+    structure: RotorModel,
+    wind: AbstractWindField,
+    pitch: PitchSchedule,
+    *,
+    coupling: CouplingOptions = CouplingOptions(),
+    bem_options: BEMOptions = BEMOptions(),
+    bem_solver: InflowAngleBracket = InflowAngleBracket(),
+    structural_model: str = "reduced",
+) -> RotorSystem:
+    """Assemble a :class:`RotorSystem`; the generator inertia (``N^2 J_gen``) is added to
+    the structure's hub inertia here."""
+    if turbine.drivetrain is None:
+        raise check.InputError(f"Turbine({turbine.name!r}).drivetrain: required for a simulation, got None")
+    if coupling.generator and turbine.controller is None:
+        raise check.InputError(
+            f"Turbine({turbine.name!r}).controller: required with the generator on, got None"
+        )
+    dt = turbine.drivetrain
+    structure = eqx.tree_at(
+        lambda s: s.hub_inertia, structure, structure.hub_inertia + dt.gearbox_ratio**2 * dt.generator_inertia
+    )
+    radius = section_radius(turbine)
+    flap, edge = section_shapes(structure, radius)
+    lf, le, lt = load_matrices(structure, _with_ends(turbine, radius))
+    return RotorSystem(turbine, structure, wind, pitch, radius, flap, edge, lf, le, lt, coupling, bem_options,
+                       bem_solver, structural_model)
+
+
+def _with_ends(turbine: Turbine, radius):
+    rotor = turbine.rotor
+    return jnp.concatenate([jnp.reshape(rotor.hub_radius, (1,)), radius, jnp.reshape(rotor.tip_radius, (1,))])
+
+
+def load_matrices(structure: RotorModel, radii: Float[Array, " P"]):
+    """:func:`jaxrotor.structure.project_distributed_loads` at zero pitch as matrices (it is
+    linear in the loads): ``(load_flap (B, k, P), load_edge (B, k, P), load_torque (B, P))``
+    with ``F = load_flap p_x + load_edge p_y`` at zero pitch (see :class:`RotorSystem`)."""
+    nb, p = structure.n_blades, radii.shape[0]
+    zero = jnp.zeros((nb, p))
+
+    def project(px, py):
+        return asm.project_distributed_loads(structure, radii, px, py, 0.0)
+
+    (fx, fy), (tx, ty) = jax.jacfwd(project, argnums=(0, 1))(zero, zero)
+    # fx: (B, k, B, P) -> per-blade diagonal blocks
+    idx = jnp.arange(nb)
+    return fx[idx, :, idx, :], fy[idx, :, idx, :], ty[idx, idx, :]
+
+
+class Loads(eqx.Module):
+    """What one evaluation of the system computes besides the derivative (all SI).
+
+    Attributes:
+        pitch: rad. wind: free wind at the sections, m/s, (B, P).
+        inflow_angle, angle_of_attack, axial_induction, tangential_induction: (B, P).
+        normal_load, tangential_load: N/m, (B, P).
+        blade_torque, blade_thrust: aerodynamic torque about the rotor axis (N m) and thrust
+            (N) of each blade, (B,).
+        generator_speed: rad/s. generator_torque: high-speed shaft, N m.
+        aero_power: rate of work of the aerodynamic loads (rotor and blade motion), W.
+        generator_power_shaft: mechanical power taken by the generator, W.
+        damping_power: dissipated by structural damping, W.
+        tip_oop, tip_ip: tip deflection out of plane (downwind) and in plane (direction of
+            rotation), m, (B,).
+    """
+
+    pitch: Float[Array, ""]
+    wind: Float[Array, "B P"]
+    inflow_angle: Float[Array, "B P"]
+    angle_of_attack: Float[Array, "B P"]
+    axial_induction: Float[Array, "B P"]
+    tangential_induction: Float[Array, "B P"]
+    normal_load: Float[Array, "B P"]
+    tangential_load: Float[Array, "B P"]
+    blade_torque: Float[Array, " B"]
+    blade_thrust: Float[Array, " B"]
+    generator_speed: Float[Array, ""]
+    generator_torque: Float[Array, ""]
+    aero_power: Float[Array, ""]
+    generator_power_shaft: Float[Array, ""]
+    damping_power: Float[Array, ""]
+    tip_oop: Float[Array, " B"]
+    tip_ip: Float[Array, " B"]
+
+
+def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tuple[SystemState, Loads]:
+    """Time derivative of the state and the loads at ``(t, state)``."""
+    s = system
+    nb, p = s.n_blades, s.radius.shape[0]
+    turbine = s.turbine
+    r = s.radius
+    theta = s.pitch(t)
+    omega = state.rotor_speed
+    psi = asm.blade_azimuths(state.azimuth, nb)  # (B,)
+
+    # 1. wind at the rotating sections
+    y = -r[None, :] * jnp.sin(psi)[:, None]
+    z = turbine.rotor.hub_height + r[None, :] * jnp.cos(psi)[:, None]
+    u = s.wind.velocity(t, y, z)
+    u = eqx.error_if(u, ~jnp.all(jnp.isfinite(u)), "wind field returned a non-finite wind speed")
+
+    # 2. blade elastic velocities at the sections (FSI)
+    vx, vy = u, omega * jnp.broadcast_to(r, (nb, p))
+    if s.coupling.fsi:
+        sf, se = jnp.sin(theta), jnp.cos(theta)
+        df = jnp.einsum("bpk,bk->bp", s.shape_flap, state.qdot)
+        de = jnp.einsum("bpk,bk->bp", s.shape_edge, state.qdot)
+        vx = vx - (se * df - sf * de)
+        vy = vy + (sf * df + se * de)
+
+    # 3. aerodynamics
+    if s.coupling.aerodynamics:
+        sec = solve_sections(turbine, vx, vy, theta, options=s.bem_options, solver=s.bem_solver)
+        pn, pt = sec.normal_load, sec.tangential_load
+        phi, alpha, a_ax, a_tan = sec.inflow_angle, sec.angle_of_attack, sec.axial_induction, sec.tangential_induction
+    else:
+        pn = pt = phi = alpha = a_ax = a_tan = jnp.zeros((nb, p))
+    r_ends = _with_ends(turbine, r)
+    pad = lambda v: jnp.pad(v, ((0, 0), (1, 1)))  # noqa: E731  zero load at hub and tip radii
+    px, py = pad(pn), pad(pt)
+    c, sn = jnp.cos(theta), jnp.sin(theta)
+    forces = jnp.einsum("bkp,bp->bk", s.load_flap, c * px + sn * py) + jnp.einsum(
+        "bkp,bp->bk", s.load_edge, -sn * px + c * py
+    )
+    blade_torque = jnp.sum(s.load_torque * py, axis=-1)
+    blade_thrust = jnp.trapezoid(px, r_ends, axis=-1)
+
+    # 4. generator
+    n_gear = turbine.drivetrain.gearbox_ratio
+    w_gen = n_gear * omega
+    if s.coupling.generator:
+        t_gen = generator_torque(turbine.controller, w_gen)
+    else:
+        t_gen = jnp.zeros_like(w_gen)
+    torque_lss = n_gear * t_gen
+
+    # 5. equations of motion
+    acc_r, qdd = asm.accelerations(
+        s.structure, state.q, state.qdot, state.azimuth, omega, theta,
+        blade_forces=forces, rotor_torque=jnp.sum(blade_torque) - torque_lss,
+    )
+    aero_power = jnp.sum(blade_torque) * omega + jnp.sum(forces * state.qdot)
+    gen_power = torque_lss * omega
+    if s.structure.options.damping:
+        damp = jnp.einsum("bk,bkl,bl->", state.qdot, s.structure.blades.damping, state.qdot)
+    else:
+        damp = jnp.asarray(0.0)
+    deriv = SystemState(
+        azimuth=omega,
+        rotor_speed=acc_r,
+        q=state.qdot,
+        qdot=qdd,
+        work=aero_power - gen_power,
+        dissipation=damp,
+    )
+    oop, ip = asm.tip_deflection(s.structure, state.q, theta)
+    loads = Loads(
+        pitch=theta, wind=u, inflow_angle=phi, angle_of_attack=alpha, axial_induction=a_ax,
+        tangential_induction=a_tan, normal_load=pn, tangential_load=pt, blade_torque=blade_torque,
+        blade_thrust=blade_thrust, generator_speed=w_gen, generator_torque=t_gen, aero_power=aero_power,
+        generator_power_shaft=gen_power, damping_power=damp, tip_oop=oop, tip_ip=ip,
+    )
+    return deriv, loads
+
+
+def vector_field(t, state: SystemState, system: RotorSystem) -> SystemState:
+    """diffrax vector field: ``d state / dt``."""
+    return evaluate(system, t, state)[0]
