@@ -37,6 +37,9 @@ from .aero import (  # noqa: E402
     solve_sections,
 )
 
+from . import structure  # noqa: E402
+from .structure import StructureOptions, blade_modes_summary, build_rotor_model  # noqa: E402
+
 __version__ = "0.1.0"
 
 __all__ = [
@@ -54,13 +57,17 @@ __all__ = [
     "RotorPerformance",
     "SectionSolution",
     "StructuralBlade",
+    "StructureOptions",
     "TorqueController",
     "Turbine",
+    "blade_modes_summary",
+    "build_rotor_model",
     "cp_surface",
     "load_openfast",
     "optimum_cp",
     "rotor_performance",
     "solve_sections",
+    "structure",
     "units",
     "windpact15",
 ]

@@ -5,6 +5,9 @@ Sub-commands (``jaxrotor <command> --help`` for the flags):
 * ``bem``: steady BEM at one operating point (table or ``--json``).
 * ``cp-surface``: Cp/Ct/Cq over a TSR x pitch grid: CSV or netCDF, a PNG contour plot
   and optionally ROSCO's ``Cp_Ct_Cq.txt``.
+* ``modes``: blade flap/edge natural frequencies at a rotor speed (``--json``).
+* ``simulate``: the coupled aeroelastic time simulation (the main job): netCDF, PNG,
+  summary table or ``--json``.
 
 Angles and rotor speeds are in degrees and rpm here, at the edge; the API uses radians
 and rad/s.
@@ -163,6 +166,113 @@ def cmd_cp_surface(args) -> int:
     return 0
 
 
+def cmd_modes(args) -> int:
+    from .structure import StructureOptions, blade_modes_summary
+
+    turbine = _turbine(args)
+    opts = StructureOptions.thesis() if args.thesis else StructureOptions()
+    out = blade_modes_summary(turbine, args.rpm, pitch=np.radians(args.pitch), n_modes=args.modes,
+                              n_elements=args.elements, options=opts,
+                              sampling="midpoint" if args.thesis else "mean")
+    out["classification"] = "each mode is called flap or edge by its dominant share of modal kinetic energy"
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"{turbine.name}: blade natural frequencies at {args.rpm:g} rpm, pitch {args.pitch:g} deg "
+          f"({args.elements} elements, gravity off)")
+    for i, (f, e) in enumerate(zip(out["flap_hz"], out["edge_hz"]), 1):
+        print(f"  mode {i}: flap {f:8.4f} Hz   edge {e:8.4f} Hz")
+    print("  (mixed modes are classified by their dominant direction)")
+    return 0
+
+
+def _numbers(text: str, n: int, name: str) -> tuple:
+    try:
+        v = tuple(float(x) for x in text.split(":"))
+    except ValueError:
+        v = ()
+    if len(v) != n:
+        raise SystemExit(f"jaxrotor: --{name} needs {n} numbers separated by ':', got {text!r}")
+    return v
+
+
+def _case_from_args(args):
+    import dataclasses
+
+    from .system.case import Case, read_case
+
+    case = read_case(args.case) if args.case else Case()
+    over = {}
+    for flag, field in (("wind", "wind"), ("pitch", "pitch"), ("rpm", "rpm"), ("tmax", "t_final"),
+                        ("dt_save", "dt_save"), ("model", "structural_model"), ("n_elements", "n_elements"),
+                        ("n_flap", "n_flap"), ("n_edge", "n_edge"), ("solver", "solver"), ("rtol", "rtol"),
+                        ("atol", "atol"), ("max_steps", "max_steps"), ("shear", "shear_exponent"), ("bts", "bts"),
+                        ("turbulence_seed", "turbulence_seed"), ("ti", "turbulence_intensity"), ("out", "output")):
+        v = getattr(args, flag)
+        if v is not None:
+            over[field] = v
+    if args.wind_step:
+        over["wind_step"] = _numbers(args.wind_step, 3, "wind-step")
+    if args.wind_ramp:
+        over["wind_ramp"] = _numbers(args.wind_ramp, 4, "wind-ramp")
+    if args.pitch_step:
+        over["pitch_step"] = _numbers(args.pitch_step, 3, "pitch-step")
+    for flag, field in (("no_gravity", "gravity"), ("no_centrifugal", "centrifugal_stiffening"),
+                        ("no_coupling", "rotor_coupling"), ("no_fsi", "fsi")):
+        if getattr(args, flag):
+            over[field] = False
+    faults = list(case.faults)
+    for text in args.ice or []:
+        b, e, f = _numbers(text, 3, "ice")
+        faults.append({"kind": "ice", "blade": int(b), "element": int(e), "factor": f})
+    over["faults"] = tuple(faults)
+    return dataclasses.replace(case, **over).validate()
+
+
+def cmd_simulate(args) -> int:
+    import jax
+
+    from .system import simulate, summary, to_dataset, write_netcdf
+    from .system.case import system_from_case
+    from .plots import plot_simulation
+
+    case = _case_from_args(args)
+    turbine = _turbine(args)
+    t_start = time.perf_counter()
+    system, y0, solver = system_from_case(case, turbine)
+    if not args.json:
+        print(f"{turbine.name}: {case.t_final:g} s, {case.structural_model} structure "
+              f"({system.n_dof} DOF per blade), wind {case.wind:g} m/s, pitch {case.pitch:g} deg")
+    sim = simulate(system, case.t_final, y0, dt_save=case.dt_save, solver=solver, rtol=case.rtol, atol=case.atol,
+                   max_steps=case.max_steps, progress=not args.json and not args.no_progress)
+    jax.block_until_ready(sim.states.rotor_speed)
+    wall = time.perf_counter() - t_start
+    ds = to_dataset(system, sim, attrs={k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))})
+    out = Path(case.output)
+    nc = write_netcdf(ds, out.with_suffix(".nc"))
+    png = None if args.no_plot else plot_simulation(ds, out.with_suffix(".png"), title=f"{turbine.name}")
+    stats = summary(ds, window_s=min(30.0, case.t_final / 2))
+    stats.update({"wall_s": wall, "num_steps": int(sim.stats["num_steps"]), "output": str(nc),
+                  "plot": str(png) if png else None})
+    if args.json:
+        print(json.dumps(stats))
+        return 0
+    print(f"\n  statistics over the last {min(30.0, case.t_final / 2):g} s (blade 1 deflections):")
+    rows = [("rotor speed mean", stats["rotor_speed_rpm_mean"], "rpm"),
+            ("OoP tip deflection mean", stats["oop_tip_defl_m_mean"], "m"),
+            ("OoP tip deflection p2p", stats["oop_tip_defl_m_p2p"], "m"),
+            ("IP tip deflection mean", stats["ip_tip_defl_m_mean"], "m"),
+            ("IP tip deflection p2p", stats["ip_tip_defl_m_p2p"], "m"),
+            ("rotor torque mean", stats["rot_torque_Nm_mean"] / 1e3, "kN m"),
+            ("rotor thrust mean", stats["rot_thrust_N_mean"] / 1e3, "kN"),
+            ("generator power mean", stats["gen_power_W_mean"] / 1e3, "kW")]
+    for name, value, unit in rows:
+        print(f"  {name:<26}{value:>12.5g}  {unit}")
+    print(f"  wall time {wall:.1f} s (incl. compile), {stats['num_steps']} solver steps")
+    print(f"  wrote {nc}" + (f" and {png}" if png else ""))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="jaxrotor", description="Differentiable aeroelastic rotor-blade solver (JAX)")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -186,6 +296,52 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rosco", action="store_true", help="also write ROSCO's Cp_Ct_Cq.txt next to the output")
     p.add_argument("--no-refine", action="store_true", help="report the best grid point without gradient refinement")
     p.set_defaults(func=cmd_cp_surface)
+
+    p = sub.add_parser("modes", help="blade natural frequencies (flap, edge) at a rotor speed")
+    _add_turbine_flags(p)
+    p.add_argument("--rpm", type=float, default=20.3, help="rotor speed, rpm (default 20.3)")
+    p.add_argument("--pitch", type=float, default=0.0, help="blade pitch, deg (default 0)")
+    p.add_argument("--modes", type=int, default=3, help="flap and edge modes to print (default 3)")
+    p.add_argument("--elements", type=int, default=15, help="finite elements per blade (default 15)")
+    p.add_argument("--thesis", action="store_true", help="thesis model: midpoint properties, no in-plane softening")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_modes)
+
+    p = sub.add_parser("simulate", help="coupled aeroelastic time simulation (the main job)")
+    p.add_argument("--fst", help="OpenFAST .fst deck to load instead of the bundled WindPACT 1.5 MW")
+    p.add_argument("--polars", choices=("linear", "ccblade"), default="linear", help="polar interpolation")
+    p.add_argument("--case", help="TOML case file (flags override it)")
+    p.add_argument("--wind", type=float, help="steady wind speed, m/s (default 15)")
+    p.add_argument("--pitch", type=float, help="blade pitch, deg (default 15)")
+    p.add_argument("--rpm", type=float, help="initial rotor speed, rpm (default 10)")
+    p.add_argument("--tmax", type=float, help="simulated time, s (default 150)")
+    p.add_argument("--dt-save", type=float, help="output interval, s (default 0.05)")
+    p.add_argument("--model", choices=("reduced", "fem"), help="structural model (default reduced)")
+    p.add_argument("--n-elements", type=int, help="FEM elements per blade (default 15)")
+    p.add_argument("--n-flap", type=int, help="flap modes per blade, reduced model (default 2)")
+    p.add_argument("--n-edge", type=int, help="edge modes per blade, reduced model (default 1)")
+    p.add_argument("--solver", choices=("auto", "tsit5", "dopri5", "dopri8", "kvaerno5"),
+                   help="ODE solver (default auto: Tsit5 reduced, Kvaerno5 FEM)")
+    p.add_argument("--rtol", type=float, help="relative tolerance (default 1e-5)")
+    p.add_argument("--atol", type=float, help="absolute tolerance (default 1e-6)")
+    p.add_argument("--max-steps", type=int, help="solver step limit (default 400000)")
+    p.add_argument("--shear", type=float, help="power-law shear exponent 0..1 (default 0)")
+    p.add_argument("--wind-step", help="wind step t:before:after (s, m/s, m/s)")
+    p.add_argument("--wind-ramp", help="wind ramp t0:t1:before:after")
+    p.add_argument("--pitch-step", help="pitch step t:before:after (s, deg, deg)")
+    p.add_argument("--bts", help="TurbSim .bts full-field wind file")
+    p.add_argument("--turbulence-seed", type=int, help="built-in Kaimal/IEC turbulence with this seed")
+    p.add_argument("--ti", type=float, help="turbulence intensity for --turbulence-seed (default IEC class A)")
+    p.add_argument("--ice", action="append", help="ice: blade:element:mass_factor (1-based), repeatable")
+    p.add_argument("--no-gravity", action="store_true", help="switch gravity off")
+    p.add_argument("--no-centrifugal", action="store_true", help="switch centrifugal stiffening off")
+    p.add_argument("--no-coupling", action="store_true", help="switch the rotor-elastic coupling terms off")
+    p.add_argument("--no-fsi", action="store_true", help="leave the blade velocities out of the inflow")
+    p.add_argument("--out", help="output path stem (default out/simulate)")
+    p.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print one JSON summary object")
+    p.set_defaults(func=cmd_simulate)
     return parser
 
 

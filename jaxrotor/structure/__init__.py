@@ -33,6 +33,7 @@ from .modal import (
     blade_modes_summary,
     campbell,
     generalized_eigh,
+    modal_damping_ratios,
     plot_campbell,
     rotor_blade_modes,
 )
@@ -44,7 +45,7 @@ __all__ = [
     "assumed_mode_model", "blade_azimuths", "blade_fem_operators", "blade_modes", "blade_modes_summary",
     "build_rotor_model", "campbell", "compare_reduction", "effective_stiffness",
     "element_properties", "energies", "fem_operators", "generalized_eigh", "hermite",
-    "modal_basis", "modal_reduction", "plot_campbell", "project_distributed_loads",
+    "modal_basis", "modal_damping_ratios", "modal_reduction", "plot_campbell", "project_distributed_loads",
     "rayleigh_coefficients", "rotor_blade_modes", "rotor_dynamics", "static_deflection",
     "tip_deflection", "with_rayleigh_damping",
 ]

@@ -11,6 +11,10 @@ horizontal, so its ``sin phi``/``cos phi`` are swapped with ours). Gravity in th
 ``g_z = -g cos(phi_j)``, ``g_y = +g sin(phi_j)``, no out-of-plane part (no tilt, as in the
 thesis; the OpenFAST deck's -5 deg tilt is ignored).
 
+For a rotor turning clockwise seen from upwind (OpenFAST), this frame is the mirror image of
+OpenFAST's right-handed hub frame: OpenFAST's ``IPDefl`` is minus our in-plane deflection.
+Only physical directions enter the equations, so nothing else changes.
+
 Blade DOFs ``q = [q_f, q_e]`` are nodal (displacement, slope) pairs of the flapwise and
 edgewise deflections in the *pitched, untwisted* blade frame (thesis ``u^g``, frame b): at
 pitch ``theta`` (positive towards feather) the flap direction is ``cos(theta) x + sin(theta) y``
@@ -45,9 +49,11 @@ kinematics ``v = d(u)/dt + omega x R``:
   to T: the in-plane (lead-lag) centrifugal softening ``-Omega^2 M_yy`` (switch
   ``inplane_softening``; ``False`` reproduces the thesis, whose edge terms equal the flap
   terms);
-* the thesis puts the twist angle into the rotor-coupling factors (``sin(theta) cos(theta_t)
-  - cos(theta) sin(theta_t)``); with DOFs in frame b, consistent kinematics give pitch only,
-  and twist enters through the stiffness coupling;
+* the thesis puts the twist angle into the rotor-coupling and gravity factors
+  (``sin(theta) cos(theta_t) - cos(theta) sin(theta_t)``, Eqs. 3.26, 3.29) while its stiffness
+  (Eq. 3.15) treats the DOFs as frame-b deflections; with DOFs in frame b, consistent
+  kinematics give pitch only (default). ``StructureOptions.coupling_twist_sign = -1``
+  reproduces the thesis' factors;
 * the centrifugal term is kinetic (it depends on Omega = d(azimuth)/dt), which is what makes
   the thesis' ``M_rr = J_h + A - q^T B q`` and ``N_r = -2 Omega q^T B qd`` (Eq. 3.30); we derive
   both from T, so the equations conserve ``T + V`` exactly;
@@ -89,6 +95,12 @@ class StructureOptions(eqx.Module):
         rotor_coupling: rotor-elastic coupling: the mass coupling ``b``, the deflection-dependent
             rotor inertia and the nonlinear terms of Eq. 3.30 (thesis: off for FAST comparisons).
         damping: Rayleigh damping (Eq. 3.35).
+        coupling_twist_sign: 0 (default): the in-plane projection of the DOFs in the rotor
+            coupling and gravity-load vectors uses the pitch only (consistent kinematics for
+            DOFs in the pitched frame). -1: the thesis' Eqs. 3.26/3.29 as extracted, angle
+            ``pitch - twist`` (``sin(theta) cos(theta_t) - cos(theta) sin(theta_t)``); +1: angle
+            ``pitch + twist``. ``M_yy`` always uses the pitch only. Any choice keeps the
+            equations Lagrangian (energy-consistent).
     """
 
     twist_coupling: bool = eqx.field(static=True, default=True)
@@ -98,11 +110,14 @@ class StructureOptions(eqx.Module):
     gravity_stiffness: bool = eqx.field(static=True, default=True)
     rotor_coupling: bool = eqx.field(static=True, default=True)
     damping: bool = eqx.field(static=True, default=True)
+    coupling_twist_sign: int = eqx.field(static=True, default=0)
 
     @classmethod
     def thesis(cls, **kw):
-        """The thesis' model: no in-plane softening (its Eq. 3.12)."""
-        return cls(inplane_softening=False, **kw)
+        """The thesis' model: no in-plane softening (its Eq. 3.12) and the twist in the
+        coupling and gravity projections (its Eqs. 3.26, 3.29)."""
+        kw = {"inplane_softening": False, "coupling_twist_sign": -1, **kw}
+        return cls(**kw)
 
 
 class BladeOperators(eqx.Module):
@@ -117,8 +132,10 @@ class BladeOperators(eqx.Module):
         stiffness: elastic K (k, k) (twist-coupled when the switch is on).
         centrifugal: Kc (k, k), per (rad/s)^2. gravity_geometric: Km (k, k), per m/s^2.
         damping: Rayleigh C (k, k).
-        coupling_f, coupling_e: ``int rho r N`` on the flap / edge DOFs (k,), kg m.
-        weight_f, weight_e: ``int rho N`` on the flap / edge DOFs (k,), kg.
+        coupling_f, coupling_e: the ``sin(pitch)`` and ``cos(pitch)`` parts of the coupling
+            vector ``b`` (k,), kg m; with ``coupling_twist_sign = 0``, ``int rho r N`` on the flap
+            and on the edge DOFs.
+        weight_f, weight_e: the same for the in-plane weight vector ``e_y`` (``int rho N``), kg.
         tip_f, tip_e: tip flap / edge displacement per unit q (k,).
         crack_stiffness: stiffness change of an open crack (k, k); crack_curvature: the map
             from q to the cracked element's mean principal flap curvature (k,), 1/m.
@@ -240,6 +257,13 @@ class RotorModel(eqx.Module):
         """Generalized coordinates per blade."""
         return self.blades.mass.shape[-1]
 
+    def with_options(self, options: StructureOptions) -> "RotorModel":
+        """The same operators with other switches (twist coupling is built into the stiffness:
+        rebuild the model to change it)."""
+        import dataclasses
+
+        return dataclasses.replace(self, options=options)
+
     def blade(self, j: int) -> BladeOperators:
         """The operators of blade ``j`` (0-based)."""
         return jax.tree_util.tree_map(lambda a: a[j], self.blades)
@@ -286,9 +310,20 @@ def fem_operators(props: el.ElementProperties, options: StructureOptions = Struc
         k_fe = jnp.zeros_like(k_ff)
     kc1 = asm(el.element_geometric(props, el.outboard_integral(props, 1)))
     km1 = asm(el.element_geometric(props, el.outboard_integral(props, 0)))
-    e0 = asm(el.element_weighted_shape(props, 0))
-    e1 = asm(el.element_weighted_shape(props, 1))
     z = jnp.zeros((n,))
+    sgn = options.coupling_twist_sign
+    if sgn not in (-1, 0, 1):
+        raise check.InputError(f"StructureOptions.coupling_twist_sign: must be -1, 0 or 1, got {sgn!r}")
+    if sgn == 0:
+        vecs = {p: (jnp.concatenate([asm(el.element_weighted_shape(props, p)), z]),
+                    jnp.concatenate([z, asm(el.element_weighted_shape(props, p))])) for p in (0, 1)}
+    else:
+        # in-plane part of the DOFs at angle pitch + sgn * twist(x):
+        # sin(th + a) N_f + cos(th + a) N_e = sin(th) (cos a N_f - sin a N_e) + cos(th) (sin a N_f + cos a N_e)
+        a = sgn * props.at("twist", xi)
+        ws = lambda p, w: asm(el.element_weighted_shape(props, p, w))
+        vecs = {p: (jnp.concatenate([ws(p, jnp.cos(a)), -ws(p, jnp.sin(a))]),
+                    jnp.concatenate([ws(p, jnp.sin(a)), ws(p, jnp.cos(a))])) for p in (0, 1)}
     zz = jnp.zeros((n, n))
     tip = jnp.zeros((n,)).at[n - 2].set(1.0)
 
@@ -320,10 +355,10 @@ def fem_operators(props: el.ElementProperties, options: StructureOptions = Struc
         centrifugal=_two_direction(kc1, kc1),
         gravity_geometric=_two_direction(km1, km1),
         damping=jnp.zeros((2 * n, 2 * n)),
-        coupling_f=jnp.concatenate([e1, z]),
-        coupling_e=jnp.concatenate([z, e1]),
-        weight_f=jnp.concatenate([e0, z]),
-        weight_e=jnp.concatenate([z, e0]),
+        coupling_f=vecs[1][0],
+        coupling_e=vecs[1][1],
+        weight_f=vecs[0][0],
+        weight_e=vecs[0][1],
         tip_f=jnp.concatenate([tip, z]),
         tip_e=jnp.concatenate([z, tip]),
         crack_stiffness=crack_k,
@@ -390,10 +425,14 @@ def _build(sb, rotor, gravity, n_elements, options, faults, sampling, damping, h
     nb = rotor.n_blades
     base = el.element_properties(sb, rotor.hub_radius, rotor.tip_radius, n_elements, sampling)
     props, cracks = flt.apply_faults(base, nb, faults)
-    ops = []
-    for j in range(nb):
-        pj = jax.tree_util.tree_map(lambda a: a[j], props)
-        ops.append(fem_operators(pj, options, cracks.get(j)))
+    if cracks:  # one vmapped build; uncracked blades get a zero-size crack
+        none = (0, 0.0, 1)
+        e_idx = jnp.array([int(cracks.get(j, none)[0]) for j in range(nb)])
+        frac = jnp.stack([jnp.asarray(cracks.get(j, none)[1], float) for j in range(nb)])
+        side = jnp.array([float(cracks.get(j, none)[2]) for j in range(nb)])
+        blades = jax.vmap(lambda p, e, f, s: fem_operators(p, options, (e, f, s)))(props, e_idx, frac, side)
+    else:
+        blades = jax.vmap(lambda p: fem_operators(p, options))(props)
     if damping == "elastodyn":
         from .modal import blade_modes
 
@@ -408,8 +447,7 @@ def _build(sb, rotor, gravity, n_elements, options, faults, sampling, damping, h
         alpha, beta = damping
     if not options.damping:
         alpha, beta = 0.0, 0.0
-    ops = [with_rayleigh_damping(o, alpha, beta) for o in ops]
-    blades = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *ops)
+    blades = jax.vmap(lambda o: with_rayleigh_damping(o, alpha, beta))(blades)
     hub = rotor.hub_inertia if hub_inertia is None else jnp.asarray(hub_inertia, float)
     return RotorModel(blades=blades, elements=props, hub_inertia=hub, gravity=gravity,
                       options=options, n_blades=nb, crack_smoothing=crack_smoothing)
@@ -567,6 +605,11 @@ def project_distributed_loads(model: RotorModel, radii, out_of_plane, in_plane, 
     """
     nb = model.n_blades
     radii = jnp.asarray(radii, float)
+    if check.is_concrete(radii):
+        check.increasing("project_distributed_loads", "radii", radii)
+    else:
+        radii = eqx.error_if(radii, jnp.any(jnp.diff(radii) <= 0),
+                             "project_distributed_loads.radii: must be strictly increasing")
     px = jnp.broadcast_to(jnp.asarray(out_of_plane, float), (nb, radii.shape[0]))
     py = jnp.broadcast_to(jnp.asarray(in_plane, float), (nb, radii.shape[0]))
     th = _per_blade(pitch, nb)

@@ -27,7 +27,11 @@ Element properties are linear within an element: ``value(xi) = a + (b - a) xi``;
   station interpolation (computed exactly). The thesis assumes constant properties per
   element (Sec. 3.3.2); the mean conserves the blade mass of the station data exactly
   (the trapezoid integral), which a midpoint sample does not (the heavy root station).
-* ``"midpoint"``: constant per element, the station interpolation at the element midpoint.
+* ``"midpoint"``: constant per element, the station interpolation at the element midpoint;
+  this reproduces the MODEL_NOTES probe (WindPACT, 15 elements, non-rotating, no twist: flap
+  1.213/3.593/7.833 Hz, edge 1.833/6.195/14.30 Hz) but loses 10 % of the WindPACT blade mass
+  (3913 kg vs 4356 kg) and its frequencies sit 1.4-3 % below the converged values (the
+  ``"mean"`` 15-element model is within +0.3 % (flap) and +1.6 % (edge) of them).
 * ``"linear"``: the station interpolation at both element ends, linear in between.
 """
 
@@ -187,11 +191,14 @@ def element_geometric(props: ElementProperties, axial_force):
     return l * jnp.einsum("k,mk,ki,kj->mij", GAUSS_W, axial_force, dn, dn)
 
 
-def element_weighted_shape(props: ElementProperties, weight_power: int = 0):
-    """``int_0^l rho(x) r(x)^p N(x) dx`` with ``r = hub_radius + x`` the distance from the rotor
-    apex, p = 0 (weight vector, Eq. 3.29) or 1 (thesis ``E``, rotor coupling, Eq. 3.30); (m, 4)."""
+def element_weighted_shape(props: ElementProperties, weight_power: int = 0, weight=None):
+    """``int_0^l rho(x) r(x)^p w(x) N(x) dx`` with ``r = hub_radius + x`` the distance from the
+    rotor apex, p = 0 (weight vector, Eq. 3.29) or 1 (thesis ``E``, rotor coupling, Eq. 3.30),
+    and an optional extra weight ``w`` at the Gauss points (m, K); (m, 4)."""
     (n, _, _), l = _shape_at_gauss(props)
     rho = props.at("mass_density", GAUSS_XI)
+    if weight is not None:
+        rho = rho * weight
     r = props.hub_radius + (jnp.arange(props.n_elements)[:, None] + GAUSS_XI[None, :]) * l
     return l * jnp.einsum("k,mk,ki->mi", GAUSS_W, rho * r**weight_power, n)
 

@@ -80,8 +80,8 @@ class StiffnessLoss(eqx.Module):
 
     def apply(self, p: ElementProperties) -> ElementProperties:
         els = jnp.asarray(_idx("StiffnessLoss", self.elements, p.n_elements))
-        ef = p.flap_stiffness.at[els].multiply(1.0 - self.flap_fraction)
-        ee = p.edge_stiffness.at[els].multiply(1.0 - self.edge_fraction)
+        ef = p.flap_stiffness.at[els].set(p.flap_stiffness[els] * (1.0 - self.flap_fraction))
+        ee = p.edge_stiffness.at[els].set(p.edge_stiffness[els] * (1.0 - self.edge_fraction))
         return eqx.tree_at(lambda q: (q.flap_stiffness, q.edge_stiffness), p, (ef, ee))
 
 

@@ -104,15 +104,10 @@ def blade_modes(ops: BladeOperators, options: StructureOptions = StructureOption
 
 
 def _with_gravity(options: StructureOptions, gravity: bool) -> StructureOptions:
-    return StructureOptions(
-        twist_coupling=options.twist_coupling,
-        centrifugal_stiffening=options.centrifugal_stiffening,
-        inplane_softening=options.inplane_softening,
-        gravity=bool(gravity) and options.gravity,
-        gravity_stiffness=bool(gravity) and options.gravity_stiffness,
-        rotor_coupling=options.rotor_coupling,
-        damping=options.damping,
-    )
+    import dataclasses
+
+    return dataclasses.replace(options, gravity=bool(gravity) and options.gravity,
+                               gravity_stiffness=bool(gravity) and options.gravity_stiffness)
 
 
 def rotor_blade_modes(model: RotorModel, rotor_speed=0.0, pitch=0.0, blade: int = 0, azimuth=0.0,
@@ -183,6 +178,11 @@ def plot_campbell(data: CampbellData, path, harmonics=(1, 3, 6), title="Campbell
     return path
 
 
+@eqx.filter_jit
+def _summary_modes(model, rotor_speed, pitch, n_modes):
+    return rotor_blade_modes(model, rotor_speed, pitch).first_flap_edge(n_modes)
+
+
 def blade_modes_summary(turbine, rpm, pitch=0.0, n_modes: int = 3, n_elements: int = 15,
                         options: StructureOptions = StructureOptions(), sampling: str = "mean") -> dict:
     """First flap and edge natural frequencies of the turbine's blade at ``rpm`` and ``pitch``
@@ -191,12 +191,18 @@ def blade_modes_summary(turbine, rpm, pitch=0.0, n_modes: int = 3, n_elements: i
     from .assembly import build_rotor_model
 
     model = build_rotor_model(turbine, n_elements, options, sampling=sampling, damping=None)
-    res = rotor_blade_modes(model, float(rpm) * np.pi / 30.0, pitch)
-    f, e = res.first_flap_edge(n_modes)
+    f, e = _summary_modes(model, jnp.asarray(float(rpm) * np.pi / 30.0), jnp.asarray(pitch, float), n_modes)
     return {
         "rpm": float(rpm),
-        "pitch_deg": float(np.degrees(pitch)),
+        "pitch_deg": round(float(np.degrees(pitch)), 10),
         "n_elements": int(n_elements),
         "flap_hz": [float(x) for x in np.asarray(f)],
         "edge_hz": [float(x) for x in np.asarray(e)],
     }
+
+
+def modal_damping_ratios(ops: BladeOperators, result: ModalResult):
+    """Damping ratio of each mode, ``v^T C v / (2 omega)`` for mass-normalised ``v`` (the
+    Rayleigh C of the operators; exact for Rayleigh damping at Omega = 0), (k,)."""
+    omega = 2 * jnp.pi * result.frequencies_hz
+    return jnp.einsum("ij,ik,kj->j", result.shapes, ops.damping, result.shapes) / (2 * omega)

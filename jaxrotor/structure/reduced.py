@@ -18,7 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import _validate as check
-from .assembly import RotorModel, effective_stiffness, fem_operators
+from .assembly import RotorModel, effective_stiffness
 from .modal import _with_gravity, blade_modes
 
 
@@ -47,21 +47,26 @@ def modal_reduction(model: RotorModel, n_flap: int = 4, n_edge: int = 4, cutoff_
     """
     nb = model.n_blades
     if cutoff_hz is not None:
-        res = [blade_modes(model.blade(j), model.options, rotor_speed, pitch) for j in range(nb)]
-        counts = [int(np.sum(np.asarray(r.frequencies_hz) < cutoff_hz)) for r in res]
-        n = max(counts)
+        res = _all_blade_modes(model, jnp.asarray(rotor_speed, float), jnp.asarray(pitch, float))
+        n = int(np.max(np.sum(np.asarray(res.frequencies_hz) < cutoff_hz, axis=-1)))
         if n < 1:
             raise check.InputError(f"modal_reduction.cutoff_hz: no mode below {cutoff_hz!r} Hz")
-        bases = jnp.stack([r.shapes[:, :n] for r in res])
-        return _reduce(model, bases)
+        return _reduce(model, res.shapes[:, :, :n])
     return _modal_reduction_jit(model, int(n_flap), int(n_edge), rotor_speed, pitch)
 
 
 @eqx.filter_jit
+def _all_blade_modes(model, rotor_speed, pitch):
+    return jax.vmap(lambda o: blade_modes(o, model.options, rotor_speed, pitch))(model.blades)
+
+
+@eqx.filter_jit
 def _modal_reduction_jit(model, n_flap, n_edge, rotor_speed, pitch):
-    bases = jnp.stack([modal_basis(model, j, n_flap, n_edge, rotor_speed, pitch)
-                       for j in range(model.n_blades)])
-    return _reduce(model, bases)
+    def basis(ops):
+        res = blade_modes(ops, model.options, rotor_speed, pitch)
+        return res.shapes[:, res.mode_indices(n_flap, n_edge)]
+
+    return _reduce(model, jax.vmap(basis)(model.blades))
 
 
 def static_deflection(model: RotorModel, forces, rotor_speed=0.0, pitch=0.0, blade: int = 0):
@@ -139,10 +144,16 @@ def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1")) 
     centrifugal terms are the same as the FEM's). Default: one flap and one edge mode per
     blade (two modes), the model the thesis linearises for its observer (ch. 5).
     """
-    coeff = {"flap1": blade_data.flap_mode_1, "flap2": blade_data.flap_mode_2, "edge1": blade_data.edge_mode_1}
+    modes = tuple(modes)
     for m in modes:
-        if m not in coeff:
-            raise check.InputError(f"assumed_mode_model.modes: unknown mode {m!r}, use {tuple(coeff)}")
+        if m not in ("flap1", "flap2", "edge1"):
+            raise check.InputError(f"assumed_mode_model.modes: unknown mode {m!r}, use ('flap1', 'flap2', 'edge1')")
+    return _assumed_mode_jit(model, blade_data, modes)
+
+
+@eqx.filter_jit
+def _assumed_mode_jit(model, blade_data, modes):
+    coeff = {"flap1": blade_data.flap_mode_1, "flap2": blade_data.flap_mode_2, "edge1": blade_data.edge_mode_1}
     p = model.elements
     length = p.length[0]
     x = jnp.linspace(0.0, 1.0, p.n_elements + 1)[1:] * length

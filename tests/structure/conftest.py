@@ -1,13 +1,10 @@
 """Module-scope fixtures for the structure tests: models and compiled functions built once."""
 
 import equinox as eqx
-import jax.numpy as jnp
-import numpy as np
 import pytest
 
 import jaxrotor as jr
 from jaxrotor import structure as S
-from jaxrotor.structure import elements as E
 
 
 def uniform_blade(length=10.0, mass_density=5.0, stiffness=1.0e4, edge_stiffness=None):
@@ -47,4 +44,16 @@ def wp_model(windpact):
 @pytest.fixture(scope="session")
 def wp_thesis(windpact):
     """WindPACT FEM as the thesis/probe: midpoint sampling, no in-plane softening."""
-    return S.build_rotor_model(windpact, 15, S.StructureOptions.thesis(), sampling="midpoint")
+    return S.build_rotor_model(windpact, 15, S.StructureOptions.thesis(), sampling="midpoint", damping=None)
+
+
+@pytest.fixture(scope="session")
+def dyn_fn():
+    """``rotor_dynamics`` compiled once per model structure."""
+    return eqx.filter_jit(S.rotor_dynamics)
+
+
+@pytest.fixture(scope="session")
+def small(windpact):
+    """WindPACT, 4 elements, every term on (incl. damping), blade 1 iced on element 2 (x3)."""
+    return S.build_rotor_model(windpact, 4, faults=(S.IceAccretion(1, (2,), 3.0),))

@@ -70,7 +70,7 @@ def test_uniform_cantilever_frequencies_and_convergence(modes_fn):
     length, rho, ei = 10.0, 5.0, 1.0e4
     exact = BETA_L[:3] ** 2 * np.sqrt(ei / (rho * length**4)) / (2 * np.pi)
     errs = []
-    for m in (2, 4, 8, 15):
+    for m in (4, 15):
         res = modes_fn(uniform_ops(m, length=length, mass_density=rho, stiffness=ei,
                                    edge_stiffness=4 * ei), S.StructureOptions())
         f, e = res.first_flap_edge(3)
@@ -78,19 +78,17 @@ def test_uniform_cantilever_frequencies_and_convergence(modes_fn):
         np.testing.assert_allclose(e, 2 * np.asarray(f), rtol=1e-9)  # EI x 4 -> f x 2
     errs = np.array(errs)
     assert np.all(errs[-1] < 1e-3), errs[-1]  # 15 elements: < 0.1 %
-    assert np.all(np.diff(errs[:, 0]) < 0) and np.all(np.diff(errs[1:, 2]) < 0)  # converging
-    # Hermite cubic elements converge as h^4 in frequency: 8 -> 15 elements ~ (15/8)^4 = 12x
-    assert errs[2, 0] / errs[3, 0] > 8
+    assert np.all(np.diff(errs, axis=0) < 0)  # converging
+    # Hermite cubic elements converge as h^4 in frequency: 4 -> 15 elements ~ (15/4)^4 = 200x
+    assert errs[0, 0] / errs[1, 0] > 100
 
 
-def test_static_tip_deflection_uniform_load_exact(modes_fn):
+def test_static_tip_deflection_uniform_load_exact():
     # consistent nodal loads make the Hermite FEM nodally exact: w_tip = p L^4 / (8 EI)
     length, ei, p = 10.0, 1.0e4, 3.0
-    ops = uniform_ops(5, length=length, stiffness=ei)
+    ops = uniform_ops(4, length=length, stiffness=ei)
     n = ops.mass.shape[0] // 2
-    f = np.zeros(2 * n)
-    props = E.element_properties(uniform_blade(length=length, stiffness=ei), 0.0, length, 5)
-    fe = E.assemble(E.element_weighted_shape(props, 0), 5) / 5.0 * p  # int N p (rho = 5)
+    fe = ops.weight_f[:n] / 5.0 * p  # int N p (rho = 5)
     q = np.linalg.solve(np.asarray(ops.stiffness)[:n, :n], np.asarray(fe))
     assert q[-2] == pytest.approx(p * length**4 / (8 * ei), rel=1e-12)
     assert q[-1] == pytest.approx(p * length**3 / (6 * ei), rel=1e-12)

@@ -7,7 +7,6 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-import jaxrotor as jr
 from jaxrotor import structure as S
 
 from .conftest import uniform_ops
@@ -36,7 +35,7 @@ def test_uniform_rotating_beam_vs_published(modes_fn, lam):
 
 def test_pitch_turns_softening_from_edge_to_flap(modes_fn):
     # isotropic section: at pitch 90 deg the flap direction lies in the rotor plane
-    ops = uniform_ops(8, stiffness=1e4, edge_stiffness=1e4 * 1.5**2)
+    ops = uniform_ops(15, stiffness=1e4, edge_stiffness=1e4 * 1.5**2)
     w = 3.0
     r0 = modes_fn(ops, S.StructureOptions(), w, 0.0)
     r90 = modes_fn(ops, S.StructureOptions(), w, np.pi / 2)
@@ -96,10 +95,10 @@ def test_frequency_gradients_vs_finite_differences(windpact):
         return jnp.concatenate([f, e])
 
     x0 = jnp.ones(3)
-    jac = jax.jit(jax.jacfwd(freqs))(x0)
-    fj = jax.jit(freqs)
+    both = jax.jit(lambda x: (freqs(x), jax.jacfwd(freqs)(x)))  # one compile
+    jac = both(x0)[1]
     h = 1e-4
-    fd = jnp.stack([(fj(x0.at[i].add(h)) - fj(x0.at[i].add(-h))) / (2 * h) for i in range(3)], -1)
+    fd = jnp.stack([(both(x0.at[i].add(h))[0] - both(x0.at[i].add(-h))[0]) / (2 * h) for i in range(3)], -1)
     np.testing.assert_allclose(jac, fd, rtol=1e-6, atol=1e-9 * float(jnp.max(jnp.abs(jac))))
     # physics: stiffer -> higher, heavier -> lower (at Omega > 0 not exactly -f/2)
     assert np.all(np.asarray(jac[:2, 0]) > 0) and np.all(np.asarray(jac[:, 2]) < 0)
@@ -130,3 +129,15 @@ def test_mass_and_stiffness_spd(wp_model):
         assert np.linalg.eigvalsh(a).min() > 0
     kc = np.asarray(ops.centrifugal)
     assert np.linalg.eigvalsh(kc).min() > -1e-9 * np.abs(kc).max()  # tension: PSD
+
+
+def test_rayleigh_damping_matches_elastodyn_ratios(windpact, wp_model, modes_fn):
+    """alpha, beta are fitted so the first flap and edge modes get the blade file's ratios."""
+    ops = wp_model.blade(0)
+    res = modes_fn(ops, wp_model.options)
+    zeta = np.asarray(S.modal_damping_ratios(ops, res))
+    isf = np.asarray(res.is_flap)
+    sb = windpact.structural_blade
+    assert zeta[np.flatnonzero(isf)[0]] == pytest.approx(float(sb.flap_damping[0]), rel=1e-9)
+    assert zeta[np.flatnonzero(~isf)[0]] == pytest.approx(float(sb.edge_damping[0]), rel=1e-9)
+    assert np.all(zeta > 0)

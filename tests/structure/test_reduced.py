@@ -1,6 +1,5 @@
 """Modal (Ritz) reduction and the assumed-mode model vs the full FEM."""
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -34,25 +33,26 @@ def test_reduced_frequencies_and_tip_deflection_converge(wp_model):
     assert 0.3 < out["full"]["tip"] < 1.0  # 1 kN/m on the 33 m blade, m
 
 
-def test_reduced_model_runs_the_same_dynamics(wp_model, reduced):
-    # a state in the span of the kept modes: reduced accelerations = projected full ones
+def test_reduced_model_runs_the_same_dynamics(wp_model, reduced, dyn_fn):
+    # the reduced (M, rhs) are the Galerkin projection of the full ones: T^T M T, T^T rhs
     k = reduced.n_dof
     p = 0.1 * jax.random.normal(jax.random.PRNGKey(0), (3, k))
     pd = 0.1 * jax.random.normal(jax.random.PRNGKey(1), (3, k))
     basis = reduced.blades.basis  # (3, 60, 8)
     q, qd = jnp.einsum("bnk,bk->bn", basis, p), jnp.einsum("bnk,bk->bn", basis, pd)
-    acc = eqx.filter_jit(S.accelerations)
-    ar, _ = acc(reduced, p, pd, 0.5, 2.0, 0.1)
-    af, _ = acc(wp_model, q, qd, 0.5, 2.0, 0.1)
-    # the rotor acceleration only sees the blades through b, M_rr and N_r: close, not equal
-    assert float(ar) == pytest.approx(float(af), rel=2e-2)
-    # the reduced mass matrix is the identity (mass-normalised basis)
+    dyn = dyn_fn
+    mr, rr = dyn(reduced, p, pd, 0.5, 2.0, 0.1, rotor_torque=1e4)
+    mf, rf = dyn(wp_model, q, qd, 0.5, 2.0, 0.1, rotor_torque=1e4)
+    t = jax.scipy.linalg.block_diag(jnp.ones((1, 1)), *basis)
+    np.testing.assert_allclose(mr, t.T @ mf @ t, rtol=1e-9, atol=1e-9 * float(jnp.abs(mr).max()))
+    np.testing.assert_allclose(rr, t.T @ rf, rtol=1e-9, atol=1e-9 * float(jnp.abs(rr).max()))
+    # the reduced blade mass matrix is the identity (mass-normalised basis)
     np.testing.assert_allclose(reduced.blades.mass[0], np.eye(k), atol=1e-10)
 
 
-def test_cutoff_selection(wp_model):
+def test_cutoff_selection(wp_model, modes_fn):
     red = S.modal_reduction(wp_model, cutoff_hz=10.0)
-    f = S.rotor_blade_modes(wp_model, 0.0).frequencies_hz
+    f = modes_fn(wp_model.blade(0), wp_model.options).frequencies_hz
     assert red.n_dof == int(np.sum(np.asarray(f) < 10.0))
 
 
@@ -67,3 +67,37 @@ def test_assumed_mode_model(windpact, wp_model, modes_fn):
         # Ritz: an upper bound, within 2 % with the ElastoDyn polynomial shapes
         assert 1.0 - 1e-9 < float(fa[0] / ff[0]) < 1.02
         assert 1.0 - 1e-9 < float(ea[0] / ef[0]) < 1.02
+
+
+def test_reduced_model_explicit_time_integration_conserves_energy(wp_model):
+    """Free rotor + 3 reduced blades (2 flap + 2 edge modes), gravity and every coupling term
+    on, no damping, no loads: fixed-step RK4 keeps T + V to 1e-8 of the kinetic energy."""
+    opts = S.StructureOptions(damping=False)
+    model = wp_model.with_options(opts)
+    red = S.modal_reduction(model, 2, 2)
+    k = red.n_dof
+
+    def f(y):
+        az, om, p, pd = y
+        a, pdd = S.accelerations(red, p, pd, az, om, 0.1)
+        return om, a, pd, pdd
+
+    def rk4(y, _):
+        dt = 2e-3
+        add = lambda y, d, h: jax.tree_util.tree_map(lambda a, b: a + h * b, y, d)
+        k1 = f(y)
+        k2 = f(add(y, k1, dt / 2))
+        k3 = f(add(y, k2, dt / 2))
+        k4 = f(add(y, k3, dt))
+        y = jax.tree_util.tree_map(lambda a, b1, b2, b3, b4: a + dt / 6 * (b1 + 2 * b2 + 2 * b3 + b4),
+                                   y, k1, k2, k3, k4)
+        return y, S.energies(red, y[2], y[3], y[0], y[1], 0.1)["total"]
+
+    y0 = (jnp.asarray(0.0), jnp.asarray(2.0), jnp.zeros((3, k)).at[0, 0].set(0.3), jnp.zeros((3, k)))
+    e0 = S.energies(red, y0[2], y0[3], y0[0], y0[1], 0.1)["total"]
+    (az, om, p, _), e = jax.jit(lambda y: jax.lax.scan(rk4, y, None, length=1000))(y0)
+    drift = float(jnp.max(jnp.abs(e - e0)))
+    print(f"energy drift {drift:.3e} J of {float(e0):.6e} J")
+    assert drift < 1e-8 * float(e0)
+    assert float(az) > 3.0  # the rotor turned ~2 s x 2 rad/s, exchanging energy with gravity
+    assert float(jnp.max(jnp.abs(p[1:]))) > 1e-4  # gravity excites the other blades
