@@ -40,3 +40,50 @@ def plot_cp_surface(surface, path: str | os.PathLike, title: str = "") -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def amplitude_spectrum(t, x):
+    """Single-sided amplitude spectrum of ``x`` sampled uniformly at times ``t`` (mean
+    removed, Hann window with amplitude correction): ``(frequency Hz, amplitude)``."""
+    t = np.asarray(t)
+    x = np.asarray(x, float) - np.mean(x)
+    n = x.size
+    w = np.hanning(n)
+    spec = np.fft.rfft(x * w)
+    amp = 2.0 * np.abs(spec) / np.sum(w)
+    return np.fft.rfftfreq(n, d=float(t[1] - t[0])), amp
+
+
+def plot_simulation(ds, path: str | os.PathLike, title: str = "", spectrum_from: float | None = None) -> Path:
+    """Time series (left) and amplitude spectra (right, over the second half of the run
+    unless ``spectrum_from`` s) of rotor speed, tip deflections, rotor torque and thrust,
+    with the 1P and 3P lines."""
+    plt = _pyplot()
+    rows = [("RotSpeed", ["RotSpeed"], "rpm"), ("OoPDefl", ["OoPDefl1", "OoPDefl2", "OoPDefl3"], "m"),
+            ("IPDefl", ["IPDefl1", "IPDefl2", "IPDefl3"], "m"), ("RotTorq", ["RotTorq"], "kN m"),
+            ("RotThrust", ["RotThrust"], "kN")]
+    t = ds["Time"].values
+    t_from = t[len(t) // 2] if spectrum_from is None else spectrum_from
+    sel = t >= t_from
+    f1p = float(ds["RotSpeed"].values[sel].mean()) / 60.0
+    fig, axes = plt.subplots(len(rows), 2, figsize=(12, 2.2 * len(rows)), dpi=100)
+    for (label, names, unit), (ax_t, ax_f) in zip(rows, axes):
+        for name in names:
+            ax_t.plot(t, ds[name].values, lw=0.8, label=name)
+            f, a = amplitude_spectrum(t[sel], ds[name].values[sel])
+            ax_f.semilogy(f, np.maximum(a, 1e-12), lw=0.8, label=name)
+        for k, ls in ((1, "--"), (3, ":")):
+            ax_f.axvline(k * f1p, color="k", ls=ls, lw=0.6)
+        ax_t.set_ylabel(f"{label} ({unit})")
+        ax_f.set_xlim(0, max(4.0, 7 * f1p))
+        ax_t.legend(fontsize=7, loc="best")
+    axes[-1, 0].set_xlabel("time (s)")
+    axes[-1, 1].set_xlabel(f"frequency (Hz); dashed 1P = {f1p:.3f} Hz, dotted 3P")
+    axes[0, 0].set_title(title or "jaxrotor simulation")
+    axes[0, 1].set_title(f"amplitude spectra, t >= {t_from:.0f} s")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path

@@ -63,9 +63,12 @@ def loads_at(system: RotorSystem, ts, states: SystemState) -> Loads:
     return jax.vmap(lambda t, y: evaluate(system, t, y)[1])(ts, states)
 
 
-def _solve(system, y0, t0, t1, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint):
+def _solve(system, y0, t0, t1, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint, fixed_step=False):
     term = diffrax.ODETerm(vector_field)
-    controller = diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=0.0, icoeff=1.0)
+    if fixed_step:
+        controller = diffrax.ConstantStepSize()
+    else:
+        controller = diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=0.0, icoeff=1.0)
     return diffrax.diffeqsolve(
         term,
         solver,
@@ -98,12 +101,17 @@ def simulate(
     progress: bool = False,
     adjoint=diffrax.RecursiveCheckpointAdjoint(),
     check_result: bool = True,
+    fixed_step: float | None = None,
 ) -> Simulation:
     """Integrate the system from ``t0`` to ``t_final`` (s), saving every ``dt_save`` (s).
 
     Pure and differentiable (``jax.grad`` through ``adjoint``); works under ``vmap`` over any
     array in ``system`` or ``y0`` when ``check_result=False`` (the result code is then in
     ``Simulation.result``).
+
+    Step control: adaptive PID with ``rtol``/``atol`` (default), or ``fixed_step`` (s): a
+    constant step, which makes the discrete solution a smooth function of the parameters
+    (for gradient checks against finite differences, and for real-time-like runs).
 
     Raises:
         InputError: bad times.
@@ -122,7 +130,10 @@ def simulate(
     n_save = int(np.floor((float(t_final) - float(t0)) / float(dt_save) + 1e-9)) + 1
     ts = float(t0) + float(dt_save) * jnp.arange(n_save)
     solver = default_solver(system) if solver is None else solver
-    sol = _solve_jit(system, y0, t0, t_final, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint)
+    if fixed_step is not None:
+        dt0 = fixed_step
+    sol = _solve_jit(system, y0, t0, t_final, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint,
+                     fixed_step is not None)
     if check_result and check.is_concrete(sol.result._value):
         if sol.result != diffrax.RESULTS.successful:
             steps = int(sol.stats["num_steps"])
