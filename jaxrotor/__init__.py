@@ -37,7 +37,7 @@ from .aero import (  # noqa: E402
     solve_sections,
 )
 
-from . import structure  # noqa: E402
+from . import structure, wind  # noqa: E402
 from .structure import StructureOptions, blade_modes_summary, build_rotor_model  # noqa: E402
 
 __version__ = "0.1.0"
@@ -68,6 +68,7 @@ __all__ = [
     "rotor_performance",
     "solve_sections",
     "structure",
+    "wind",
     "units",
     "windpact15",
 ]

@@ -21,7 +21,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from .. import _validate as check
-from .rotor_system import Loads, RotorSystem, evaluate, vector_field
+from .rotor_system import Loads, RotorSystem, evaluate, load_field, structural_field, vector_field
 from .state import SystemState
 
 
@@ -63,8 +63,15 @@ def loads_at(system: RotorSystem, ts, states: SystemState) -> Loads:
     return jax.vmap(lambda t, y: evaluate(system, t, y)[1])(ts, states)
 
 
+IMEX_SOLVERS = (diffrax.KenCarp3, diffrax.KenCarp4, diffrax.KenCarp5)
+
+
 def _solve(system, y0, t0, t1, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint, fixed_step=False):
-    term = diffrax.ODETerm(vector_field)
+    if isinstance(solver, IMEX_SOLVERS):
+        # explicit: the loads (BEM); implicit: the stiff structure (its Jacobian is cheap)
+        term = diffrax.MultiTerm(diffrax.ODETerm(load_field), diffrax.ODETerm(structural_field))
+    else:
+        term = diffrax.ODETerm(vector_field)
     if fixed_step:
         controller = diffrax.ConstantStepSize()
     else:

@@ -285,3 +285,27 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
 def vector_field(t, state: SystemState, system: RotorSystem) -> SystemState:
     """diffrax vector field: ``d state / dt``."""
     return evaluate(system, t, state)[0]
+
+
+def structural_field(t, state: SystemState, system: RotorSystem) -> SystemState:
+    """The structural part of the vector field: the rotor/blade equations with no
+    aerodynamic or generator load (inertia, stiffness, damping, gravity, coupling). Cheap
+    and stiff (the FEM's element modes): the implicit part of an IMEX split."""
+    s = system
+    theta = s.pitch(t)
+    acc_r, qdd = asm.accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta)
+    if s.structure.options.damping:
+        damp = jnp.einsum("bk,bkl,bl->", state.qdot, s.structure.blades.damping, state.qdot)
+    else:
+        damp = jnp.zeros(())
+    return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,
+                       work=jnp.zeros(()), dissipation=damp)
+
+
+def load_field(t, state: SystemState, system: RotorSystem) -> SystemState:
+    """The load part of the vector field, ``vector_field - structural_field``: the
+    accelerations caused by the aerodynamic and generator loads (affine in the loads, so
+    the split is exact) and the rate of their work. Expensive (the BEM) and non-stiff: the
+    explicit part of an IMEX split."""
+    full = evaluate(system, t, state)[0]
+    return jax.tree_util.tree_map(lambda a, b: a - b, full, structural_field(t, state, system))

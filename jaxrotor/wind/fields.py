@@ -342,6 +342,9 @@ class TurbulentField(AbstractWindField):
     tower points or its ``BoxExceedAllow`` option: it aborts with "wind array boundaries
     violated"). InflowWind's tower-point and below-grid-to-ground interpolation are not
     implemented; the clamp is the documented replacement.
+    Treat such an error as fatal for the process: JAX leaves the behaviour after an
+    exception raised from inside a compiled computation undefined, and with jax 0.10 on
+    CPU a later computation in the same process was seen to hang.
 
     Attributes:
         data: velocity, m/s, shape (c, nt, ny, nz) with c = 1 (``u`` only) or 3

@@ -33,10 +33,11 @@ independent phases per frequency, point and component, and the fluctuation is
 ``u'_j(t_n) = Re sum_k c_jk exp(2 pi i k n / nt)`` (an inverse real FFT). The expected
 cross-spectrum of points ``j``, ``l`` is ``S(f) Coh(r_jl, f)`` and the expected variance
 ``sum_k S(f_k) df``: a little below ``sigma^2``, since the record resolves neither
-periods longer than ``nt dt`` nor frequencies above Nyquist (about 4 % of ``sigma_1`` for
-10 min at 12 m/s). ``variance_correction = True`` rescales the discrete spectrum so that
-the expected variance is exactly ``sigma_k^2`` (TurbSim's ``ScaleIEC`` serves the same
-purpose, but scales each realisation instead). The field is periodic with period
+periods longer than ``nt dt`` nor frequencies above Nyquist (the standard deviation is
+about 5 % below ``sigma_1`` for 10 min at 12 m/s, dt 0.1 s, hub height 84 m).
+``variance_correction = True`` rescales the discrete spectrum so that the expected
+variance is exactly ``sigma_k^2`` (TurbSim's ``ScaleIEC`` serves the same purpose, but
+scales each realisation instead). The field is periodic with period
 ``nt dt``.
 
 Everything is a pure JAX function of ``(params, key)``: ``jax.jit(generate_turbulence)``
@@ -75,7 +76,7 @@ def kaimal_spectrum(
 ) -> Float[Array, "..."]:
     """One-sided Kaimal spectrum ``S(f) = 4 sigma^2 (L/V) / (1 + 6 f L / V)^(5/3)``,
     (m/s)^2/Hz, for frequency ``f`` (Hz), standard deviation ``sigma`` (m/s), integral
-    scale ``L`` (m) and mean speed ``V`` (m/s) (IEC 61400-1 Ed. 3 Eq. B.14). Broadcasts."""
+    scale ``L`` (m) and mean speed ``V`` (m/s) (IEC 61400-1 Ed. 3 Annex B). Broadcasts."""
     tau = _f(length) / _f(mean_speed)
     return 4.0 * _f(sigma) ** 2 * tau / (1.0 + 6.0 * _f(f) * tau) ** (5.0 / 3.0)
 
@@ -84,7 +85,7 @@ def iec_coherence(
     f: ArrayLike, r: ArrayLike, mean_speed: ArrayLike, coherence_length: ArrayLike
 ) -> Float[Array, "..."]:
     """IEC exponential coherence ``exp(-12 sqrt((f r / V)^2 + (0.12 r / L_c)^2))``
-    (IEC 61400-1 Ed. 3 Eq. B.16) for frequency ``f`` (Hz), separation ``r`` (m), mean
+    (IEC 61400-1 Ed. 3 Annex B) for frequency ``f`` (Hz), separation ``r`` (m), mean
     speed ``V`` (m/s) and coherence scale ``L_c`` (m). Broadcasts; 1 at ``r = 0``."""
     r = _f(r)
     a = _f(f) * r / _f(mean_speed)
@@ -120,7 +121,8 @@ class TurbulenceParams(eqx.Module):
         variance_correction: static; scale the discrete spectrum so the expected variance
             equals ``sigma_k^2`` exactly (see the module docstring).
         frequency_batch: static, frequencies per batch of Cholesky factorisations
-            (bounds memory at ``frequency_batch * N^2`` numbers).
+            (bounds memory at ``frequency_batch * N^2`` numbers). Default: all at once
+            (no loop) when ``nf * N^2 <= 2^24`` (128 MiB), else batches of 256.
     """
 
     mean_speed: Float[Array, ""]
@@ -154,7 +156,7 @@ class TurbulenceParams(eqx.Module):
         duration: float = 600.0,
         components: int = 1,
         variance_correction: bool = False,
-        frequency_batch: int = 256,
+        frequency_batch: int | None = None,
     ):
         self.mean_speed = _f(mean_speed)
         self.hub_height = _f(hub_height)
@@ -169,6 +171,13 @@ class TurbulenceParams(eqx.Module):
         self.duration = duration
         self.components = components
         self.variance_correction = bool(variance_correction)
+        if frequency_batch is None:
+            try:  # bad dt/duration/ny/nz are reported by __check_init__
+                nf = max((int(round(duration / dt)) - 1) // 2, 1)
+                big = nf * (int(ny) * int(nz)) ** 2 > 2**24
+            except (TypeError, ValueError, ZeroDivisionError, OverflowError):
+                nf, big = 1, True
+            frequency_batch = 256 if big else nf
         self.frequency_batch = frequency_batch
 
     def __check_init__(self):
@@ -306,13 +315,20 @@ def generate_turbulence(params: TurbulenceParams, key: PRNGKeyArray) -> Turbulen
     theta = jax.random.uniform(key, (nf, nc, npts), maxval=2.0 * jnp.pi)
     phasor = jnp.exp(1j * theta)  # (K, c, N)
 
-    def at_frequency(args):
-        f, ph = args
-        coh = iec_coherence(f, r, U, lc)
-        low = jnp.linalg.cholesky(coh)
-        return jnp.einsum("jm,cm->cj", low, ph)  # (c, N)
+    def factor(f):
+        return jnp.linalg.cholesky(iec_coherence(f, r, U, lc))  # (N, N), lower
 
-    correlated = jax.lax.map(at_frequency, (freqs, phasor), batch_size=params.frequency_batch)  # (K, c, N)
+    if nf <= params.frequency_batch:
+        # all factors at once (no loop): nf * N^2 numbers
+        correlated = jnp.einsum("kjm,kcm->kcj", jax.vmap(factor)(freqs), phasor)
+    else:
+
+        def at_frequency(args):
+            f, ph = args
+            return jnp.einsum("jm,cm->cj", factor(f), ph)  # (c, N)
+
+        # batches of frequency_batch factors: memory frequency_batch * N^2
+        correlated = jax.lax.map(at_frequency, (freqs, phasor), batch_size=params.frequency_batch)
     coeff = amplitude.T[:, :, None] * correlated  # (K, c, N)
     nbins = nt // 2 + 1
     spec = jnp.zeros((nbins, nc, npts), dtype=coeff.dtype)

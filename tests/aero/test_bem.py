@@ -284,10 +284,30 @@ def test_gradient_through_fixed_point_solver(windpact):
 
 
 # --- bad input
-def test_nonpositive_wind_inside_jit_raises(windpact):
-    run = eqx.filter_jit(lambda w: jr.rotor_performance(windpact, jr.OperatingPoint(w, 1.0, 0.0)).power)
-    with pytest.raises(Exception, match="wind_speed must be > 0"):
-        run(jnp.asarray(0.0))
+_JIT_ERROR = """
+import equinox as eqx, jax.numpy as jnp, jaxrotor as jr
+t = jr.windpact15()
+run = eqx.filter_jit(lambda w: jr.rotor_performance(t, jr.OperatingPoint(w, 1.0, 0.0)).power)
+try:
+    run(jnp.asarray(0.0))
+    print("no error")
+except Exception as err:
+    print(str(err).splitlines()[0] if "wind_speed must be > 0" in str(err).splitlines()[0] else str(err))
+"""
+
+
+def test_nonpositive_wind_inside_jit_raises():
+    """Known only inside jit (a traced wind speed): ``equinox.error_if``. Run in a fresh
+    interpreter: after an error_if callback has raised, JAX's CPU runtime can hang a later
+    computation of the same process (cf. jax-ml/jax#25861; see tests/wind)."""
+    import os
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-c", _JIT_ERROR], capture_output=True, text=True, timeout=300,
+                         env=dict(os.environ, JAX_PLATFORMS="cpu"))
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert "OperatingPoint.wind_speed must be > 0 m/s" in run.stdout
 
 
 def test_bad_operating_point_raises_at_construction():

@@ -1,6 +1,10 @@
 """Uniform, time-series, sheared and gridded wind fields: values, continuity, gradients,
 out-of-grid behaviour and input validation."""
 
+import os
+import subprocess
+import sys
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -177,13 +181,6 @@ def test_shear_on_time_series_uses_hub_speed():
     assert v == 0 and w == 0
 
 
-def test_shear_traced_bad_exponent_raises_at_runtime():
-    f = eqx.filter_jit(lambda a: PowerLawShear(SteadyWind(10.0), 84.0, a).velocity(0.0, 0.0, 50.0))
-    assert np.isfinite(f(jnp.asarray(0.3)))
-    with pytest.raises(eqx.EquinoxRuntimeError, match="exponent"):
-        f(jnp.asarray(1.5))
-
-
 # --------------------------------------------------------------------------- gridded field
 
 
@@ -226,20 +223,52 @@ def test_turbulent_field_clamps_outside_grid_and_record():
     np.testing.assert_allclose(_u(f, 99.0, 0.0, 70.0), _u(f, 5.0, 0.0, 70.0))
 
 
-def test_turbulent_field_error_mode():
-    f = _linear_field(outside="error")
-    _ev = eqx.filter_jit(lambda fld, t, y, z: fld.velocity(t, y, z))
+_RUNTIME_ERRORS = """
+import equinox as eqx, jax.numpy as jnp, numpy as np
+import jaxrotor
+from jaxrotor.wind import PowerLawShear, SteadyWind, TurbulentField
 
-    def ev(fld, t, y, z):
-        return _ev(fld, *map(jnp.asarray, (t, y, z)))
+def report(name, fn, *args):
+    try:
+        out = fn(*map(jnp.asarray, args))
+        print(name, "OK", bool(np.all(np.isfinite(out))))
+    except eqx.EquinoxRuntimeError as e:
+        print(name, "RAISED", str(e).replace("\\n", " | "))
 
-    assert np.isfinite(ev(f, 2.0, 20.0, 84.0))  # on the edge is inside
-    with pytest.raises(eqx.EquinoxRuntimeError, match="outside the grid in y"):
-        ev(f, 2.0, 25.0, 70.0)
-    with pytest.raises(eqx.EquinoxRuntimeError, match="outside the grid in z"):
-        ev(f, 2.0, 0.0, 90.0)
-    with pytest.raises(eqx.EquinoxRuntimeError, match="outside the record"):
-        ev(f, 6.0, 0.0, 70.0)
+shear = eqx.filter_jit(lambda a: PowerLawShear(SteadyWind(10.0), 84.0, a).velocity(0.0, 0.0, 50.0))
+report("shear_ok", shear, 0.3)
+report("shear_bad", shear, 1.5)
+nt, ny, nz = 11, 5, 4
+field = TurbulentField(np.ones((1, nt, ny, nz)), 0.5, -20.0, 10.0, 60.0, 8.0, 10.0,
+                       x_start=0.0, outside="error")
+ev = eqx.filter_jit(lambda t, y, z: field.velocity(t, y, z))
+report("edge", ev, 2.0, 20.0, 84.0)
+report("y", ev, 2.0, 25.0, 70.0)
+report("z", ev, 2.0, 0.0, 90.0)
+report("t", ev, 6.0, 0.0, 70.0)
+"""
+
+
+def test_runtime_errors_inside_jit():
+    # Run in a fresh interpreter: once an ``eqx.error_if`` callback has raised inside a
+    # jitted computation, JAX's CPU runtime can hang a later computation in the same
+    # process (raising from ``pure_callback`` is undefined behaviour in JAX; seen here
+    # about 1 run in 9 with jax 0.10.2; cf. jax-ml/jax#25861).
+    env = dict(os.environ, JAX_PLATFORMS="cpu")
+    run = subprocess.run([sys.executable, "-c", _RUNTIME_ERRORS], capture_output=True, text=True,
+                         timeout=300, env=env)
+    assert run.returncode == 0, run.stderr[-3000:]
+    lines = dict(line.split(" ", 1) for line in run.stdout.splitlines())
+    assert lines["shear_ok"] == "OK True"
+    assert lines["edge"] == "OK True"  # on the grid edge is inside
+    expected = {
+        "shear_bad": "PowerLawShear.exponent: must lie in [0, 1]",
+        "y": "TurbulentField: a point lies outside the grid in y",
+        "z": "TurbulentField: a point lies outside the grid in z",
+        "t": "TurbulentField: time (after advection) lies outside the record",
+    }
+    for name, msg in expected.items():
+        assert lines[name].startswith("RAISED") and msg in lines[name], (name, lines[name][:500])
 
 
 def test_turbulent_field_periodic_wrap():

@@ -19,7 +19,7 @@ from jaxrotor.wind import (
 )
 
 
-_u = jax.jit(lambda fld, t, y, z: _u(fld, t, y, z))  # compiled once per shape
+_u = jax.jit(lambda fld, t, y, z: fld.velocity(t, y, z))  # compiled once per shape
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,81 @@
+"""Batched runs: one simulation per value of a parameter, in one call.
+
+``sweep(system, y0, where, values, t_final, method=...)`` sets ``where(system)`` (any array
+leaf of the system pytree: the wind speed, a shear exponent, a fault magnitude, ...) to each
+entry of ``values`` and integrates each case. Three strategies, same results:
+
+* ``"map"`` (default): ``jax.lax.map`` over the cases inside one compiled function: one
+  compile, cases run one after another. On CPU this is the fastest: each adaptive solve
+  stops as soon as *it* is done.
+* ``"vmap"``: ``jax.vmap`` of the solve: one batched while loop that runs until the
+  slowest member finishes, with every member doing the work of every step. Tiny matrices
+  do not batch well on CPU (measured about 2x slower than ``map`` here, see
+  ``benchmarks/bench_simulate.py``); on a GPU this is the one to use.
+* ``"loop"``: a Python loop over compiled single runs (same compile as one run).
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+from . import _validate as check
+from .system.integrate import Simulation, _solve, default_solver, loads_at
+from .system.rotor_system import RotorSystem
+from .system.state import SystemState
+
+METHODS = ("map", "vmap", "loop")
+
+
+def sweep(
+    system: RotorSystem,
+    y0: SystemState,
+    where,
+    values,
+    t_final: float,
+    *,
+    method: str = "map",
+    dt_save: float = 0.05,
+    solver=None,
+    rtol: float = 1e-5,
+    atol: float = 1e-6,
+    dt0: float = 1e-3,
+    max_steps: int = 400_000,
+) -> Simulation:
+    """Simulate ``system`` once per entry of ``values`` (leading axis), with
+    ``where(system)`` replaced by that entry.
+
+    Returns:
+        a :class:`Simulation` whose arrays have a leading batch axis; check
+        ``result`` per member (the batch does not raise).
+    """
+    if method not in METHODS:
+        raise check.InputError(f"sweep.method: one of {METHODS}, got {method!r}")
+    values = jnp.asarray(values, float)
+    n_save = int(round(float(t_final) / float(dt_save))) + 1
+    ts = float(dt_save) * jnp.arange(n_save)
+    solver = default_solver(system) if solver is None else solver
+    config = (where, float(t_final), solver, float(rtol), float(atol), float(dt0), int(max_steps))
+    if method == "loop":
+        sims = [_one_jit(system, y0, v, ts, config) for v in values]
+        return jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *sims)
+    return (_map_jit if method == "map" else _vmap_jit)(system, y0, values, ts, config)
+
+
+def _one(system, y0, v, ts, config):
+    import diffrax
+
+    where, t_final, solver, rtol, atol, dt0, max_steps = config
+    s = eqx.tree_at(where, system, v)
+    sol = _solve(s, y0, 0.0, t_final, ts, solver, rtol, atol, dt0, max_steps, False,
+                 diffrax.RecursiveCheckpointAdjoint())
+    return Simulation(ts=ts, states=sol.ys, loads=loads_at(s, ts, sol.ys), stats=dict(sol.stats), result=sol.result)
+
+
+# module-level compiled functions: the same (where, config) reuses the compilation
+_one_jit = eqx.filter_jit(_one)
+_map_jit = eqx.filter_jit(lambda system, y0, values, ts, config: jax.lax.map(
+    lambda v: _one(system, y0, v, ts, config), values))
+_vmap_jit = eqx.filter_jit(lambda system, y0, values, ts, config: jax.vmap(
+    lambda v: _one(system, y0, v, ts, config))(values))
