@@ -57,6 +57,12 @@ def main():
     warm, _ = timed(run)
     rows.append(("150 s, reduced 2+1 modes, Tsit5", cold, warm, OPENFAST_S))
 
+    tight, _ = timed(lambda: sy.simulate(system, 150.0, y0, rtol=1e-7, atol=1e-8).states.rotor_speed)
+    ds_default = sy.to_dataset(system, sy.simulate(system, 150.0, y0))
+    ds_tight = sy.to_dataset(system, sy.simulate(system, 150.0, y0, rtol=1e-7, atol=1e-8))
+    acc = {k: abs(a / b - 1) for (k, a), b in zip(sy.summary(ds_default).items(), sy.summary(ds_tight).values())}
+    rows.append(("150 s, reduced, rtol 1e-7 (accuracy reference)", tight, tight, OPENFAST_S))
+
     coupled = sy.build_system(turbine, wind=15.0, pitch=np.radians(15.0))
     run_c = lambda: sy.simulate(coupled, 150.0, y0).states.rotor_speed  # noqa: E731
     cold, _ = timed(run_c)
@@ -106,6 +112,9 @@ def main():
     rows.append((f"grad of {tg:g} s run wrt 63 mass/stiffness scalings", cold, warm, None))
 
     print(f"jax {jax.__version__}, {jax.devices()}")
+    print("default tolerances (rtol 1e-4) vs rtol 1e-7, relative difference of the 30 s statistics:")
+    for k, v in acc.items():
+        print(f"  {k:<24} {v:.1e}")
     print(f"turbulence generation, {args.batch} seeds vmapped (incl. compile): {t_gen:.2f} s")
     print(f"\n{'case':<62} {'with compile (s)':>16} {'warm (s)':>10} {'OpenFAST (s)':>13} {'ratio':>7}")
     for name, c, w, ref in rows:

@@ -1,0 +1,72 @@
+"""TOML case files and the ``jaxrotor simulate`` / ``jaxrotor modes`` commands."""
+
+import json
+
+import numpy as np
+import pytest
+
+import jaxrotor as jr
+from jaxrotor.cli import main
+from jaxrotor.system import read_netcdf
+from jaxrotor.system.case import Case, read_case
+
+
+def test_case_file_roundtrip(tmp_path):
+    p = tmp_path / "case.toml"
+    p.write_text(
+        'wind = 12.0\npitch = 7.5\nt_final = 30.0\n[wind]\nshear_exponent = 0.2\n'
+        '[switches]\ngravity = false\n[[faults]]\nkind = "ice"\nblade = 3\nelement = 6\nfactor = 2.0\n'
+    )
+    with pytest.raises(jr.InputError, match="case.toml: not valid TOML"):
+        read_case(p)  # "wind" twice (a number and a table)
+    p.write_text(
+        'pitch = 7.5\nt_final = 30.0\n[wind]\nspeed = 12.0\nshear_exponent = 0.2\n'
+        '[switches]\ngravity = false\n[[faults]]\nkind = "ice"\nblade = 3\nelement = 6\nfactor = 2.0\n'
+    )
+    case = read_case(p)
+    assert case.wind == 12.0 and case.pitch == 7.5 and case.shear_exponent == 0.2
+    assert case.gravity is False and case.faults[0]["element"] == 6
+
+
+def test_case_errors_name_the_key(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("wind_speed = 12.0\n")
+    with pytest.raises(jr.InputError, match="unknown key 'wind_speed'"):
+        read_case(p)
+    with pytest.raises(jr.InputError, match="Case.wind: must be >= 0"):
+        Case(wind=-1.0).validate()
+    with pytest.raises(jr.InputError, match="Case.shear_exponent"):
+        Case(shear_exponent=1.5).validate()
+    with pytest.raises(jr.InputError, match="Case.t_final"):
+        Case(t_final=float("nan")).validate()
+    with pytest.raises(jr.InputError, match="not found"):
+        read_case(tmp_path / "missing.toml")
+
+
+def test_cli_simulate_json_and_files(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["simulate", "--tmax", "4", "--rpm", "19", "--json", "--out", str(out)])
+    assert rc == 0
+    res = json.loads(capsys.readouterr().out)
+    for key in ("rotor_speed_rpm_mean", "oop_tip_defl_m_mean", "oop_tip_defl_m_p2p", "ip_tip_defl_m_mean",
+                "ip_tip_defl_m_p2p", "rot_torque_Nm_mean", "rot_thrust_N_mean", "wall_s", "output"):
+        assert key in res
+    assert (tmp_path / "run.png").is_file()
+    ds = read_netcdf(res["output"])
+    assert ds["RotSpeed"].values[-1] == pytest.approx(res["rotor_speed_rpm_mean"], rel=0.05)
+    assert 18.0 < res["rotor_speed_rpm_mean"] < 21.0
+    assert 0.3 < res["oop_tip_defl_m_mean"] < 1.2
+
+
+def test_cli_simulate_bad_input(capsys):
+    assert main(["simulate", "--wind", "-2", "--json"]) == 2
+    assert "Case.wind" in capsys.readouterr().err
+
+
+def test_cli_modes_json(capsys):
+    assert main(["modes", "--rpm", "20.3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["rpm"] == 20.3
+    assert len(out["flap_hz"]) == 3 and len(out["edge_hz"]) == 3
+    assert 1.2 < out["flap_hz"][0] < 1.4 and 1.8 < out["edge_hz"][0] < 2.0
+    assert np.all(np.diff(out["flap_hz"]) > 0)
