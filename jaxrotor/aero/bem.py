@@ -132,15 +132,21 @@ def _airfoil(s: _Sections, phi):
     return true_phi, alpha, cl, cd
 
 
+def _induction_coefficients(s: _Sections, cl, cd, sphi, cphi):
+    """Normal and tangential force coefficients that drive the induction (thesis Eqs.
+    2.44-2.45), in the mirrored frame: ``c_n = c_l' cos(phi) + c_d sin(phi)``,
+    ``c_t = c_l' sin(phi) - c_d cos(phi)`` (``c_d`` only with ``drag_in_induction``)."""
+    cl_m = s.sx * s.sy * cl
+    cd_i = cd if s.options.drag_in_induction else jnp.zeros_like(cd)
+    return cl_m * cphi + cd_i * sphi, cl_m * sphi - cd_i * cphi
+
+
 def _evaluate(phi: Float[Array, " n"], s: _Sections) -> _Induction:
     """Ning's residual and the induction factors at inflow angle ``phi`` (mirrored frame)."""
     opt = s.options
     sphi, cphi = jnp.sin(phi), jnp.cos(phi)
     true_phi, alpha, cl, cd = _airfoil(s, phi)
-    cl_m = s.sx * s.sy * cl
-    cd_i = cd if opt.drag_in_induction else jnp.zeros_like(cd)
-    cn = cl_m * cphi + cd_i * sphi
-    ct = cl_m * sphi - cd_i * cphi
+    cn, ct = _induction_coefficients(s, cl, cd, sphi, cphi)
     loss = _loss_factor(s, phi)
 
     s_safe = jnp.where(jnp.abs(sphi) > 1e-300, sphi, 1e-300)
@@ -297,10 +303,7 @@ class FixedPointInduction(AbstractInductionSolver):
             phi = jnp.arctan2(sec.vx * (1.0 - a), sec.vy * (1.0 + ap))
             sphi, cphi = jnp.sin(phi), jnp.cos(phi)
             _, _, cl, cd = _airfoil(sec, phi)
-            cl_m = sec.sx * sec.sy * cl
-            cd_i = cd if opt.drag_in_induction else jnp.zeros_like(cd)
-            cn = cl_m * cphi + cd_i * sphi
-            ct = cl_m * sphi - cd_i * cphi
+            cn, ct = _induction_coefficients(sec, cl, cd, sphi, cphi)
             loss = jnp.maximum(_loss_factor(sec, phi), 1e-12)
             s2 = jnp.maximum(sphi**2, 1e-300)
             thrust_coeff = sec.solidity * (1.0 - a) ** 2 * cn / s2

@@ -499,6 +499,18 @@ def _blade_terms(ops: BladeOperators, options, q, qd, phi_j, omega, theta, g, sm
     return rot_m, rot_rhs, b, rhs_q
 
 
+def _all_blade_terms(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, blade_forces):
+    """:func:`_blade_terms` of every blade, with the generalized blade forces added."""
+    nb = model.n_blades
+    rot_m, rot_rhs, b, rhs_q = jax.vmap(
+        lambda o, qq, qqd, ph, t: _blade_terms(o, model.options, qq, qqd, ph, rotor_speed, t,
+                                               model.gravity, model.crack_smoothing)
+    )(model.blades, q, qdot, blade_azimuths(azimuth, nb), _per_blade(pitch, nb))
+    if blade_forces is not None:
+        rhs_q = rhs_q + blade_forces
+    return rot_m, rot_rhs, b, rhs_q
+
+
 def rotor_dynamics(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch,
                    blade_forces=None, rotor_torque=0.0):
     """Mass matrix and right-hand side of the rotor/blade equations (thesis Eq. 3.35).
@@ -516,15 +528,8 @@ def rotor_dynamics(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch,
         ``(M, rhs)`` with ``M (1 + B k, 1 + B k)`` symmetric and ``rhs (1 + B k,)``; the unknown
         vector is ``[azimuth_dd, q_0_dd, ..., q_{B-1}_dd]``.
     """
-    nb, k = model.n_blades, model.n_dof
-    phis = blade_azimuths(azimuth, nb)
-    th = _per_blade(pitch, nb)
-    rot_m, rot_rhs, b, rhs_q = jax.vmap(
-        lambda o, qq, qqd, ph, t: _blade_terms(o, model.options, qq, qqd, ph, rotor_speed, t,
-                                               model.gravity, model.crack_smoothing)
-    )(model.blades, q, qdot, phis, th)
-    if blade_forces is not None:
-        rhs_q = rhs_q + blade_forces
+    nb = model.n_blades
+    rot_m, rot_rhs, b, rhs_q = _all_blade_terms(model, q, qdot, azimuth, rotor_speed, pitch, blade_forces)
     m_rr = model.hub_inertia + jnp.sum(rot_m)
     mqq = jax.scipy.linalg.block_diag(*[model.blades.mass[j] for j in range(nb)])
     brow = b.reshape(-1)
@@ -540,15 +545,7 @@ def accelerations(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, blade
     The blade mass blocks are inverted blade by blade through a Schur complement on the
     single rotor DOF (``B`` small solves instead of one ``1 + B k`` solve).
     """
-    nb = model.n_blades
-    phis = blade_azimuths(azimuth, nb)
-    th = _per_blade(pitch, nb)
-    rot_m, rot_rhs, b, rhs_q = jax.vmap(
-        lambda o, qq, qqd, ph, t: _blade_terms(o, model.options, qq, qqd, ph, rotor_speed, t,
-                                               model.gravity, model.crack_smoothing)
-    )(model.blades, q, qdot, phis, th)
-    if blade_forces is not None:
-        rhs_q = rhs_q + blade_forces
+    rot_m, rot_rhs, b, rhs_q = _all_blade_terms(model, q, qdot, azimuth, rotor_speed, pitch, blade_forces)
     chol = jax.vmap(jnp.linalg.cholesky)(model.blades.mass)
     solve = jax.vmap(lambda c, v: jax.scipy.linalg.cho_solve((c, True), v))
     minv_rhs = solve(chol, rhs_q)

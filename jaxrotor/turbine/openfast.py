@@ -148,6 +148,24 @@ class FastFile:
                 out.append(_tokens(line)[0])
         return out
 
+    def numeric_rows(self, start: int, n_rows: int, what: str) -> list[list[float]]:
+        """``n_rows`` rows of numbers from 0-based line ``start`` on, skipping blank and
+        ``!`` comment lines; errors name the file, the line and ``what``."""
+        rows: list[list[float]] = []
+        n = start
+        while len(rows) < n_rows:
+            if n >= len(self.lines):
+                raise InputError(f"{self.path}: {what} has {len(rows)} rows, expected {n_rows}")
+            line = self.lines[n].strip()
+            n += 1
+            if not line or line.startswith("!"):
+                continue
+            try:
+                rows.append([float(t) for t in line.split()])
+            except ValueError:
+                raise InputError(f"{self.path}:{n}: {what}: row is not numeric: {line!r}") from None
+        return rows
+
     def table(self, first_header: str, n_rows: int, *, units_line: bool = True,
               after_line: int = 0) -> tuple[list[str], np.ndarray, int]:
         """A numeric table whose header line starts with ``first_header``.
@@ -164,23 +182,9 @@ class FastFile:
         if header_line is None:
             raise InputError(f"{self.path}: table with column {first_header!r} not found")
         names = self.lines[header_line].lstrip("! ").split()
-        rows: list[list[float]] = []
         n = header_line + 1 + (1 if units_line else 0)
         first = n + 1
-        while len(rows) < n_rows:
-            if n >= len(self.lines):
-                raise InputError(
-                    f"{self.path}: table {first_header!r} (line {header_line + 1}) has {len(rows)} rows, "
-                    f"expected {n_rows}"
-                )
-            line = self.lines[n].strip()
-            n += 1
-            if not line or line.startswith("!"):
-                continue
-            try:
-                rows.append([float(t) for t in line.split()])
-            except ValueError:
-                raise InputError(f"{self.path}:{n}: table {first_header!r} row is not numeric: {line!r}") from None
+        rows = self.numeric_rows(n, n_rows, f"table {first_header!r} (line {header_line + 1})")
         width = min(len(r) for r in rows)
         if width < len(names):
             short = min(range(len(rows)), key=lambda i: len(rows[i]))
@@ -211,19 +215,7 @@ def read_airfoil(path: str | os.PathLike, columns: tuple[int, int, int, int] = (
     f = FastFile.read(path)
     n_alpha = f.integer("NumAlf")
     start = f.line_of("NumAlf")
-    rows: list[list[float]] = []
-    n = start
-    while len(rows) < n_alpha:
-        if n >= len(f.lines):
-            raise InputError(f"{f.path}: polar table has {len(rows)} rows, NumAlf (line {start}) says {n_alpha}")
-        line = f.lines[n].strip()
-        n += 1
-        if not line or line.startswith("!"):
-            continue
-        try:
-            rows.append([float(t) for t in line.split()])
-        except ValueError:
-            raise InputError(f"{f.path}:{n}: polar row is not numeric: {line!r}") from None
+    rows = f.numeric_rows(start, n_alpha, f"polar table (NumAlf, line {start})")
     table = np.array([r[: max(columns)] for r in rows])
     if table.shape[1] < max(columns):
         raise InputError(f"{f.path}: polar table has {table.shape[1]} columns, need {max(columns)}")

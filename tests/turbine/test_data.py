@@ -146,7 +146,7 @@ def test_truncated_blade_table_is_reported(deck_copy):
     blade = deck_copy / "WP_Baseline" / "WP_Baseline_AeroDyn_blade.dat"
     lines = blade.read_text().splitlines()
     blade.write_text("\n".join(lines[:-5]) + "\n")
-    with pytest.raises(jr.InputError, match=r"WP_Baseline_AeroDyn_blade.dat"):
+    with pytest.raises(jr.InputError, match=r"WP_Baseline_AeroDyn_blade.dat: table .BlSpn. .line 5. has 12 rows, expected 17"):
         jr.load_openfast(deck_copy / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst")
 
 
@@ -157,4 +157,12 @@ def test_negative_chord_in_file_is_reported(deck_copy):
     lines[-1] = lines[-1].replace(last[5], "-" + last[5], 1)
     blade.write_text("\n".join(lines) + "\n")
     with pytest.raises(jr.InputError, match=r"AeroDyn_blade.dat: AeroBlade.chord: must be > 0, got .*-0.98.* index 16"):
+        jr.load_openfast(deck_copy / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst")
+
+
+def test_truncated_polar_file_is_reported(deck_copy):
+    polar = deck_copy / "WP_Baseline" / "Airfoils" / "s818_2703.dat"
+    lines = polar.read_text().splitlines()
+    polar.write_text("\n".join(lines[:-20]) + "\n")
+    with pytest.raises(jr.InputError, match=r"s818_2703.dat: polar table \(NumAlf, line \d+\) has \d+ rows, expected \d+"):
         jr.load_openfast(deck_copy / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst")
