@@ -204,3 +204,15 @@ def test_running_out_of_steps_says_so(base):
     system, _, _ = base
     with pytest.raises(sy.SimulationError, match="max_steps=20"):
         sy.simulate(system, T_FINAL, sy.initial_state(system, jr.units.rpm_to_rad_s(RPM0)), max_steps=20)
+
+
+@pytest.mark.parametrize("rpm0", [0.0, -2.0])
+def test_start_from_rest_or_turning_backwards(base, rpm0):
+    """Zero (parked start-up) and negative initial rotor speed are handled (the BEM and the
+    generator law are defined for any sign): finite, and the rotor spins up forwards."""
+    system, _, _ = base
+    sim = sy.simulate(system, T_FINAL, sy.initial_state(system, jr.units.rpm_to_rad_s(rpm0)))
+    rpm = jr.units.rad_s_to_rpm(np.asarray(sim.states.rotor_speed))
+    assert np.all(np.isfinite(rpm)) and np.all(np.isfinite(np.asarray(sim.loads.tip_oop)))
+    assert np.all(np.isfinite(np.asarray(sim.loads.angle_of_attack)))
+    assert rpm[-1] > 15.0
