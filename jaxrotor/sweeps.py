@@ -46,6 +46,10 @@ def sweep(
     """Simulate ``system`` once per entry of ``values`` (leading axis), with
     ``where(system)`` replaced by that entry.
 
+    ``where`` must point at a primary input (wind, pitch schedule, turbine aerodynamics):
+    the arrays that :func:`jaxrotor.system.make_system` derives from the structure are not
+    rebuilt here; for structural parameters build the systems with ``make_system``.
+
     Returns:
         a :class:`Simulation` whose arrays have a leading batch axis; check
         ``result`` per member (the batch does not raise).

@@ -539,17 +539,23 @@ def rotor_dynamics(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch,
 
 
 def accelerations(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, blade_forces=None,
-                  rotor_torque=0.0):
+                  rotor_torque=0.0, mass_inverse=None):
     """Rotor angular acceleration (rad/s^2) and blade accelerations (B, k) from Eq. 3.35.
 
     The blade mass blocks are inverted blade by blade through a Schur complement on the
-    single rotor DOF (``B`` small solves instead of one ``1 + B k`` solve).
+    single rotor DOF (``B`` small solves instead of one ``1 + B k`` solve). The blade mass
+    matrices are constant: pass their inverses ``mass_inverse`` (B, k, k) (precomputed once,
+    e.g. by :func:`jaxrotor.system.make_system`) to replace the solves by products.
     """
     rot_m, rot_rhs, b, rhs_q = _all_blade_terms(model, q, qdot, azimuth, rotor_speed, pitch, blade_forces)
-    chol = jax.vmap(jnp.linalg.cholesky)(model.blades.mass)
-    solve = jax.vmap(lambda c, v: jax.scipy.linalg.cho_solve((c, True), v))
-    minv_rhs = solve(chol, rhs_q)
-    minv_b = solve(chol, b)
+    if mass_inverse is None:
+        chol = jax.vmap(jnp.linalg.cholesky)(model.blades.mass)
+        solve = jax.vmap(lambda c, v: jax.scipy.linalg.cho_solve((c, True), v))
+        minv_rhs = solve(chol, rhs_q)
+        minv_b = solve(chol, b)
+    else:
+        minv_rhs = jnp.einsum("bkl,bl->bk", mass_inverse, rhs_q)
+        minv_b = jnp.einsum("bkl,bl->bk", mass_inverse, b)
     m_rr = model.hub_inertia + jnp.sum(rot_m)
     schur = m_rr - jnp.sum(b * minv_b)
     acc_r = (rotor_torque + jnp.sum(rot_rhs) - jnp.sum(b * minv_rhs)) / schur

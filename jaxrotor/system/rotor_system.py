@@ -61,6 +61,11 @@ class CouplingOptions(eqx.Module):
 class RotorSystem(eqx.Module):
     """Everything the right-hand side needs; a pytree (differentiable in every array).
 
+    ``radius``, ``shape_*``, ``load_*`` and ``mass_inverse`` are derived from ``turbine`` and
+    ``structure`` by :func:`make_system`: after changing the structure (a fault, a
+    stiffness scaling), build the system again with :func:`make_system` (it is cheap and
+    differentiable) rather than editing ``structure`` in place.
+
     Attributes:
         turbine: aerodynamic data, drivetrain and controller.
         structure: the structural model (full FEM or reduced), with the generator inertia
@@ -75,6 +80,7 @@ class RotorSystem(eqx.Module):
             ``F = load_flap (c p_x + s p_y) + load_edge (-s p_x + c p_y)`` (``c, s`` of the
             pitch) and blade torque ``load_torque p_y``, for loads given at the P + 2 radii
             ``[r_hub, radius, r_tip]`` (zero at both ends), (B, k, P + 2) and (B, P + 2).
+        mass_inverse: inverse of each blade's (constant) mass matrix, (B, k, k).
         coupling: :class:`CouplingOptions`. bem_options, bem_solver: the steady BEMT.
         structural_model: ``"reduced"`` or ``"fem"`` (label; picks the default ODE solver).
     """
@@ -89,6 +95,7 @@ class RotorSystem(eqx.Module):
     load_flap: Float[Array, "B k P2"]
     load_edge: Float[Array, "B k P2"]
     load_torque: Float[Array, "B P2"]
+    mass_inverse: Float[Array, "B k k"]
     coupling: CouplingOptions = eqx.field(static=True, default=CouplingOptions())
     bem_options: BEMOptions = eqx.field(static=True, default=BEMOptions())
     bem_solver: InflowAngleBracket = eqx.field(static=True, default=InflowAngleBracket())
@@ -141,8 +148,9 @@ def make_system(
     radius = section_radius(turbine)
     flap, edge = section_shapes(structure, radius)
     lf, le, lt = load_matrices(structure, _with_ends(turbine, radius))
-    return RotorSystem(turbine, structure, wind, pitch, radius, flap, edge, lf, le, lt, coupling, bem_options,
-                       bem_solver, structural_model)
+    mass_inverse = jnp.linalg.inv(structure.blades.mass)
+    return RotorSystem(turbine, structure, wind, pitch, radius, flap, edge, lf, le, lt, mass_inverse, coupling,
+                       bem_options, bem_solver, structural_model)
 
 
 def _with_ends(turbine: Turbine, radius):
@@ -256,7 +264,7 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
     # 5. equations of motion
     acc_r, qdd = asm.accelerations(
         s.structure, state.q, state.qdot, state.azimuth, omega, theta,
-        blade_forces=forces, rotor_torque=jnp.sum(blade_torque) - torque_lss,
+        blade_forces=forces, rotor_torque=jnp.sum(blade_torque) - torque_lss, mass_inverse=s.mass_inverse,
     )
     aero_power = jnp.sum(blade_torque) * omega + jnp.sum(forces * state.qdot)
     gen_power = torque_lss * omega
@@ -293,7 +301,8 @@ def structural_field(t, state: SystemState, system: RotorSystem) -> SystemState:
     and stiff (the FEM's element modes): the implicit part of an IMEX split."""
     s = system
     theta = s.pitch(t)
-    acc_r, qdd = asm.accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta)
+    acc_r, qdd = asm.accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta,
+                                   mass_inverse=s.mass_inverse)
     if s.structure.options.damping:
         damp = jnp.einsum("bk,bkl,bl->", state.qdot, s.structure.blades.damping, state.qdot)
     else:
