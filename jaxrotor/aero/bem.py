@@ -215,12 +215,15 @@ class InflowAngleBracket(AbstractInductionSolver):
         rtol, atol: tolerances on phi (rad).
         max_steps: iteration cap of the root finder.
         n_scan: sub-intervals of the initial scan of the main bracket.
+        residual_rtol: also stop where ``|R(phi)| <= residual_rtol (|vx| + |vy|)`` (the
+            residual is a velocity of that scale; this is round-off level).
     """
 
     rtol: float = 4.0 * float(jnp.finfo(jnp.float64).eps)
     atol: float = 1e-13
     max_steps: int = eqx.field(static=True, default=100)
     n_scan: int = eqx.field(static=True, default=4)
+    residual_rtol: float = 1e-13
 
     def inflow_angle(self, s):
         eps = _EPS_PHI
@@ -263,7 +266,8 @@ class InflowAngleBracket(AbstractInductionSolver):
             Chandrupatla(rtol=self.rtol, atol=self.atol),
             first_point(lower, upper),
             args=(s, bracketed, phi_geom),
-            options=dict(lower=lower, upper=upper, f_lower=f_lower, f_upper=f_upper),
+            options=dict(lower=lower, upper=upper, f_lower=f_lower, f_upper=f_upper,
+                         ftol=self.residual_rtol * (s.vx + s.vy)),
             max_steps=self.max_steps,
             throw=False,
             tags=frozenset({lx.diagonal_tag}),

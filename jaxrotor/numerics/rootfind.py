@@ -46,7 +46,9 @@ class Chandrupatla(optx.AbstractRootFinder):
     Requires ``options=dict(lower=..., upper=...)``: arrays of the same shape as ``y``
     with ``fn(lower)`` and ``fn(upper)`` of opposite sign (or zero) in every component.
     Optional ``f_lower``, ``f_upper`` in ``options``: those values, if the caller already
-    has them (saves two evaluations).
+    has them (saves two evaluations). Optional ``ftol`` (scalar or per component): also
+    stop where ``|f| <= ftol`` (a residual at round-off level), which saves the last
+    bracket-closing steps.
 
     Attributes:
         rtol: relative tolerance on the root.
@@ -86,7 +88,8 @@ class Chandrupatla(optx.AbstractRootFinder):
         fm = jnp.where(a_smaller, fa, fb)
         tol = 2.0 * self.rtol * jnp.abs(xm) + self.atol
         tlim = _safe_div(tol, jnp.abs(b - c))
-        done = state.done | (fm == 0) | (tlim > 0.5)
+        ftol = options.get("ftol", 0.0)
+        done = state.done | (jnp.abs(fm) <= ftol) | (tlim > 0.5)
 
         xi = _safe_div(a - b, c - b)
         ph = _safe_div(fa - fb, fc - fb)
