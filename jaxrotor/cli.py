@@ -207,7 +207,8 @@ def _case_from_args(args):
                         ("dt_save", "dt_save"), ("model", "structural_model"), ("n_elements", "n_elements"),
                         ("n_flap", "n_flap"), ("n_edge", "n_edge"), ("solver", "solver"), ("rtol", "rtol"),
                         ("atol", "atol"), ("max_steps", "max_steps"), ("shear", "shear_exponent"), ("bts", "bts"),
-                        ("turbulence_seed", "turbulence_seed"), ("ti", "turbulence_intensity"), ("out", "output")):
+                        ("turbulence_seed", "turbulence_seed"), ("ti", "turbulence_intensity"), ("out", "output"),
+                        ("inflow", "inflow")):
         v = getattr(args, flag)
         if v is not None:
             over[field] = v
@@ -337,6 +338,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-centrifugal", action="store_true", help="switch centrifugal stiffening off")
     p.add_argument("--no-coupling", action="store_true", help="switch the rotor-elastic coupling terms off")
     p.add_argument("--no-fsi", action="store_true", help="leave the blade velocities out of the inflow")
+    p.add_argument("--inflow", choices=("bemt", "gdw"),
+                   help="inflow model: steady BEMT or generalized dynamic wake (default bemt)")
     p.add_argument("--out", help="output path stem (default out/simulate)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -16,6 +16,8 @@ from .losses import (
     prandtl_hub_loss,
     prandtl_tip_loss,
 )
+from . import gdw
+from .gdw import GDWOptions, gdw_section_loads
 from .rotor import CpOptimum, CpSurface, RotorPerformance, blade_thrust_torque, cp_surface, optimum_cp, rotor_performance
 
 __all__ = [
@@ -24,6 +26,7 @@ __all__ = [
     "CpOptimum",
     "CpSurface",
     "FixedPointInduction",
+    "GDWOptions",
     "InflowAngleBracket",
     "RotorPerformance",
     "SectionSolution",
@@ -32,6 +35,8 @@ __all__ = [
     "blade_thrust_torque",
     "buhl_thrust_coefficient",
     "cp_surface",
+    "gdw",
+    "gdw_section_loads",
     "optimum_cp",
     "prandtl_hub_loss",
     "prandtl_tip_loss",

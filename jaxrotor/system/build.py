@@ -6,6 +6,7 @@ import jax.numpy as jnp
 
 from .. import _validate as check
 from ..aero.bem import BEMOptions, InflowAngleBracket
+from ..aero.gdw import GDWOptions
 from ..control.pitch import PitchSchedule
 from ..structure.assembly import StructureOptions, build_rotor_model
 from ..structure.reduced import modal_reduction
@@ -30,6 +31,8 @@ def build_system(
     bem_options: BEMOptions = BEMOptions(),
     faults=(),
     basis_rotor_speed: float | None = None,
+    inflow_model: str = "bemt",
+    gdw_options=None,
 ) -> RotorSystem:
     """Build the coupled rotor-blade system.
 
@@ -49,6 +52,8 @@ def build_system(
         basis_rotor_speed: rotor speed (rad/s) at which the reduction's mode shapes are
             computed; default the rated rotor speed. The rotor-speed dependence itself is
             kept exactly in the reduced operators.
+        inflow_model: ``"bemt"`` (default) or ``"gdw"`` (generalized dynamic wake, thesis
+            ch. 2.2). gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions` (default options).
     """
     if structural_model not in STRUCTURAL_MODELS:
         raise check.InputError(f"build_system.structural_model: must be one of {STRUCTURAL_MODELS}, got {structural_model!r}")
@@ -73,5 +78,6 @@ def build_system(
                                 pitch=pitch(0.0))
     return make_system(
         turbine, model, wind, pitch, coupling=coupling, bem_options=bem_options,
-        bem_solver=InflowAngleBracket(), structural_model=structural_model,
+        bem_solver=InflowAngleBracket(), structural_model=structural_model, inflow_model=inflow_model,
+        gdw_options=GDWOptions() if gdw_options is None else gdw_options,
     )

@@ -8,6 +8,7 @@ Units at this edge are the ones people quote: m/s, deg, rpm, s. Example::
     rpm = 10.0             # initial rotor speed
     t_final = 150.0
     structural_model = "reduced"   # or "fem"
+    inflow = "bemt"        # or "gdw" (generalized dynamic wake)
     [wind]
     shear_exponent = 0.2   # power law about the hub height
     step = [40.0, 10.0, 15.0]      # t, before, after (m/s)
@@ -67,6 +68,7 @@ class Case:
     centrifugal_stiffening: bool = True
     rotor_coupling: bool = True
     fsi: bool = True
+    inflow: str = "bemt"
     faults: tuple = ()
     output: str = "out/simulate"
 
@@ -90,6 +92,8 @@ class Case:
             raise check.InputError(f"Case.shear_exponent: must be in [0, 1], got {self.shear_exponent!r}")
         if self.structural_model not in ("reduced", "fem"):
             raise check.InputError(f"Case.structural_model: 'reduced' or 'fem', got {self.structural_model!r}")
+        if self.inflow not in ("bemt", "gdw"):
+            raise check.InputError(f"Case.inflow: 'bemt' or 'gdw', got {self.inflow!r}")
         if self.solver not in SOLVERS:
             raise check.InputError(f"Case.solver: one of {SOLVERS}, got {self.solver!r}")
         for name, n in (("wind_step", 3), ("wind_ramp", 4), ("pitch_step", 3)):
@@ -200,7 +204,7 @@ def system_from_case(case: Case, turbine):
     system = build_system(
         turbine, wind=wind, pitch=pitch, structural_model=case.structural_model, n_elements=case.n_elements,
         n_flap=case.n_flap, n_edge=case.n_edge, structure_options=options,
-        coupling=CouplingOptions(fsi=case.fsi), faults=tuple(faults),
+        coupling=CouplingOptions(fsi=case.fsi), faults=tuple(faults), inflow_model=case.inflow,
     )
     y0 = initial_state(system, case.rpm * np.pi / 30.0)
     return system, y0, _solver(case.solver, case.structural_model)

@@ -54,8 +54,23 @@ def default_solver(system: RotorSystem):
 
 def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
     """Undeflected blades at rest relative to the rotor, turning at ``rotor_speed`` (rad/s)
-    (OpenFAST's default initial condition)."""
-    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth)
+    (OpenFAST's default initial condition). With ``system.inflow_model == "gdw"`` the wake
+    states start at the equilibrium of the steady BEMT loads at t = 0 (thesis Fig. 2.5)."""
+    inflow = None
+    if system.inflow_model == "gdw":
+        from ..aero.gdw import initial_states
+        from ..structure import assembly as asm
+
+        r, nb = system.radius, system.n_blades
+        psi = asm.blade_azimuths(jnp.asarray(azimuth, float), nb)
+        y = -r[None, :] * jnp.sin(psi)[:, None]
+        z = system.turbine.rotor.hub_height + r[None, :] * jnp.cos(psi)[:, None]
+        u = system.wind.velocity(jnp.asarray(0.0), y, z)
+        vy = jnp.asarray(rotor_speed, float) * jnp.broadcast_to(r, u.shape)
+        inflow = jax.jit(initial_states, static_argnames="options")(
+            system.turbine, u, vy, system.pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
+            wind_normal=jnp.mean(u), options=system.gdw_options)
+    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow)
 
 
 def loads_at(system: RotorSystem, ts, states: SystemState) -> Loads:

@@ -26,6 +26,8 @@ The blade deflection does not move the sections in the wind field (small deflect
 
 from __future__ import annotations
 
+import dataclasses
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -33,6 +35,7 @@ from jaxtyping import Array, Float
 
 from .. import _validate as check
 from ..aero.bem import BEMOptions, InflowAngleBracket, section_radius, solve_sections
+from ..aero.gdw import GDWOptions, gdw_section_loads
 from ..control.pitch import PitchSchedule
 from ..control.torque import generator_torque
 from ..structure import assembly as asm
@@ -82,6 +85,10 @@ class RotorSystem(eqx.Module):
             ``[r_hub, radius, r_tip]`` (zero at both ends), (B, k, P + 2) and (B, P + 2).
         mass_inverse: inverse of each blade's (constant) mass matrix, (B, k, k).
         coupling: :class:`CouplingOptions`. bem_options, bem_solver: the steady BEMT.
+        inflow_model: ``"bemt"`` (steady BEMT at every evaluation) or ``"gdw"`` (Peters-He
+            generalized dynamic wake, thesis ch. 2.2: the state carries the wake states,
+            :mod:`jaxrotor.aero.gdw`). gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions`
+            (its ``bem_options`` are set to ``bem_options`` by :func:`make_system`).
         structural_model: ``"reduced"`` or ``"fem"`` (label; picks the default ODE solver).
     """
 
@@ -100,6 +107,8 @@ class RotorSystem(eqx.Module):
     bem_options: BEMOptions = eqx.field(static=True, default=BEMOptions())
     bem_solver: InflowAngleBracket = eqx.field(static=True, default=InflowAngleBracket())
     structural_model: str = eqx.field(static=True, default="reduced")
+    inflow_model: str = eqx.field(static=True, default="bemt")
+    gdw_options: GDWOptions = eqx.field(static=True, default=GDWOptions())
 
     @property
     def n_blades(self) -> int:
@@ -132,9 +141,14 @@ def make_system(
     bem_options: BEMOptions = BEMOptions(),
     bem_solver: InflowAngleBracket = InflowAngleBracket(),
     structural_model: str = "reduced",
+    inflow_model: str = "bemt",
+    gdw_options: GDWOptions = GDWOptions(),
 ) -> RotorSystem:
     """Assemble a :class:`RotorSystem`; the generator inertia (``N^2 J_gen``) is added to
     the structure's hub inertia here."""
+    if inflow_model not in ("bemt", "gdw"):
+        raise check.InputError(f"make_system.inflow_model: must be 'bemt' or 'gdw', got {inflow_model!r}")
+    gdw_options = dataclasses.replace(gdw_options, bem_options=bem_options)
     if turbine.drivetrain is None:
         raise check.InputError(f"Turbine({turbine.name!r}).drivetrain: required for a simulation, got None")
     if coupling.generator and turbine.controller is None:
@@ -150,7 +164,7 @@ def make_system(
     lf, le, lt = load_matrices(structure, _with_ends(turbine, radius))
     mass_inverse = jnp.linalg.inv(structure.blades.mass)
     return RotorSystem(turbine, structure, wind, pitch, radius, flap, edge, lf, le, lt, mass_inverse, coupling,
-                       bem_options, bem_solver, structural_model)
+                       bem_options, bem_solver, structural_model, inflow_model, gdw_options)
 
 
 def _with_ends(turbine: Turbine, radius):
@@ -235,9 +249,15 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
         vx = vx - (se * df - sf * de)
         vy = vy + (sf * df + se * de)
 
-    # 3. aerodynamics
-    if s.coupling.aerodynamics:
+    # 3. aerodynamics (GDW: induced velocity from the wake states, thesis Fig. 2.5)
+    inflow_rate = None if state.inflow is None else jnp.zeros_like(state.inflow)
+    if s.coupling.aerodynamics and s.inflow_model == "gdw":
+        out = gdw_section_loads(turbine, state.inflow, vx, vy, theta, psi, omega, wind_normal=jnp.mean(u),
+                                options=s.gdw_options)
+        sec, inflow_rate = out.sections, out.derivative
+    elif s.coupling.aerodynamics:
         sec = solve_sections(turbine, vx, vy, theta, options=s.bem_options, solver=s.bem_solver)
+    if s.coupling.aerodynamics:
         pn, pt = sec.normal_load, sec.tangential_load
         phi, alpha, a_ax, a_tan = sec.inflow_angle, sec.angle_of_attack, sec.axial_induction, sec.tangential_induction
     else:
@@ -279,6 +299,7 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
         qdot=qdd,
         work=aero_power - gen_power,
         dissipation=damp,
+        inflow=inflow_rate,
     )
     oop, ip = asm.tip_deflection(s.structure, state.q, theta)
     loads = Loads(
@@ -308,7 +329,8 @@ def structural_field(t, state: SystemState, system: RotorSystem) -> SystemState:
     else:
         damp = jnp.zeros(())
     return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,
-                       work=jnp.zeros(()), dissipation=damp)
+                       work=jnp.zeros(()), dissipation=damp,
+                       inflow=None if state.inflow is None else jnp.zeros_like(state.inflow))
 
 
 def load_field(t, state: SystemState, system: RotorSystem) -> SystemState:

@@ -17,6 +17,8 @@ class SystemState(eqx.Module):
             modal coordinates of a reduced model).
         work: accumulated work of the aerodynamic and generator loads on the system, J.
         dissipation: accumulated energy dissipated by structural damping, J.
+        inflow: generalized dynamic wake states, m/s, (S,) (:mod:`jaxrotor.aero.gdw`), or
+            None with the steady BEMT inflow.
         These two integrals are carried along only for the energy balance (thesis ch.
         4.2.1); they do not feed back.
     """
@@ -27,10 +29,12 @@ class SystemState(eqx.Module):
     qdot: Float[Array, "B k"]
     work: Float[Array, ""]
     dissipation: Float[Array, ""]
+    inflow: Float[Array, " S"] | None = None
 
     @classmethod
-    def at_rest(cls, n_blades: int, n_dof: int, rotor_speed=0.0, azimuth=0.0) -> SystemState:
-        """Undeflected blades, rotor at ``rotor_speed`` (rad/s) and ``azimuth`` (rad)."""
+    def at_rest(cls, n_blades: int, n_dof: int, rotor_speed=0.0, azimuth=0.0, inflow=None) -> SystemState:
+        """Undeflected blades, rotor at ``rotor_speed`` (rad/s) and ``azimuth`` (rad);
+        ``inflow``: initial GDW states (m/s, (S,)) or None (steady BEMT)."""
         z = jnp.zeros((n_blades, n_dof))
         return cls(
             azimuth=jnp.asarray(azimuth, float),
@@ -39,4 +43,5 @@ class SystemState(eqx.Module):
             qdot=z,
             work=jnp.asarray(0.0),
             dissipation=jnp.asarray(0.0),
+            inflow=None if inflow is None else jnp.asarray(inflow, float),
         )
