@@ -28,3 +28,25 @@ def test_case_inflow_option():
     with pytest.raises(InputError, match="inflow"):
         Case(inflow="dynamic").validate()
     assert Case(inflow="gdw").validate().inflow == "gdw"
+
+
+@pytest.mark.parametrize("kind", ["shear", "ramp"])
+def test_gdw_runs_through_sheared_and_ramped_wind(kind):
+    """Issue 5: a sheared (exponent 0.2) and a ramped wind case run to the end, finite."""
+    from jaxrotor.wind import PowerLawShear, SteadyWind, WindTimeSeries
+
+    turbine = jr.windpact15()
+    if kind == "shear":
+        wind = PowerLawShear(SteadyWind(12.0), hub_height=float(turbine.rotor.hub_height), exponent=0.2)
+    else:
+        wind = WindTimeSeries.ramp(0.5, 2.5, 12.0, 14.0)
+    system = sy.build_system(turbine, wind=wind, pitch=np.radians(15.0), inflow_model="gdw")
+    sim = sy.simulate(system, 4.0, sy.initial_state(system, 16.24 * np.pi / 30.0), dt_save=0.1)
+    for leaf in (sim.states.inflow, sim.loads.blade_thrust, sim.loads.angle_of_attack, sim.states.q):
+        assert np.all(np.isfinite(np.asarray(leaf)))
+    thrust = np.asarray(sim.loads.blade_thrust)
+    if kind == "shear":
+        # the upper blade sees more wind: the blade thrusts differ at 1P
+        assert np.ptp(thrust[-10:, 0]) > 0.01 * thrust[-10:, 0].mean()
+    else:
+        assert thrust[-1].sum() > thrust[0].sum()  # more wind, more thrust
