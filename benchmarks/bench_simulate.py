@@ -63,6 +63,13 @@ def main():
     acc = {k: abs(a / b - 1) for (k, a), b in zip(sy.summary(ds_default).items(), sy.summary(ds_tight).values())}
     rows.append(("150 s, reduced, rtol 1e-7 (accuracy reference)", tight, tight, OPENFAST_S))
 
+    gdw = sy.build_system(turbine, wind=15.0, pitch=np.radians(15.0), structure_options=opts, inflow_model="gdw")
+    y0g = sy.initial_state(gdw, jr.units.rpm_to_rad_s(10.0))
+    run_g = lambda: sy.simulate(gdw, 150.0, y0g).states.rotor_speed  # noqa: E731
+    cold, _ = timed(run_g)
+    warm, _ = timed(run_g)
+    rows.append(("150 s, reduced, GDW inflow (10 wake states)", cold, warm, OPENFAST_S))
+
     coupled = sy.build_system(turbine, wind=15.0, pitch=np.radians(15.0))
     run_c = lambda: sy.simulate(coupled, 150.0, y0).states.rotor_speed  # noqa: E731
     cold, _ = timed(run_c)
