@@ -15,8 +15,6 @@ Run: ``python benchmarks/bench_gdw.py``.
 from __future__ import annotations
 
 import math
-import statistics
-import time
 
 import jax
 import jax.numpy as jnp
@@ -24,19 +22,12 @@ import jax.numpy as jnp
 import jaxrotor as jr
 from jaxrotor.aero import gdw
 from jaxrotor.aero.bem import section_radius, solve_sections
-from _timing import block, print_table
+from _timing import cold_and_warm, print_table
 
 
 def _time(fn, *args, repeats=200):
-    t0 = time.perf_counter()
-    block(fn(*args))
-    cold = time.perf_counter() - t0
-    warm = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        block(fn(*args))
-        warm.append(time.perf_counter() - t0)
-    return cold, statistics.median(warm)
+    """(first call incl. compile, median warm call) of an already jitted ``fn``, s."""
+    return cold_and_warm(lambda: fn, *args, repeats=repeats)
 
 
 def main():
