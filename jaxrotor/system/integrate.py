@@ -103,7 +103,7 @@ def _solve(system, y0, t0, t1, ts, solver, rtol, atol, dt0, max_steps, progress,
         stepsize_controller=controller,
         max_steps=max_steps,
         throw=False,
-        progress_meter=diffrax.TextProgressMeter() if progress else diffrax.NoProgressMeter(),
+        progress_meter=diffrax.TqdmProgressMeter() if progress else diffrax.NoProgressMeter(),
         adjoint=adjoint,
     )
 
