@@ -175,6 +175,13 @@ def cmd_modes(args) -> int:
                               n_elements=args.elements, options=opts,
                               sampling="midpoint" if args.thesis else "mean")
     out["classification"] = "each mode is called flap or edge by its dominant share of modal kinetic energy"
+    if args.campbell:
+        from .structure import build_rotor_model, campbell, plot_campbell
+
+        model = build_rotor_model(turbine, args.elements, opts, sampling="midpoint" if args.thesis else "mean")
+        speeds = np.linspace(0.0, max(1.5 * args.rpm, 1.0), 50) * np.pi / 30.0
+        data = campbell(model, speeds, pitch=np.radians(args.pitch), n_modes=args.modes)
+        out["campbell_png"] = str(plot_campbell(data, args.campbell, title=f"{turbine.name}: Campbell diagram"))
     if args.json:
         print(json.dumps(out))
         return 0
@@ -183,6 +190,8 @@ def cmd_modes(args) -> int:
     for i, (f, e) in enumerate(zip(out["flap_hz"], out["edge_hz"]), 1):
         print(f"  mode {i}: flap {f:8.4f} Hz   edge {e:8.4f} Hz")
     print("  (mixed modes are classified by their dominant direction)")
+    if args.campbell:
+        print(f"  wrote {out['campbell_png']}")
     return 0
 
 
@@ -305,6 +314,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--modes", type=int, default=3, help="flap and edge modes to print (default 3)")
     p.add_argument("--elements", type=int, default=15, help="finite elements per blade (default 15)")
     p.add_argument("--thesis", action="store_true", help="thesis model: midpoint properties, no in-plane softening")
+    p.add_argument("--campbell", metavar="PNG", help="also write a Campbell diagram (0 to 1.5 x rpm, 1P/3P/6P lines)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_modes)
 

@@ -63,9 +63,10 @@ def test_cli_simulate_bad_input(capsys):
     assert "Case.wind" in capsys.readouterr().err
 
 
-def test_cli_modes_json(capsys):
-    assert main(["modes", "--rpm", "20.3", "--json"]) == 0
+def test_cli_modes_json(capsys, tmp_path):
+    assert main(["modes", "--rpm", "20.3", "--json", "--campbell", str(tmp_path / "campbell.png")]) == 0
     out = json.loads(capsys.readouterr().out)
+    assert (tmp_path / "campbell.png").is_file() and out["campbell_png"].endswith("campbell.png")
     assert out["rpm"] == 20.3
     assert len(out["flap_hz"]) == 3 and len(out["edge_hz"]) == 3
     assert 1.2 < out["flap_hz"][0] < 1.4 and 1.8 < out["edge_hz"][0] < 2.0
