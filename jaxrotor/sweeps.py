@@ -21,7 +21,7 @@ import jax
 import jax.numpy as jnp
 
 from . import _validate as check
-from .system.integrate import Simulation, _solve, default_solver, loads_at
+from .system.integrate import Simulation, _solve, default_solver, loads_at, save_times
 from .system.rotor_system import RotorSystem
 from .system.state import SystemState
 
@@ -57,8 +57,7 @@ def sweep(
     if method not in METHODS:
         raise check.InputError(f"sweep.method: one of {METHODS}, got {method!r}")
     values = jnp.asarray(values, float)
-    n_save = int(round(float(t_final) / float(dt_save))) + 1
-    ts = float(dt_save) * jnp.arange(n_save)
+    ts = save_times(0.0, t_final, dt_save, dt0, max_steps, owner="sweep")
     solver = default_solver(system) if solver is None else solver
     config = (where, float(t_final), solver, float(rtol), float(atol), float(dt0), int(max_steps))
     if method == "loop":

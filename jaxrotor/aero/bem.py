@@ -371,6 +371,20 @@ class SectionSolution(eqx.Module):
     converged: Bool[Array, " n"]
 
 
+def blade_element_loads(air_density, chord, relative_speed, inflow_angle, cl, cd):
+    """Loads per unit span of a blade element (thesis Eqs. 2.33-2.34), N/m:
+
+        p_n = 1/2 rho W^2 c (c_l cos(phi) + c_d sin(phi))     (normal to the rotor plane, downwind +)
+        p_t = 1/2 rho W^2 c (c_l sin(phi) - c_d cos(phi))     (in the plane, direction of rotation +)
+
+    Args: air density kg/m^3, chord m, relative speed W m/s, inflow angle phi rad, c_l, c_d
+    (broadcasting). Returns ``(p_n, p_t)``.
+    """
+    q_c = 0.5 * air_density * relative_speed**2 * chord
+    sphi, cphi = jnp.sin(inflow_angle), jnp.cos(inflow_angle)
+    return q_c * (cl * cphi + cd * sphi), q_c * (cl * sphi - cd * cphi)
+
+
 def section_radius(turbine: Turbine) -> Float[Array, " n"]:
     """Radii (m) at which the BEM is evaluated: the AeroDyn node radii, except that an end
     node lying exactly on the hub or tip radius (where F = 0 and BEM is singular) is moved
@@ -446,13 +460,9 @@ def solve_sections(
     ind = _evaluate(phi_m, s)
     a = jnp.where(converged, ind.a, 0.0)
     ap = jnp.where(converged, ind.ap, 0.0)
-    # W from the component that is well conditioned (CCBlade's guard against the
-    # near-singular induction factors that occur at the ends of the bracket)
-    w_axial = s.vx * (1.0 - a)
-    w_tan = s.vy * (1.0 + ap)
-    w = jnp.sqrt(w_axial**2 + w_tan**2)
-    sphi, cphi = jnp.sin(ind.phi), jnp.cos(ind.phi)
-    q_c = 0.5 * turbine.environment.air_density * w**2 * chord
+    # W = |(vx (1 - a), vy (1 + a'))| (thesis Eq. 2.27)
+    w = jnp.sqrt((s.vx * (1.0 - a)) ** 2 + (s.vy * (1.0 + ap)) ** 2)
+    pn, pt = blade_element_loads(turbine.environment.air_density, chord, w, ind.phi, ind.cl, ind.cd)
     out = SectionSolution(
         radius=radius,
         inflow_angle=ind.phi,
@@ -463,8 +473,8 @@ def solve_sections(
         cd=ind.cd,
         loss_factor=ind.loss,
         relative_speed=w,
-        normal_load=q_c * (ind.cl * cphi + ind.cd * sphi),
-        tangential_load=q_c * (ind.cl * sphi - ind.cd * cphi),
+        normal_load=pn,
+        tangential_load=pt,
         converged=converged,
     )
     return jax.tree_util.tree_map(lambda v: v.reshape(shape), out)

@@ -78,7 +78,7 @@ from jaxtyping import Array, Bool, Float
 
 from .. import _validate as check
 from ..turbine.model import Turbine
-from .bem import BEMOptions, SectionSolution, section_radius, solve_sections
+from .bem import BEMOptions, SectionSolution, blade_element_loads, section_radius, solve_sections
 
 __all__ = [
     "THESIS_STATES",
@@ -579,10 +579,9 @@ def _element_loads(turbine, vx, vy, pitch, w, ap):
     sec_idx = jnp.broadcast_to(jnp.arange(shape[-1]), shape).reshape(-1)
     cl, cd, _ = blade.polars.coefficients(alpha.reshape(-1), sec_idx)
     cl, cd = cl.reshape(shape), cd.reshape(shape)
-    w2 = ux**2 + uy**2
-    q_c = 0.5 * turbine.environment.air_density * w2 * blade.chord[None, :]
-    sphi, cphi = jnp.sin(phi), jnp.cos(phi)
-    return phi, alpha, cl, cd, jnp.sqrt(w2), q_c * (cl * cphi + cd * sphi), q_c * (cl * sphi - cd * cphi)
+    speed = jnp.sqrt(ux**2 + uy**2)
+    pn, pt = blade_element_loads(turbine.environment.air_density, blade.chord[None, :], speed, phi, cl, cd)
+    return phi, alpha, cl, cd, speed, pn, pt
 
 
 def _momentum_swirl(vx, vy, w):

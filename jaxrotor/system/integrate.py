@@ -21,7 +21,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from .. import _validate as check
-from .rotor_system import Loads, RotorSystem, evaluate, load_field, structural_field, vector_field
+from .rotor_system import Loads, RotorSystem, evaluate, load_field, section_wind, structural_field, vector_field
 from .state import SystemState
 
 
@@ -59,14 +59,9 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
     inflow = None
     if system.inflow_model == "gdw":
         from ..aero.gdw import initial_states
-        from ..structure import assembly as asm
 
-        r, nb = system.radius, system.n_blades
-        psi = asm.blade_azimuths(jnp.asarray(azimuth, float), nb)
-        y = -r[None, :] * jnp.sin(psi)[:, None]
-        z = system.turbine.rotor.hub_height + r[None, :] * jnp.cos(psi)[:, None]
-        u = system.wind.velocity(jnp.asarray(0.0), y, z)
-        vy = jnp.asarray(rotor_speed, float) * jnp.broadcast_to(r, u.shape)
+        psi, u = section_wind(system, jnp.asarray(0.0), jnp.asarray(azimuth, float))
+        vy = jnp.asarray(rotor_speed, float) * jnp.broadcast_to(system.radius, u.shape)
         inflow = jax.jit(initial_states, static_argnames="options")(
             system.turbine, u, vy, system.pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
             wind_normal=jnp.mean(u), options=system.gdw_options)
@@ -108,6 +103,22 @@ def _solve(system, y0, t0, t1, ts, solver, rtol, atol, dt0, max_steps, progress,
     )
 
 
+def save_times(t0, t_final, dt_save, dt0=1e-3, max_steps=1, owner="simulate"):
+    """The output times ``t0, t0 + dt_save, ...`` up to ``t_final`` (s), after checking the
+    time arguments (``InputError`` naming the argument and value)."""
+    for name, v in (("t_final", t_final), ("dt_save", dt_save), ("dt0", dt0)):
+        if check.is_concrete(v) and not np.isfinite(float(v)):
+            raise check.InputError(f"{owner}.{name}: must be finite, got {v!r}")
+    if check.is_concrete((t0, t_final)) and not float(t_final) > float(t0):
+        raise check.InputError(f"{owner}.t_final: must be > t0 = {t0!r} s, got {t_final!r}")
+    if check.is_concrete(dt_save) and not float(dt_save) > 0:
+        raise check.InputError(f"{owner}.dt_save: must be > 0 s, got {dt_save!r}")
+    if not isinstance(max_steps, int) or max_steps < 1:
+        raise check.InputError(f"{owner}.max_steps: must be a positive integer, got {max_steps!r}")
+    n_save = int(np.floor((float(t_final) - float(t0)) / float(dt_save) + 1e-9)) + 1
+    return float(t0) + float(dt_save) * jnp.arange(n_save)
+
+
 def simulate(
     system: RotorSystem,
     t_final: float,
@@ -140,17 +151,7 @@ def simulate(
         SimulationError: (``check_result``) the solver stopped early, e.g. it ran out of its
             ``max_steps`` steps.
     """
-    for name, v in (("t_final", t_final), ("dt_save", dt_save), ("dt0", dt0)):
-        if check.is_concrete(v) and not np.isfinite(float(v)):
-            raise check.InputError(f"simulate.{name}: must be finite, got {v!r}")
-    if check.is_concrete((t0, t_final)) and not float(t_final) > float(t0):
-        raise check.InputError(f"simulate.t_final: must be > t0 = {t0!r} s, got {t_final!r}")
-    if check.is_concrete(dt_save) and not float(dt_save) > 0:
-        raise check.InputError(f"simulate.dt_save: must be > 0 s, got {dt_save!r}")
-    if not isinstance(max_steps, int) or max_steps < 1:
-        raise check.InputError(f"simulate.max_steps: must be a positive integer, got {max_steps!r}")
-    n_save = int(np.floor((float(t_final) - float(t0)) / float(dt_save) + 1e-9)) + 1
-    ts = float(t0) + float(dt_save) * jnp.arange(n_save)
+    ts = save_times(t0, t_final, dt_save, dt0, max_steps)
     solver = default_solver(system) if solver is None else solver
     if fixed_step is not None:
         dt0 = fixed_step

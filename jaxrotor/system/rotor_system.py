@@ -224,6 +224,25 @@ class Loads(eqx.Module):
     tip_ip: Float[Array, " B"]
 
 
+def section_wind(system: RotorSystem, t, azimuth):
+    """Blade azimuths ``psi_j`` (B,) and the free wind at every section's rotating
+    position (B, P), m/s: ``y = -r sin(psi_j)``, ``z = z_hub + r cos(psi_j)`` (module
+    docstring). A non-finite wind is an error (inside jit)."""
+    r = system.radius
+    psi = asm.blade_azimuths(azimuth, system.n_blades)
+    y = -r[None, :] * jnp.sin(psi)[:, None]
+    z = system.turbine.rotor.hub_height + r[None, :] * jnp.cos(psi)[:, None]
+    u = system.wind.velocity(t, y, z)
+    return psi, eqx.error_if(u, ~jnp.all(jnp.isfinite(u)), "wind field returned a non-finite wind speed")
+
+
+def _damping_power(system: RotorSystem, qdot):
+    """Power dissipated by the Rayleigh damping, ``sum_j qdot_j^T C qdot_j``, W."""
+    if not system.structure.options.damping:
+        return jnp.zeros(())
+    return jnp.einsum("bk,bkl,bl->", qdot, system.structure.blades.damping, qdot)
+
+
 def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tuple[SystemState, Loads]:
     """Time derivative of the state and the loads at ``(t, state)``."""
     s = system
@@ -232,13 +251,9 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
     r = s.radius
     theta = s.pitch(t)
     omega = state.rotor_speed
-    psi = asm.blade_azimuths(state.azimuth, nb)  # (B,)
 
     # 1. wind at the rotating sections
-    y = -r[None, :] * jnp.sin(psi)[:, None]
-    z = turbine.rotor.hub_height + r[None, :] * jnp.cos(psi)[:, None]
-    u = s.wind.velocity(t, y, z)
-    u = eqx.error_if(u, ~jnp.all(jnp.isfinite(u)), "wind field returned a non-finite wind speed")
+    psi, u = section_wind(s, t, state.azimuth)
 
     # 2. blade elastic velocities at the sections (FSI)
     vx, vy = u, omega * jnp.broadcast_to(r, (nb, p))
@@ -288,10 +303,7 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
     )
     aero_power = jnp.sum(blade_torque) * omega + jnp.sum(forces * state.qdot)
     gen_power = torque_lss * omega
-    if s.structure.options.damping:
-        damp = jnp.einsum("bk,bkl,bl->", state.qdot, s.structure.blades.damping, state.qdot)
-    else:
-        damp = jnp.asarray(0.0)
+    damp = _damping_power(s, state.qdot)
     deriv = SystemState(
         azimuth=omega,
         rotor_speed=acc_r,
@@ -324,12 +336,8 @@ def structural_field(t, state: SystemState, system: RotorSystem) -> SystemState:
     theta = s.pitch(t)
     acc_r, qdd = asm.accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta,
                                    mass_inverse=s.mass_inverse)
-    if s.structure.options.damping:
-        damp = jnp.einsum("bk,bkl,bl->", state.qdot, s.structure.blades.damping, state.qdot)
-    else:
-        damp = jnp.zeros(())
     return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,
-                       work=jnp.zeros(()), dissipation=damp,
+                       work=jnp.zeros(()), dissipation=_damping_power(s, state.qdot),
                        inflow=None if state.inflow is None else jnp.zeros_like(state.inflow))
 
 

@@ -268,8 +268,7 @@ def test_cp_gradients_match_ccblade(windpact_ccblade):
     10th node (r = 20.59 m) has 0.0067373. The reference's index is 0-based."""
     def cp(chord, pitch):
         t = eqx.tree_at(lambda t: t.aero_blade.chord, windpact_ccblade, chord)
-        return jr.rotor_performance(t, jr.OperatingPoint.from_rpm_deg(10.0, 13.44, 0.0).__class__(
-            10.0, jr.units.rpm_to_rad_s(13.44), pitch)).cp
+        return jr.rotor_performance(t, jr.OperatingPoint(10.0, jr.units.rpm_to_rad_s(13.44), pitch)).cp
 
     g_chord, g_pitch = jax.jit(jax.grad(cp, argnums=(0, 1)))(windpact_ccblade.aero_blade.chord, jnp.radians(15.0))
     assert float(g_pitch) * np.pi / 180 == pytest.approx(-0.02380351, rel=2e-3)
