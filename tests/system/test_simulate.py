@@ -216,3 +216,21 @@ def test_start_from_rest_or_turning_backwards(base, rpm0):
     assert np.all(np.isfinite(rpm)) and np.all(np.isfinite(np.asarray(sim.loads.tip_oop)))
     assert np.all(np.isfinite(np.asarray(sim.loads.angle_of_attack)))
     assert rpm[-1] > 15.0
+
+
+def test_sweep_over_wind_speeds(windpact):
+    """``sweeps.sweep``: map and loop give the same members as single runs; more wind, a
+    faster rotor. The end time need not be a multiple of the output interval."""
+    from jaxrotor.sweeps import sweep
+
+    system = sy.build_system(windpact, wind=12.0, pitch=PITCH, structure_options=st.StructureOptions(rotor_coupling=False))
+    y0 = sy.initial_state(system, jr.units.rpm_to_rad_s(16.0))
+    where = lambda s: s.wind.speed  # noqa: E731
+    speeds = np.array([11.0, 13.0])
+    batch = sweep(system, y0, where, speeds, 2.1, dt_save=0.4, method="map")
+    loop = sweep(system, y0, where, speeds, 2.1, dt_save=0.4, method="loop")
+    np.testing.assert_allclose(batch.ts, [[0.0, 0.4, 0.8, 1.2, 1.6, 2.0]] * 2)
+    np.testing.assert_allclose(batch.states.rotor_speed, loop.states.rotor_speed, rtol=1e-10)
+    single = sy.simulate(eqx.tree_at(where, system, jnp.asarray(13.0)), 2.1, y0, dt_save=0.4)
+    np.testing.assert_allclose(batch.states.rotor_speed[1], single.states.rotor_speed, rtol=1e-10)
+    assert float(batch.states.rotor_speed[1, -1]) > float(batch.states.rotor_speed[0, -1])
