@@ -65,6 +65,7 @@ def _grid(text: str, name: str) -> np.ndarray:
 
 
 def cmd_bem(args) -> int:
+    """``jaxrotor bem``: steady BEM at one operating point."""
     import jax
 
     from .aero import rotor_performance
@@ -128,6 +129,7 @@ def cmd_bem(args) -> int:
 
 
 def cmd_cp_surface(args) -> int:
+    """``jaxrotor cp-surface``: the Cp/Ct/Cq surface, its files and plot."""
     import jax
 
     from .aero import cp_surface, optimum_cp
@@ -167,6 +169,7 @@ def cmd_cp_surface(args) -> int:
 
 
 def cmd_modes(args) -> int:
+    """``jaxrotor modes``: rotating-blade flap and edge frequencies (and a Campbell PNG)."""
     from .structure import StructureOptions, blade_modes_summary
 
     turbine = _turbine(args)
@@ -240,6 +243,7 @@ def _case_from_args(args):
 
 
 def cmd_simulate(args) -> int:
+    """``jaxrotor simulate``: the coupled time simulation (the main job)."""
     import jax
 
     from .system import simulate, summary, to_dataset, write_netcdf
@@ -284,6 +288,7 @@ def cmd_simulate(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every sub-command."""
     parser = argparse.ArgumentParser(prog="jaxrotor", description="Differentiable aeroelastic rotor-blade solver (JAX)")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -359,6 +364,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Entry point; an ``InputError`` prints one line and returns 2."""
     from ._validate import InputError
 
     args = build_parser().parse_args(argv)

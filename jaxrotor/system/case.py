@@ -73,6 +73,7 @@ class Case:
     output: str = "out/simulate"
 
     def validate(self) -> Case:
+        """Check every setting (``InputError`` naming the field and value); returns self."""
         def finite(name, lo=None, strict=True):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v):

@@ -112,10 +112,12 @@ class RotorSystem(eqx.Module):
 
     @property
     def n_blades(self) -> int:
+        """Number of blades B."""
         return self.structure.n_blades
 
     @property
     def n_dof(self) -> int:
+        """Generalized coordinates per blade k."""
         return self.structure.n_dof
 
 

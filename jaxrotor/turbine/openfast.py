@@ -63,6 +63,7 @@ class FastFile:
 
     @classmethod
     def read(cls, path: str | os.PathLike) -> FastFile:
+        """Parse ``path``; a missing or unreadable file is an ``InputError`` naming it."""
         path = Path(path)
         if not path.is_file():
             raise InputError(f"{path}: file not found")
@@ -85,14 +86,17 @@ class FastFile:
         return f"{self.path}:{line}" if line else str(self.path)
 
     def has(self, label: str) -> bool:
+        """Whether the file has a field ``label`` (case-insensitive, as OpenFAST)."""
         return label.lower() in self.fields
 
     def line_of(self, label: str) -> int:
+        """1-based line of field ``label``; ``InputError`` if it is missing."""
         if not self.has(label):
             raise InputError(f"{self.path}: required field {label!r} not found")
         return self.fields[label.lower()][1]
 
     def raw(self, label: str) -> str:
+        """The value token of field ``label``, unparsed."""
         self.line_of(label)
         return self.fields[label.lower()][0]
 
@@ -116,12 +120,14 @@ class FastFile:
         return value
 
     def integer(self, label: str) -> int:
+        """An integer field; a non-integral number is an ``InputError`` naming file and line."""
         value = self.number(label)
         if value != int(value):
             raise InputError(f"{self._where(self.line_of(label))}: field {label!r} must be an integer, got {value!r}")
         return int(value)
 
     def flag(self, label: str) -> bool:
+        """A True/False field."""
         token = self.raw(label).lower()
         if token in ("true", "t"):
             return True
