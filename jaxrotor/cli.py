@@ -323,6 +323,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_modes)
 
+    from .system.case import SOLVERS
+
     p = sub.add_parser("simulate", help="coupled aeroelastic time simulation (the main job)")
     p.add_argument("--fst", help="OpenFAST .fst deck to load instead of the bundled WindPACT 1.5 MW")
     p.add_argument("--polars", choices=("linear", "ccblade"), default="linear", help="polar interpolation")
@@ -336,8 +338,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-elements", type=int, help="FEM elements per blade (default 15)")
     p.add_argument("--n-flap", type=int, help="flap modes per blade, reduced model (default 2)")
     p.add_argument("--n-edge", type=int, help="edge modes per blade, reduced model (default 1)")
-    p.add_argument("--solver", choices=("auto", "tsit5", "dopri5", "dopri8", "kvaerno5"),
-                   help="ODE solver (default auto: Tsit5 reduced, Kvaerno5 FEM)")
+    p.add_argument("--solver", choices=SOLVERS,
+                   help="ODE solver (default auto: Tsit5 for the reduced model, the Rosenbrock-W method "
+                        "ROS34PW2 with the structural Jacobian for the FEM)")
     p.add_argument("--rtol", type=float, help="relative tolerance (default 1e-4)")
     p.add_argument("--atol", type=float, help="absolute tolerance (default 1e-5)")
     p.add_argument("--max-steps", type=int, help="solver step limit (default 400000)")

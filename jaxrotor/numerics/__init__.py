@@ -1,5 +1,9 @@
 """Numerical building blocks shared by the physics layers."""
 
 from .rootfind import Chandrupatla, first_point
+from .rosenbrock import ROS34PW2, AbstractWJacobian, AbstractWOperator, DenseJacobian, RosenbrockTableau, RosenbrockW
 
-__all__ = ["Chandrupatla", "first_point"]
+__all__ = [
+    "Chandrupatla", "first_point",
+    "ROS34PW2", "AbstractWJacobian", "AbstractWOperator", "DenseJacobian", "RosenbrockTableau", "RosenbrockW",
+]

@@ -37,7 +37,7 @@ from pathlib import Path
 
 from .. import _validate as check
 
-SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "kvaerno5", "kencarp4")
+SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
 
 
 @dataclasses.dataclass
@@ -151,10 +151,15 @@ def read_case(path: str | os.PathLike) -> Case:
 def _solver(name: str, structural_model: str):
     import diffrax
 
+    from ..numerics.rosenbrock import RosenbrockW
+    from .structural_jacobian import StructuralJacobian
+
     if name == "auto":
         return None
+    if name == "rosenbrock-w":
+        return RosenbrockW(jacobian=StructuralJacobian())
     return {"tsit5": diffrax.Tsit5, "dopri5": diffrax.Dopri5, "dopri8": diffrax.Dopri8,
-            "kvaerno5": diffrax.Kvaerno5, "kencarp4": diffrax.Kvaerno3}[name]()
+            "kvaerno5": diffrax.Kvaerno5, "kencarp4": diffrax.KenCarp4}[name]()
 
 
 def system_from_case(case: Case, turbine):

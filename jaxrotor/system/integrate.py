@@ -5,8 +5,14 @@ Solver choice (measured, see ``benchmarks/bench_simulate.py`` and MODEL_NOTES):
 * reduced model (default): the highest kept blade mode is a few tens of Hz, so an
   explicit adaptive Runge-Kutta method (``diffrax.Tsit5``, PID step control) is stable
   with steps of ~10-20 ms and the cheapest per step;
-* full FEM: element modes reach 2-3 kHz, so the system is stiff; an L-stable implicit
-  ESDIRK method (``diffrax.Kvaerno5``) takes steps set by accuracy, not stability.
+* full FEM: element modes reach 2-3 kHz, so the system is stiff. The default is the
+  linearly implicit Rosenbrock-W method ROS34PW2
+  (:class:`jaxrotor.numerics.RosenbrockW`) with the blades' linear structural equations as
+  its Jacobian (:class:`jaxrotor.system.StructuralJacobian`): L-stable on the element
+  modes, no Newton iterations and no Jacobian of the BEM, steps of ~40 ms set by accuracy.
+  Measured on the 150 s case: 5.5 s warm, 3900 steps, 1.5 % rejected; the ESDIRK
+  ``diffrax.Kvaerno5`` (Newton with a full Jacobian through the BEM every step) needs
+  ~7 s per simulated second, and the IMEX ``diffrax.KenCarp4`` ~13 s.
 
 Any diffrax solver and tolerances can be passed instead.
 """
@@ -21,8 +27,10 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from .. import _validate as check
+from ..numerics.rosenbrock import RosenbrockW
 from .rotor_system import Loads, RotorSystem, evaluate, load_field, section_wind, structural_field, vector_field
 from .state import SystemState
+from .structural_jacobian import StructuralJacobian
 
 
 class SimulationError(RuntimeError):
@@ -48,8 +56,11 @@ class Simulation(eqx.Module):
 
 
 def default_solver(system: RotorSystem):
-    """Tsit5 for the reduced model, Kvaerno5 for the full FEM (module docstring)."""
-    return diffrax.Kvaerno5() if system.structural_model == "fem" else diffrax.Tsit5()
+    """Tsit5 for the reduced model; for the full FEM the Rosenbrock-W method ROS34PW2 with
+    the structural Jacobian (module docstring)."""
+    if system.structural_model == "fem":
+        return RosenbrockW(jacobian=StructuralJacobian())
+    return diffrax.Tsit5()
 
 
 def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
@@ -155,6 +166,8 @@ def simulate(
     solver = default_solver(system) if solver is None else solver
     if fixed_step is not None:
         dt0 = fixed_step
+    # tolerances as arrays: traced, so a new tolerance does not recompile the solve
+    rtol, atol = jnp.asarray(rtol, float), jnp.asarray(atol, float)
     sol = _solve_jit(system, y0, t0, t_final, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint,
                      fixed_step is not None)
     if check_result and check.is_concrete(sol.result._value):
@@ -163,8 +176,8 @@ def simulate(
             msg = diffrax.RESULTS[sol.result]
             raise SimulationError(
                 f"simulate: the {type(solver).__name__} integration stopped early after {steps} steps "
-                f"(max_steps={max_steps}): {msg}. Raise max_steps, loosen rtol/atol, or use a "
-                "stiff solver (Kvaerno5) for the full FEM."
+                f"(max_steps={max_steps}): {msg}. Raise max_steps, loosen rtol/atol, or, for the "
+                "full FEM, use a stiff solver (the default RosenbrockW with StructuralJacobian)."
             )
     states = sol.ys
     return Simulation(ts=ts, states=states, loads=_loads_jit(system, ts, states), stats=dict(sol.stats),

@@ -1,0 +1,76 @@
+r"""The structural Jacobian approximation that makes the full FEM cheap to integrate with
+a Rosenbrock-W method (:mod:`jaxrotor.numerics.rosenbrock`).
+
+The stiffness of the full FEM is all in the blades' linear structural operators: element
+modes of 1-3 kHz from ``M^-1 K``. The W-method needs ``J`` only where the system is
+stiff, so ``J`` is, blade by blade, the Jacobian of the free structural equations
+``M qdd + C qd + K(Omega, theta, psi_j) q = 0`` (thesis Eq. 3.35 without loads):
+
+    J = [[0, I], [-M^-1 K, -M^-1 C]]    on (q_j, qdot_j),       0 elsewhere,
+
+with ``K`` the effective stiffness at the step's rotor speed, pitch and blade azimuth
+(:func:`jaxrotor.structure.effective_stiffness`: elastic + centrifugal - in-plane
+softening - gravity). Everything non-stiff is left explicit (``J = 0``): the aerodynamic
+loads and their dependence on the blade motion, the generator, the rotor-speed DOF and its
+coupling to the blades, the wake states. ``W = I - gh J`` then reduces to one (k, k)
+matrix per blade: with ``W (x, v) = (a, b)``,
+
+    (M + gh C + gh^2 K) v = M b - gh K a,        x = a + gh v,
+
+so each step factors B small matrices (k = 60 for 15 elements) and never differentiates
+the BEM.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from ..numerics.rosenbrock import AbstractWJacobian, AbstractWOperator
+from ..structure import assembly as asm
+from .state import SystemState
+
+
+class _StructuralW(AbstractWOperator):
+    lu: tuple
+    stiffness: Float[Array, "B k k"]
+    damping: Float[Array, "B k k"]
+    mass: Float[Array, "B k k"]
+    mass_inverse: Float[Array, "B k k"]
+    gamma_h: Float[Array, ""]
+
+    def solve(self, rhs: SystemState) -> SystemState:
+        gh = self.gamma_h
+        b = jnp.einsum("bkl,bl->bk", self.mass, rhs.qdot) - gh * jnp.einsum("bkl,bl->bk", self.stiffness, rhs.q)
+        v = jax.vmap(lambda lu, piv, x: jax.scipy.linalg.lu_solve((lu, piv), x))(*self.lu, b)
+        return SystemState(azimuth=rhs.azimuth, rotor_speed=rhs.rotor_speed, q=rhs.q + gh * v, qdot=v,
+                           work=rhs.work, dissipation=rhs.dissipation, inflow=rhs.inflow)
+
+    def jacobian_product(self, v: SystemState) -> SystemState:
+        force = jnp.einsum("bkl,bl->bk", self.stiffness, v.q) + jnp.einsum("bkl,bl->bk", self.damping, v.qdot)
+        zero = jnp.zeros_like(v.azimuth)
+        return SystemState(azimuth=zero, rotor_speed=zero, q=v.qdot,
+                           qdot=-jnp.einsum("bkl,bl->bk", self.mass_inverse, force), work=zero,
+                           dissipation=zero, inflow=None if v.inflow is None else jnp.zeros_like(v.inflow))
+
+
+class StructuralJacobian(AbstractWJacobian):
+    """``J`` = the blades' linear structural equations (module docstring); for a
+    :class:`jaxrotor.system.RotorSystem` passed as the ``diffrax`` ``args``."""
+
+    def linearise(self, vector_field, t, y: SystemState, args, gamma_h) -> _StructuralW:
+        del vector_field
+        system = args
+        model = system.structure
+        opts = model.options
+        nb = model.n_blades
+        psi = asm.blade_azimuths(y.azimuth, nb)
+        theta = jnp.broadcast_to(jnp.asarray(system.pitch(t), float), (nb,))
+        stiffness = jax.vmap(lambda o, p, th: asm.effective_stiffness(o, opts, y.rotor_speed, th, p, model.gravity))(
+            model.blades, psi, theta)
+        mass = model.blades.mass
+        damping = model.blades.damping if opts.damping else jnp.zeros_like(mass)
+        gh = jnp.asarray(gamma_h, mass.dtype)
+        lu = jax.vmap(jax.scipy.linalg.lu_factor)(mass + gh * damping + gh**2 * stiffness)
+        return _StructuralW(lu, stiffness, damping, mass, system.mass_inverse, gh)
