@@ -1,15 +1,16 @@
 """Coupled-simulation benchmark (issue 4).
 
 Cases: the default job (150 s at 15 m/s, pitch 15 deg, from 10 rpm, reduced structure,
-Tsit5) warm and with compile; the full FEM (KenCarp4 IMEX: explicit loads, implicit
-structure) over ``--fem-seconds`` (extrapolated to 150 s if shorter); a batch of turbulent
+Tsit5) warm and with compile; the full FEM over 150 s with its default solver (the
+Rosenbrock-W method ROS34PW2 with the structural Jacobian) and, over ``--fem-seconds``
+(extrapolated to 150 s; 0 skips it), with the ESDIRK ``Kvaerno5``; a batch of turbulent
 seeds with ``lax.map``, ``vmap`` and a loop; the gradient of a run's mean rotor speed and
 tip deflection w.r.t. all blade mass and stiffness station scalings.
 
 OpenFAST v5 takes 38-44 s wall for the 150 s case on this machine (reference file); the
 ratio column uses 41 s.
 
-Run: ``python benchmarks/bench_simulate.py [--fem-seconds 5] [--batch 64] [--batch-seconds 20]``.
+Run: ``python benchmarks/bench_simulate.py [--fem-seconds 1] [--batch 64] [--batch-seconds 20]``.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def timed(fn):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--fem-seconds", type=float, default=5.0)
+    ap.add_argument("--fem-seconds", type=float, default=1.0)
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--batch-seconds", type=float, default=20.0)
     ap.add_argument("--grad-seconds", type=float, default=60.0)
@@ -78,12 +79,16 @@ def main():
 
     fem = sy.build_system(turbine, wind=15.0, pitch=np.radians(15.0), structure_options=opts, structural_model="fem")
     y0f = sy.initial_state(fem, jr.units.rpm_to_rad_s(10.0))
-    tf = args.fem_seconds
-    run_f = lambda: sy.simulate(fem, tf, y0f, solver=diffrax.KenCarp4()).states.rotor_speed  # noqa: E731
+    run_f = lambda: sy.simulate(fem, 150.0, y0f).states.rotor_speed  # noqa: E731  default: ROS34PW2
     cold, _ = timed(run_f)
     warm, _ = timed(run_f)
-    scale = 150.0 / tf
-    rows.append((f"150 s, full FEM (181 DOF), KenCarp4 [{tf:g} s x {scale:g}]", cold, warm * scale, OPENFAST_S))
+    rows.append(("150 s, full FEM (181 DOF), Rosenbrock-W ROS34PW2", cold, warm, OPENFAST_S))
+    if args.fem_seconds > 0:  # the ESDIRK alternative over a short run, extrapolated
+        tf = args.fem_seconds
+        run_k = lambda: sy.simulate(fem, tf, y0f, solver=diffrax.Kvaerno5()).states.rotor_speed  # noqa: E731
+        cold, _ = timed(run_k)
+        warm, _ = timed(run_k)
+        rows.append((f"150 s, full FEM, Kvaerno5 [{tf:g} s x {150.0 / tf:g}]", cold, warm * 150.0 / tf, OPENFAST_S))
 
     # turbulent batch
     params = TurbulenceParams(15.0, duration=args.batch_seconds + 10.0, shear_exponent=0.2)

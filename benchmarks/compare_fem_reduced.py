@@ -2,10 +2,10 @@
 
 15 m/s, pitch 15 deg, rotor-elastic coupling on, started from the steady rotor speed with
 the blades undeflected; compares the tip deflections and the rotor speed over the last
-half of a short run (the full FEM with Kvaerno5 costs ~10 s of wall time per simulated
-second here). Prints a table.
+half of the run (each with its default solver: Tsit5 for the reduced models, the
+Rosenbrock-W method for the FEM). Prints a table.
 
-Run: ``python benchmarks/compare_fem_reduced.py [--seconds 6]``.
+Run: ``python benchmarks/compare_fem_reduced.py [--seconds 30]``.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from jaxrotor import system as sy
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--seconds", type=float, default=6.0)
+    ap.add_argument("--seconds", type=float, default=30.0)
     args = ap.parse_args()
     turbine = jr.windpact15()
     rows = []

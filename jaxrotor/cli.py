@@ -323,6 +323,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_modes)
 
+    from .system.build import STRUCTURAL_MODELS
     from .system.case import SOLVERS
 
     p = sub.add_parser("simulate", help="coupled aeroelastic time simulation (the main job)")
@@ -334,7 +335,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rpm", type=float, help="initial rotor speed, rpm (default 10)")
     p.add_argument("--tmax", type=float, help="simulated time, s (default 150)")
     p.add_argument("--dt-save", type=float, help="output interval, s (default 0.05)")
-    p.add_argument("--model", choices=("reduced", "fem"), help="structural model (default reduced)")
+    p.add_argument("--model", choices=STRUCTURAL_MODELS,
+                   help="structural model: reduced (FEM modes, default), fem (full FEM) or elastodyn "
+                        "(ElastoDyn's 2 flap + 1 edge twisted polynomial mode shapes)")
     p.add_argument("--n-elements", type=int, help="FEM elements per blade (default 15)")
     p.add_argument("--n-flap", type=int, help="flap modes per blade, reduced model (default 2)")
     p.add_argument("--n-edge", type=int, help="edge modes per blade, reduced model (default 1)")

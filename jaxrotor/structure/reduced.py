@@ -133,7 +133,7 @@ def _poly_mode(coeffs, x, length):
     return w, dw
 
 
-def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1")) -> RotorModel:
+def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1"), twisted: bool = False) -> RotorModel:
     """The thesis' assumed-mode model (Eqs. 3.36-3.37): ``u(x, t) = sum_i phi_i(x) q_i(t)`` with
     the ElastoDyn polynomial mode shapes of ``blade_data`` (:class:`jaxrotor.StructuralBlade`,
     ``flap_mode_1``, ``flap_mode_2``, ``edge_mode_1``; unit tip deflection).
@@ -143,16 +143,49 @@ def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1")) 
     integrals are the FEM's, so the element properties and all coupling, gravity and
     centrifugal terms are the same as the FEM's). Default: one flap and one edge mode per
     blade (two modes), the model the thesis linearises for its observer (ch. 5).
+
+    ``twisted=False`` (the thesis): each polynomial is the deflection along the flap (or
+    edge) direction of the pitched, untwisted blade. ``twisted=True`` (ElastoDyn's
+    ``TwistedSF``, Jonkman 2003 ch. 4): the polynomial's *curvature* ``phi''(x)`` lies along
+    the local principal axis, turned by the structural twist ``theta_t(x)``, and the
+    deflections are its double integral from the clamped root:
+
+        flap: (u_f'', u_e'') = phi''(x) (cos theta_t, sin theta_t)
+        edge: (u_f'', u_e'') = phi''(x) (-sin theta_t, cos theta_t)
+
+    so a flap mode of a twisted blade also moves in plane. With ``modes=("flap1", "flap2",
+    "edge1")`` this is the blade model of OpenFAST's ElastoDyn.
     """
     modes = tuple(modes)
     for m in modes:
         if m not in ("flap1", "flap2", "edge1"):
             raise check.InputError(f"assumed_mode_model.modes: unknown mode {m!r}, use ('flap1', 'flap2', 'edge1')")
-    return _assumed_mode_jit(model, blade_data, modes)
+    return _assumed_mode_jit(model, blade_data, modes, bool(twisted))
+
+
+def _twisted_mode(coeffs, x, length, span_fraction, twist, edge: bool, n_fine: int = 4001):
+    """Nodal flap and edge (displacement, slope) at ``x`` of an ElastoDyn twisted shape."""
+    xf = jnp.linspace(0.0, length, n_fine)
+    s = xf / length
+    pw = jnp.arange(2, 7)
+    curv = jnp.sum(coeffs[None, :] * (pw * (pw - 1))[None, :] * s[:, None] ** (pw[None, :] - 2), -1) / length**2
+    th = jnp.interp(s, span_fraction, twist)
+    c, sn = jnp.cos(th), jnp.sin(th)
+    kf, ke = (-sn * curv, c * curv) if edge else (c * curv, sn * curv)
+
+    def integrate(y):
+        return jnp.concatenate([jnp.zeros((1,)), jnp.cumsum(0.5 * (y[1:] + y[:-1]) * jnp.diff(xf))])
+
+    out = []
+    for k in (kf, ke):
+        slope = integrate(k)
+        disp = integrate(slope)
+        out.append(jnp.stack([jnp.interp(x, xf, disp), jnp.interp(x, xf, slope)], -1).reshape(-1))
+    return out
 
 
 @eqx.filter_jit
-def _assumed_mode_jit(model, blade_data, modes):
+def _assumed_mode_jit(model, blade_data, modes, twisted):
     coeff = {"flap1": blade_data.flap_mode_1, "flap2": blade_data.flap_mode_2, "edge1": blade_data.edge_mode_1}
     p = model.elements
     length = p.length[0]
@@ -160,6 +193,11 @@ def _assumed_mode_jit(model, blade_data, modes):
     n = 2 * x.shape[0]
     cols = []
     for m in modes:
+        if twisted:
+            nodal_f, nodal_e = _twisted_mode(coeff[m], x, length, blade_data.span_fraction,
+                                             blade_data.structural_twist, edge=m.startswith("edge"))
+            cols.append(jnp.concatenate([nodal_f, nodal_e]))
+            continue
         w, dw = _poly_mode(coeff[m], x, length)
         nodal = jnp.stack([w, dw], -1).reshape(-1)
         z = jnp.zeros((n,))

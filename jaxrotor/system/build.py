@@ -9,12 +9,12 @@ from ..aero.bem import BEMOptions, InflowAngleBracket
 from ..aero.gdw import GDWOptions
 from ..control.pitch import PitchSchedule
 from ..structure.assembly import StructureOptions, build_rotor_model
-from ..structure.reduced import modal_reduction
+from ..structure.reduced import assumed_mode_model, modal_reduction
 from ..turbine.model import Turbine
 from ..wind.fields import AbstractWindField, SteadyWind
 from .rotor_system import CouplingOptions, RotorSystem, make_system
 
-STRUCTURAL_MODELS = ("reduced", "fem")
+STRUCTURAL_MODELS = ("reduced", "fem", "elastodyn")
 
 
 def build_system(
@@ -44,7 +44,12 @@ def build_system(
             ``n_flap`` flap and ``n_edge`` edge modes of each blade (2 + 1 by default, the
             mode count of OpenFAST's ElastoDyn; see ``benchmarks/bench_simulate.py`` for the
             accuracy against the full FEM as the count grows); ``"fem"``: all
-            ``4 n_elements`` nodal DOFs per blade (stiff: use an implicit solver).
+            ``4 n_elements`` nodal DOFs per blade (stiff: integrated by default with the
+            Rosenbrock-W method); ``"elastodyn"``: OpenFAST ElastoDyn's blade model, the
+            blade file's 2 flap + 1 edge polynomial mode shapes with their curvature along
+            the twisted principal axes (:func:`jaxrotor.structure.assumed_mode_model`,
+            ``twisted=True``), Ritz-projected on the FEM with ElastoDyn's midpoint sampling
+            of the blade properties.
         n_elements: FEM elements per blade (thesis: 15).
         structure_options: the structural switches (gravity, centrifugal stiffening,
             rotor-elastic coupling, ...). coupling: FSI, aerodynamics, generator switches.
@@ -61,7 +66,12 @@ def build_system(
         wind = SteadyWind(wind)
     if not isinstance(pitch, PitchSchedule):
         pitch = PitchSchedule.constant(pitch)
-    model = build_rotor_model(turbine, n_elements, structure_options, faults=faults)
+    # ElastoDyn samples the blade properties at its element midpoints (its blade mass,
+    # 3912.59 kg, is exactly that of the midpoint-sampled elements)
+    sampling = "midpoint" if structural_model == "elastodyn" else "mean"
+    model = build_rotor_model(turbine, n_elements, structure_options, faults=faults, sampling=sampling)
+    if structural_model == "elastodyn":
+        model = assumed_mode_model(model, turbine.structural_blade, ("flap1", "flap2", "edge1"), twisted=True)
     if structural_model == "reduced":
         for name, n in (("n_flap", n_flap), ("n_edge", n_edge)):
             if not isinstance(n, int) or n < 0:

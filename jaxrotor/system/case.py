@@ -7,7 +7,7 @@ Units at this edge are the ones people quote: m/s, deg, rpm, s. Example::
     pitch = 15.0           # deg
     rpm = 10.0             # initial rotor speed
     t_final = 150.0
-    structural_model = "reduced"   # or "fem"
+    structural_model = "reduced"   # or "fem", "elastodyn"
     inflow = "bemt"        # or "gdw" (generalized dynamic wake)
     [wind]
     shear_exponent = 0.2   # power law about the hub height
@@ -91,8 +91,10 @@ class Case:
         finite("shear_exponent", 0.0, strict=False)
         if self.shear_exponent > 1.0:
             raise check.InputError(f"Case.shear_exponent: must be in [0, 1], got {self.shear_exponent!r}")
-        if self.structural_model not in ("reduced", "fem"):
-            raise check.InputError(f"Case.structural_model: 'reduced' or 'fem', got {self.structural_model!r}")
+        from .build import STRUCTURAL_MODELS
+
+        if self.structural_model not in STRUCTURAL_MODELS:
+            raise check.InputError(f"Case.structural_model: one of {STRUCTURAL_MODELS}, got {self.structural_model!r}")
         if self.inflow not in ("bemt", "gdw"):
             raise check.InputError(f"Case.inflow: 'bemt' or 'gdw', got {self.inflow!r}")
         if self.solver not in SOLVERS:

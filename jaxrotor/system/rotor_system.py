@@ -89,7 +89,8 @@ class RotorSystem(eqx.Module):
             generalized dynamic wake, thesis ch. 2.2: the state carries the wake states,
             :mod:`jaxrotor.aero.gdw`). gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions`
             (its ``bem_options`` are set to ``bem_options`` by :func:`make_system`).
-        structural_model: ``"reduced"`` or ``"fem"`` (label; picks the default ODE solver).
+        structural_model: ``"reduced"``, ``"fem"`` or ``"elastodyn"`` (label; picks the
+            default ODE solver).
     """
 
     turbine: Turbine

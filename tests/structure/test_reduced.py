@@ -1,5 +1,6 @@
 """Modal (Ritz) reduction and the assumed-mode model vs the full FEM."""
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -101,3 +102,47 @@ def test_reduced_model_explicit_time_integration_conserves_energy(wp_model):
     assert drift < 1e-8 * float(e0)
     assert float(az) > 3.0  # the rotor turned ~2 s x 2 rad/s, exchanging energy with gravity
     assert float(jnp.max(jnp.abs(p[1:]))) > 1e-4  # gravity excites the other blades
+
+
+# --- ElastoDyn's blade model: twisted assumed modes on midpoint-sampled elements
+@pytest.fixture(scope="module")
+def elastodyn_model(windpact):
+    fem = S.build_rotor_model(windpact, options=S.StructureOptions(gravity=False), sampling="midpoint")
+    return S.assumed_mode_model(fem, windpact.structural_blade, ("flap1", "flap2", "edge1"), twisted=True)
+
+
+def test_elastodyn_model_matches_elastodyn_mass_and_frequencies(elastodyn_model, modes_fn):
+    """ElastoDyn (OpenFAST v5, ``../shared/validation``): blade mass 3912.590 kg (ED.sum,
+    15 midpoint elements); parked free decay, no gravity: flap 1 at 1.225 Hz, edge 1 at
+    1.854 Hz, flap 2 at about 3.72 Hz."""
+    assert float(elastodyn_model.blades.blade_mass[0]) == pytest.approx(3912.590, abs=1e-3)
+    res = modes_fn(elastodyn_model.blade(0), elastodyn_model.options, 0.0, 0.0)
+    f = np.sort(np.asarray(res.frequencies_hz))
+    np.testing.assert_allclose(f, [1.225, 1.854, 3.72], rtol=0.012)
+
+
+def test_twisted_shapes_without_twist_are_the_plain_shapes(windpact, wp_model):
+    sb = windpact.structural_blade
+    flat = eqx.tree_at(lambda b: b.structural_twist, sb, jnp.zeros_like(sb.structural_twist))
+    modes = ("flap1", "flap2", "edge1")
+    a = S.assumed_mode_model(wp_model, flat, modes, twisted=True).blades.basis
+    b = S.assumed_mode_model(wp_model, flat, modes, twisted=False).blades.basis
+    np.testing.assert_allclose(a, b, atol=1e-6 * float(jnp.max(jnp.abs(b))))
+
+
+def test_twisted_flap_mode_moves_in_plane(windpact, wp_model):
+    """Tip deflection of a twisted shape = int_0^L (L - x) u''(x) dx per direction, with
+    u'' = phi'' (cos theta_t, sin theta_t) for a flap mode (independent quadrature)."""
+    sb = windpact.structural_blade
+    am = S.assumed_mode_model(wp_model, sb, ("flap1",), twisted=True)
+    length = float(wp_model.elements.length[0])
+    x = np.linspace(0.0, length, 20001)
+    s = x / length
+    c = np.asarray(sb.flap_mode_1)
+    curv = sum(ck * k * (k - 1) * s ** (k - 2) for ck, k in zip(c, range(2, 7))) / length**2
+    th = np.interp(s, np.asarray(sb.span_fraction), np.asarray(sb.structural_twist))
+    tip_f = np.trapezoid((length - x) * curv * np.cos(th), x)
+    tip_e = np.trapezoid((length - x) * curv * np.sin(th), x)
+    assert float(am.blades.tip_f[0, 0]) == pytest.approx(tip_f, rel=1e-5)
+    assert float(am.blades.tip_e[0, 0]) == pytest.approx(tip_e, rel=1e-4)
+    assert tip_e > 0.02 * tip_f  # a twisted flap mode has an edgewise part

@@ -73,6 +73,25 @@ def test_against_openfast_steady(base):
     assert abs(f[np.argmax(a[1:]) + 1] - one_p) < 1.5 / (t[-1] - t[0])
 
 
+@pytest.fixture(scope="module")
+def elastodyn(windpact):
+    """OpenFAST ElastoDyn's blade model (2 flap + 1 edge twisted polynomial modes,
+    midpoint-sampled properties), coupling terms off."""
+    return _run(windpact, structural_model="elastodyn")
+
+
+def test_elastodyn_blade_model_against_openfast(elastodyn):
+    """With ElastoDyn's own blade model the gravity-driven vibration matches OpenFAST:
+    peak-to-peak OoPDefl1 0.1041 m and IPDefl1 0.3766 m within 5 %. The mean deflections
+    (aerodynamic load) stay 10-17 % above OpenFAST's, as with our default model: the
+    remaining offset is in the mean aerodynamic loads (README, "Against OpenFAST")."""
+    _, _, ds = elastodyn
+    assert np.ptp(_late(ds, "OoPDefl1")) == pytest.approx(0.1041, rel=0.05)
+    assert np.ptp(_late(ds, "IPDefl1")) == pytest.approx(0.3766, rel=0.05)
+    assert 1.05 < _late(ds, "OoPDefl1").mean() / 0.6287 < 1.20
+    assert 1.05 < _late(ds, "IPDefl1").mean() / -0.2009 < 1.20
+
+
 def test_rotor_speed_transient_like_openfast(base):
     """From 10 rpm: OpenFAST 17.813, 19.520, 19.824 rpm at 5, 10, 20 s. Same inertia and
     torque laws: the spin-up follows within the steady offset (1.4 %) plus 2 %."""
