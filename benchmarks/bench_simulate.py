@@ -124,7 +124,7 @@ def main():
     rows.append((f"grad of {tg:g} s run wrt 63 mass/stiffness scalings", cold, warm, None))
 
     print(f"jax {jax.__version__}, {jax.devices()}")
-    print("default tolerances (rtol 1e-4) vs rtol 1e-7, relative difference of the 30 s statistics:")
+    print("default tolerances (rtol 1e-3, atol 1e-4) vs rtol 1e-7, relative difference of the 30 s statistics:")
     for k, v in acc.items():
         print(f"  {k:<24} {v:.1e}")
     print(f"turbulence generation, {args.batch} seeds vmapped (incl. compile): {t_gen:.2f} s")

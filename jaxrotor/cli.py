@@ -344,8 +344,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--solver", choices=SOLVERS,
                    help="ODE solver (default auto: Tsit5 for the reduced model, the Rosenbrock-W method "
                         "ROS34PW2 with the structural Jacobian for the FEM)")
-    p.add_argument("--rtol", type=float, help="relative tolerance (default 1e-4)")
-    p.add_argument("--atol", type=float, help="absolute tolerance (default 1e-5)")
+    p.add_argument("--rtol", type=float, help="relative tolerance (default 1e-3)")
+    p.add_argument("--atol", type=float, help="absolute tolerance (default 1e-4)")
     p.add_argument("--max-steps", type=int, help="solver step limit (default 400000)")
     p.add_argument("--shear", type=float, help="power-law shear exponent 0..1 (default 0)")
     p.add_argument("--wind-step", help="wind step t:before:after (s, m/s, m/s)")

@@ -38,8 +38,8 @@ def sweep(
     method: str = "map",
     dt_save: float = 0.05,
     solver=None,
-    rtol: float = 1e-4,
-    atol: float = 1e-5,
+    rtol: float = 1e-3,
+    atol: float = 1e-4,
     dt0: float = 1e-3,
     max_steps: int = 400_000,
 ) -> Simulation:

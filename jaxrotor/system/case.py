@@ -54,8 +54,8 @@ class Case:
     n_flap: int = 2
     n_edge: int = 1
     solver: str = "auto"
-    rtol: float = 1e-4
-    atol: float = 1e-5
+    rtol: float = 1e-3
+    atol: float = 1e-4
     max_steps: int = 400_000
     shear_exponent: float = 0.0
     wind_step: tuple | None = None  # (t, before, after)

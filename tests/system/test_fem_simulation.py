@@ -51,9 +51,12 @@ def test_fem_agrees_with_converged_modal_reduction(windpact, fem_run):
 def test_fem_tolerance_convergence(fem_run):
     system, y0, sim = fem_run
     tight = sy.simulate(system, T_FINAL, y0, dt_save=0.05, rtol=1e-7, atol=1e-8)
+    # default rtol 1e-3: the whole 12 s transient within 3e-3 of the peak deflection,
+    # and the end state much closer
     scale = float(np.max(np.abs(tight.loads.tip_oop)))
-    assert float(np.max(np.abs(sim.loads.tip_oop - tight.loads.tip_oop))) < 1e-3 * scale
-    assert float(np.max(np.abs(sim.loads.tip_ip - tight.loads.tip_ip))) < 1e-3 * scale
+    assert float(np.max(np.abs(sim.loads.tip_oop - tight.loads.tip_oop))) < 3e-3 * scale
+    assert float(np.max(np.abs(sim.loads.tip_ip - tight.loads.tip_ip))) < 3e-3 * scale
+    assert float(np.max(np.abs(sim.loads.tip_oop[-20:] - tight.loads.tip_oop[-20:]))) < 1e-3 * scale
 
 
 def test_fem_free_rotor_conserves_energy(windpact):
