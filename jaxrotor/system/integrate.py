@@ -9,10 +9,10 @@ Solver choice (measured, see ``benchmarks/bench_simulate.py`` and MODEL_NOTES):
   linearly implicit Rosenbrock-W method ROS34PW2
   (:class:`jaxrotor.numerics.RosenbrockW`) with the blades' linear structural equations as
   its Jacobian (:class:`jaxrotor.system.StructuralJacobian`): L-stable on the element
-  modes, no Newton iterations and no Jacobian of the BEM, steps of ~40 ms set by accuracy.
-  Measured on the 150 s case: 5.5 s warm, 3900 steps, 1.5 % rejected; the ESDIRK
-  ``diffrax.Kvaerno5`` (Newton with a full Jacobian through the BEM every step) needs
-  ~7 s per simulated second, and the IMEX ``diffrax.KenCarp4`` ~13 s.
+  modes, no Newton iterations and no Jacobian of the BEM, steps of ~80 ms set by accuracy.
+  Measured on the 150 s case at the default tolerances: 3.0 s warm, 1803 steps, 2 %
+  rejected; the ESDIRK ``diffrax.Kvaerno5`` (Newton with a full Jacobian through the BEM
+  every step) needs ~3.8 s per simulated second, and the IMEX ``diffrax.KenCarp4`` ~13 s.
 
 Any diffrax solver and tolerances can be passed instead.
 """

@@ -32,7 +32,7 @@ def test_default_fem_solver_is_rosenbrock_w(fem_run):
     system, _, sim = fem_run
     solver = sy.default_solver(system)
     assert isinstance(solver, RosenbrockW) and isinstance(solver.jacobian, sy.StructuralJacobian)
-    # steps set by accuracy (~40 ms), not by the kHz element modes
+    # steps set by accuracy (~80 ms), not by the kHz element modes
     assert int(sim.stats["num_accepted_steps"]) < 20 * T_FINAL / 0.2
 
 
