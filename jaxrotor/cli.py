@@ -44,13 +44,21 @@ def _add_turbine_flags(p):
                    help="polar interpolation: linear as AeroDyn (default) or CCBlade's smoothing splines")
     p.add_argument("--solver", choices=("bracket", "fixed-point"), default="bracket",
                    help="induction solver: bracketed inflow-angle residual (default) or the thesis' fixed point")
-    p.add_argument("--no-drag-in-induction", action="store_true", help="leave Cd out of the induction (CCBlade usecd=False)")
+    _add_bem_flags(p)
+
+
+def _add_bem_flags(p):
+    p.add_argument("--no-drag-in-induction", action="store_true",
+                   help="leave Cd out of the induction (CCBlade usecd=False, AeroDyn AIDrag/TIDrag=False)")
+    p.add_argument("--end-nodes", choices=("ccblade", "aerodyn"),
+                   help="blade nodes on the hub/tip radius: moved 1 %% inward (ccblade, default) or kept with "
+                        "AeroDyn's fixed induction a = 1 (aerodyn: reproduces OpenFAST)")
 
 
 def _options(args):
     from .aero import BEMOptions
 
-    return BEMOptions(drag_in_induction=not args.no_drag_in_induction)
+    return BEMOptions(drag_in_induction=not args.no_drag_in_induction, end_nodes=args.end_nodes or "ccblade")
 
 
 def _grid(text: str, name: str) -> np.ndarray:
@@ -220,7 +228,7 @@ def _case_from_args(args):
                         ("n_flap", "n_flap"), ("n_edge", "n_edge"), ("solver", "solver"), ("rtol", "rtol"),
                         ("atol", "atol"), ("max_steps", "max_steps"), ("shear", "shear_exponent"), ("bts", "bts"),
                         ("turbulence_seed", "turbulence_seed"), ("ti", "turbulence_intensity"), ("out", "output"),
-                        ("inflow", "inflow")):
+                        ("inflow", "inflow"), ("end_nodes", "end_nodes")):
         v = getattr(args, flag)
         if v is not None:
             over[field] = v
@@ -231,7 +239,7 @@ def _case_from_args(args):
     if args.pitch_step:
         over["pitch_step"] = _numbers(args.pitch_step, 3, "pitch-step")
     for flag, field in (("no_gravity", "gravity"), ("no_centrifugal", "centrifugal_stiffening"),
-                        ("no_coupling", "rotor_coupling"), ("no_fsi", "fsi")):
+                        ("no_coupling", "rotor_coupling"), ("no_fsi", "fsi"), ("no_drag_in_induction", "drag_in_induction")):
         if getattr(args, flag):
             over[field] = False
     faults = list(case.faults)
@@ -361,6 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-fsi", action="store_true", help="leave the blade velocities out of the inflow")
     p.add_argument("--inflow", choices=("bemt", "gdw"),
                    help="inflow model: steady BEMT or generalized dynamic wake (default bemt)")
+    _add_bem_flags(p)
     p.add_argument("--out", help="output path stem (default out/simulate)")
     p.add_argument("--no-plot", action="store_true", help="skip the PNG")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

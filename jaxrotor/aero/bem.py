@@ -52,11 +52,13 @@ import lineax as lx
 import optimistix as optx
 from jaxtyping import Array, Bool, Float, Int
 
+from .._validate import InputError
 from ..numerics import Chandrupatla, first_point
 from ..turbine.airfoil import PolarTable
 from ..turbine.model import Turbine
 from .losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust, prandtl_hub_loss, prandtl_tip_loss
 
+END_NODES = ("ccblade", "aerodyn")
 _EPS_PHI = 1e-6  # rad: bracket ends stay this far from phi = 0 and phi = pi (Ning 2014)
 _TINY = 1e-300
 
@@ -73,6 +75,16 @@ class BEMOptions(eqx.Module):
             induction (the thesis does, Eqs. 2.44-2.45; CCBlade ``usecd``; AeroDyn
             ``AIDrag``/``TIDrag``). Drag always enters the loads.
         wake_rotation: tangential induction a' (off: a' = 0).
+        end_nodes: how blade nodes on the hub or tip radius (where the loss factor F is 0)
+            are treated. ``"ccblade"`` (default, CCBlade): such a node is moved 1 % of the
+            span inward and the loads are integrated over ``[r_hub, nodes, r_tip]`` with zero
+            load at both ends. ``"aerodyn"`` (AeroDyn 15, for comparisons with OpenFAST): the
+            nodes stay where they are; at a node whose tip- (or hub-) loss constant is 0
+            AeroDyn fixes the inductions to ``a = 1, a' = 0`` (``BEMTU_InductionWithResidual``,
+            ``FixedInductions``), so the node sees only the in-plane velocity at ``phi = 0``
+            and carries the loads of the angle of attack ``-theta`` (for the WindPACT deck at
+            pitch 15 deg, -2.3 kN/m normal and -0.5 kN/m tangential at the tip); the loads are
+            integrated over the nodes only (AeroDyn's line2 load mesh).
     """
 
     tip_loss: bool = eqx.field(static=True, default=True)
@@ -80,6 +92,11 @@ class BEMOptions(eqx.Module):
     high_induction: bool = eqx.field(static=True, default=True)
     drag_in_induction: bool = eqx.field(static=True, default=True)
     wake_rotation: bool = eqx.field(static=True, default=True)
+    end_nodes: str = eqx.field(static=True, default="ccblade")
+
+    def __check_init__(self):
+        if self.end_nodes not in END_NODES:
+            raise InputError(f"BEMOptions.end_nodes: one of {END_NODES}, got {self.end_nodes!r}")
 
 
 class _Sections(eqx.Module):
@@ -385,12 +402,15 @@ def blade_element_loads(air_density, chord, relative_speed, inflow_angle, cl, cd
     return q_c * (cl * cphi + cd * sphi), q_c * (cl * sphi - cd * cphi)
 
 
-def section_radius(turbine: Turbine) -> Float[Array, " n"]:
-    """Radii (m) at which the BEM is evaluated: the AeroDyn node radii, except that an end
-    node lying exactly on the hub or tip radius (where F = 0 and BEM is singular) is moved
-    inward to 1 % of the span from that end, as CCBlade does (chord and twist stay those of
-    the node)."""
+def section_radius(turbine: Turbine, options: BEMOptions = BEMOptions()) -> Float[Array, " n"]:
+    """Radii (m) at which the BEM is evaluated: the AeroDyn node radii. With
+    ``options.end_nodes == "ccblade"`` (default) an end node lying exactly on the hub or tip
+    radius (where F = 0 and BEM is singular) is moved inward to 1 % of the span from that
+    end, as CCBlade does (chord and twist stay those of the node); with ``"aerodyn"`` the
+    nodes stay (:class:`BEMOptions`)."""
     r = turbine.aero_blade.radius
+    if options.end_nodes == "aerodyn":
+        return r
     rh, rt = turbine.rotor.hub_radius, turbine.rotor.tip_radius
     nd = (r - r[0]) / (r[-1] - r[0])
     nd_hub = jnp.minimum(0.01, 0.5 * (nd[0] + nd[1]))
@@ -398,6 +418,26 @@ def section_radius(turbine: Turbine) -> Float[Array, " n"]:
     r0 = jnp.where(r[0] <= rh, jnp.interp(nd_hub, nd, r), r[0])
     r1 = jnp.where(r[-1] >= rt, jnp.interp(nd_tip, nd, r), r[-1])
     return r.at[0].set(r0).at[-1].set(r1)
+
+
+def load_radii(turbine: Turbine, options: BEMOptions = BEMOptions()) -> Float[Array, " P2"]:
+    """Radii (m) over which section loads are integrated along the span (linear between
+    them): ``[r_hub, sections, r_tip]`` with ``end_nodes="ccblade"``, the sections alone with
+    ``"aerodyn"``. Pair with :func:`loads_at_load_radii`."""
+    r = section_radius(turbine, options)
+    if options.end_nodes == "aerodyn":
+        return r
+    rotor = turbine.rotor
+    return jnp.concatenate([jnp.reshape(rotor.hub_radius, (1,)), r, jnp.reshape(rotor.tip_radius, (1,))])
+
+
+def loads_at_load_radii(loads: Float[Array, "... n"], options: BEMOptions = BEMOptions()) -> Float[Array, "... P2"]:
+    """Section loads (last axis) at the :func:`load_radii`: zero added at the hub and tip
+    radii with ``end_nodes="ccblade"``, unchanged with ``"aerodyn"``."""
+    if options.end_nodes == "aerodyn":
+        return loads
+    pad = [(0, 0)] * (loads.ndim - 1) + [(1, 1)]
+    return jnp.pad(loads, pad)
 
 
 def solve_sections(
@@ -428,14 +468,25 @@ def solve_sections(
         broadcast shape of ``vx`` and ``vy`` ((n,) or (B, n)).
     """
     blade, rotor = turbine.aero_blade, turbine.rotor
-    radius0 = section_radius(turbine)
+    radius0 = section_radius(turbine, options)
+    # AeroDyn's fixed-induction nodes (F = 0 by construction) are solved at CCBlade's
+    # inset radius, to keep the unused solve well posed, and overridden below
+    fixed0 = jnp.zeros(radius0.shape, bool)
+    if options.end_nodes == "aerodyn":
+        if options.tip_loss:
+            fixed0 = fixed0 | (radius0 >= rotor.tip_radius)
+        if options.hub_loss:
+            fixed0 = fixed0 | (radius0 <= rotor.hub_radius)
+        radius_solve = jnp.where(fixed0, section_radius(turbine), radius0)
+    else:
+        radius_solve = radius0
     vx = jnp.asarray(vx, float)
     vy = jnp.asarray(vy, float)
     shape = jnp.broadcast_shapes(vx.shape, vy.shape, radius0.shape)
     # several blades (shape (B, n)) are solved as one flat problem: one root-finding loop
     # over all B n sections is much cheaper than a vmap of B loops
     tile = lambda v: jnp.broadcast_to(v, shape).reshape(-1)  # noqa: E731
-    radius = tile(radius0)
+    radius = tile(radius_solve)
     chord = tile(blade.chord)
     vx, vy = tile(vx), tile(vy)
     pitch = jnp.asarray(pitch, float)
@@ -460,18 +511,30 @@ def solve_sections(
     ind = _evaluate(phi_m, s)
     a = jnp.where(converged, ind.a, 0.0)
     ap = jnp.where(converged, ind.ap, 0.0)
+    phi, alpha, cl, cd, loss = ind.phi, ind.alpha, ind.cl, ind.cd, ind.loss
+    if options.end_nodes == "aerodyn":
+        # AeroDyn's fixed inductions a = 1, a' = 0: phi = atan2(0, vy)
+        fixed = tile(fixed0)
+        phi_f = jnp.where(s.sy > 0, 0.0, jnp.pi)
+        alpha_f = jnp.mod(phi_f - s.theta + jnp.pi, 2.0 * jnp.pi) - jnp.pi
+        cl_f, cd_f, _ = s.polars.coefficients(alpha_f, s.section)
+        a, ap = jnp.where(fixed, 1.0, a), jnp.where(fixed, 0.0, ap)
+        phi, alpha = jnp.where(fixed, phi_f, phi), jnp.where(fixed, alpha_f, alpha)
+        cl, cd, loss = jnp.where(fixed, cl_f, cl), jnp.where(fixed, cd_f, cd), jnp.where(fixed, 0.0, loss)
+        converged = converged | fixed
+        radius = tile(radius0)
     # W = |(vx (1 - a), vy (1 + a'))| (thesis Eq. 2.27)
     w = jnp.sqrt((s.vx * (1.0 - a)) ** 2 + (s.vy * (1.0 + ap)) ** 2)
-    pn, pt = blade_element_loads(turbine.environment.air_density, chord, w, ind.phi, ind.cl, ind.cd)
+    pn, pt = blade_element_loads(turbine.environment.air_density, chord, w, phi, cl, cd)
     out = SectionSolution(
         radius=radius,
-        inflow_angle=ind.phi,
-        angle_of_attack=ind.alpha,
+        inflow_angle=phi,
+        angle_of_attack=alpha,
         axial_induction=a,
         tangential_induction=ap,
-        cl=ind.cl,
-        cd=ind.cd,
-        loss_factor=ind.loss,
+        cl=cl,
+        cd=cd,
+        loss_factor=loss,
         relative_speed=w,
         normal_load=pn,
         tangential_load=pt,

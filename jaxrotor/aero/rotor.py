@@ -5,8 +5,9 @@ Thrust and torque per blade (thesis Eqs. 2.35-2.36, integrated along the span):
 
     T_b = int_{r_h}^{R} p_n dr,        Q_b = int_{r_h}^{R} p_t r dr,
 
-by the trapezoidal rule over the sections with zero load at the hub and tip radii (as
-CCBlade). Rotor: T = B T_b, Q = B Q_b, P = Q Omega,
+by the trapezoidal rule over :func:`jaxrotor.aero.bem.load_radii`: the sections with zero
+load added at the hub and tip radii (CCBlade, default), or the AeroDyn nodes alone
+(``BEMOptions(end_nodes="aerodyn")``). Rotor: T = B T_b, Q = B Q_b, P = Q Omega,
 C_P = P / (rho/2 U^3 pi R^2), C_T = T / (rho/2 U^2 pi R^2), C_Q = Q / (rho/2 U^2 pi R^3),
 lambda = Omega R / U.
 """
@@ -21,23 +22,30 @@ import optimistix as optx
 from jaxtyping import Array, Bool, Float
 
 from ..turbine.model import OperatingPoint, Turbine
-from .bem import AbstractInductionSolver, BEMOptions, InflowAngleBracket, SectionSolution, section_radius, solve_sections
+from .bem import (
+    AbstractInductionSolver,
+    BEMOptions,
+    InflowAngleBracket,
+    SectionSolution,
+    load_radii,
+    loads_at_load_radii,
+    section_radius,
+    solve_sections,
+)
 
 
 def blade_thrust_torque(
-    radius: Float[Array, " n"],
-    normal_load: Float[Array, " n"],
-    tangential_load: Float[Array, " n"],
-    hub_radius: Float[Array, ""],
-    tip_radius: Float[Array, ""],
-) -> tuple[Float[Array, ""], Float[Array, ""]]:
-    """Thrust (N) and torque (N m) of one blade: trapezoidal integration of the section
-    loads (N/m) over ``[hub_radius, *radius, tip_radius]`` with zero load at both ends."""
-    zero = jnp.zeros((1,), radius.dtype)
-    r = jnp.concatenate([jnp.reshape(hub_radius, (1,)), radius, jnp.reshape(tip_radius, (1,))])
-    pn = jnp.concatenate([zero, normal_load, zero])
-    pt = jnp.concatenate([zero, tangential_load, zero])
-    return jnp.trapezoid(pn, r), jnp.trapezoid(pt * r, r)
+    turbine: Turbine,
+    normal_load: Float[Array, "... n"],
+    tangential_load: Float[Array, "... n"],
+    options: BEMOptions = BEMOptions(),
+) -> tuple[Float[Array, "..."], Float[Array, "..."]]:
+    """Thrust (N) and torque (N m) of one blade from its section loads (N/m, at the radii of
+    :func:`section_radius`): trapezoidal integration over :func:`load_radii`."""
+    r = load_radii(turbine, options)
+    pn = loads_at_load_radii(normal_load, options)
+    pt = loads_at_load_radii(tangential_load, options)
+    return jnp.trapezoid(pn, r, axis=-1), jnp.trapezoid(pt * r, r, axis=-1)
 
 
 class RotorPerformance(eqx.Module):
@@ -84,13 +92,11 @@ def rotor_performance(
     wind = eqx.error_if(
         op.wind_speed, ~(op.wind_speed > 0), "OperatingPoint.wind_speed must be > 0 m/s for rotor coefficients"
     )
-    radius = section_radius(turbine)
+    radius = section_radius(turbine, options)
     sec = solve_sections(
         turbine, jnp.full_like(radius, wind), op.rotor_speed * radius, op.pitch, options=options, solver=solver
     )
-    thrust_b, torque_b = blade_thrust_torque(
-        sec.radius, sec.normal_load, sec.tangential_load, rotor.hub_radius, rotor.tip_radius
-    )
+    thrust_b, torque_b = blade_thrust_torque(turbine, sec.normal_load, sec.tangential_load, options)
     thrust = rotor.n_blades * thrust_b
     torque = rotor.n_blades * torque_b
     power = torque * op.rotor_speed

@@ -69,6 +69,8 @@ class Case:
     rotor_coupling: bool = True
     fsi: bool = True
     inflow: str = "bemt"
+    end_nodes: str = "ccblade"  # BEMOptions.end_nodes: "aerodyn" for comparisons with OpenFAST
+    drag_in_induction: bool = True
     faults: tuple = ()
     output: str = "out/simulate"
 
@@ -97,6 +99,10 @@ class Case:
             raise check.InputError(f"Case.structural_model: one of {STRUCTURAL_MODELS}, got {self.structural_model!r}")
         if self.inflow not in ("bemt", "gdw"):
             raise check.InputError(f"Case.inflow: 'bemt' or 'gdw', got {self.inflow!r}")
+        from ..aero.bem import END_NODES
+
+        if self.end_nodes not in END_NODES:
+            raise check.InputError(f"Case.end_nodes: one of {END_NODES}, got {self.end_nodes!r}")
         if self.solver not in SOLVERS:
             raise check.InputError(f"Case.solver: one of {SOLVERS}, got {self.solver!r}")
         for name, n in (("wind_step", 3), ("wind_ramp", 4), ("pitch_step", 3)):
@@ -169,6 +175,7 @@ def system_from_case(case: Case, turbine):
     import jax
     import numpy as np
 
+    from ..aero.bem import BEMOptions
     from ..control.pitch import PitchSchedule
     from ..structure.assembly import StructureOptions
     from ..structure.faults import IceAccretion, StiffnessLoss
@@ -213,6 +220,7 @@ def system_from_case(case: Case, turbine):
         turbine, wind=wind, pitch=pitch, structural_model=case.structural_model, n_elements=case.n_elements,
         n_flap=case.n_flap, n_edge=case.n_edge, structure_options=options,
         coupling=CouplingOptions(fsi=case.fsi), faults=tuple(faults), inflow_model=case.inflow,
+        bem_options=BEMOptions(end_nodes=case.end_nodes, drag_in_induction=case.drag_in_induction),
     )
     y0 = initial_state(system, case.rpm * np.pi / 30.0)
     return system, y0, _solver(case.solver, case.structural_model)

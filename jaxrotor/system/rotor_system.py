@@ -34,7 +34,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import _validate as check
-from ..aero.bem import BEMOptions, InflowAngleBracket, section_radius, solve_sections
+from ..aero.bem import BEMOptions, InflowAngleBracket, load_radii, loads_at_load_radii, section_radius, solve_sections
 from ..aero.gdw import GDWOptions, gdw_section_loads
 from ..control.pitch import PitchSchedule
 from ..control.torque import generator_torque
@@ -81,8 +81,9 @@ class RotorSystem(eqx.Module):
         load_flap, load_edge, load_torque: the load projection of thesis Eq. 3.31 as
             matrices (it is linear in the loads): generalized forces
             ``F = load_flap (c p_x + s p_y) + load_edge (-s p_x + c p_y)`` (``c, s`` of the
-            pitch) and blade torque ``load_torque p_y``, for loads given at the P + 2 radii
-            ``[r_hub, radius, r_tip]`` (zero at both ends), (B, k, P + 2) and (B, P + 2).
+            pitch) and blade torque ``load_torque p_y``, for loads given at the P2 radii of
+            :func:`jaxrotor.aero.bem.load_radii` (``[r_hub, radius, r_tip]`` with zero load at
+            both ends, or the AeroDyn nodes alone), (B, k, P2) and (B, P2).
         mass_inverse: inverse of each blade's (constant) mass matrix, (B, k, k).
         coupling: :class:`CouplingOptions`. bem_options, bem_solver: the steady BEMT.
         inflow_model: ``"bemt"`` (steady BEMT at every evaluation) or ``"gdw"`` (Peters-He
@@ -162,17 +163,16 @@ def make_system(
     structure = eqx.tree_at(
         lambda s: s.hub_inertia, structure, structure.hub_inertia + dt.gearbox_ratio**2 * dt.generator_inertia
     )
-    radius = section_radius(turbine)
+    if inflow_model == "gdw" and bem_options.end_nodes != "ccblade":
+        raise check.InputError(
+            f"make_system.bem_options.end_nodes: the GDW inflow supports 'ccblade' only, got {bem_options.end_nodes!r}"
+        )
+    radius = section_radius(turbine, bem_options)
     flap, edge = section_shapes(structure, radius)
-    lf, le, lt = load_matrices(structure, _with_ends(turbine, radius))
+    lf, le, lt = load_matrices(structure, load_radii(turbine, bem_options))
     mass_inverse = jnp.linalg.inv(structure.blades.mass)
     return RotorSystem(turbine, structure, wind, pitch, radius, flap, edge, lf, le, lt, mass_inverse, coupling,
                        bem_options, bem_solver, structural_model, inflow_model, gdw_options)
-
-
-def _with_ends(turbine: Turbine, radius):
-    rotor = turbine.rotor
-    return jnp.concatenate([jnp.reshape(rotor.hub_radius, (1,)), radius, jnp.reshape(rotor.tip_radius, (1,))])
 
 
 def load_matrices(structure: RotorModel, radii: Float[Array, " P"]):
@@ -280,9 +280,8 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
         phi, alpha, a_ax, a_tan = sec.inflow_angle, sec.angle_of_attack, sec.axial_induction, sec.tangential_induction
     else:
         pn = pt = phi = alpha = a_ax = a_tan = jnp.zeros((nb, p))
-    r_ends = _with_ends(turbine, r)
-    pad = lambda v: jnp.pad(v, ((0, 0), (1, 1)))  # noqa: E731  zero load at hub and tip radii
-    px, py = pad(pn), pad(pt)
+    r_ends = load_radii(turbine, s.bem_options)
+    px, py = loads_at_load_radii(pn, s.bem_options), loads_at_load_radii(pt, s.bem_options)
     c, sn = jnp.cos(theta), jnp.sin(theta)
     forces = jnp.einsum("bkp,bp->bk", s.load_flap, c * px + sn * py) + jnp.einsum(
         "bkp,bp->bk", s.load_edge, -sn * px + c * py

@@ -201,7 +201,7 @@ def test_reversed_flow_pushes_upwind(windpact, sections):
     s = sections(windpact, jnp.full_like(r, -5.0), omega * r, jnp.radians(15.0))
     assert bool(jnp.all(s.converged))
     assert bool(jnp.all(jnp.isfinite(s.normal_load)))
-    thrust, _ = jr.aero.blade_thrust_torque(s.radius, s.normal_load, s.tangential_load, 1.75, 35.0)
+    thrust, _ = jr.aero.blade_thrust_torque(windpact, s.normal_load, s.tangential_load)
     assert float(thrust) < 0.0
 
 
@@ -209,6 +209,52 @@ def test_hub_and_tip_nodes_are_moved_inside(windpact):
     r = np.asarray(section_radius(windpact))
     assert r[0] > 1.75 and r[-1] < 35.0
     np.testing.assert_array_equal(r[1:-1], np.asarray(windpact.aero_blade.radius)[1:-1])
+
+
+# --- AeroDyn's treatment of the end nodes (BEMOptions(end_nodes="aerodyn"))
+AERODYN = jr.BEMOptions(end_nodes="aerodyn", drag_in_induction=False)  # the deck: AIDrag = TIDrag = False
+
+
+def test_aerodyn_end_nodes_fix_the_induction_at_the_tip(windpact, performance):
+    """AeroDyn keeps the nodes on the hub and tip radii and sets a = 1, a' = 0 where the
+    loss constant is 0 (BEMTU_InductionWithResidual): phi = 0, alpha = -(twist + pitch),
+    W = Omega r, and the loads of that angle of attack."""
+    pitch, omega = np.radians(15.0), 19.831 * np.pi / 30
+    perf = performance(windpact, jr.OperatingPoint(15.0, omega, pitch), options=AERODYN)
+    sec = perf.sections
+    np.testing.assert_array_equal(np.asarray(sec.radius), np.asarray(windpact.aero_blade.radius))
+    tip = -1
+    assert float(sec.axial_induction[tip]) == 1.0 and float(sec.tangential_induction[tip]) == 0.0
+    assert float(sec.inflow_angle[tip]) == 0.0
+    theta = float(windpact.aero_blade.twist[tip]) + pitch
+    assert float(sec.angle_of_attack[tip]) == pytest.approx(-theta, abs=1e-12)
+    assert float(sec.relative_speed[tip]) == pytest.approx(omega * 35.0, rel=1e-12)
+    q_c = 0.5 * RHO * (omega * 35.0) ** 2 * float(windpact.aero_blade.chord[tip])
+    assert float(sec.normal_load[tip]) == pytest.approx(q_c * float(sec.cl[tip]), rel=1e-12)
+    assert float(sec.tangential_load[tip]) == pytest.approx(-q_c * float(sec.cd[tip]), rel=1e-12)
+    assert float(sec.normal_load[tip]) < 0.0  # the tip node pulls upwind
+    assert bool(jnp.all(sec.converged))
+    # every interior node is the default solution
+    ref = performance(windpact, jr.OperatingPoint(15.0, omega, pitch), options=jr.BEMOptions(drag_in_induction=False))
+    np.testing.assert_allclose(sec.normal_load[1:-1], ref.sections.normal_load[1:-1], rtol=1e-10)
+
+
+@pytest.mark.parametrize("wind,rpm,torque_kNm,thrust_kN", [(15.0, 19.831, 692.0, 114.49), (10.0, 13.231, 308.0, 50.98)])
+def test_aerodyn_end_nodes_reproduce_openfast_steady_loads(windpact, performance, wind, rpm, torque_kNm, thrust_kN):
+    """OpenFAST v5 (``../shared/validation/openfast_windpact_steady.md``, pitch 15 deg): RotTorq
+    and RotThrust at its steady rotor speed. With AeroDyn's end-node treatment our steady BEM
+    gives them within 0.4 %; with CCBlade's (default) 4-5 % more."""
+    op = jr.OperatingPoint(wind, rpm * np.pi / 30, np.radians(15.0))
+    perf = performance(windpact, op, options=AERODYN)
+    assert float(perf.torque) / 1e3 == pytest.approx(torque_kNm, rel=4e-3)
+    assert float(perf.thrust) / 1e3 == pytest.approx(thrust_kN, rel=4e-3)
+    default = performance(windpact, op, options=jr.BEMOptions(drag_in_induction=False))
+    assert 1.04 < float(default.torque) / 1e3 / torque_kNm < 1.06
+
+
+def test_bad_end_nodes_option():
+    with pytest.raises(jr.InputError, match="BEMOptions.end_nodes"):
+        jr.BEMOptions(end_nodes="qblade")
 
 
 # --- gradients by implicit differentiation vs central finite differences

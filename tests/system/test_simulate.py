@@ -55,13 +55,12 @@ def test_steady_state_is_the_bem_torque_balance(base, windpact):
 
 
 def test_against_openfast_steady(base):
-    """OpenFAST v5 (ElastoDyn 2 flap + 1 edge modes), 15 m/s, pitch 15 deg, tilt 0:
-    19.831 rpm, OoPDefl1 0.6287 / 0.1041 m, IPDefl1 -0.2009 / 0.3766 m, 1P dominant.
+    """The default set-up (CCBlade's end nodes, 2 + 1 FEM modes) against OpenFAST v5: 19.831
+    rpm, OoPDefl1 0.6287 / 0.1041 m, IPDefl1 -0.2009 / 0.3766 m, 1P dominant.
 
-    Measured here: 20.10 rpm (+1.4 %), OoP mean 0.735 m (+17 %), IP p2p 0.362 m (-3.9 %).
-    The rotor-speed and OoP offsets are aerodynamic and structural model differences,
-    documented in the README: our steady BEM torque at OpenFAST's 19.831 rpm is 727 kN m
-    against its 692 kN m, and its thrust 4 % above OpenFAST's."""
+    Measured: 20.10 rpm (+1.4 %), OoP mean 0.735 m (+17 %), IP p2p 0.362 m (-3.9 %). The
+    offsets are AeroDyn's tip node (a = 1: negative loads at the tip), which CCBlade's
+    convention does not have: see :func:`test_openfast_like_setup_against_openfast`."""
     _, _, ds = base
     assert _late(ds, "RotSpeed").mean() == pytest.approx(19.831, rel=0.015)
     assert np.ptp(_late(ds, "IPDefl1")) == pytest.approx(0.3766, rel=0.10)
@@ -74,22 +73,32 @@ def test_against_openfast_steady(base):
 
 
 @pytest.fixture(scope="module")
-def elastodyn(windpact):
-    """OpenFAST ElastoDyn's blade model (2 flap + 1 edge twisted polynomial modes,
-    midpoint-sampled properties), coupling terms off."""
-    return _run(windpact, structural_model="elastodyn")
+def openfast_like(windpact):
+    """The OpenFAST reference set-up replicated: ElastoDyn's blade model (2 flap + 1 edge
+    twisted polynomial modes, midpoint-sampled properties), AeroDyn's end-node treatment and
+    the deck's AIDrag = TIDrag = False; coupling terms off, tilt 0."""
+    return _run(windpact, structural_model="elastodyn",
+                bem_options=jr.BEMOptions(end_nodes="aerodyn", drag_in_induction=False))
 
 
-def test_elastodyn_blade_model_against_openfast(elastodyn):
-    """With ElastoDyn's own blade model the gravity-driven vibration matches OpenFAST:
-    peak-to-peak OoPDefl1 0.1041 m and IPDefl1 0.3766 m within 5 %. The mean deflections
-    (aerodynamic load) stay 10-17 % above OpenFAST's, as with our default model: the
-    remaining offset is in the mean aerodynamic loads (README, "Against OpenFAST")."""
-    _, _, ds = elastodyn
+def test_openfast_like_setup_against_openfast(openfast_like):
+    """Issue targets against OpenFAST v5 (15 m/s, pitch 15 deg): mean rotor speed within 1 %
+    (19.831 rpm), mean OoPDefl1 within 5 % (0.6287 m), IPDefl1 peak-to-peak within 10 %
+    (0.3766 m), 1P dominant; also OoP peak-to-peak (0.1041 m) and mean IPDefl1 (-0.2009 m).
+    Measured over 120-150 s of a 150 s run: 19.84 rpm (+0.0 %), 0.621 m (-1.2 %), 0.371 m
+    (-1.6 %), 0.105 m (+0.8 %), -0.193 m (-3.9 %)."""
+    _, _, ds = openfast_like
+    assert _late(ds, "RotSpeed").mean() == pytest.approx(19.831, rel=0.01)
+    assert _late(ds, "OoPDefl1").mean() == pytest.approx(0.6287, rel=0.05)
+    assert np.ptp(_late(ds, "IPDefl1")) == pytest.approx(0.3766, rel=0.10)
     assert np.ptp(_late(ds, "OoPDefl1")) == pytest.approx(0.1041, rel=0.05)
-    assert np.ptp(_late(ds, "IPDefl1")) == pytest.approx(0.3766, rel=0.05)
-    assert 1.05 < _late(ds, "OoPDefl1").mean() / 0.6287 < 1.20
-    assert 1.05 < _late(ds, "IPDefl1").mean() / -0.2009 < 1.20
+    assert _late(ds, "IPDefl1").mean() == pytest.approx(-0.2009, rel=0.10)
+    assert _late(ds, "RotTorq").mean() == pytest.approx(692.0, rel=0.01)  # kN m
+    assert _late(ds, "RotThrust").mean() == pytest.approx(114.49, rel=0.01)  # kN
+    t = ds["Time"].values[ds["Time"].values >= STATS_FROM]
+    f, a = amplitude_spectrum(t, _late(ds, "OoPDefl1"))
+    one_p = _late(ds, "RotSpeed").mean() / 60
+    assert abs(f[np.argmax(a[1:]) + 1] - one_p) < 1.5 / (t[-1] - t[0])
 
 
 def test_rotor_speed_transient_like_openfast(base):
