@@ -513,11 +513,10 @@ def solve_sections(
     ap = jnp.where(converged, ind.ap, 0.0)
     phi, alpha, cl, cd, loss = ind.phi, ind.alpha, ind.cl, ind.cd, ind.loss
     if options.end_nodes == "aerodyn":
-        # AeroDyn's fixed inductions a = 1, a' = 0: phi = atan2(0, vy)
+        # AeroDyn's fixed inductions a = 1, a' = 0: phi = atan2(0, vy), i.e. the mirrored
+        # inflow angle 0
         fixed = tile(fixed0)
-        phi_f = jnp.where(s.sy > 0, 0.0, jnp.pi)
-        alpha_f = jnp.mod(phi_f - s.theta + jnp.pi, 2.0 * jnp.pi) - jnp.pi
-        cl_f, cd_f, _ = s.polars.coefficients(alpha_f, s.section)
+        phi_f, alpha_f, cl_f, cd_f = _airfoil(s, jnp.zeros_like(s.vx))
         a, ap = jnp.where(fixed, 1.0, a), jnp.where(fixed, 0.0, ap)
         phi, alpha = jnp.where(fixed, phi_f, phi), jnp.where(fixed, alpha_f, alpha)
         cl, cd, loss = jnp.where(fixed, cl_f, cl), jnp.where(fixed, cd_f, cd), jnp.where(fixed, 0.0, loss)
