@@ -9,8 +9,8 @@ import jax
 
 jax.config.update("jax_enable_x64", True)
 
-from . import units  # noqa: E402
-from ._validate import InputError  # noqa: E402
+from . import errors, units  # noqa: E402
+from .errors import InputError, JaxrotorError, JaxrotorWarning, SimulationError  # noqa: E402
 from .turbine import (  # noqa: E402
     AeroBlade,
     Airfoil,
@@ -50,6 +50,10 @@ __all__ = [
     "Environment",
     "FixedPointInduction",
     "InputError",
+    "JaxrotorError",
+    "JaxrotorWarning",
+    "SimulationError",
+    "errors",
     "InflowAngleBracket",
     "OperatingPoint",
     "PolarTable",

@@ -11,9 +11,7 @@ from __future__ import annotations
 import jax
 import numpy as np
 
-
-class InputError(ValueError):
-    """Bad input data. The message names the owner, the field and the offending value."""
+from .errors import InputError  # noqa: F401  (re-exported: the checks raise it)
 
 
 def is_concrete(x) -> bool:

@@ -30,20 +30,65 @@ Sign handling. The residual is written for ``vx >= 0, vy >= 0``. Other quadrants
 ``s_x = sign(vx)``, ``s_y = sign(vy)`` the mirrored section sees ``|vx|, |vy|``, the
 inflow angle ``phi' `` with ``phi = atan2(s_x sin(phi'), s_y cos(phi'))``, and a mirrored
 polar ``c_l' = s_x s_y c_l``, ``c_d' = c_d``; the momentum balance is then the standard
-one. Zero rotor speed (``vy = 0``: parked or start-up) is the limit ``phi -> pi/2`` and
-needs no special case, because the residual below is multiplied through by ``vy`` and by
-the loss factor ``F``:
+one. The residual is multiplied through by ``vy`` and by the loss factor ``F``:
 
     R(phi) = vy F sin(phi) / (1 - a) - vx cos(phi) (F - F k')         (windmill, phi > 0)
     R(phi) = vy sin(phi) (F - F k) - vx cos(phi) (F - F k')           (propeller brake, phi < 0)
 
 with ``F k = sigma' c_n / (4 sin^2 phi)``, ``F k' = sigma' c_t / (4 sin(phi) cos(phi))``
-(Ning 2014, Eqs. 20-28, times ``F vy``); both stay finite where ``F -> 0`` or ``vy = 0``.
+(Ning 2014, Eqs. 20-28, times ``F vy``). Both branches are continuous (no poles) on
+their open intervals (0, pi) and (-pi, 0) and stay finite where ``F -> 0`` or ``vy = 0``.
+
+Parked, idling and hovering sections. Where the rotation is slow (``vy -> 0``) the
+tangential induction ``a' = k' / (1 - k')`` of the solution diverges while the swirl
+velocity ``v = a' vy`` stays finite (the root tends to ``k' = 1``, the locked-rotor state
+of CCBlade.jl); without wind (``vx -> 0``, a hovering rotor) ``a = k / (1 + k)`` diverges
+while ``u = a vx`` stays finite. So the solution is carried by the *induced velocities*:
+at the root, ``W`` follows from whichever of ``W sin(phi) = vx (1 - a)`` and
+``W cos(phi) = vy (1 + a')`` is well conditioned, and ``u = vx - W sin(phi)``,
+``v = W cos(phi) - vy``; the factors are reported as ``a = u / vx``, ``a' = v / vy`` (0
+where that speed is exactly 0, where they are undefined). The loads are then continuous
+through ``Omega = 0`` (parked, start-up and a rotor turning backwards are one regime).
+
+Which root. The BEM equations can have several roots. The one taken is the root nearest
+the geometric inflow angle ``phi_0 = atan2(vx, vy)`` (the solution with the least
+induction): the residual is scanned on a grid that has ``phi_0`` as a node, over
+(0, phi_0] and [phi_0, pi) and the propeller-brake interval [-pi/4, 0), and the sign
+change whose secant estimate of the root lies nearest ``phi_0`` is refined. For a turning
+rotor in wind this is CCBlade's and AeroDyn's root (the search from the low end of
+(0, pi/2]) wherever the root is unique; near ``Omega = 0`` it is the only choice that is
+the same seen from either sense of rotation (the mirror image of the grid about
+``phi_0 = pi/2``), hence continuous, and it never picks the far roots next to the poles of
+``a`` and ``a'`` (the issue's example: 25 m/s, 0.001 rpm, pitch 84.74 deg, a = 16.9,
+a' = 7.8e6, W = 4172 m/s on a root at phi = -5.45 deg).
+
+Physical validity. A root counts as a solution (``status == SectionStatus.successful``,
+``converged``) only if its induced velocity is at most :data:`INDUCED_VELOCITY_LIMIT`
+times the undisturbed relative speed ``W0 = |(vx, vy)|`` in each component. Momentum
+theory with Buhl's correction gives at most ``|u| = vx`` (a -> 1) in the windmill and
+turbulent-wake states; the hover and locked-rotor limits give induced velocities of a few
+to a few tens of per cent of ``W0``; twice ``W0`` admits those and the propeller-brake
+branch up to ``a = 2`` and bounds every load by ``(1 + 2 sqrt 2)^2 ~ 15`` times its
+no-induction value (in practice the loads stay within 1.5 times it, see the tests). A
+section without a valid root gets the geometric inflow angle, zero induction and a status
+that says why (:class:`SectionStatus`).
+
+??? cite "References"
+
+    - S. A. Ning, "A simple solution method for the blade element momentum equations
+      with guaranteed convergence", Wind Energy 17(9), 1327-1345, 2014.
+    - A. Ning, "Using blade element momentum methods with gradient-based design
+      optimization", Structural and Multidisciplinary Optimization 64, 994-1014, 2021
+      (CCBlade.jl: the hover and locked-rotor cases).
+    - M. L. Buhl, "A new empirical relationship between thrust coefficient and induction
+      factor for the turbulent windmill state", NREL/TP-500-36834, 2005.
+    - P. J. Moriarty and A. C. Hansen, "AeroDyn theory manual", NREL/TP-500-36881, 2005.
 """
 
 from __future__ import annotations
 
 import abc
+import enum
 
 import equinox as eqx
 import jax
@@ -61,6 +106,39 @@ from .losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust,
 END_NODES = ("ccblade", "aerodyn")
 _EPS_PHI = 1e-6  # rad: bracket ends stay this far from phi = 0 and phi = pi (Ning 2014)
 _TINY = 1e-300
+
+#: A root is a physical solution only if each component of its induced velocity is at most
+#: this many times the undisturbed relative speed ``|(vx, vy)|`` (module docstring).
+INDUCED_VELOCITY_LIMIT = 2.0
+
+
+class SectionStatus(enum.IntEnum):
+    """Outcome of the induction solve at one section (``SectionSolution.status`` holds
+    these codes as an int array; ``SectionStatus(code).message`` says what happened).
+    Every status but ``successful`` comes with zero induction (the geometric inflow
+    angle), except ``non_finite_input``, whose outputs are NaN."""
+
+    successful = 0
+    no_solution = 1
+    inadmissible = 2
+    max_steps = 3
+    non_finite_input = 4
+
+    @property
+    def message(self) -> str:
+        """What the status means, in a sentence."""
+        return _STATUS_MESSAGES[self]
+
+
+_STATUS_MESSAGES = {
+    SectionStatus.successful: "solved",
+    SectionStatus.no_solution: "the BEM residual has no root (no momentum solution): zero induction used",
+    SectionStatus.inadmissible: (
+        f"the only root needs an induced velocity above {INDUCED_VELOCITY_LIMIT:g} times the undisturbed "
+        "relative speed (a pole of the induction factors, not a physical state): zero induction used"),
+    SectionStatus.max_steps: "the iterative solve did not converge within max_steps: zero induction used",
+    SectionStatus.non_finite_input: "a non-finite inflow velocity or pitch: outputs are NaN",
+}
 
 
 class BEMOptions(eqx.Module):
@@ -212,26 +290,28 @@ class AbstractInductionSolver(eqx.Module):
     """A method to solve the BEM equations of every section for the inflow angle."""
 
     @abc.abstractmethod
-    def inflow_angle(self, s: _Sections) -> tuple[Float[Array, " n"], Bool[Array, " n"]]:
-        """Mirrored-frame inflow angle per section and whether each converged."""
+    def inflow_angle(self, s: _Sections) -> tuple[Float[Array, " n"], Int[Array, " n"]]:
+        """Mirrored-frame inflow angle per section and a :class:`SectionStatus` code per
+        section (``successful`` where a root of the residual was found; physical validity
+        is judged afterwards)."""
 
 
 class InflowAngleBracket(AbstractInductionSolver):
     """Bracketed root of Ning's residual in the inflow angle (guaranteed convergence).
 
-    The bracket is chosen per section as in CCBlade: (eps, pi/2] if the residual changes
-    sign there (windmill and high-induction states), else [-pi/4, -eps) (propeller brake),
-    else [pi/2, pi - eps). The main bracket is first narrowed by scanning it on
-    ``n_scan`` equal sub-intervals (one vectorised evaluation) and keeping the first with a
-    sign change, i.e. the root of smallest inflow angle where several exist (AeroDyn
-    searches from the low end as well; CCBlade's Brent search may land on another). A section with no sign change in any of them (no physical
-    solution, e.g. no wind and no rotation) gets the geometric inflow angle with zero
-    induction and ``converged = False``.
+    The residual is scanned per section on a grid with the geometric inflow angle
+    ``phi_0 = atan2(vx, vy)`` as a node: ``n_scan`` equal sub-intervals of (eps, phi_0],
+    ``n_scan`` of [phi_0, pi - eps) and the propeller-brake interval [-pi/4, -eps] (one
+    vectorised evaluation of ``2 n_scan + 3`` angles). Of the sub-intervals with a sign
+    change, the one whose secant estimate of the root lies nearest ``phi_0`` is refined by
+    Chandrupatla's method (module docstring: the root of least induction, the same from
+    either sense of rotation). A section with no sign change (no solution, e.g. no wind
+    and no rotation) gets the geometric inflow angle.
 
     Attributes:
         rtol, atol: tolerances on phi (rad).
         max_steps: iteration cap of the root finder.
-        n_scan: sub-intervals of the initial scan of the main bracket.
+        n_scan: sub-intervals on each side of ``phi_0`` in the initial scan.
         residual_rtol: also stop where ``|R(phi)| <= residual_rtol (|vx| + |vy|)`` (the
             residual is a velocity of that scale; this is round-off level).
     """
@@ -244,35 +324,30 @@ class InflowAngleBracket(AbstractInductionSolver):
 
     def inflow_angle(self, s):
         eps = _EPS_PHI
-        half_pi = 0.5 * jnp.pi
-        # the main bracket (eps, pi/2] is scanned on a grid, in one vectorised evaluation,
-        # and the root finder starts from the first sub-interval with a sign change (the
-        # root of smallest inflow angle): a bracket n_scan times narrower saves iterations
-        # of the (much more expensive per evaluation) root-finding loop.
-        grid = jnp.linspace(eps, half_pi, self.n_scan + 1)
-        f_grid = jax.vmap(lambda p: _evaluate(jnp.full_like(s.vx, p), s).residual)(grid)  # (n_scan + 1, n)
-        change = f_grid[:-1] * f_grid[1:] <= 0
-        k = jnp.argmax(change, axis=0)
-        in_main = jnp.any(change, axis=0)
+        phi_geom = jnp.arctan2(s.vx, s.vy)  # mirrored frame: [0, pi/2]
+        node = jnp.clip(phi_geom, eps, 0.5 * jnp.pi)
+        t = jnp.linspace(0.0, 1.0, self.n_scan + 1)[:, None]
+        grid = jnp.concatenate([
+            eps + (node - eps) * t,  # eps .. phi_0
+            node + (jnp.pi - eps - node) * t[1:],  # .. pi - eps
+            jnp.broadcast_to(jnp.array([[-0.25 * jnp.pi], [-eps]]), (2,) + node.shape),  # propeller brake
+        ])
+        f = jax.vmap(lambda p: _evaluate(p, s).residual)(grid)  # (2 n_scan + 3, n)
+        m = 2 * self.n_scan
+        lo = jnp.array(list(range(m)) + [m + 1])
+        x_lo, x_hi, f_lo, f_hi = grid[lo], grid[lo + 1], f[lo], f[lo + 1]
+        change = f_lo * f_hi <= 0
+        df = f_hi - f_lo
+        estimate = jnp.where(df != 0, x_lo - f_lo * (x_hi - x_lo) / jnp.where(df != 0, df, 1.0), 0.5 * (x_lo + x_hi))
+        distance = jnp.where(change, jnp.abs(estimate - phi_geom), jnp.inf)
+        k = jnp.argmin(distance, axis=0)
+        bracketed = jnp.any(change, axis=0)
         cols = jnp.arange(s.vx.shape[0])
-        lo_main, hi_main = grid[k], grid[k + 1]
-        f_lo_main, f_hi_main = f_grid[k, cols], f_grid[k + 1, cols]
-        f_half = f_grid[-1]
-        points = jnp.array([-0.25 * jnp.pi, -eps, jnp.pi - eps])
-        f2, f3, f4 = (_evaluate(jnp.full_like(s.vx, p), s).residual for p in points)
-        in_brake = (f2 < 0) & (f3 > 0)
-        in_high = f_half * f4 <= 0
-        lower = jnp.where(in_main, lo_main, jnp.where(in_brake, -0.25 * jnp.pi, half_pi))
-        upper = jnp.where(in_main, hi_main, jnp.where(in_brake, -eps, jnp.pi - eps))
-        f_lower = jnp.where(in_main, f_lo_main, jnp.where(in_brake, f2, f_half))
-        f_upper = jnp.where(in_main, f_hi_main, jnp.where(in_brake, f3, f4))
-        bracketed = in_main | in_brake | in_high
-        phi_geom = jnp.arctan2(s.vx, s.vy)
-        lower = jnp.where(bracketed, lower, phi_geom - 1.0)
-        upper = jnp.where(bracketed, upper, phi_geom + 1.0)
-        # the unbracketed fallback solves phi - phi_geom = 0
-        f_lower = jnp.where(bracketed, f_lower, -1.0)
-        f_upper = jnp.where(bracketed, f_upper, 1.0)
+        # the unbracketed fallback solves phi - phi_geom = 0 on [phi_geom - 1, phi_geom + 1]
+        lower = jnp.where(bracketed, x_lo[k, cols], phi_geom - 1.0)
+        upper = jnp.where(bracketed, x_hi[k, cols], phi_geom + 1.0)
+        f_lower = jnp.where(bracketed, f_lo[k, cols], -1.0)
+        f_upper = jnp.where(bracketed, f_hi[k, cols], 1.0)
 
         def fn(phi, args):
             sec, ok, phi0 = args
@@ -290,8 +365,10 @@ class InflowAngleBracket(AbstractInductionSolver):
             tags=frozenset({lx.diagonal_tag}),
             adjoint=optx.ImplicitAdjoint(linear_solver=lx.Diagonal()),
         )
-        converged = bracketed & (sol.result == optx.RESULTS.successful)
-        return sol.value, converged
+        status = jnp.where(
+            ~bracketed, SectionStatus.no_solution,
+            jnp.where(sol.result == optx.RESULTS.successful, SectionStatus.successful, SectionStatus.max_steps))
+        return sol.value, status
 
 
 class FixedPointInduction(AbstractInductionSolver):
@@ -354,24 +431,30 @@ class FixedPointInduction(AbstractInductionSolver):
         a, ap = sol.value
         phi = jnp.arctan2(s.vx * (1.0 - a), s.vy * (1.0 + ap))
         ok = (sol.result == optx.RESULTS.successful) & jnp.isfinite(phi)
-        return phi, jnp.broadcast_to(ok, phi.shape)
+        status = jnp.where(ok, SectionStatus.successful, SectionStatus.max_steps)
+        return jnp.where(jnp.isfinite(phi), phi, jnp.arctan2(s.vx, s.vy)), jnp.broadcast_to(status, phi.shape)
 
 
 class SectionSolution(eqx.Module):
-    """BEM solution per blade section (shapes (n,)).
+    """BEM solution per blade section (shapes (n,), or (B, n) for several blades).
 
     Attributes:
         radius: analysis radius, m.
         inflow_angle: phi, rad, between the relative wind and the rotor plane.
         angle_of_attack: alpha = phi - twist - pitch, rad.
-        axial_induction: a. tangential_induction: a'.
+        axial_induction: a = u / vx (0 where vx = 0, where it is undefined).
+        tangential_induction: a' = v / vy (0 where vy = 0, where it is undefined).
+        axial_induced_velocity: u, m/s, the reduction of the axial inflow (``vx (1 - a)``
+            is the axial relative speed at the section).
+        tangential_induced_velocity: v, m/s, the swirl added to the in-plane inflow
+            (``vy + v`` is the in-plane relative speed); finite for a parked rotor.
         cl, cd: polar coefficients at alpha.
         loss_factor: F = F_tip F_hub.
         relative_speed: W, m/s.
         normal_load: force per unit span normal to the rotor plane (downwind +), N/m.
         tangential_load: force per unit span in the rotor plane, in the direction of
             rotation +, N/m.
-        converged: whether the induction solve converged at this section.
+        status: :class:`SectionStatus` code of the induction solve (int).
     """
 
     radius: Float[Array, " n"]
@@ -379,13 +462,20 @@ class SectionSolution(eqx.Module):
     angle_of_attack: Float[Array, " n"]
     axial_induction: Float[Array, " n"]
     tangential_induction: Float[Array, " n"]
+    axial_induced_velocity: Float[Array, " n"]
+    tangential_induced_velocity: Float[Array, " n"]
     cl: Float[Array, " n"]
     cd: Float[Array, " n"]
     loss_factor: Float[Array, " n"]
     relative_speed: Float[Array, " n"]
     normal_load: Float[Array, " n"]
     tangential_load: Float[Array, " n"]
-    converged: Bool[Array, " n"]
+    status: Int[Array, " n"]
+
+    @property
+    def converged(self) -> Bool[Array, " n"]:
+        """Whether each section has a physical solution (``status == successful``)."""
+        return self.status == SectionStatus.successful
 
 
 def blade_element_loads(air_density, chord, relative_speed, inflow_angle, cl, cd):
@@ -449,15 +539,16 @@ def solve_sections(
     options: BEMOptions = BEMOptions(),
     solver: AbstractInductionSolver = InflowAngleBracket(),
 ) -> SectionSolution:
-    """Solve the steady BEM equations at every section of one blade.
+    """Solve the steady BEM equations at every section of one blade (or of several).
 
     Args:
         turbine: the turbine (aero blade, rotor radii, air density).
         vx: relative inflow normal to the rotor plane at each section (wind minus blade
             out-of-plane velocity), m/s, shape (n,) or (B, n) for B blades at once;
-            positive downwind.
+            positive downwind; any sign, 0 included (no wind).
         vy: relative inflow in the rotor plane (Omega r plus blade in-plane velocity
-            against the rotation), m/s, shape (n,) or (B, n); positive for normal rotation.
+            against the rotation), m/s, shape (n,) or (B, n); positive for normal rotation;
+            any sign, 0 included (parked).
         pitch: blade pitch, rad (positive to feather: lowers the angle of attack), scalar
             or (B,).
         options: corrections (:class:`BEMOptions`).
@@ -465,7 +556,9 @@ def solve_sections(
 
     Returns:
         :class:`SectionSolution` at the radii of :func:`section_radius`, every field of the
-        broadcast shape of ``vx`` and ``vy`` ((n,) or (B, n)).
+        broadcast shape of ``vx`` and ``vy`` ((n,) or (B, n)). Sections without a physical
+        solution carry zero induction and say why in ``status`` (module docstring); the
+        loads are continuous through ``vy = 0``.
     """
     blade, rotor = turbine.aero_blade, turbine.rotor
     radius0 = section_radius(turbine, options)
@@ -491,10 +584,14 @@ def solve_sections(
     vx, vy = tile(vx), tile(vy)
     pitch = jnp.asarray(pitch, float)
     pitch_b = jnp.broadcast_to(pitch[..., None] if pitch.ndim else pitch, shape[:-1] + (1,)) if len(shape) > 1 else pitch
+    theta = tile(blade.twist + pitch_b)
+    # a non-finite input is solved as a harmless placeholder and reported (NaN outputs)
+    finite = jnp.isfinite(vx) & jnp.isfinite(vy) & jnp.isfinite(theta)
+    vx, vy, theta = jnp.where(finite, vx, 1.0), jnp.where(finite, vy, 0.0), jnp.where(finite, theta, 0.0)
     s = _Sections(
         radius=radius,
         chord=chord,
-        theta=tile(blade.twist + pitch_b),
+        theta=theta,
         solidity=rotor.n_blades * chord / (2.0 * jnp.pi * radius),
         vx=jnp.abs(vx),
         vy=jnp.abs(vy),
@@ -507,36 +604,69 @@ def solve_sections(
         n_blades=rotor.n_blades,
         options=options,
     )
-    phi_m, converged = solver.inflow_angle(s)
+    phi_m, status = solver.inflow_angle(s)
+    u, v, w, status = _induced_velocities(s, phi_m, status)
+    ok = status == SectionStatus.successful
+    # no physical solution: the geometric inflow angle, no induction
+    phi_m = jnp.where(ok, phi_m, jnp.arctan2(s.vx, s.vy))
     ind = _evaluate(phi_m, s)
-    a = jnp.where(converged, ind.a, 0.0)
-    ap = jnp.where(converged, ind.ap, 0.0)
     phi, alpha, cl, cd, loss = ind.phi, ind.alpha, ind.cl, ind.cd, ind.loss
     if options.end_nodes == "aerodyn":
         # AeroDyn's fixed inductions a = 1, a' = 0: phi = atan2(0, vy), i.e. the mirrored
         # inflow angle 0
         fixed = tile(fixed0)
         phi_f, alpha_f, cl_f, cd_f = _airfoil(s, jnp.zeros_like(s.vx))
-        a, ap = jnp.where(fixed, 1.0, a), jnp.where(fixed, 0.0, ap)
+        u, v, w = jnp.where(fixed, s.vx, u), jnp.where(fixed, 0.0, v), jnp.where(fixed, s.vy, w)
         phi, alpha = jnp.where(fixed, phi_f, phi), jnp.where(fixed, alpha_f, alpha)
         cl, cd, loss = jnp.where(fixed, cl_f, cl), jnp.where(fixed, cd_f, cd), jnp.where(fixed, 0.0, loss)
-        converged = converged | fixed
+        status = jnp.where(fixed, SectionStatus.successful, status)
         radius = tile(radius0)
-    # W = |(vx (1 - a), vy (1 + a'))| (thesis Eq. 2.27)
-    w = jnp.sqrt((s.vx * (1.0 - a)) ** 2 + (s.vy * (1.0 + ap)) ** 2)
     pn, pt = blade_element_loads(turbine.environment.air_density, chord, w, phi, cl, cd)
+    # true-frame induced velocities and factors
+    u_true, v_true = s.sx * u, s.sy * v
+    nan = jnp.where(finite, 0.0, jnp.nan)  # NaN outputs where the input was not finite
     out = SectionSolution(
         radius=radius,
-        inflow_angle=phi,
-        angle_of_attack=alpha,
-        axial_induction=a,
-        tangential_induction=ap,
-        cl=cl,
-        cd=cd,
-        loss_factor=loss,
-        relative_speed=w,
-        normal_load=pn,
-        tangential_load=pt,
-        converged=converged,
+        inflow_angle=phi + nan,
+        angle_of_attack=alpha + nan,
+        axial_induction=jnp.where(s.vx > 0, u / jnp.where(s.vx > 0, s.vx, 1.0), 0.0) + nan,
+        tangential_induction=jnp.where(s.vy > 0, v / jnp.where(s.vy > 0, s.vy, 1.0), 0.0) + nan,
+        axial_induced_velocity=u_true + nan,
+        tangential_induced_velocity=v_true + nan,
+        cl=cl + nan,
+        cd=cd + nan,
+        loss_factor=loss + nan,
+        relative_speed=w + nan,
+        normal_load=pn + nan,
+        tangential_load=pt + nan,
+        status=jnp.where(finite, status, SectionStatus.non_finite_input),
     )
-    return jax.tree_util.tree_map(lambda v: v.reshape(shape), out)
+    return jax.tree_util.tree_map(lambda x: x.reshape(shape), out)
+
+
+def _induced_velocities(s: _Sections, phi, status):
+    """Induced velocities ``u``, ``v`` (m/s) and relative speed ``W`` (m/s) of the root
+    ``phi`` (mirrored frame), and the status with physical validity judged.
+
+    At a root ``tan(phi) = vx (1 - a) / (vy (1 + a'))``, so ``W`` is taken from
+    ``W sin(phi) = vx (1 - a)`` where ``|sin(phi)| >= |cos(phi)|`` (finite as
+    ``a' -> inf`` for a parked rotor) and from ``W cos(phi) = vy (1 + a')`` elsewhere
+    (finite as ``a -> inf`` in hover); then ``u = vx - W sin(phi)``, ``v = W cos(phi) - vy``.
+    Without a physical solution: ``u = v = 0``, ``W = |(vx, vy)|``."""
+    ind = _evaluate(phi, s)
+    sphi, cphi = jnp.sin(phi), jnp.cos(phi)
+    use_axial = jnp.abs(sphi) >= jnp.abs(cphi)
+    # each branch sees only its own, finite, factor (a NaN in the unused branch would
+    # still poison the gradient through jnp.where)
+    w_axial = s.vx * (1.0 - jnp.where(use_axial, ind.a, 0.0)) / jnp.where(use_axial, sphi, 1.0)
+    w_tangential = s.vy * (1.0 + jnp.where(use_axial, 0.0, ind.ap)) / jnp.where(use_axial, 1.0, cphi)
+    w = jnp.where(use_axial, w_axial, w_tangential)
+    u = s.vx - w * sphi
+    v = w * cphi - s.vy
+    w0 = jnp.sqrt(s.vx**2 + s.vy**2)
+    limit = INDUCED_VELOCITY_LIMIT * w0
+    valid = jnp.isfinite(w) & (w >= 0.0) & (jnp.abs(u) <= limit) & (jnp.abs(v) <= limit)
+    found = status == SectionStatus.successful
+    status = jnp.where(found & ~valid, SectionStatus.inadmissible, status)
+    ok = status == SectionStatus.successful
+    return jnp.where(ok, u, 0.0), jnp.where(ok, v, 0.0), jnp.where(ok, w, w0), status

@@ -78,7 +78,7 @@ from jaxtyping import Array, Bool, Float
 
 from .. import _validate as check
 from ..turbine.model import Turbine
-from .bem import BEMOptions, SectionSolution, blade_element_loads, section_radius, solve_sections
+from .bem import BEMOptions, SectionSolution, SectionStatus, blade_element_loads, section_radius, solve_sections
 
 __all__ = [
     "THESIS_STATES",
@@ -568,12 +568,12 @@ def _blade_pitch(pitch, shape):
     return pitch[:, None] if pitch.ndim == 1 else jnp.broadcast_to(pitch, shape[:1])[:, None]
 
 
-def _element_loads(turbine, vx, vy, pitch, w, ap):
-    """BE loads with the axial induced velocity ``w`` (m/s) and tangential induction ap."""
+def _element_loads(turbine, vx, vy, pitch, w, swirl):
+    """BE loads with the axial induced velocity ``w`` and the swirl velocity ``swirl`` (m/s)."""
     blade = turbine.aero_blade
     shape = vx.shape
     ux = vx - w
-    uy = vy * (1.0 + ap)
+    uy = vy + swirl
     phi = jnp.arctan2(ux, uy)
     alpha = phi - blade.twist[None, :] - _blade_pitch(pitch, shape)
     sec_idx = jnp.broadcast_to(jnp.arange(shape[-1]), shape).reshape(-1)
@@ -638,18 +638,19 @@ def gdw_section_loads(
     need_bem = opt.swirl == "bem" or opt.fallback == "aerodyn"
     bem = solve_sections(turbine, vx, vy, pitch, options=opt.bem_options) if need_bem else None
     if opt.swirl == "bem":
-        ap = bem.tangential_induction
+        swirl = bem.tangential_induced_velocity
     elif opt.swirl == "momentum":
-        ap = _momentum_swirl(vx, vy, w)
+        swirl = vy * _momentum_swirl(vx, vy, w)
     else:
-        ap = jnp.zeros(shape)
-    phi, alpha, cl, cd, speed, pn, pt = _element_loads(turbine, vx, vy, pitch, w, ap)
-    vx_safe = jnp.where(jnp.abs(vx) > 1e-12, vx, 1e-12)
+        swirl = jnp.zeros(shape)
+    phi, alpha, cl, cd, speed, pn, pt = _element_loads(turbine, vx, vy, pitch, w, swirl)
     sections = SectionSolution(
         radius=jnp.broadcast_to(radius, shape), inflow_angle=phi, angle_of_attack=alpha,
-        axial_induction=w / vx_safe, tangential_induction=ap, cl=cl, cd=cd,
+        axial_induction=jnp.where(vx != 0, w / jnp.where(vx != 0, vx, 1.0), 0.0),
+        tangential_induction=jnp.where(vy != 0, swirl / jnp.where(vy != 0, vy, 1.0), 0.0),
+        axial_induced_velocity=w, tangential_induced_velocity=swirl, cl=cl, cd=cd,
         loss_factor=jnp.ones(shape), relative_speed=speed, normal_load=pn, tangential_load=pt,
-        converged=jnp.ones(shape, bool),
+        status=jnp.full(shape, SectionStatus.successful, int),
     )
     use_bem = jnp.asarray(False)
     if opt.fallback == "aerodyn":

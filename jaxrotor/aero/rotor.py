@@ -53,7 +53,8 @@ class RotorPerformance(eqx.Module):
 
     Attributes:
         thrust: N. torque: N m (aerodynamic, on the low-speed shaft). power: W.
-        cp, ct, cq: power, thrust and torque coefficients. tsr: tip-speed ratio.
+        cp, ct, cq: power, thrust and torque coefficients; NaN without wind (undefined).
+        tsr: tip-speed ratio; NaN without wind.
         sections: the per-section BEM solution (one blade; all blades see the same
             uniform inflow).
     """
@@ -69,7 +70,7 @@ class RotorPerformance(eqx.Module):
 
     @property
     def converged(self) -> Bool[Array, ""]:
-        """All sections converged."""
+        """Every section has a physical solution (:class:`~jaxrotor.aero.bem.SectionStatus`)."""
         return jnp.all(self.sections.converged, axis=-1)
 
 
@@ -85,12 +86,20 @@ def rotor_performance(
 
     Args:
         turbine: the turbine.
-        op: wind speed (m/s, > 0), rotor speed (rad/s), pitch (rad).
+        op: wind speed (m/s, >= 0), rotor speed (rad/s, any sign), pitch (rad).
         options, solver: see :func:`solve_sections`.
+
+    Returns:
+        :class:`RotorPerformance`. Without wind (``op.wind_speed == 0``) the loads are
+        those of the rotor in still air and the coefficients are NaN (undefined).
+
+    Raises:
+        equinox's runtime error (inside ``jit``) for a non-finite operating point.
     """
     rotor, env = turbine.rotor, turbine.environment
     wind = eqx.error_if(
-        op.wind_speed, ~(op.wind_speed > 0), "OperatingPoint.wind_speed must be > 0 m/s for rotor coefficients"
+        op.wind_speed, ~(jnp.isfinite(op.wind_speed) & jnp.isfinite(op.rotor_speed) & jnp.isfinite(op.pitch)),
+        "OperatingPoint: wind_speed, rotor_speed and pitch must be finite",
     )
     radius = section_radius(turbine, options)
     sec = solve_sections(
@@ -101,15 +110,19 @@ def rotor_performance(
     torque = rotor.n_blades * torque_b
     power = torque * op.rotor_speed
     area = jnp.pi * rotor.tip_radius**2
-    q = 0.5 * env.air_density * wind**2
+    # coefficients: undefined (NaN) without wind
+    windy = wind > 0
+    u = jnp.where(windy, wind, 1.0)
+    q = 0.5 * env.air_density * u**2
+    undefined = jnp.where(windy, 0.0, jnp.nan)
     return RotorPerformance(
         thrust=thrust,
         torque=torque,
         power=power,
-        cp=power / (q * wind * area),
-        ct=thrust / (q * area),
-        cq=torque / (q * area * rotor.tip_radius),
-        tsr=op.rotor_speed * rotor.tip_radius / wind,
+        cp=power / (q * u * area) + undefined,
+        ct=thrust / (q * area) + undefined,
+        cq=torque / (q * area * rotor.tip_radius) + undefined,
+        tsr=op.rotor_speed * rotor.tip_radius / u + undefined,
         sections=sec,
     )
 

@@ -27,14 +27,11 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from .. import _validate as check
+from ..errors import SimulationError
 from ..numerics.rosenbrock import RosenbrockW
 from .rotor_system import Loads, RotorSystem, evaluate, load_field, section_wind, structural_field, vector_field
 from .state import SystemState
 from .structural_jacobian import StructuralJacobian
-
-
-class SimulationError(RuntimeError):
-    """The time integration did not reach the end (step limit, step size collapse, ...)."""
 
 
 class Simulation(eqx.Module):

@@ -7,12 +7,15 @@ the data and raises :class:`jaxrotor._validate.InputError` naming the field and 
 
 from __future__ import annotations
 
+import warnings
+
 import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
 from .. import _validate as check
+from ..errors import UndefinedCoefficientsWarning
 from .airfoil import PolarTable
 
 
@@ -321,9 +324,15 @@ class Turbine(eqx.Module):
 class OperatingPoint(eqx.Module):
     """A steady operating point.
 
+    Zero wind is a valid state (a rotor idling or motored in still air): its loads are
+    defined, its rotor coefficients (``cp``, ``ct``, ``cq``, ``tsr``, normalised by the
+    wind speed) are not, and :func:`jaxrotor.rotor_performance` returns them as NaN.
+    Building such a point from concrete values warns once with that message.
+
     Attributes:
         wind_speed: free-stream wind speed normal to the rotor, m/s, >= 0.
-        rotor_speed: rad/s (any sign; 0 for a parked rotor).
+        rotor_speed: rad/s (any sign; 0 for a parked rotor, negative for a rotor turning
+            backwards).
         pitch: collective blade pitch, rad (positive towards feather).
     """
 
@@ -340,6 +349,10 @@ class OperatingPoint(eqx.Module):
         check.nonnegative("OperatingPoint", "wind_speed", self.wind_speed)
         check.finite("OperatingPoint", "rotor_speed", self.rotor_speed)
         check.finite("OperatingPoint", "pitch", self.pitch)
+        if check.is_concrete(self.wind_speed) and np.any(np.asarray(self.wind_speed) == 0.0):
+            warnings.warn(
+                "OperatingPoint.wind_speed = 0 m/s: the loads are defined, the rotor coefficients "
+                "(cp, ct, cq, tsr) are not and are returned as NaN", UndefinedCoefficientsWarning, stacklevel=3)
 
     @classmethod
     def from_rpm_deg(cls, wind_speed, rotor_speed_rpm, pitch_deg=0.0):
