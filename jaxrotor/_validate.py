@@ -19,10 +19,33 @@ def is_concrete(x) -> bool:
     return not any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(x))
 
 
+def first_non_finite(tree) -> tuple[str, float] | None:
+    """The path (``jax.tree_util.keystr`` form, e.g. ``.pitch.pitch[0]``) and value of the
+    first non-finite entry among the concrete float arrays of ``tree``, or None."""
+    leaves, _ = jax.tree_util.tree_flatten_with_path(tree)
+    for path, leaf in leaves:
+        if isinstance(leaf, jax.core.Tracer) or not hasattr(leaf, "dtype"):
+            continue
+        if not np.issubdtype(np.asarray(leaf).dtype, np.floating):
+            continue
+        v = np.asarray(leaf)
+        bad = ~np.isfinite(v)
+        if bad.any():
+            i = np.unravel_index(int(np.flatnonzero(bad)[0]), v.shape) if v.ndim else ()
+            index = "[" + ", ".join(str(k) for k in i) + "]" if i else ""
+            return jax.tree_util.keystr(path) + index, float(v[i] if i else v)
+    return None
+
+
 def _values(x) -> np.ndarray | None:
     if not is_concrete(x):
         return None
     return np.asarray(x, dtype=float)
+
+
+def _fmt(x) -> str:
+    """A number as a user wrote it: ``nan``, ``-0.5``, ``1e+300`` (not ``np.float64(...)``)."""
+    return repr(float(x))
 
 
 def _first_bad(mask: np.ndarray) -> int:
@@ -37,7 +60,7 @@ def finite(owner: str, name: str, x) -> None:
     bad = ~np.isfinite(v)
     if bad.any():
         i = _first_bad(bad)
-        raise InputError(f"{owner}.{name}: must be finite, got {np.ravel(v)[i]!r} at index {i}")
+        raise InputError(f"{owner}.{name}: must be finite, got {_fmt(np.ravel(v)[i])} at index {i}")
 
 
 def positive(owner: str, name: str, x) -> None:
@@ -49,7 +72,7 @@ def positive(owner: str, name: str, x) -> None:
     bad = ~(v > 0)
     if bad.any():
         i = _first_bad(bad)
-        raise InputError(f"{owner}.{name}: must be > 0, got {np.ravel(v)[i]!r} at index {i}")
+        raise InputError(f"{owner}.{name}: must be > 0, got {_fmt(np.ravel(v)[i])} at index {i}")
 
 
 def nonnegative(owner: str, name: str, x) -> None:
@@ -61,7 +84,7 @@ def nonnegative(owner: str, name: str, x) -> None:
     bad = ~(v >= 0)
     if bad.any():
         i = _first_bad(bad)
-        raise InputError(f"{owner}.{name}: must be >= 0, got {np.ravel(v)[i]!r} at index {i}")
+        raise InputError(f"{owner}.{name}: must be >= 0, got {_fmt(np.ravel(v)[i])} at index {i}")
 
 
 def in_range(owner: str, name: str, x, lo: float, hi: float) -> None:
@@ -74,7 +97,7 @@ def in_range(owner: str, name: str, x, lo: float, hi: float) -> None:
     if bad.any():
         i = _first_bad(bad)
         raise InputError(
-            f"{owner}.{name}: must lie in [{lo}, {hi}], got {np.ravel(v)[i]!r} at index {i}"
+            f"{owner}.{name}: must lie in [{lo}, {hi}], got {_fmt(np.ravel(v)[i])} at index {i}"
         )
 
 
@@ -90,7 +113,7 @@ def increasing(owner: str, name: str, x) -> None:
     if (d <= 0).any():
         i = _first_bad(d <= 0)
         raise InputError(
-            f"{owner}.{name}: must be strictly increasing, got {v[i]!r} then {v[i + 1]!r} "
+            f"{owner}.{name}: must be strictly increasing, got {_fmt(v[i])} then {_fmt(v[i + 1])} "
             f"at indices {i}, {i + 1}"
         )
 

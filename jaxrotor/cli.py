@@ -19,6 +19,7 @@ import argparse
 import json
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -254,6 +255,7 @@ def cmd_simulate(args) -> int:
     """``jaxrotor simulate``: the coupled time simulation (the main job)."""
     import jax
 
+    from .errors import ValidityWarning
     from .system import simulate, summary, to_dataset, write_netcdf
     from .system.case import system_from_case
     from .plots import plot_simulation
@@ -269,7 +271,9 @@ def cmd_simulate(args) -> int:
                    max_steps=case.max_steps, progress=not args.json and not args.no_progress)
     jax.block_until_ready(sim.states.rotor_speed)
     wall = time.perf_counter() - t_start
-    ds = to_dataset(system, sim, attrs={k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))})
+    with warnings.catch_warnings():  # the validity notes are printed with the summary instead
+        warnings.simplefilter("ignore", ValidityWarning)
+        ds = to_dataset(system, sim, attrs={k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))})
     out = Path(case.output)
     nc = write_netcdf(ds, out.with_suffix(".nc"))
     png = None if args.no_plot else plot_simulation(ds, out.with_suffix(".png"), title=f"{turbine.name}")
@@ -279,7 +283,8 @@ def cmd_simulate(args) -> int:
     if args.json:
         print(json.dumps(stats))
         return 0
-    print(f"\n  statistics over the last {min(30.0, case.t_final / 2):g} s (blade 1 deflections):")
+    t_a, t_b = stats["window_s"]
+    print(f"\n  statistics over t = {t_a:g}-{t_b:g} s (blade 1 deflections):")
     rows = [("rotor speed mean", stats["rotor_speed_rpm_mean"], "rpm"),
             ("OoP tip deflection mean", stats["oop_tip_defl_m_mean"], "m"),
             ("OoP tip deflection p2p", stats["oop_tip_defl_m_p2p"], "m"),
@@ -290,6 +295,8 @@ def cmd_simulate(args) -> int:
             ("generator power mean", stats["gen_power_W_mean"] / 1e3, "kW")]
     for name, value, unit in rows:
         print(f"  {name:<26}{value:>12.5g}  {unit}")
+    for note in stats["validity_warnings"]:
+        print(f"  warning: {note}")
     print(f"  wall time {wall:.1f} s (incl. compile), {stats['num_steps']} solver steps")
     print(f"  wrote {nc}" + (f" and {png}" if png else ""))
     return 0

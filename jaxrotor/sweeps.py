@@ -21,7 +21,7 @@ import jax
 import jax.numpy as jnp
 
 from . import _validate as check
-from .system.integrate import Simulation, _solve, default_solver, loads_at, save_times
+from .system.integrate import Simulation, SolveSettings, _solve, default_solver, loads_at, save_times
 from .system.rotor_system import RotorSystem
 from .system.state import SystemState
 
@@ -51,34 +51,35 @@ def sweep(
     rebuilt here; for structural parameters build the systems with ``make_system``.
 
     Returns:
-        a :class:`Simulation` whose arrays have a leading batch axis; check
-        ``result`` per member (the batch does not raise).
+        a :class:`Simulation` whose arrays have a leading batch axis. The batch never
+        raises for a bad member: each member's outcome is in ``status``
+        (:class:`jaxrotor.system.RunStatus`), ``t_end`` and ``messages()``; the other
+        members are unaffected.
     """
     if method not in METHODS:
         raise check.InputError(f"sweep.method: one of {METHODS}, got {method!r}")
     values = jnp.asarray(values, float)
-    ts = save_times(0.0, t_final, dt_save, dt0, max_steps, owner="sweep")
+    ts = jnp.asarray(save_times(0.0, t_final, dt_save, dt0, max_steps, owner="sweep"))
     solver = default_solver(system) if solver is None else solver
-    config = (where, float(t_final), solver, float(rtol), float(atol), float(dt0), int(max_steps))
+    settings = SolveSettings(solver=solver, rtol=jnp.asarray(rtol, float), atol=jnp.asarray(atol, float),
+                             dt0=jnp.asarray(dt0, float), max_steps=int(max_steps))
+    t1 = jnp.asarray(t_final, float)
     if method == "loop":
-        sims = [_one_jit(system, y0, v, ts, config) for v in values]
+        sims = [_one_jit(system, y0, v, ts, t1, where, settings) for v in values]
         return jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *sims)
-    return (_map_jit if method == "map" else _vmap_jit)(system, y0, values, ts, config)
+    return (_map_jit if method == "map" else _vmap_jit)(system, y0, values, ts, t1, where, settings)
 
 
-def _one(system, y0, v, ts, config):
-    import diffrax
-
-    where, t_final, solver, rtol, atol, dt0, max_steps = config
+def _one(system, y0, v, ts, t1, where, settings):
     s = eqx.tree_at(where, system, v)
-    sol = _solve(s, y0, 0.0, t_final, ts, solver, rtol, atol, dt0, max_steps, False,
-                 diffrax.RecursiveCheckpointAdjoint())
-    return Simulation(ts=ts, states=sol.ys, loads=loads_at(s, ts, sol.ys), stats=dict(sol.stats), result=sol.result)
+    run = _solve(s, y0, 0.0, t1, ts, settings)
+    return Simulation(ts=ts, states=run.ys, loads=loads_at(s, ts, run.ys), stats=run.stats, result=run.result,
+                      status=run.status, t_end=run.t_end, last_step=run.last_step)
 
 
-# module-level compiled functions: the same (where, config) reuses the compilation
+# module-level compiled functions: the same (where, settings' static part) reuses the compilation
 _one_jit = eqx.filter_jit(_one)
-_map_jit = eqx.filter_jit(lambda system, y0, values, ts, config: jax.lax.map(
-    lambda v: _one(system, y0, v, ts, config), values))
-_vmap_jit = eqx.filter_jit(lambda system, y0, values, ts, config: jax.vmap(
-    lambda v: _one(system, y0, v, ts, config))(values))
+_map_jit = eqx.filter_jit(lambda system, y0, values, ts, t1, where, settings: jax.lax.map(
+    lambda v: _one(system, y0, v, ts, t1, where, settings), values))
+_vmap_jit = eqx.filter_jit(lambda system, y0, values, ts, t1, where, settings: jax.vmap(
+    lambda v: _one(system, y0, v, ts, t1, where, settings))(values))

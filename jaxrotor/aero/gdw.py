@@ -632,7 +632,6 @@ def gdw_section_loads(
     shape = jnp.broadcast_shapes(vx.shape, vy.shape)
     vx, vy = jnp.broadcast_to(vx, shape), jnp.broadcast_to(vy, shape)
     u_n = jnp.mean(vx) if wind_normal is None else jnp.asarray(wind_normal, float)
-    states_vec = eqx.error_if(states_vec, ~jnp.all(jnp.isfinite(states_vec)), "GDW states are not finite")
 
     w = induced_velocity(states_vec, radius, azimuth, rr, opt.states)
     need_bem = opt.swirl == "bem" or opt.fallback == "aerodyn"

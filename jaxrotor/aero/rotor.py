@@ -94,12 +94,13 @@ def rotor_performance(
         those of the rotor in still air and the coefficients are NaN (undefined).
 
     Raises:
-        equinox's runtime error (inside ``jit``) for a non-finite operating point.
+        equinox's runtime error (inside ``jit``, where the values are traced) for a
+        negative or non-finite wind speed or a non-finite rotor speed or pitch.
     """
     rotor, env = turbine.rotor, turbine.environment
     wind = eqx.error_if(
-        op.wind_speed, ~(jnp.isfinite(op.wind_speed) & jnp.isfinite(op.rotor_speed) & jnp.isfinite(op.pitch)),
-        "OperatingPoint: wind_speed, rotor_speed and pitch must be finite",
+        op.wind_speed, ~((op.wind_speed >= 0) & jnp.isfinite(op.rotor_speed) & jnp.isfinite(op.pitch)),
+        "OperatingPoint: wind_speed must be finite and >= 0 m/s, rotor_speed and pitch finite",
     )
     radius = section_radius(turbine, options)
     sec = solve_sections(

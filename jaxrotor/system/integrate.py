@@ -1,6 +1,6 @@
-"""Time integration of the rotor-blade system with diffrax.
+"""Time integration of the rotor-blade system with diffrax, failing fast and saying why.
 
-Solver choice (measured, see ``benchmarks/bench_simulate.py`` and MODEL_NOTES):
+Solver choice (measured, see ``benchmarks/bench_simulate.py``):
 
 * reduced model (default): the highest kept blade mode is a few tens of Hz, so an
   explicit adaptive Runge-Kutta method (``diffrax.Tsit5``, PID step control) is stable
@@ -15,16 +15,32 @@ Solver choice (measured, see ``benchmarks/bench_simulate.py`` and MODEL_NOTES):
   every step) needs ~3.8 s per simulated second, and the IMEX ``diffrax.KenCarp4`` ~13 s.
 
 Any diffrax solver and tolerances can be passed instead.
+
+Failure. A run that cannot go on stops at once and reports a :class:`RunStatus`:
+
+* a non-finite accepted state (NaN or inf) ends the solve through a ``diffrax.Event``;
+* a non-finite derivative makes every step fail its error test (diffrax turns a NaN error
+  estimate into inf), so the step size collapses; the PID controller's floor
+  :data:`DT_MIN` ends the solve within about ten rejected steps instead of after
+  ``max_steps`` (the issue measured 400,000 steps, 94 s, for a NaN pitch);
+* ``max_steps`` ends a run that is merely too long.
+
+The controller records the last accepted time, state and step size, so that
+:func:`simulate` can name the time, the state component and the likely cause
+(:class:`jaxrotor.SimulationError`); a batch (:func:`jaxrotor.sweeps.sweep`) returns each
+member's status instead of raising.
 """
 
 from __future__ import annotations
+
+import enum
 
 import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jaxtyping import Array, Float
+from jaxtyping import Array, Float, Int
 
 from .. import _validate as check
 from ..errors import SimulationError
@@ -33,16 +49,53 @@ from .rotor_system import Loads, RotorSystem, evaluate, load_field, section_wind
 from .state import SystemState
 from .structural_jacobian import StructuralJacobian
 
+#: Smallest step (s) the adaptive controller may take before the run is declared failed.
+#: Four orders of magnitude below what the stiffest valid run needs (the FEM's element
+#: modes of ~3 kHz, resolved by ~1e-5 s steps where an explicit method is forced on it);
+#: a collapse to it means a non-finite derivative or a discontinuity the solver cannot
+#: pass.
+DT_MIN = 1e-9
+
+
+class RunStatus(enum.IntEnum):
+    """How a run ended (``Simulation.status`` holds the code; ``RunStatus(code).message``)."""
+
+    successful = 0
+    non_finite_state = 1
+    non_finite_derivative = 2
+    step_size_collapse = 3
+    max_steps = 4
+
+    @property
+    def message(self) -> str:
+        """What the status means, in a sentence."""
+        return _RUN_MESSAGES[self]
+
+
+_RUN_MESSAGES = {
+    RunStatus.successful: "reached the final time",
+    RunStatus.non_finite_state: "the state became non-finite (NaN or inf)",
+    RunStatus.non_finite_derivative: "the time derivative of the state is not finite (NaN or inf)",
+    RunStatus.step_size_collapse: (
+        f"the step size collapsed below {DT_MIN:g} s with a finite derivative (a discontinuity, or a stiff "
+        "system under an explicit solver)"),
+    RunStatus.max_steps: "the solver used up max_steps",
+}
+
 
 class Simulation(eqx.Module):
     """A finished run: the saved states and the loads at those times.
 
     Attributes:
         ts: output times, s, (n,).
-        states: :class:`SystemState` with a leading time axis.
+        states: :class:`SystemState` with a leading time axis (inf after ``t_end`` if the
+            run failed, as diffrax fills unreached save times).
         loads: :class:`Loads` with a leading time axis.
         stats: diffrax statistics (``num_steps``, ``num_accepted_steps``, ...).
         result: diffrax result code.
+        status: :class:`RunStatus` code (int array; a leading batch axis in a sweep).
+        t_end: the last time the run reached, s (``ts[-1]`` if successful).
+        last_step: the size of the last step tried, s (how far the step size had shrunk).
     """
 
     ts: Float[Array, " n"]
@@ -50,6 +103,73 @@ class Simulation(eqx.Module):
     loads: Loads
     stats: dict
     result: diffrax.RESULTS
+    status: Int[Array, ""]
+    t_end: Float[Array, ""]
+    last_step: Float[Array, ""]
+
+    @property
+    def successful(self):
+        """Whether the run reached its final time (bool array in a batch)."""
+        return self.status == RunStatus.successful
+
+    def messages(self) -> list[str]:
+        """One line per run (a single run gives a list of one): status, time reached, steps."""
+        status = np.atleast_1d(np.asarray(self.status))
+        t_end, dt = np.atleast_1d(np.asarray(self.t_end)), np.atleast_1d(np.asarray(self.last_step))
+        steps = np.atleast_1d(np.asarray(self.stats["num_steps"]))
+        t_final = float(np.asarray(self.ts).reshape(-1, np.shape(self.ts)[-1])[0, -1])
+        out = []
+        for i, code in enumerate(status):
+            s = RunStatus(int(code))
+            if s == RunStatus.successful:
+                out.append(f"{s.message} ({t_final:g} s, {int(steps[i])} steps)")
+            else:
+                out.append(f"stopped at t = {t_end[i]:.6g} s of {t_final:g} s after {int(steps[i])} steps "
+                           f"(last step {dt[i]:.3g} s): {s.message}")
+        return out
+
+
+class _RecordingPID(diffrax.PIDController):
+    """diffrax's PID controller, also carrying in its state (read back through
+    ``SaveAt(controller_state=True)``) the last step tried ``(t0, t1)`` and the last
+    accepted time and state."""
+
+    def init(self, terms, t0, t1, y0, dt0, args, func, error_order):
+        t1_next, inner = super().init(terms, t0, t1, y0, dt0, args, func, error_order)
+        t0 = jnp.asarray(t0, float)
+        return t1_next, (inner, (t0, jnp.asarray(t1_next, float)), t0, y0)
+
+    def adapt_step_size(self, t0, t1, y0, y1_candidate, args, y_error, error_order, controller_state):
+        inner = controller_state[0]
+        keep, next_t0, next_t1, jump, inner, result = super().adapt_step_size(
+            t0, t1, y0, y1_candidate, args, y_error, error_order, inner)
+        y = jax.tree_util.tree_map(lambda a, b: jnp.where(keep, a, b), y1_candidate, y0)
+        t = jnp.where(keep, t1, t0)
+        return keep, next_t0, next_t1, jump, (inner, (jnp.asarray(t0, float), jnp.asarray(t1, float)), t, y), result
+
+
+class SolveSettings(eqx.Module):
+    """How to integrate (the solver and its controls; tolerances and ``dt0`` are traced, so
+    new values do not recompile).
+
+    Attributes:
+        solver: a diffrax solver.
+        rtol, atol: PID controller tolerances.
+        dt0: first step (or the constant step with ``fixed_step``), s.
+        max_steps: step limit (static).
+        fixed_step: constant steps of ``dt0`` instead of the PID controller (static).
+        progress: a tqdm progress bar (static).
+        adjoint: diffrax adjoint for gradients.
+    """
+
+    solver: diffrax.AbstractSolver
+    rtol: Float[Array, ""]
+    atol: Float[Array, ""]
+    dt0: Float[Array, ""]
+    max_steps: int = eqx.field(static=True)
+    fixed_step: bool = eqx.field(static=True, default=False)
+    progress: bool = eqx.field(static=True, default=False)
+    adjoint: diffrax.AbstractAdjoint = diffrax.RecursiveCheckpointAdjoint()
 
 
 def default_solver(system: RotorSystem):
@@ -63,7 +183,14 @@ def default_solver(system: RotorSystem):
 def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
     """Undeflected blades at rest relative to the rotor, turning at ``rotor_speed`` (rad/s)
     (OpenFAST's default initial condition). With ``system.inflow_model == "gdw"`` the wake
-    states start at the equilibrium of the steady BEMT loads at t = 0 (thesis Fig. 2.5)."""
+    states start at the equilibrium of the steady BEMT loads at t = 0 (thesis Fig. 2.5).
+
+    Raises:
+        InputError: a non-finite rotor speed or azimuth.
+    """
+    for name, v in (("rotor_speed", rotor_speed), ("azimuth", azimuth)):
+        if check.is_concrete(v) and not np.all(np.isfinite(np.asarray(v, float))):
+            raise check.InputError(f"initial_state.{name}: must be finite, got {v!r}")
     inflow = None
     if system.inflow_model == "gdw":
         from ..aero.gdw import initial_states
@@ -84,36 +211,83 @@ def loads_at(system: RotorSystem, ts, states: SystemState) -> Loads:
 IMEX_SOLVERS = (diffrax.KenCarp3, diffrax.KenCarp4, diffrax.KenCarp5)
 
 
-def _solve(system, y0, t0, t1, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint, fixed_step=False):
-    if isinstance(solver, IMEX_SOLVERS):
+def _all_finite(tree) -> Array:
+    return jnp.all(jnp.array([jnp.all(jnp.isfinite(x)) for x in jax.tree_util.tree_leaves(tree)]))
+
+
+def _non_finite_state(t, y, args, **kwargs):
+    return ~_all_finite(y)
+
+
+class _Run(eqx.Module):
+    ys: SystemState
+    y_end: SystemState
+    t_end: Float[Array, ""]
+    last_step: Float[Array, ""]
+    status: Int[Array, ""]
+    stats: dict
+    result: diffrax.RESULTS
+
+
+def _solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSettings) -> _Run:
+    """One diffrax solve from ``t0`` to ``t1`` saving at ``ts``, with the status of the end."""
+    if isinstance(settings.solver, IMEX_SOLVERS):
         # explicit: the loads (BEM); implicit: the stiff structure (its Jacobian is cheap)
         term = diffrax.MultiTerm(diffrax.ODETerm(load_field), diffrax.ODETerm(structural_field))
     else:
         term = diffrax.ODETerm(vector_field)
-    if fixed_step:
+    if settings.fixed_step:
         controller = diffrax.ConstantStepSize()
     else:
-        controller = diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=0.0, icoeff=1.0)
-    return diffrax.diffeqsolve(
+        controller = _RecordingPID(rtol=settings.rtol, atol=settings.atol, pcoeff=0.0, icoeff=1.0, dtmin=DT_MIN,
+                                   force_dtmin=False)
+    sol = diffrax.diffeqsolve(
         term,
-        solver,
+        settings.solver,
         t0,
         t1,
-        dt0,
+        settings.dt0,
         y0,
         args=system,
-        saveat=diffrax.SaveAt(ts=ts),
+        saveat=diffrax.SaveAt(subs=(diffrax.SubSaveAt(ts=ts), diffrax.SubSaveAt(t1=True)),
+                              controller_state=not settings.fixed_step),
         stepsize_controller=controller,
-        max_steps=max_steps,
+        max_steps=settings.max_steps,
         throw=False,
-        progress_meter=diffrax.TqdmProgressMeter() if progress else diffrax.NoProgressMeter(),
-        adjoint=adjoint,
+        event=diffrax.Event(_non_finite_state),
+        progress_meter=diffrax.TqdmProgressMeter() if settings.progress else diffrax.NoProgressMeter(),
+        adjoint=settings.adjoint,
     )
+    ys, (t_last, y_last) = sol.ys[0], (sol.ts[1][-1], jax.tree_util.tree_map(lambda v: v[-1], sol.ys[1]))
+    if settings.fixed_step:
+        t_end, y_end = t_last, y_last
+        tried = (t_end - settings.dt0, t_end)
+    else:
+        _, tried, t_end, y_end = sol.controller_state
+    last_step = tried[1] - tried[0]
+    t_end = jnp.where(sol.result == diffrax.RESULTS.successful, t1, t_end)
+    # the failing steps evaluated the field within the step last tried: look there too
+    probe = jnp.stack([t_end, 0.5 * (tried[0] + tried[1]), tried[1]])
+    derivative_finite = _all_finite(jax.vmap(lambda tt: vector_field(tt, y_end, system))(probe))
+    R = diffrax.RESULTS
+    status = jnp.select(
+        [sol.result == R.successful, sol.result == R.event_occurred,
+         (sol.result == R.dt_min_reached) & ~derivative_finite, sol.result == R.dt_min_reached],
+        [RunStatus.successful, RunStatus.non_finite_state, RunStatus.non_finite_derivative,
+         RunStatus.step_size_collapse],
+        RunStatus.max_steps,
+    )
+    return _Run(ys=ys, y_end=y_end, t_end=t_end, last_step=jnp.asarray(last_step, float), status=status,
+                stats=dict(sol.stats), result=sol.result)
 
 
-def save_times(t0, t_final, dt_save, dt0=1e-3, max_steps=1, owner="simulate"):
+def save_times(t0, t_final, dt_save, dt0=1e-3, max_steps=1, owner="simulate") -> np.ndarray:
     """The output times ``t0, t0 + dt_save, ...`` up to ``t_final`` (s), after checking the
-    time arguments (``InputError`` naming the argument and value)."""
+    time arguments (``InputError`` naming the argument and value).
+
+    The last time never exceeds ``t_final``: ``t0 + k dt_save`` can round past it (0.05 x 6
+    = 0.30000000000000004 > 0.3), and diffrax rejects save times beyond the end; such a last
+    time is set to ``t_final`` itself."""
     for name, v in (("t_final", t_final), ("dt_save", dt_save), ("dt0", dt0)):
         if check.is_concrete(v) and not np.isfinite(float(v)):
             raise check.InputError(f"{owner}.{name}: must be finite, got {v!r}")
@@ -121,10 +295,24 @@ def save_times(t0, t_final, dt_save, dt0=1e-3, max_steps=1, owner="simulate"):
         raise check.InputError(f"{owner}.t_final: must be > t0 = {t0!r} s, got {t_final!r}")
     if check.is_concrete(dt_save) and not float(dt_save) > 0:
         raise check.InputError(f"{owner}.dt_save: must be > 0 s, got {dt_save!r}")
+    if check.is_concrete(dt0) and not float(dt0) > 0:
+        raise check.InputError(f"{owner}.dt0: must be > 0 s, got {dt0!r}")
     if not isinstance(max_steps, int) or max_steps < 1:
         raise check.InputError(f"{owner}.max_steps: must be a positive integer, got {max_steps!r}")
-    n_save = int(np.floor((float(t_final) - float(t0)) / float(dt_save) + 1e-9)) + 1
-    return float(t0) + float(dt_save) * jnp.arange(n_save)
+    t0, t_final, dt_save = float(t0), float(t_final), float(dt_save)
+    n_save = int(np.floor((t_final - t0) / dt_save + 1e-9)) + 1
+    return np.minimum(t0 + dt_save * np.arange(n_save), t_final)
+
+
+def check_inputs(system: RotorSystem, y0: SystemState, owner: str = "simulate") -> None:
+    """Every array of the system and of the initial state is finite (checked in Python,
+    before anything is compiled); ``InputError`` names the first offending entry by its
+    path (e.g. ``system.pitch.pitch[0]``)."""
+    for name, tree in (("system", system), ("y0", y0)):
+        bad = check.first_non_finite(tree)
+        if bad is not None:
+            path, value = bad
+            raise check.InputError(f"{owner}: {name}{path} must be finite, got {value!r}")
 
 
 def simulate(
@@ -147,38 +335,131 @@ def simulate(
     """Integrate the system from ``t0`` to ``t_final`` (s), saving every ``dt_save`` (s).
 
     Pure and differentiable (``jax.grad`` through ``adjoint``); works under ``vmap`` over any
-    array in ``system`` or ``y0`` when ``check_result=False`` (the result code is then in
-    ``Simulation.result``).
+    array in ``system`` or ``y0`` when ``check_result=False`` (the outcome is then in
+    ``Simulation.status``).
 
     Step control: adaptive PID with ``rtol``/``atol`` (default), or ``fixed_step`` (s): a
     constant step, which makes the discrete solution a smooth function of the parameters
     (for gradient checks against finite differences, and for real-time-like runs).
 
+    Args:
+        system: the :class:`RotorSystem`. t_final: s. y0: initial :class:`SystemState`.
+        t0: start time, s. dt_save: output interval, s. solver: a diffrax solver (default
+            :func:`default_solver`). rtol, atol: tolerances. dt0: first step, s.
+        max_steps: step limit. progress: tqdm progress bar. adjoint: diffrax adjoint.
+        check_result: raise on failure (else report it in ``status``).
+        fixed_step: constant step size, s (None: adaptive).
+
+    Returns:
+        :class:`Simulation`.
+
     Raises:
-        InputError: bad times.
-        SimulationError: (``check_result``) the solver stopped early, e.g. it ran out of its
-            ``max_steps`` steps.
+        InputError: bad times, or a non-finite entry in ``system`` or ``y0`` (named).
+        SimulationError: (``check_result``) the run did not reach ``t_final``; the message
+            gives the time reached, the steps taken and the last step size, the state
+            components that were not finite and the likely cause (:func:`explain_failure`).
     """
-    ts = save_times(t0, t_final, dt_save, dt0, max_steps)
+    ts = save_times(t0, t_final, dt_save, dt0 if fixed_step is None else fixed_step, max_steps)
+    check_inputs(system, y0)
     solver = default_solver(system) if solver is None else solver
-    if fixed_step is not None:
-        dt0 = fixed_step
-    # tolerances as arrays: traced, so a new tolerance does not recompile the solve
-    rtol, atol = jnp.asarray(rtol, float), jnp.asarray(atol, float)
-    sol = _solve_jit(system, y0, t0, t_final, ts, solver, rtol, atol, dt0, max_steps, progress, adjoint,
-                     fixed_step is not None)
-    if check_result and check.is_concrete(sol.result._value):
-        if sol.result != diffrax.RESULTS.successful:
-            steps = int(sol.stats["num_steps"])
-            msg = diffrax.RESULTS[sol.result]
-            raise SimulationError(
-                f"simulate: the {type(solver).__name__} integration stopped early after {steps} steps "
-                f"(max_steps={max_steps}): {msg}. Raise max_steps, loosen rtol/atol, or, for the "
-                "full FEM, use a stiff solver (the default RosenbrockW with StructuralJacobian)."
-            )
-    states = sol.ys
-    return Simulation(ts=ts, states=states, loads=_loads_jit(system, ts, states), stats=dict(sol.stats),
-                      result=sol.result)
+    settings = SolveSettings(solver=solver, rtol=jnp.asarray(rtol, float), atol=jnp.asarray(atol, float),
+                             dt0=jnp.asarray(dt0 if fixed_step is None else fixed_step, float),
+                             max_steps=max_steps, fixed_step=fixed_step is not None, progress=progress,
+                             adjoint=adjoint)
+    # the end times traced: runs with as many save times share one compilation
+    run = _solve_jit(system, y0, jnp.asarray(float(t0)), jnp.asarray(float(t_final)), jnp.asarray(ts), settings)
+    sim = Simulation(ts=jnp.asarray(ts), states=run.ys, loads=_loads_jit(system, jnp.asarray(ts), run.ys),
+                     stats=run.stats, result=run.result, status=run.status, t_end=run.t_end,
+                     last_step=run.last_step)
+    if check_result and check.is_concrete(run.status) and int(run.status) != RunStatus.successful:
+        raise SimulationError(explain_failure(system, sim, run.y_end, solver_name=type(solver).__name__,
+                                              max_steps=max_steps))
+    return sim
+
+
+def _component_names(state: SystemState, bad: SystemState) -> list[str]:
+    """Human names of the non-finite entries of ``state`` (``bad``: the mask), 1-based blades."""
+    names = []
+    if bool(bad.azimuth):
+        names.append(f"azimuth ({float(state.azimuth)!r} rad)")
+    if bool(bad.rotor_speed):
+        names.append(f"rotor speed ({float(state.rotor_speed)!r} rad/s)")
+    for field, what in (("q", "deflection"), ("qdot", "deflection rate")):
+        mask = np.asarray(getattr(bad, field))
+        for b in range(mask.shape[0]):
+            ks = np.flatnonzero(mask[b])
+            if ks.size == mask.shape[1]:
+                names.append(f"blade {b + 1} {what} (all {ks.size} coordinates)")
+            elif ks.size:
+                names.append(f"blade {b + 1} {what} (coordinate {', '.join(str(k + 1) for k in ks)} "
+                             f"of {mask.shape[1]})")
+    if state.inflow is not None and bool(np.any(np.asarray(bad.inflow))):
+        names.append("wake states")
+    if len(names) > 4:
+        names = names[:3] + [f"and {len(names) - 3} more"]
+    return names
+
+
+def _not_finite(tree) -> SystemState:
+    return jax.tree_util.tree_map(lambda v: ~np.isfinite(np.asarray(v)), tree)
+
+
+def explain_failure(system: RotorSystem, sim: Simulation, y_end: SystemState, *, solver_name: str = "the",
+                    max_steps: int | None = None) -> str:
+    """The message of a failed run: where it stopped, what was not finite, the likely cause.
+
+    The causes are checked in the order the right-hand side computes them, at the last
+    time reached and just beyond it (where the failing steps looked): the pitch schedule,
+    the wind at the blade sections, the aerodynamic loads, the generator torque, the state
+    itself, and a run-away rotor (against its rated speed)."""
+    status = RunStatus(int(sim.status))
+    t, dt = float(sim.t_end), float(sim.last_step)
+    steps = {k: int(v) for k, v in sim.stats.items()}
+    head = (f"simulate: the {solver_name} integration stopped at t = {t:.6g} s of {float(sim.ts[-1]):g} s after "
+            f"{steps.get('num_steps', 0)} steps ({steps.get('num_accepted_steps', 0)} accepted, "
+            f"{steps.get('num_rejected_steps', 0)} rejected; last step size {dt:.3g} s): {status.message}")
+    causes = []
+    state_names = _component_names(y_end, _not_finite(y_end))
+    for tt in dict.fromkeys((t, t + 0.5 * dt, t + dt)):  # the last time reached, then within the step tried
+        at = f"at t = {tt:.9g} s"
+        pitch = float(system.pitch(jnp.asarray(tt)))
+        if not np.isfinite(pitch):
+            causes.append(f"the pitch schedule gives {pitch!r} {at}")
+            break
+        _, wind = jax.jit(section_wind)(system, jnp.asarray(tt), jnp.nan_to_num(y_end.azimuth))
+        if not np.all(np.isfinite(np.asarray(wind))):
+            causes.append(f"the wind field gives a non-finite speed {at}")
+            break
+        if state_names:
+            break
+        deriv, loads = eqx.filter_jit(evaluate)(system, jnp.asarray(tt), y_end)
+        sec_bad = ~(np.isfinite(np.asarray(loads.normal_load)) & np.isfinite(np.asarray(loads.tangential_load)))
+        if sec_bad.any():
+            b, i = (int(x[0]) for x in np.nonzero(sec_bad))
+            causes.append(f"the aerodynamic load of blade {b + 1}, section {i + 1} is not finite {at}")
+        if not np.isfinite(float(loads.generator_torque)):
+            causes.append(f"the generator torque is not finite {at}")
+        names = _component_names(deriv, _not_finite(deriv))
+        if names:
+            causes.append(f"the derivative is not finite {at} in: " + "; ".join(names))
+            break
+    if state_names:
+        causes.append("non-finite state: " + "; ".join(state_names))
+    if np.isfinite(float(y_end.rotor_speed)) and system.turbine.controller is not None:
+        rated = float(system.turbine.controller.rated_generator_speed / system.turbine.drivetrain.gearbox_ratio)
+        ratio = abs(float(y_end.rotor_speed)) / rated
+        if ratio > 2.0:
+            causes.append(f"the rotor has run away: {abs(float(y_end.rotor_speed)) * 30 / np.pi:.4g} rpm, "
+                          f"{ratio:.3g} x rated")
+    if not causes and status == RunStatus.step_size_collapse:
+        causes.append("the right-hand side is finite: a stiff system under an explicit solver (use the default "
+                      "solver) or a discontinuous input")
+    if not causes and status == RunStatus.max_steps:
+        done = (t - float(sim.ts[0])) / max(float(sim.ts[-1]) - float(sim.ts[0]), 1e-300)
+        need = steps.get("num_steps", 0) / max(done, 1e-12)
+        causes.append(f"at this rate the run needs about {need:.3g} steps: raise max_steps (max_steps={max_steps} now), "
+                      "loosen rtol/atol, or for the full FEM keep the default stiff solver (RosenbrockW)")
+    return head + ". Likely cause: " + "; ".join(causes or ["unknown"]) + "."
 
 
 _solve_jit = eqx.filter_jit(_solve)

@@ -15,17 +15,27 @@ element ``AB1N001Alpha`` [deg], ``AB1N001AxInd`` [-], ``AB1N001TnInd`` [-]; ener
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..errors import ValidityWarning
 from ..structure.assembly import energies
 from .integrate import Simulation
 from .rotor_system import RotorSystem
 
 _RPM = 30.0 / np.pi
+
+#: Validity limits of the model (module :func:`validity`): tip deflection over blade length
+#: (linear beams on the undeflected geometry: the neglected geometric nonlinearity, of
+#: relative size (w/L)^2, and the unmodelled shortening and load follower effects grow
+#: past ~10 %), tip Mach number (the polars are incompressible data: compressibility
+#: corrections exceed ~5 % above Mach 0.3, Prandtl-Glauert), and rotor speed over rated
+#: (overspeed; IEC 61400-1 protection systems typically trip at 1.1-1.25 x rated).
+VALIDITY_LIMITS = {"tip_deflection_ratio": 0.10, "tip_mach": 0.3, "rotor_speed_ratio": 1.25}
 
 
 def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray]:
@@ -50,7 +60,9 @@ def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray
 
 
 def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
-    """The run as an ``xarray.Dataset`` on dimension ``Time`` (module docstring)."""
+    """The run as an ``xarray.Dataset`` on dimension ``Time`` (module docstring), with the
+    run's status and its :func:`validity` monitors as attributes (``validity_*``); each
+    exceeded validity limit also emits a :class:`jaxrotor.errors.ValidityWarning`."""
     import xarray as xr
 
     ld, st = sim.loads, sim.states
@@ -89,6 +101,7 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
             add(f"{tag}AxInd", ax[:, j, i], "-", f"axial induction, blade {j + 1} node {i + 1}")
             add(f"{tag}TnInd", tn[:, j, i], "-", f"tangential induction, blade {j + 1} node {i + 1}")
     eb = energy_balance(system, sim)
+    checks = validity(system, sim)
     add("EnergyMech", eb["mechanical"], "J", "kinetic + strain + gravitational energy")
     add("WorkExt", eb["work"], "J", "work of aerodynamic and generator loads since start")
     add("EnergyDiss", eb["dissipated"], "J", "energy dissipated by structural damping since start")
@@ -101,7 +114,14 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
         "n_dof_per_blade": int(system.n_dof),
         "node_radius_m": np.asarray(system.radius).tolist(),
         "num_steps": int(sim.stats["num_steps"]),
+        "run_status": sim.messages()[0],
+        "validity_tip_deflection_ratio_max": checks["tip_deflection_ratio"],
+        "validity_tip_mach_max": checks["tip_mach"],
+        "validity_rotor_speed_ratio_max": checks["rotor_speed_ratio"],
+        "validity_warnings": " | ".join(checks["warnings"]),
     })
+    for note in checks["warnings"]:
+        warnings.warn(f"{system.turbine.name}: {note}", ValidityWarning, stacklevel=2)
     if attrs:
         ds.attrs.update({k: (v if isinstance(v, (int, float, str)) else str(v)) for k, v in attrs.items()})
     return ds
@@ -126,12 +146,52 @@ def read_netcdf(path: str | os.PathLike):
         return ds.load()
 
 
+def validity(system: RotorSystem, sim: Simulation) -> dict:
+    """Cheap validity monitors of a run, over the whole run (max over time and blades):
+
+    ``tip_deflection_ratio`` = |(OoP, IP)| tip deflection / blade length, ``tip_mach`` =
+    |(Omega R, U_hub)| / speed of sound, ``rotor_speed_ratio`` = |Omega| / rated rotor speed
+    (rated generator speed / gearbox ratio; NaN without a controller), and ``warnings``:
+    one sentence per limit of :data:`VALIDITY_LIMITS` exceeded, naming the value, the limit
+    and the time it was first exceeded. Times after a failed run's end are ignored."""
+    t = np.asarray(sim.ts)
+    ok = t <= float(np.asarray(sim.t_end)) + 1e-12
+    rotor = system.turbine.rotor
+    length = float(rotor.tip_radius - rotor.hub_radius)
+    defl = np.hypot(np.asarray(sim.loads.tip_oop), np.asarray(sim.loads.tip_ip)).max(axis=-1)[ok] / length
+    omega = np.abs(np.asarray(sim.states.rotor_speed))[ok]
+    hub = np.asarray(jax.vmap(lambda tt: system.wind.velocity(tt, 0.0, rotor.hub_height))(sim.ts))[ok]
+    mach = np.hypot(omega * float(rotor.tip_radius), hub) / float(system.turbine.environment.speed_of_sound)
+    ctrl, dt = system.turbine.controller, system.turbine.drivetrain
+    rated = float(ctrl.rated_generator_speed / dt.gearbox_ratio) if ctrl is not None and dt is not None else np.nan
+    ratio = omega / rated
+    out = {"tip_deflection_ratio": float(np.max(defl, initial=0.0)), "tip_mach": float(np.max(mach, initial=0.0)),
+           "rotor_speed_ratio": float(np.max(ratio, initial=0.0)) if np.isfinite(rated) else float("nan")}
+    what = {"tip_deflection_ratio": ("tip deflection / blade length", defl, "beyond the small-deflection beam model"),
+            "tip_mach": ("tip Mach number", mach, "beyond the incompressible polars"),
+            "rotor_speed_ratio": ("rotor speed / rated", ratio, "an overspeed")}
+    notes = []
+    for key, limit in VALIDITY_LIMITS.items():
+        name, series, meaning = what[key]
+        over = np.flatnonzero(series > limit) if np.isfinite(out[key]) else np.array([], int)
+        if over.size:
+            notes.append(f"{name} reached {out[key]:.3g} (limit {limit:g}, first exceeded at t = {t[ok][over[0]]:g} s): "
+                         f"{meaning}")
+    out["warnings"] = notes
+    return out
+
+
 def summary(ds, window_s: float = 30.0) -> dict[str, float]:
-    """Statistics over the last ``window_s`` seconds (blade 1 deflections)."""
+    """Statistics over the last ``window_s`` seconds of the run (blade 1 deflections), in
+    the units of the key names; ``window_s`` in the result is the window actually used,
+    ``[t_start, t_end]`` (s), and ``validity_warnings`` the dataset's validity notes."""
     t = ds["Time"].values
     sel = ds.sel(Time=slice(t[-1] - window_s, None))
     p2p = lambda v: float(np.ptp(sel[v].values))  # noqa: E731
+    tw = sel["Time"].values
+    notes = ds.attrs.get("validity_warnings", "")
     return {
+        "window_s": [float(tw[0]), float(tw[-1])],
         "rotor_speed_rpm_mean": float(sel["RotSpeed"].mean()),
         "oop_tip_defl_m_mean": float(sel["OoPDefl1"].mean()),
         "oop_tip_defl_m_p2p": p2p("OoPDefl1"),
@@ -140,4 +200,5 @@ def summary(ds, window_s: float = 30.0) -> dict[str, float]:
         "rot_torque_Nm_mean": float(sel["RotTorq"].mean()) * 1e3,
         "rot_thrust_N_mean": float(sel["RotThrust"].mean()) * 1e3,
         "gen_power_W_mean": float(sel["GenPwr"].mean()) * 1e3,
+        "validity_warnings": [w for w in notes.split(" | ") if w] if isinstance(notes, str) else list(notes),
     }

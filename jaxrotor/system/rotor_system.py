@@ -230,13 +230,14 @@ class Loads(eqx.Module):
 def section_wind(system: RotorSystem, t, azimuth):
     """Blade azimuths ``psi_j`` (B,) and the free wind at every section's rotating
     position (B, P), m/s: ``y = -r sin(psi_j)``, ``z = z_hub + r cos(psi_j)`` (module
-    docstring). A non-finite wind is an error (inside jit)."""
+    docstring). A non-finite wind is not raised here (it would end a whole batch): it makes
+    the derivative non-finite, which ends that run with its cause
+    (:func:`jaxrotor.system.integrate.explain_failure`)."""
     r = system.radius
     psi = asm.blade_azimuths(azimuth, system.n_blades)
     y = -r[None, :] * jnp.sin(psi)[:, None]
     z = system.turbine.rotor.hub_height + r[None, :] * jnp.cos(psi)[:, None]
-    u = system.wind.velocity(t, y, z)
-    return psi, eqx.error_if(u, ~jnp.all(jnp.isfinite(u)), "wind field returned a non-finite wind speed")
+    return psi, system.wind.velocity(t, y, z)
 
 
 def _damping_power(system: RotorSystem, qdot):

@@ -277,21 +277,26 @@ class Environment(eqx.Module):
 
     Attributes:
         air_density: kg/m^3. kinematic_viscosity: m^2/s. gravity: m/s^2.
+        speed_of_sound: m/s (OpenFAST ``SpdSound``; default 340.3 m/s, ISA at sea level);
+            used for the tip Mach number validity monitor (the polars are incompressible).
     """
 
     air_density: Float[Array, ""]
     kinematic_viscosity: Float[Array, ""]
     gravity: Float[Array, ""]
+    speed_of_sound: Float[Array, ""]
 
-    def __init__(self, air_density=1.225, kinematic_viscosity=1.4639e-5, gravity=9.80665):
+    def __init__(self, air_density=1.225, kinematic_viscosity=1.4639e-5, gravity=9.80665, speed_of_sound=340.3):
         self.air_density = _f(air_density)
         self.kinematic_viscosity = _f(kinematic_viscosity)
         self.gravity = _f(gravity)
+        self.speed_of_sound = _f(speed_of_sound)
 
     def __check_init__(self):
         check.positive("Environment", "air_density", self.air_density)
         check.positive("Environment", "kinematic_viscosity", self.kinematic_viscosity)
         check.nonnegative("Environment", "gravity", self.gravity)
+        check.positive("Environment", "speed_of_sound", self.speed_of_sound)
 
 
 class Turbine(eqx.Module):

@@ -318,6 +318,7 @@ def load_openfast(
             "air_density": main.number("AirDens", 1.225),
             "kinematic_viscosity": main.number("KinVisc", 1.4639e-5),
             "gravity": main.number("Gravity", 9.80665),
+            "speed_of_sound": main.number("SpdSound", 340.3),
         }
         name = name or main.path.stem
     if elastodyn is None or aerodyn is None:

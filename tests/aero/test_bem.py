@@ -333,18 +333,20 @@ _JIT_ERROR = """
 import equinox as eqx, jax.numpy as jnp, jaxrotor as jr
 t = jr.windpact15()
 run = eqx.filter_jit(lambda w: jr.rotor_performance(t, jr.OperatingPoint(w, 1.0, 0.0)).power)
+print("zero wind power finite:", bool(jnp.isfinite(run(jnp.asarray(0.0)))))
 try:
-    run(jnp.asarray(0.0))
+    run(jnp.asarray(-1.0))
     print("no error")
 except Exception as err:
-    print(str(err).splitlines()[0] if "wind_speed must be > 0" in str(err).splitlines()[0] else str(err))
+    print(str(err).splitlines()[0] if "wind_speed must be finite" in str(err).splitlines()[0] else str(err))
 """
 
 
-def test_nonpositive_wind_inside_jit_raises():
-    """Known only inside jit (a traced wind speed): ``equinox.error_if``. Run in a fresh
-    interpreter: after an error_if callback has raised, JAX's CPU runtime can hang a later
-    computation of the same process (cf. jax-ml/jax#25861; see tests/wind)."""
+def test_negative_wind_inside_jit_raises():
+    """Known only inside jit (a traced wind speed): ``equinox.error_if`` for a negative (or
+    non-finite) wind; zero wind is a valid state (loads defined, coefficients NaN). Run in a
+    fresh interpreter: after an error_if callback has raised, JAX's CPU runtime can hang a
+    later computation of the same process (cf. jax-ml/jax#25861; see tests/wind)."""
     import os
     import subprocess
     import sys
@@ -352,7 +354,8 @@ def test_nonpositive_wind_inside_jit_raises():
     run = subprocess.run([sys.executable, "-c", _JIT_ERROR], capture_output=True, text=True, timeout=300,
                          env=dict(os.environ, JAX_PLATFORMS="cpu"))
     assert run.returncode == 0, run.stderr[-3000:]
-    assert "OperatingPoint.wind_speed must be > 0 m/s" in run.stdout
+    assert "zero wind power finite: True" in run.stdout
+    assert "OperatingPoint: wind_speed must be finite and >= 0 m/s" in run.stdout
 
 
 def test_bad_operating_point_raises_at_construction():

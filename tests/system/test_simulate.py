@@ -229,9 +229,14 @@ def test_bad_input_is_rejected(windpact):
 
 
 def test_running_out_of_steps_says_so(base):
+    """The step-limit message says how far the run got, what the step size was, and about
+    how many steps it would need."""
     system, _, _ = base
-    with pytest.raises(sy.SimulationError, match="max_steps=20"):
+    with pytest.raises(sy.SimulationError, match="max_steps=20") as err:
         sy.simulate(system, T_FINAL, sy.initial_state(system, jr.units.rpm_to_rad_s(RPM0)), max_steps=20)
+    msg = str(err.value)
+    assert "the solver used up max_steps" in msg and "after 20 steps" in msg
+    assert "stopped at t = " in msg and "last step size" in msg and "needs about" in msg
 
 
 @pytest.mark.parametrize("rpm0", [0.0, -2.0])
@@ -248,17 +253,25 @@ def test_start_from_rest_or_turning_backwards(base, rpm0):
 
 def test_sweep_over_wind_speeds(windpact):
     """``sweeps.sweep``: map and loop give the same members as single runs; more wind, a
-    faster rotor. The end time need not be a multiple of the output interval."""
+    faster rotor. The end time need not be a multiple of the output interval. A bad member
+    (a NaN wind) comes back flagged with its reason, the others intact (the issue: it lost
+    the whole ``lax.map`` batch)."""
     from jaxrotor.sweeps import sweep
 
     system = sy.build_system(windpact, wind=12.0, pitch=PITCH, structure_options=st.StructureOptions(rotor_coupling=False))
     y0 = sy.initial_state(system, jr.units.rpm_to_rad_s(16.0))
     where = lambda s: s.wind.speed  # noqa: E731
-    speeds = np.array([11.0, 13.0])
+    speeds = np.array([11.0, 13.0, np.nan])
     batch = sweep(system, y0, where, speeds, 2.1, dt_save=0.4, method="map")
     loop = sweep(system, y0, where, speeds, 2.1, dt_save=0.4, method="loop")
-    np.testing.assert_allclose(batch.ts, [[0.0, 0.4, 0.8, 1.2, 1.6, 2.0]] * 2)
-    np.testing.assert_allclose(batch.states.rotor_speed, loop.states.rotor_speed, rtol=1e-10)
+    np.testing.assert_allclose(batch.ts, [[0.0, 0.4, 0.8, 1.2, 1.6, 2.0]] * 3)
+    ok = [sy.RunStatus.successful] * 2 + [sy.RunStatus.non_finite_derivative]
+    np.testing.assert_array_equal(np.asarray(batch.status), ok)
+    np.testing.assert_array_equal(np.asarray(loop.status), ok)
+    messages = batch.messages()
+    assert messages[0].startswith("reached the final time")
+    assert "stopped at t = 0 s" in messages[2] and "not finite" in messages[2]
+    np.testing.assert_allclose(batch.states.rotor_speed[:2], loop.states.rotor_speed[:2], rtol=1e-10)
     single = sy.simulate(eqx.tree_at(where, system, jnp.asarray(13.0)), 2.1, y0, dt_save=0.4)
     np.testing.assert_allclose(batch.states.rotor_speed[1], single.states.rotor_speed, rtol=1e-10)
     assert float(batch.states.rotor_speed[1, -1]) > float(batch.states.rotor_speed[0, -1])
