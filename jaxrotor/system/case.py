@@ -1,162 +1,298 @@
 """A simulation case: every setting of ``jaxrotor simulate`` in one validated record,
 readable from a TOML file (``[case]`` table or top level) and overridable by CLI flags.
 
-Units at this edge are the ones people quote: m/s, deg, rpm, s. Example::
+Each field of :class:`Case` *is* the declaration of its setting
+(:func:`jaxrotor._settings.setting`): name, type, unit, valid range, default, help, and
+the older flag and TOML names that still work. The ``simulate`` flags, the strict TOML
+reader (:func:`read_case`), the validation messages (naming the flag, ``file:line: key`` or
+Python field the value came from) and the settings table of the README are all generated
+from these fields.
 
-    wind = 15.0            # m/s, steady uniform (or use the [wind] table)
+Units at this edge are the ones people quote: m/s, deg, rpm, s; blades and elements are
+numbered from 1 (the thesis' "element 6 of blade 3"). Example::
+
+    wind_speed = 15.0      # m/s, steady uniform (or [wind] speed = 15.0)
     pitch = 15.0           # deg
     rpm = 10.0             # initial rotor speed
-    t_final = 150.0
+    t_final = 150.0        # s
     structural_model = "reduced"   # or "fem", "elastodyn"
-    inflow = "bemt"        # or "gdw" (generalized dynamic wake)
+    inflow_model = "bemt"  # or "gdw" (generalized dynamic wake)
     [wind]
     shear_exponent = 0.2   # power law about the hub height
-    step = [40.0, 10.0, 15.0]      # t, before, after (m/s)
-    bts = "turb.bts"       # TurbSim full field (relative to the TOML file)
-    turbulence_seed = 3    # built-in Kaimal/IEC generator
-    turbulence_intensity = 0.15
     [switches]
-    gravity = true
-    centrifugal_stiffening = true
+    gravity = true         # a TOML boolean: the string "false" is an error
     rotor_coupling = true
-    fsi = true
     [[faults]]
-    kind = "ice"           # or "stiffness"
-    blade = 3              # 1-based, as the thesis
-    element = 6
+    kind = "ice"           # "ice" (factor), "stiffness" (fraction)
+    blade = 3              # 1-based
+    element = 6            # 1-based, from the root
     factor = 2.0
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import tomllib
 from pathlib import Path
 
 from .. import _validate as check
+from .._settings import Setting, key_line, setting, settings_of, toml_value
+from ..aero.bem import END_NODES
+from .build import STRUCTURAL_MODELS
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
+INFLOW_MODELS = ("bemt", "gdw")
+POLARS = ("linear", "ccblade")
+
+
+@dataclasses.dataclass
+class FaultSetting:
+    """One blade fault as a user writes it (1-based numbers), converted to the model's fault
+    (0-based, :mod:`jaxrotor.structure.faults`) by :func:`system_from_case`.
+
+    Attributes:
+        kind: ``"ice"`` (mass density times ``factor``, thesis 4.5.2) or ``"stiffness"``
+            (bending stiffness times ``1 - fraction`` in flap and edge).
+        blade: blade number, 1-based. element: element number, 1-based from the root.
+        factor: ice mass factor. fraction: stiffness lost.
+        source: where it was given (``--ice 3:6:2``, ``case.toml:12: [[faults]] 1``).
+    """
+
+    kind: str = setting(str, "fault kind", default="ice", choices=("ice", "stiffness"))
+    blade: int = setting(int, "blade number, 1-based", default=1, minimum=1)
+    element: int = setting(int, "element number, 1-based from the root", default=1, minimum=1)
+    factor: float = setting(float, "ice: the element's mass density is multiplied by this", default=2.0,
+                            minimum=0.0, maximum=100.0)
+    fraction: float = setting(float, "stiffness: the fraction of the bending stiffness lost", default=0.5,
+                              minimum=0.0, maximum=0.999999)
+    source: str = dataclasses.field(default="Case.faults", compare=False)
+
+    #: the keys each kind takes (besides ``kind``)
+    KEYS = {"ice": ("blade", "element", "factor"), "stiffness": ("blade", "element", "fraction")}
+
+    def validate(self) -> FaultSetting:
+        """Check every field (``InputError`` naming the source and the key)."""
+        for s in settings_of(FaultSetting):
+            setattr(self, s.name, s.check(getattr(self, s.name), f"{self.source}: {s.name}"))
+        return self
+
+
+#: kind -> (CLI flag, its metavar, the magnitude's key, help)
+FAULT_FLAGS = {
+    "ice": ("--ice", "BLADE:ELEMENT:FACTOR", "factor",
+            "ice on one element (1-based blade, element from the root): its mass density times FACTOR"),
+    "stiffness": ("--stiffness-loss", "BLADE:ELEMENT:FRACTION", "fraction",
+                  "a stiffness loss on one element (1-based): its bending stiffness times 1 - FRACTION"),
+}
+
+
+def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
+    """A fault from its CLI form ``BLADE:ELEMENT:MAGNITUDE`` (1-based numbers)."""
+    parts = text.split(":")
+    _, metavar, magnitude, _ = FAULT_FLAGS[kind]
+    source = f"{flag} {text}"
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        blade, element, value = int(parts[0]), int(parts[1]), float(parts[2])
+    except ValueError:
+        raise check.InputError(f"{source}: must be {metavar} (two integers and a number, 1-based), "
+                               f"got {text!r}") from None
+    return FaultSetting(kind, blade, element, source=source, **{magnitude: value}).validate()
 
 
 @dataclasses.dataclass
 class Case:
-    """Settings of one simulation (see module docstring)."""
+    """Settings of one simulation (module docstring). ``sources`` records where each value
+    came from (flag, file and key); validation messages name it."""
 
-    wind: float = 15.0
-    pitch: float = 15.0
-    rpm: float = 10.0
-    t_final: float = 150.0
-    dt_save: float = 0.05
-    structural_model: str = "reduced"
-    n_elements: int = 15
-    n_flap: int = 2
-    n_edge: int = 1
-    solver: str = "auto"
-    rtol: float = 1e-3
-    atol: float = 1e-4
-    max_steps: int = 400_000
-    shear_exponent: float = 0.0
-    wind_step: tuple | None = None  # (t, before, after)
-    wind_ramp: tuple | None = None  # (t0, t1, before, after)
-    pitch_step: tuple | None = None  # (t, before deg, after deg)
-    bts: str | None = None
-    turbulence_seed: int | None = None
-    turbulence_intensity: float | None = None
-    gravity: bool = True
-    centrifugal_stiffening: bool = True
-    rotor_coupling: bool = True
-    fsi: bool = True
-    inflow: str = "bemt"
-    end_nodes: str = "ccblade"  # BEMOptions.end_nodes: "aerodyn" for comparisons with OpenFAST
-    drag_in_induction: bool = True
+    wind_speed: float = setting(float, "steady wind speed at hub height (the mean of a turbulent field)", "m/s",
+                                15.0, minimum=0.0, maximum=100.0, flag_aliases=("--wind",),
+                                key_aliases=("wind", "wind.speed"))
+    pitch: float = setting(float, "collective blade pitch, positive to feather (90 = feathered)", "deg", 15.0,
+                           minimum=-90.0, maximum=90.0)
+    rpm: float = setting(float, "initial rotor speed (negative: turning backwards)", "rpm", 10.0,
+                         minimum=-1000.0, maximum=1000.0)
+    t_final: float = setting(float, "simulated time", "s", 150.0, minimum=0.0, exclusive_minimum=True,
+                             maximum=1e6, flag_aliases=("--tmax",), key_aliases=("tmax",))
+    dt_save: float = setting(float, "output interval", "s", 0.05, minimum=0.0, exclusive_minimum=True)
+    structural_model: str = setting(str, "blade model: FEM modes (reduced), full FEM (fem) or ElastoDyn's "
+                                         "polynomial modes (elastodyn)", default="reduced", choices=STRUCTURAL_MODELS,
+                                    flag_aliases=("--model",), key_aliases=("model",))
+    n_elements: int = setting(int, "finite elements per blade", "", 15, minimum=2, maximum=200,
+                              flag_aliases=("--elements",))
+    n_flap: int = setting(int, "flap modes per blade of the reduced model", "", 2, minimum=0, maximum=20)
+    n_edge: int = setting(int, "edge modes per blade of the reduced model", "", 1, minimum=0, maximum=20)
+    ode_solver: str = setting(str, "ODE solver (auto: Tsit5 for modal models, Rosenbrock-W ROS34PW2 for the FEM)",
+                              default="auto", choices=SOLVERS, flag_aliases=("--solver",), key_aliases=("solver",))
+    rtol: float = setting(float, "relative tolerance of the step control", "", 1e-3, minimum=0.0,
+                          exclusive_minimum=True, maximum=1.0)
+    atol: float = setting(float, "absolute tolerance of the step control", "", 1e-4, minimum=0.0,
+                          exclusive_minimum=True, maximum=1.0)
+    max_steps: int = setting(int, "solver step limit", "", 400_000, minimum=1, maximum=100_000_000)
+    shear_exponent: float = setting(float, "power-law wind shear exponent about the hub height", "", 0.0,
+                                    minimum=0.0, maximum=1.0, flag_aliases=("--shear",), table="wind")
+    wind_step: tuple | None = setting(tuple, "wind step: time, speed before, speed after", "s, m/s, m/s",
+                                      length=3, metavar="T:BEFORE:AFTER", key_aliases=("wind.step",))
+    wind_ramp: tuple | None = setting(tuple, "wind ramp: start, end, speed before, speed after",
+                                      "s, s, m/s, m/s", length=4, metavar="T0:T1:BEFORE:AFTER",
+                                      key_aliases=("wind.ramp",))
+    pitch_step: tuple | None = setting(tuple, "pitch step: time, pitch before, pitch after", "s, deg, deg",
+                                       length=3, metavar="T:BEFORE:AFTER")
+    bts: str | None = setting(str, "TurbSim full-field .bts file (relative to the TOML file)", metavar="FILE",
+                              table="wind", existing_file=True)
+    turbulence_seed: int | None = setting(int, "seed of the built-in Kaimal/IEC turbulence generator", "",
+                                          minimum=0, maximum=2**31 - 1, table="wind")
+    turbulence_intensity: float | None = setting(float, "turbulence intensity of the built-in generator (default: "
+                                                        "IEC class A)", "", minimum=0.0, exclusive_minimum=True,
+                                                 maximum=1.0, flag_aliases=("--ti",), table="wind")
+    gravity: bool = setting(bool, "gravity on the blades", default=True, table="switches")
+    centrifugal_stiffening: bool = setting(bool, "centrifugal stiffening of the blades", default=True,
+                                           flag_aliases=("--no-centrifugal",), table="switches")
+    rotor_coupling: bool = setting(bool, "rotor-elastic coupling terms (thesis Eqs. 3.12-3.13)", default=True,
+                                   flag_aliases=("--no-coupling",), table="switches")
+    fsi: bool = setting(bool, "blade elastic velocities in the inflow (thesis Eq. 2.26)", default=True,
+                        table="switches")
+    inflow_model: str = setting(str, "inflow: steady BEMT or the generalized dynamic wake", default="bemt",
+                                choices=INFLOW_MODELS, flag_aliases=("--inflow",), key_aliases=("inflow",))
+    end_nodes: str = setting(str, "blade nodes on the hub/tip radius: moved 1 % inward (ccblade) or with "
+                                  "AeroDyn's fixed induction a = 1 (aerodyn)", default="ccblade", choices=END_NODES)
+    drag_in_induction: bool = setting(bool, "drag in the induction (CCBlade usecd, AeroDyn AIDrag/TIDrag)",
+                                      default=True, table="switches")
+    fst: str | None = setting(str, "OpenFAST .fst deck instead of the bundled WindPACT 1.5 MW (relative to the "
+                                   "TOML file)", metavar="FILE", existing_file=True)
+    polars: str = setting(str, "polar interpolation: linear (AeroDyn) or CCBlade's smoothing splines",
+                          default="linear", choices=POLARS)
+    output: str = setting(str, "output path stem (.nc and .png are added)", default="out/simulate", metavar="STEM",
+                          flag_aliases=("--out",))
     faults: tuple = ()
-    output: str = "out/simulate"
+    sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
+
+    def source(self, name: str) -> str:
+        """Where the value of field ``name`` came from (the flag, file and key, or
+        ``Case.<name>``)."""
+        return self.sources.get(name, f"Case.{name}")
 
     def validate(self) -> Case:
-        """Check every setting (``InputError`` naming the field and value); returns self."""
-        def finite(name, lo=None, strict=True):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise check.InputError(f"Case.{name}: must be a finite number, got {v!r}")
-            if lo is not None and (v <= lo if strict else v < lo):
-                raise check.InputError(f"Case.{name}: must be {'>' if strict else '>='} {lo}, got {v!r}")
-
-        finite("wind", 0.0, strict=False)
-        finite("pitch")
-        finite("rpm", 0.0, strict=False)
-        finite("t_final", 0.0)
-        finite("dt_save", 0.0)
-        finite("rtol", 0.0)
-        finite("atol", 0.0)
-        finite("shear_exponent", 0.0, strict=False)
-        if self.shear_exponent > 1.0:
-            raise check.InputError(f"Case.shear_exponent: must be in [0, 1], got {self.shear_exponent!r}")
-        from .build import STRUCTURAL_MODELS
-
-        if self.structural_model not in STRUCTURAL_MODELS:
-            raise check.InputError(f"Case.structural_model: one of {STRUCTURAL_MODELS}, got {self.structural_model!r}")
-        if self.inflow not in ("bemt", "gdw"):
-            raise check.InputError(f"Case.inflow: 'bemt' or 'gdw', got {self.inflow!r}")
-        from ..aero.bem import END_NODES
-
-        if self.end_nodes not in END_NODES:
-            raise check.InputError(f"Case.end_nodes: one of {END_NODES}, got {self.end_nodes!r}")
-        if self.solver not in SOLVERS:
-            raise check.InputError(f"Case.solver: one of {SOLVERS}, got {self.solver!r}")
-        for name, n in (("wind_step", 3), ("wind_ramp", 4), ("pitch_step", 3)):
-            v = getattr(self, name)
-            if v is not None and (len(v) != n or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in v)):
-                raise check.InputError(f"Case.{name}: must be {n} finite numbers, got {v!r}")
-        if sum(x is not None for x in (self.wind_step, self.wind_ramp, self.bts, self.turbulence_seed)) > 1:
-            raise check.InputError("Case: give at most one of wind step, wind ramp, bts file, turbulence seed")
-        for f in self.faults:
-            if f.get("kind") not in ("ice", "stiffness"):
-                raise check.InputError(f"Case.faults: kind must be 'ice' or 'stiffness', got {f.get('kind')!r}")
+        """Check every setting and their combination (``InputError`` naming what the user
+        typed); returns self. A setting that would be silently ignored is an error."""
+        for s in settings_of(Case):
+            setattr(self, s.name, s.check(getattr(self, s.name), self.source(s.name)))
+        self.faults = tuple(f if isinstance(f, FaultSetting) else _fault_from_mapping(f, "Case.faults").validate()
+                            for f in self.faults)
+        given = [n for n in ("wind_step", "wind_ramp", "bts", "turbulence_seed") if getattr(self, n) is not None]
+        if len(given) > 1:
+            raise check.InputError(f"{self.source(given[0])} and {self.source(given[1])}: give at most one wind "
+                                   "input (a step, a ramp, a .bts file or a turbulence seed)")
+        self._unused("turbulence_intensity", self.turbulence_seed is None, "applies to --turbulence-seed only")
+        self._unused("wind_speed", bool({"wind_step", "wind_ramp", "bts"} & set(given)),
+                     f"is not used with {self.source(given[0]) if given else ''} (it sets its own wind)")
+        self._unused("shear_exponent", self.bts is not None, "is not used with a .bts file (its field has its shear)")
+        self._unused("pitch", self.pitch_step is not None, f"is not used with {self.source('pitch_step')}")
+        for name in ("n_flap", "n_edge"):
+            self._unused(name, self.structural_model != "reduced",
+                         f"applies to the reduced model only (structural_model is {self.structural_model!r})")
+        if self.structural_model == "reduced" and self.n_flap + self.n_edge < 1:
+            raise check.InputError(f"{self.source('n_flap')}, {self.source('n_edge')}: keep at least one mode "
+                                   f"(n_flap + n_edge >= 1), got {self.n_flap} + {self.n_edge}")
+        if self.inflow_model == "gdw" and self.end_nodes != "ccblade":
+            raise check.InputError(f"{self.source('end_nodes')}: the GDW inflow supports 'ccblade' only, got "
+                                   f"{self.end_nodes!r}")
+        if self.dt_save > self.t_final:
+            raise check.InputError(f"{self.source('dt_save')}: must be <= t_final = {self.t_final:g} s, got "
+                                   f"{self.dt_save:g} s")
         return self
 
+    def _unused(self, name: str, unused: bool, why: str) -> None:
+        if unused and name in self.sources:
+            raise check.InputError(f"{self.source(name)} {why}")
 
-_WIND_KEYS = {"speed": "wind", "shear_exponent": "shear_exponent", "step": "wind_step", "ramp": "wind_ramp",
-              "bts": "bts", "turbulence_seed": "turbulence_seed", "turbulence_intensity": "turbulence_intensity"}
+
+def case_settings() -> tuple[Setting, ...]:
+    """The declarations of every :class:`Case` setting."""
+    return settings_of(Case)
+
+
+def _fault_from_mapping(raw, source: str) -> FaultSetting:
+    if not isinstance(raw, dict):
+        raise check.InputError(f"{source}: a fault must be a table, got {raw!r}")
+    kind = raw.get("kind")
+    if kind not in FaultSetting.KEYS:
+        raise check.InputError(f"{source}: kind must be one of {tuple(FaultSetting.KEYS)}, got {kind!r}")
+    allowed = FaultSetting.KEYS[kind]
+    for key in raw:
+        if key != "kind" and key not in allowed:
+            raise check.InputError(f"{source}: unknown key {key!r} for kind = {kind!r} (known: {', '.join(allowed)})")
+    for key in ("blade", "element"):
+        if key not in raw:
+            raise check.InputError(f"{source}: missing key {key!r}")
+    return FaultSetting(kind=kind, source=source, **{k: raw[k] for k in allowed if k in raw})
 
 
 def read_case(path: str | os.PathLike) -> Case:
-    """Read a TOML case file; unknown keys are an error naming the key and the file."""
+    """Read a TOML case file strictly: every key must be a declared setting (or one of its
+    older names), of the right TOML type; errors name the file, the line and the key.
+    Paths (``bts``, ``fst``) are relative to the file."""
     path = Path(path)
     try:
-        raw = tomllib.loads(path.read_text())
+        text = path.read_text()
+        raw = tomllib.loads(text)
     except FileNotFoundError:
         raise check.InputError(f"{path}: file not found") from None
     except tomllib.TOMLDecodeError as err:
         raise check.InputError(f"{path}: not valid TOML ({err})") from None
-    raw = dict(raw.get("case", raw))
-    kw: dict = {}
-    fields = {f.name for f in dataclasses.fields(Case)}
-    wind = raw.pop("wind", None)
-    if isinstance(wind, dict):
-        for k, v in wind.items():
-            if k not in _WIND_KEYS:
-                raise check.InputError(f"{path}: unknown key [wind].{k} (known: {sorted(_WIND_KEYS)})")
-            kw[_WIND_KEYS[k]] = tuple(v) if isinstance(v, list) else v
-    elif wind is not None:
-        kw["wind"] = wind
-    for k, v in dict(raw.pop("switches", {})).items():
-        if k not in ("gravity", "centrifugal_stiffening", "rotor_coupling", "fsi"):
-            raise check.InputError(f"{path}: unknown key [switches].{k}")
-        kw[k] = bool(v)
-    if "faults" in raw:
-        kw["faults"] = tuple(dict(f) for f in raw.pop("faults"))
-    for k, v in raw.items():
-        if k not in fields:
-            raise check.InputError(f"{path}: unknown key {k!r}")
-        kw[k] = tuple(v) if isinstance(v, list) else v
-    if "bts" in kw and kw["bts"] is not None:
-        kw["bts"] = str((path.parent / kw["bts"]).resolve())
-    return Case(**kw).validate()
+    top = raw.get("case", raw) if isinstance(raw.get("case"), dict) else raw
+    settings = case_settings()
+    lookup: dict[tuple[str | None, str], Setting] = {}
+    for s in settings:
+        lookup[(None, s.toml_key)] = s
+        if s.table:
+            lookup[(s.table, s.toml_key)] = s
+        for alias in s.key_aliases:
+            table, _, key = alias.rpartition(".")
+            lookup[(table or None, key)] = s
+    values, sources, faults = {}, {}, []
+
+    def where(key, table=None):
+        line = key_line(text, key, table)
+        label = f"[{table}] {key}" if table else key
+        return f"{path}:{line}: {label}" if line else f"{path}: {label}"
+
+    def put(s: Setting, value, source: str):
+        if s.name in values:
+            raise check.InputError(f"{source}: {s.name} is given twice (also at {sources[s.name]})")
+        if s.name in ("bts", "fst") and isinstance(value, str):
+            value = str((path.parent / value).resolve())
+        values[s.name] = toml_value(s, value, source)
+        sources[s.name] = source
+
+    for key, value in top.items():
+        if key == "faults":
+            if not isinstance(value, list):
+                raise check.InputError(f"{where(key)}: must be an array of tables ([[faults]])")
+            headers = [n for n, line in enumerate(text.splitlines(), start=1) if line.strip().startswith("[[faults]]")]
+            for i, f in enumerate(value, start=1):
+                line = f":{headers[i - 1]}" if len(headers) == len(value) else ""
+                faults.append(_fault_from_mapping(f, f"{path}{line}: [[faults]] number {i}").validate())
+        elif isinstance(value, dict):
+            for k, v in value.items():
+                s = lookup.get((key, k))
+                if s is None:
+                    known = sorted(kk for (t, kk) in lookup if t == key)
+                    raise check.InputError(f"{where(k, key)}: unknown key" + (f" (known in [{key}]: {', '.join(known)})"
+                                                                           if known else f" (no table [{key}])"))
+                put(s, v, where(k, key))
+        else:
+            s = lookup.get((None, key))
+            if s is None:
+                raise check.InputError(f"{where(key)}: unknown key (see `jaxrotor simulate --help` or the README's "
+                                       "settings table)")
+            put(s, value, where(key))
+    return Case(**values, faults=tuple(faults), sources=sources).validate()
 
 
-def _solver(name: str, structural_model: str):
+def _solver(name: str):
     import diffrax
 
     from ..numerics.rosenbrock import RosenbrockW
@@ -170,6 +306,26 @@ def _solver(name: str, structural_model: str):
             "kvaerno5": diffrax.Kvaerno5, "kencarp4": diffrax.KenCarp4}[name]()
 
 
+def model_faults(case: Case, turbine) -> tuple:
+    """The case's faults as model faults (0-based), after checking that each blade and
+    element exists on this turbine and mesh (messages in the user's 1-based numbers)."""
+    from ..structure.faults import IceAccretion, StiffnessLoss
+
+    out = []
+    nb = turbine.rotor.n_blades
+    for f in case.faults:
+        if f.blade > nb:
+            raise check.InputError(f"{f.source}: blade {f.blade} does not exist (blades 1..{nb})")
+        if f.element > case.n_elements:
+            raise check.InputError(f"{f.source}: element {f.element} does not exist (elements 1..{case.n_elements} "
+                                   f"from the root; {case.source('n_elements')} = {case.n_elements})")
+        if f.kind == "ice":
+            out.append(IceAccretion(f.blade - 1, (f.element - 1,), mass_factor=f.factor))
+        else:
+            out.append(StiffnessLoss(f.blade - 1, (f.element - 1,), flap_fraction=f.fraction, edge_fraction=f.fraction))
+    return tuple(out)
+
+
 def system_from_case(case: Case, turbine):
     """``(system, initial_state, solver)`` for a :class:`Case` on ``turbine``."""
     import jax
@@ -178,7 +334,6 @@ def system_from_case(case: Case, turbine):
     from ..aero.bem import BEMOptions
     from ..control.pitch import PitchSchedule
     from ..structure.assembly import StructureOptions
-    from ..structure.faults import IceAccretion, StiffnessLoss
     from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
     from .build import build_system
     from .integrate import initial_state
@@ -194,11 +349,11 @@ def system_from_case(case: Case, turbine):
     elif case.bts is not None:
         wind = read_bts(case.bts)
     elif case.turbulence_seed is not None:
-        params = TurbulenceParams(case.wind, hub_height=hub, shear_exponent=case.shear_exponent,
+        params = TurbulenceParams(case.wind_speed, hub_height=hub, shear_exponent=case.shear_exponent,
                                   turbulence_intensity=case.turbulence_intensity, duration=case.t_final + 10.0)
         wind = generate_turbulence(params, jax.random.key(int(case.turbulence_seed)))
     else:
-        wind = SteadyWind(case.wind)
+        wind = SteadyWind(case.wind_speed)
     if case.shear_exponent > 0 and case.turbulence_seed is None and case.bts is None:
         wind = PowerLawShear(wind, hub_height=hub, exponent=case.shear_exponent)
     if case.pitch_step is not None:
@@ -206,21 +361,13 @@ def system_from_case(case: Case, turbine):
         pitch = PitchSchedule.step(t, np.radians(a), np.radians(b))
     else:
         pitch = PitchSchedule.constant(np.radians(case.pitch))
-    faults = []
-    for f in case.faults:
-        blade, element = int(f["blade"]) - 1, int(f["element"]) - 1
-        if f["kind"] == "ice":
-            faults.append(IceAccretion(blade, (element,), mass_factor=float(f.get("factor", 2.0))))
-        else:
-            frac = float(f.get("fraction", 0.5))
-            faults.append(StiffnessLoss(blade, (element,), flap_fraction=frac, edge_fraction=frac))
     options = StructureOptions(gravity=case.gravity, centrifugal_stiffening=case.centrifugal_stiffening,
                                rotor_coupling=case.rotor_coupling)
     system = build_system(
         turbine, wind=wind, pitch=pitch, structural_model=case.structural_model, n_elements=case.n_elements,
         n_flap=case.n_flap, n_edge=case.n_edge, structure_options=options,
-        coupling=CouplingOptions(fsi=case.fsi), faults=tuple(faults), inflow_model=case.inflow,
+        coupling=CouplingOptions(fsi=case.fsi), faults=model_faults(case, turbine), inflow_model=case.inflow_model,
         bem_options=BEMOptions(end_nodes=case.end_nodes, drag_in_induction=case.drag_in_induction),
     )
     y0 = initial_state(system, case.rpm * np.pi / 30.0)
-    return system, y0, _solver(case.solver, case.structural_model)
+    return system, y0, _solver(case.ode_solver)

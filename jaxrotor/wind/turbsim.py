@@ -157,9 +157,11 @@ def read_bts(path: str | os.PathLike, *, outside: str = "clamp") -> TurbulentFie
         outside: out-of-grid behaviour passed to :class:`TurbulentField`.
 
     Raises:
-        InputError: truncated file (expected vs actual bytes), trailing bytes, wrong ID,
-            non-positive sizes or spacings; the message names the file.
+        InputError: a missing file, truncated file (expected vs actual bytes), trailing
+            bytes, wrong ID, non-positive sizes or spacings; the message names the file.
     """
+    if not os.path.isfile(path):
+        raise _bad(path, "file not found")
     with open(path, "rb") as fh:
         raw = fh.read()
     head = _parse_header(path, raw)

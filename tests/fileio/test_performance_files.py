@@ -73,5 +73,7 @@ def test_cli_cp_surface_writes_files(tmp_path, capsys):
 
 
 def test_cli_reports_bad_input(capsys):
-    assert main(["bem", "--wind", "-3"]) == 2
-    assert "wind_speed" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as err:
+        main(["bem", "--wind", "-3"])
+    assert err.value.code == 2
+    assert "--wind: must be in [0, 100] m/s, got -3 m/s" in capsys.readouterr().err

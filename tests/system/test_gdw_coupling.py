@@ -25,9 +25,9 @@ def test_gdw_inflow_in_simulation():
 
 
 def test_case_inflow_option():
-    with pytest.raises(InputError, match="inflow"):
-        Case(inflow="dynamic").validate()
-    assert Case(inflow="gdw").validate().inflow == "gdw"
+    with pytest.raises(InputError, match="Case.inflow_model: must be one of 'bemt', 'gdw'"):
+        Case(inflow_model="dynamic").validate()
+    assert Case(inflow_model="gdw").validate().inflow_model == "gdw"
 
 
 @pytest.mark.parametrize("kind", ["shear", "ramp"])

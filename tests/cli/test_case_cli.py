@@ -24,17 +24,17 @@ def test_case_file_roundtrip(tmp_path):
         '[switches]\ngravity = false\n[[faults]]\nkind = "ice"\nblade = 3\nelement = 6\nfactor = 2.0\n'
     )
     case = read_case(p)
-    assert case.wind == 12.0 and case.pitch == 7.5 and case.shear_exponent == 0.2
-    assert case.gravity is False and case.faults[0]["element"] == 6
+    assert case.wind_speed == 12.0 and case.pitch == 7.5 and case.shear_exponent == 0.2
+    assert case.gravity is False and case.faults[0].element == 6 and case.faults[0].blade == 3
 
 
 def test_case_errors_name_the_key(tmp_path):
     p = tmp_path / "bad.toml"
-    p.write_text("wind_speed = 12.0\n")
-    with pytest.raises(jr.InputError, match="unknown key 'wind_speed'"):
+    p.write_text("wind_sped = 12.0\n")
+    with pytest.raises(jr.InputError, match="bad.toml:1: wind_sped: unknown key"):
         read_case(p)
-    with pytest.raises(jr.InputError, match="Case.wind: must be >= 0"):
-        Case(wind=-1.0).validate()
+    with pytest.raises(jr.InputError, match=r"Case.wind_speed: must be in \[0, 100\] m/s, got -1 m/s"):
+        Case(wind_speed=-1.0).validate()
     with pytest.raises(jr.InputError, match="Case.shear_exponent"):
         Case(shear_exponent=1.5).validate()
     with pytest.raises(jr.InputError, match="Case.t_final"):
@@ -59,8 +59,10 @@ def test_cli_simulate_json_and_files(tmp_path, capsys):
 
 
 def test_cli_simulate_bad_input(capsys):
-    assert main(["simulate", "--wind", "-2", "--json"]) == 2
-    assert "Case.wind" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as err:
+        main(["simulate", "--wind", "-2", "--json"])
+    assert err.value.code == 2
+    assert "--wind: must be in [0, 100] m/s, got -2 m/s" in capsys.readouterr().err
 
 
 def test_cli_modes_json(capsys, tmp_path):

@@ -1,0 +1,7 @@
+"""``python -m jaxrotor.cli``."""
+
+import sys
+
+from ._main import main
+
+sys.exit(main())
