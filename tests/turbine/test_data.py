@@ -121,7 +121,7 @@ def _edit(path, old, new):
 
 def test_missing_file_is_named(deck_copy):
     (deck_copy / "WP_VSP_WTurb" / "WP_VSP_WTurb_ServoDyn.dat").unlink()
-    with pytest.raises(jr.InputError, match=r"WP_VSP_WTurb_ServoDyn.dat: file not found"):
+    with pytest.raises(jr.InputError, match=r"WP_VSP_WTurb.fst:40: ServoFile = \"WP_VSP_WTurb_ServoDyn.dat\": file not found"):
         jr.load_openfast(deck_copy / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst")
 
 
@@ -146,7 +146,7 @@ def test_truncated_blade_table_is_reported(deck_copy):
     blade = deck_copy / "WP_Baseline" / "WP_Baseline_AeroDyn_blade.dat"
     lines = blade.read_text().splitlines()
     blade.write_text("\n".join(lines[:-5]) + "\n")
-    with pytest.raises(jr.InputError, match=r"WP_Baseline_AeroDyn_blade.dat: table .BlSpn. .line 5. has 12 rows, expected 17"):
+    with pytest.raises(jr.InputError, match=r"WP_Baseline_AeroDyn_blade.dat:4: NumBlNds = 17 but the table has only 12 rows \(lines 7-18\)"):
         jr.load_openfast(deck_copy / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst")
 
 
@@ -156,7 +156,7 @@ def test_negative_chord_in_file_is_reported(deck_copy):
     last = lines[-1].split()
     lines[-1] = lines[-1].replace(last[5], "-" + last[5], 1)
     blade.write_text("\n".join(lines) + "\n")
-    with pytest.raises(jr.InputError, match=r"AeroDyn_blade.dat: AeroBlade.chord: must be > 0, got .*-0.98.* index 16"):
+    with pytest.raises(jr.InputError, match=r"AeroDyn_blade.dat:23: BlChord \(row 17\) = -9.8000000E-01 m is impossible: expected 0 < BlChord"):
         jr.load_openfast(deck_copy / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst")
 
 
@@ -164,5 +164,5 @@ def test_truncated_polar_file_is_reported(deck_copy):
     polar = deck_copy / "WP_Baseline" / "Airfoils" / "s818_2703.dat"
     lines = polar.read_text().splitlines()
     polar.write_text("\n".join(lines[:-20]) + "\n")
-    with pytest.raises(jr.InputError, match=r"s818_2703.dat: polar table \(NumAlf, line \d+\) has \d+ rows, expected \d+"):
+    with pytest.raises(jr.InputError, match=r"s818_2703.dat:52: NumAlf = 57 but the table has only 37 rows"):
         jr.load_openfast(deck_copy / "WP_VSP_WTurb" / "WP_VSP_WTurb.fst")
