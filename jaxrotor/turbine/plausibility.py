@@ -22,23 +22,24 @@ Blade geometry (AeroDyn blade file; ``c`` chord, ``R`` = ``TipRad``, ``L`` = bla
 * ``BlChord``: impossible if <= 0 (AeroDyn's own check) or > ``L``: BEM strip theory and
   the beam model treat the blade as slender; a section wider than the blade is long is no
   blade. Unusual if ``B c / R`` > :data:`SOLIDITY_CHORD_MAX` = 0.6: Schmitz' optimum
-  rotor (wake rotation included) has its widest chord ``B c_max / R ~ 3.5 / (C_l lambda)``,
+  rotor (wake rotation included) has its widest chord ``B c_max / R = 16 pi max_x [x
+  sin^2(atan(1/x) / 3)] / (C_l lambda) = 3.49 / (C_l lambda)`` (at ``lambda_r = 0.75``),
   0.58 for a design lift coefficient ``C_l = 1`` and a design tip-speed ratio ``lambda = 6``,
   the lowest of electricity-producing rotors; real blades are narrower still because the
   root chord is capped for transport (``B c_max / R`` = 0.24 WindPACT 1.5 MW, 0.22 NREL
-  5 MW, 0.14 IEA 15 MW, 0.29 for the two-bladed NREL Phase VI). A twist column (degrees)
-  read as chords gives ~1.
+  5 MW, 0.14 IEA 15 MW, 0.16 BAR 10, about 0.3 for the two-bladed NREL Phase VI). A twist
+  column (degrees) read as chords gives ~1 (0.95 for the bundled deck).
 * ``BlTwist`` (deg): impossible if ``|twist|`` > 90: the section's leading edge would face
   downwind of the rotor plane, and its lift would drive the rotor backwards. Unusual above
   45: with ``phi = 2/3 atan(1/lambda_r)`` (Schmitz), the inflow angle exceeds 45 deg only
-  inboard of ``lambda_r = 0.5``, where no real blade is twisted that far (root twists are
-  11-20 deg).
+  inboard of the local speed ratio ``lambda_r = 0.41``, where no real blade is twisted that
+  far (root twists are 11-20 deg).
 * ``BlSpn``: must start at 0 and increase (AeroDyn); the last node must reach ``TipRad``:
   ``HubRad + BlSpn(last)`` above ``TipRad`` is impossible (a node outside the rotor disc);
   short of it by more than :data:`TIP_GAP_UNUSUAL` (0.5 % of ``L``) is unusual and by more
   than :data:`TIP_GAP_IMPOSSIBLE` (10 %) impossible: the aerodynamic and the structural
-  files would describe different blades (the outer tenth of a blade carries a quarter of
-  its power).
+  files would describe different blades (the outer tenth of the radius sweeps a fifth of
+  the disc and carries about that share of the power).
 * ``t_c`` (AeroDyn blade file) and ``RelThickness`` (polar file), thickness/chord where
   given: impossible below 0 (AeroDyn's check), unusual above 1 (thicker than the circle of
   the chord's diameter, the thickest section a blade has: its root cylinder). 0 marks "not
@@ -73,21 +74,21 @@ Structural blade (ElastoDyn blade file; ``m`` = ``BMassDen``, ``EI`` = ``FlpStff
 * ``BMassDen``: impossible if <= 0 (ElastoDyn) or > :data:`RHO_STEEL` ``c^2``: a solid
   steel bar filling the square of the widest chord, heavier than any section can be.
   Unusual above :data:`RHO_LAMINATE` ``c^2``: a solid glass-fibre laminate bar of that size;
-  blades are hollow shells (the WindPACT root flange, the heaviest station of the bundled
-  deck, is 190 ``c^2``, the NREL 5 MW root 31 ``c^2``).
+  blades are hollow shells (the heaviest station is 192 ``c^2`` in the bundled WindPACT
+  deck, its root flange; 37 in NREL 5 MW, 96 in IEA 15 MW, 79 in BAR 10).
 * ``FlpStff``, ``EdgStff``: impossible if <= 0 (ElastoDyn) or > :data:`E_STEEL`
   ``c^4 / 12``: a solid steel square section of side ``c``. Unusual above :data:`E_GLASS`
-  ``c^4 / 12``, the same section in solid glass-fibre laminate (real roots, thin-walled
-  cylinders, are 25-90 times below it).
+  ``c^4 / 12``, the same section in solid glass-fibre laminate (the stiffest stations of
+  real blades, thin-walled root cylinders, are 24-100 times below it).
 * ``EI / m`` (stiffness per unit mass, m^2/s^2) = ``(E / rho) r_g^2`` with ``r_g`` the
   radius of gyration of the section: impossible above :data:`SPECIFIC_MODULUS_MAX` ``(c /
   2)^2`` (no material is stiffer per mass than high-modulus carbon fibre, 2e8 m^2/s^2, and
   no section of width ``c`` has ``r_g > c / 2``); unusual above :data:`EI_PER_MASS_UNUSUAL`
-  ``c^2`` (= 1.5e7 ``c^2``; real blades are at ~1e6 ``c^2``); impossible below
+  ``c^2`` (= 1.5e7 ``c^2``; real blades reach 0.9e6-1.8e6 ``c^2``); impossible below
   :data:`EI_PER_MASS_MIN` = 1 m^2/s^2 (structural material no more compliant per mass than
   wood, 1e7 m^2/s^2, carrying at most ten times its mass as non-structural mass, on a
   radius of gyration of at least 1 mm). A mass column swapped with a stiffness column
-  gives 1e-7..1e-4 here, real blades 1e4..1e8.
+  gives 1e-7..1e-4 here, real blades 1e3..1e8.
 * ``BldFlDmp``, ``BldEdDmp`` (percent of critical): impossible outside [0, 100]; unusual
   above :data:`DAMPING_PERCENT_UNUSUAL` = 20 % (composite blades have 0.5-6 %).
 * ``BldFl1Sh``, ``BldFl2Sh``, ``BldEdgSh`` (x^2..x^6): must sum to 1 within
@@ -97,10 +98,11 @@ Structural blade (ElastoDyn blade file; ``m`` = ``BMassDen``, ``EI`` = ``FlpStff
   (tuning factors correct a model by some per cent, not by a factor of two).
 
 Rotor, drivetrain, generator, environment: the ranges ElastoDyn and ServoDyn enforce
-(``NumBl`` 1-3, ``PreCone`` within +-90 deg, ``ShftTilt`` within +-90 deg, efficiencies in
+(``NumBl`` >= 1, ``PreCone`` within +-90 deg, ``ShftTilt`` within +-90 deg, efficiencies in
 (0, 100] %, masses, inertias and stiffnesses non-negative), ServoDyn's
-``VS_Rgn2K VS_RtGnSp^2 <= VS_RtTq`` (with ``VSContrl = 1``), and as unusual: ``PreCone``
-or ``ShftTilt`` above 15 deg (real rotors have 0-6 deg), efficiencies below 80 %, air
+``VS_Rgn2K VS_RtGnSp^2 <= VS_RtTq`` (with ``VSContrl = 1``), and as unusual: ``NumBl`` above
+3 (ElastoDyn's limit; the BEM handles more), ``PreCone`` or ``ShftTilt`` above 15 deg (real
+rotors have 0-6 deg; ElastoDyn's small-angle limit), efficiencies below 80 %, air
 density outside [0.7, 1.6] kg/m^3 (ISA at 5000 m to -50 degC at sea level) and kinematic
 viscosity outside [8e-6, 3e-5] m^2/s (air from -50 to +60 degC, up to 5000 m).
 """
