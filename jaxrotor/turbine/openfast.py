@@ -870,13 +870,17 @@ def load_openfast(
     for label in ("HubMass", "HubIner", "GenIner"):
         _judge(ed.value(label, 0.0 if label == "HubMass" else None),
                plaus.nonnegative("kg" if label == "HubMass" else "kg m^2"))
-    _judge(ed.value("GBRatio"), plaus.positive("-"))
+    _judge(ed.value("GBRatio"), plaus.GEARBOX_RATIO)
     _judge(ed.value("GBoxEff", 100.0), plaus.EFFICIENCY_PERCENT)
     _judge(ed.value("DTTorSpr"), plaus.positive("N m/rad", "a drivetrain stiffness"))
     _judge(ed.value("DTTorDmp"), plaus.nonnegative("N m/(rad/s)"))
 
     tilt = np.radians(ed.number("ShftTilt"))
     hub_height = ed.number("TowerHt") + ed.number("Twr2Shft") + ed.number("OverHang") * np.sin(tilt)
+    height_fields = [ed.value(k) for k in ("TowerHt", "Twr2Shft", "OverHang", "ShftTilt")]
+    height_text = ("TowerHt + Twr2Shft + OverHang x sin(ShftTilt) = {} + {} + {} x sin({} deg) (lines {}-{}) = "
+                   .format(*(v.token for v in height_fields), min(v.line for v in height_fields),
+                           max(v.line for v in height_fields)) + f"{hub_height:.6g} m")
     rotor_kw = dict(
         n_blades=n_blades,
         hub_radius=ed.number("HubRad"),
@@ -947,9 +951,9 @@ def load_openfast(
             _warn(message)
             break
     tower = ed.value("TowerHt")
-    _require(tower, hub_height > tip.value,
-             f"a hub height TowerHt + Twr2Shft + OverHang x sin(ShftTilt) = {hub_height:.6g} m above TipRad = "
-             f"{tip.token} m (line {tip.line}); ElastoDyn: the blade tip would strike the ground", "m")
+    if not hub_height > tip.value:
+        raise InputError(f"{tower.where}: the hub height {height_text} is impossible: expected a hub height above "
+                         f"TipRad = {tip.token} m (line {tip.line}); ElastoDyn: the blade tip would strike the ground")
     _judge_column(table, "BlChord", plaus.chord(length))
     _judge_column(table, "BlChord", plaus.chord_solidity(n_blades, tip.value))
     max_chord = float(np.max(nodes["chord"]))
@@ -958,6 +962,36 @@ def load_openfast(
         _judge_column(ed_blade.table, col, plaus.bending_stiffness(max_chord), factor=ed_blade.adjust[col])
     ed_blade.check_stiffness_per_mass(max_chord)
 
+    # hub and drivetrain against the rotor they carry (the blades' mass and inertia)
+    x = ed_blade.table.column("BlFract") * length
+    mass = ed_blade.table.column("BMassDen") * ed_blade.adjust["BMassDen"].value
+
+    def integral(y):  # trapezoidal rule over the stations
+        return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
+
+    blades_mass = n_blades * integral(mass)
+    blades_inertia = n_blades * integral(mass * (hub.value + x) ** 2)
+    hub_inertia, gen_inertia = ed.value("HubIner"), ed.value("GenIner")
+    _judge(ed.value("HubMass", 0.0), plaus.hub_mass(blades_mass))
+    _judge(hub_inertia, plaus.hub_inertia(blades_inertia))
+    _judge(gen_inertia, plaus.generator_inertia(blades_inertia, ed.number("GBRatio")))
+    if hub_height > plaus.HUB_HEIGHT_UNUSUAL:
+        _warn(f"{tower.where}: the hub height {height_text} is unusual: expected a hub height <= "
+              f"{plaus.HUB_HEIGHT_UNUSUAL:g} m (the tallest hub heights built are below 200 m)")
+    if not ed.has("DrTrDOF") or ed.flag("DrTrDOF"):
+        # the drivetrain's torsional mode, rotor against generator (ElastoDyn's DrTrDOF)
+        spring, damper = ed.value("DTTorSpr"), ed.value("DTTorDmp")
+        j_rotor = blades_inertia + hub_inertia.value
+        j_gen = gen_inertia.value * ed.number("GBRatio") * ed.number("GBRatio")
+        if 0.0 < j_gen < math.inf:  # (an absurd GBRatio has been warned about already)
+            j_eq = j_rotor * j_gen / (j_rotor + j_gen)
+            frequency = math.sqrt(spring.value / j_eq) / (2.0 * math.pi)
+            _judge(DeckValue(spring.file, spring.line, "DTTorSpr", f"{spring.token} N m/rad, a torsional "
+                             f"frequency of {frequency:.4g}", frequency, "frequency"), plaus.drivetrain_frequency())
+            zeta = damper.value / (2.0 * math.sqrt(spring.value * j_eq))
+            _judge(DeckValue(damper.file, damper.line, "DTTorDmp", f"{damper.token} N m/(rad/s), a damping ratio "
+                             f"of {zeta:.4g}", zeta, "damping ratio"), plaus.drivetrain_damping_ratio())
+
     # --- generator torque law (ServoDyn) ------------------------------------------------
     controller_kw = None
     if sd is not None:
@@ -965,7 +999,7 @@ def load_openfast(
         simple = not sd.has("VSContrl") or sd.number("VSContrl") == 1
         try:
             _judge(gain, plaus.nonnegative("N m/rpm^2"))
-            _judge(speed, plaus.positive("rpm"))
+            _judge(speed, plaus.rated_generator_speed(tip.value, ed.number("GBRatio")))
             _judge(torque, plaus.nonnegative("N m"))
             _judge(sd.value("VS_SlPc"), plaus.SLIP_PERCENT)
         except InputError as err:
@@ -977,9 +1011,10 @@ def load_openfast(
                              f"VS_* fields then, but jaxrotor takes its torque law from them") from None
         _judge(sd.value("GenEff"), plaus.EFFICIENCY_PERCENT)
         if sd.has("VSContrl") and sd.number("VSContrl") == 1:
-            _require(gain, gain.value * speed.value**2 <= torque.value,
+            region2 = gain.value * speed.value * speed.value  # not speed**2: that raises OverflowError
+            _require(gain, region2 <= torque.value,
                      f"VS_Rgn2K x VS_RtGnSp^2 <= VS_RtTq = {torque.token} N m (line {torque.line}; ServoDyn), got "
-                     f"{gain.value * speed.value**2:.6g} N m with VS_RtGnSp = {speed.token} rpm", "N m/rpm^2")
+                     f"{region2:.6g} N m with VS_RtGnSp = {speed.token} rpm", "N m/rpm^2")
         rpm = np.pi / 30.0
         controller_kw = dict(
             region2_gain=sd.number("VS_Rgn2K") / rpm**2,
@@ -998,8 +1033,10 @@ def load_openfast(
     env_kw = {"air_density": density.value, "kinematic_viscosity": viscosity.value}
     if main is not None:
         gravity = main.value("Gravity", 9.80665)
-        _judge(gravity, plaus.nonnegative("m/s^2"))
+        _judge(gravity, plaus.GRAVITY if gravity.value != 0.0 else plaus.nonnegative("m/s^2"))
         env_kw["gravity"] = gravity.value
+    if sd is not None:
+        _judge(torque, plaus.rated_generator_torque(tip.value, density.value, speed.value))
 
     # --- the model (its own checks should find nothing left to reject) ------------------
     def build(file: FastFile, make, **kw):

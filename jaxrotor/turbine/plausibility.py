@@ -97,6 +97,20 @@ Structural blade (ElastoDyn blade file; ``m`` = ``BMassDen``, ``EI`` = ``FlpStff
 * ``AdjBlMs``, ``AdjFlSt``, ``AdjEdSt``: impossible if <= 0; unusual outside [0.5, 2]
   (tuning factors correct a model by some per cent, not by a factor of two).
 
+Hub, drivetrain and generator, against the rotor they carry (``J_b`` the blades' inertia
+about the shaft, ``M_b`` their mass, from ``BMassDen``): ``HubMass`` above 10 ``M_b``
+(real hubs: 0.2-1.2 ``M_b``), ``HubIner`` above ``J_b`` (real: 0.1-1.2 %), ``GBRatio^2
+GenIner`` above 10 ``J_b`` (real: 0.5 % in the direct-drive IEA 15 MW to 2.3 ``J_b`` in
+NREL 2.8-127), ``GBRatio`` above 200 and a hub height above 300 m are unusual; with
+``DrTrDOF`` on, a drivetrain torsional frequency ``sqrt(DTTorSpr (1/J_r + 1/J_g)) / 2 pi``
+(``J_r = J_b + HubIner``, ``J_g = GBRatio^2 GenIner``) above 300 Hz (real: 0.7-31 Hz) and a
+damping ratio ``DTTorDmp / (2 sqrt(DTTorSpr J_r J_g / (J_r + J_g)))`` above 1 (real:
+1-11 %) are unusual. The
+rated generator speed sets the tip speed ``VS_RtGnSp / GBRatio x TipRad``: impossible at or
+above the speed of sound (340 m/s, the polars and BEM are incompressible), unusual above
+120 m/s (real: 60-100 m/s); a rated power ``VS_RtTq VS_RtGnSp`` above the rotor's Betz
+limit at 30 m/s is unusual. ``Gravity`` outside [9.7, 9.9] m/s^2 is unusual unless 0.
+
 Rotor, drivetrain, generator, environment: the ranges ElastoDyn and ServoDyn enforce
 (``NumBl`` >= 1, ``PreCone`` within +-90 deg, ``ShftTilt`` within +-90 deg, efficiencies in
 (0, 100] %, masses, inertias and stiffnesses non-negative), ServoDyn's
@@ -150,6 +164,16 @@ ANGLE_UNUSUAL_DEG = 15.0  # PreCone, ShftTilt
 EFFICIENCY_UNUSUAL_PERCENT = 80.0
 AIR_DENSITY_RANGE = (0.7, 1.6)  # kg/m^3
 KINEMATIC_VISCOSITY_RANGE = (8e-6, 3e-5)  # m^2/s
+GRAVITY_RANGE = (9.7, 9.9)  # m/s^2: Earth's surface, equator to poles (0 switches gravity off)
+HUB_HEIGHT_UNUSUAL = 300.0  # m: the tallest hub heights built are below 200 m
+GEARBOX_RATIO_UNUSUAL = 200.0  # geared turbines have 1:50-1:150, direct drives 1
+HUB_MASS_PER_BLADES = 10.0  # HubMass above this many times the blades' mass is unusual (real: 0.2-1.2)
+GENERATOR_INERTIA_PER_BLADES = 10.0  # GBRatio^2 GenIner vs the blades' inertia (real: 0.005-2.3)
+DRIVETRAIN_FREQUENCY_UNUSUAL = 300.0  # Hz: real drivetrains 0.7-31 Hz
+TIP_SPEED_IMPOSSIBLE = 340.0  # m/s: the speed of sound at sea level
+TIP_SPEED_UNUSUAL = 120.0  # m/s: noise and leading-edge erosion keep real rotors at 60-100 m/s
+RATED_WIND_MAX = 30.0  # m/s: above any rated wind speed (real: 10-14 m/s)
+BETZ_CP = 16.0 / 27.0
 
 _INF = math.inf
 
@@ -294,6 +318,17 @@ def positive(unit: str, what: str = "") -> Bounds:
     return Bounds(unit, 0.0, lo_open=True, basis=what or "must be positive")
 
 
+GRAVITY = Bounds(
+    "m/s^2", 0.0, warn_lo=GRAVITY_RANGE[0], warn_hi=GRAVITY_RANGE[1], basis="cannot be negative",
+    warn_basis="Earth's surface gravity; 0 switches gravity off",
+)
+HUB_HEIGHT = Bounds("m", warn_hi=HUB_HEIGHT_UNUSUAL, warn_basis="the tallest hub heights built are below 200 m")
+GEARBOX_RATIO = Bounds(
+    "-", 0.0, lo_open=True, warn_hi=GEARBOX_RATIO_UNUSUAL, basis="a speed ratio",
+    warn_basis="geared turbines have 50-150, direct drives 1",
+)
+
+
 # --- bounds that scale with the blade -------------------------------------------------------
 def chord(blade_length: float) -> Bounds:
     """``BlChord`` against the blade length (m): impossible <= 0 or above the length."""
@@ -347,3 +382,58 @@ def stiffness_per_mass(max_chord: float | None) -> Bounds:
 
 
 _EI_PER_MASS_LOW = "stiffness per unit mass below 1 m^2/s^2 is no structure (mass and stiffness columns swapped?)"
+
+
+def hub_mass(blades_mass: float) -> Bounds:
+    """``HubMass`` (kg) against the mass of all blades (kg)."""
+    return Bounds("kg", 0.0, warn_hi=HUB_MASS_PER_BLADES * blades_mass, basis="a mass cannot be negative",
+                  warn_basis=f"{HUB_MASS_PER_BLADES:g} x the blades' mass {_g(blades_mass)} kg; real hubs weigh "
+                             "about as much as the blades")
+
+
+def hub_inertia(blades_inertia: float) -> Bounds:
+    """``HubIner`` (kg m^2) against the blades' inertia about the shaft (kg m^2)."""
+    return Bounds("kg m^2", 0.0, warn_hi=blades_inertia, basis="an inertia cannot be negative",
+                  warn_basis=f"the blades' inertia about the shaft, {_g(blades_inertia)} kg m^2; real hubs have "
+                             "0.1-1.2 % of it")
+
+
+def generator_inertia(blades_inertia: float, gearbox_ratio: float) -> Bounds:
+    """``GenIner`` (kg m^2, high-speed shaft) against the blades' inertia about the shaft."""
+    limit = GENERATOR_INERTIA_PER_BLADES * blades_inertia / (gearbox_ratio * gearbox_ratio)  # no ** overflow
+    return Bounds("kg m^2", 0.0, warn_hi=limit, basis="an inertia cannot be negative",
+                  warn_basis=f"GBRatio^2 x GenIner at most {GENERATOR_INERTIA_PER_BLADES:g} x the blades' inertia "
+                             f"about the shaft, {_g(blades_inertia)} kg m^2; real generators have 0.5 % to 2.3 "
+                             "times it")
+
+
+def drivetrain_frequency() -> Bounds:
+    """The drivetrain's torsional natural frequency (Hz) from ``DTTorSpr``."""
+    return Bounds("Hz", warn_hi=DRIVETRAIN_FREQUENCY_UNUSUAL,
+                  warn_basis="real drivetrains have 0.7-31 Hz; a rigid one is DrTrDOF False")
+
+
+def drivetrain_damping_ratio() -> Bounds:
+    """The drivetrain's torsional damping ratio (-) from ``DTTorDmp``."""
+    return Bounds("", warn_hi=1.0, warn_basis="critical damping; real drivetrains have 1-11 %")
+
+
+def rated_generator_speed(tip_radius: float, gearbox_ratio: float) -> Bounds:
+    """``VS_RtGnSp`` (rpm) from the tip speed it gives, ``VS_RtGnSp / GBRatio x TipRad``."""
+    per_rpm = math.pi / 30.0 / gearbox_ratio * tip_radius  # tip speed (m/s) per generator rpm
+    return Bounds(
+        "rpm", 0.0, TIP_SPEED_IMPOSSIBLE / per_rpm, lo_open=True, warn_hi=TIP_SPEED_UNUSUAL / per_rpm,
+        basis=f"a tip speed VS_RtGnSp / GBRatio x TipRad below the speed of sound, {TIP_SPEED_IMPOSSIBLE:g} m/s",
+        warn_basis=f"a tip speed of at most {TIP_SPEED_UNUSUAL:g} m/s; real rotors run at 60-100 m/s",
+    )
+
+
+def rated_generator_torque(tip_radius: float, air_density: float, generator_speed_rpm: float) -> Bounds:
+    """``VS_RtTq`` (N m) from the power it gives at ``VS_RtGnSp`` against the Betz limit of
+    the rotor at :data:`RATED_WIND_MAX`."""
+    betz = BETZ_CP * 0.5 * air_density * math.pi * tip_radius**2 * RATED_WIND_MAX**3
+    return Bounds(
+        "N m", 0.0, warn_hi=betz / (generator_speed_rpm * math.pi / 30.0), basis="cannot be negative",
+        warn_basis=f"a rated power VS_RtTq x VS_RtGnSp below the rotor's Betz limit at {RATED_WIND_MAX:g} m/s, "
+                   f"{_g(betz / 1e6)} MW",
+    )

@@ -243,8 +243,26 @@ CASES = [
     ("HubRad 12 m of 45.25 m", ED, both(field("HubRad", "12"), field("TipRad", "45.25")), W,
      r"ElastoDyn\.dat:46: HubRad = 12 m is unusual: expected HubRad <= 11\.31 m \(0\.25 x TipRad"),
     ("hub height below the tip", ED, field("TowerHt", "20"), E,
-     r"ElastoDyn\.dat:64: TowerHt = 20 m is impossible: expected a hub height TowerHt \+ Twr2Shft \+ OverHang x "
-     r"sin\(ShftTilt\) = 21\.8976 m above TipRad = 35 m"),
+     r"ElastoDyn\.dat:64: the hub height TowerHt \+ Twr2Shft \+ OverHang x sin\(ShftTilt\) = 20 \+ 1\.61 \+ "
+     r"-3\.3 x sin\(-5 deg\) \(lines 54-64\) = 21\.8976 m is impossible: expected a hub height above TipRad = 35 m"),
+    ("hub height 1e300", ED, field("Twr2Shft", "1e300"), W,
+     r"ElastoDyn\.dat:64: the hub height TowerHt \+ Twr2Shft \+ OverHang x sin\(ShftTilt\) = 82\.39 \+ 1e300 \+ "
+     r"-3\.3 x sin\(-5 deg\) \(lines 54-64\) = 1e\+300 m is unusual: expected a hub height <= 300 m"),
+    ("HubMass 1e300", ED, field("HubMass", "1e300"), W,
+     r"ElastoDyn\.dat:76: HubMass = 1e300 kg is unusual: expected HubMass <= 1\.307e\+05 kg \(10 x the blades' mass"),
+    ("GenIner 1e300", ED, field("GenIner", "1e300"), W,
+     r"ElastoDyn\.dat:78: GenIner = 1e300 kg m\^2 is unusual: expected GenIner <= 3775 kg m\^2"),
+    ("GBRatio 1e300", ED, field("GBRatio", "1e300"), W,
+     r"ElastoDyn\.dat:116: GBRatio = 1e300 is unusual: expected GBRatio <= 200"),
+    ("DTTorSpr 1e300", ED, field("DTTorSpr", "1e300"), W,
+     r"ElastoDyn\.dat:117: DTTorSpr = 1e300 N m/rad, a torsional frequency of 2\.651e\+146 Hz is unusual: "
+     r"expected frequency <= 300 Hz"),
+    ("VS_RtGnSp 1e300", SD, field("VS_RtGnSp", "1e300"), E,
+     r"ServoDyn\.dat:28: VS_RtGnSp = 1e300 rpm is impossible: expected 0 < VS_RtGnSp <= 8160 rpm \(a tip speed"),
+    ("VS_RtTq 1e300", SD, field("VS_RtTq", "1e300"), W,
+     r"ServoDyn\.dat:29: VS_RtTq = 1e300 N m is unusual: expected VS_RtTq <= 2\.001e\+05 N m \(a rated power"),
+    ("Gravity 1e300", FST, field("Gravity", "1e300"), W,
+     r"WP_VSP_WTurb\.fst:24: Gravity = 1e300 m/s\^2 is unusual: expected 9\.7 <= Gravity <= 9\.9 m/s\^2"),
     ("ShftTilt 95 deg", ED, field("ShftTilt", "95"), E,
      r"ElastoDyn\.dat:56: ShftTilt = 95 deg is impossible: expected -90 <= ShftTilt <= 90 deg"),
     ("PreCone 20 deg", ED, field("PreCone(1)", "20"), W,
