@@ -333,7 +333,7 @@ GEARBOX_RATIO = Bounds(
 def chord(blade_length: float) -> Bounds:
     """``BlChord`` against the blade length (m): impossible <= 0 or above the length."""
     return Bounds("m", 0.0, blade_length, lo_open=True,
-                  basis=f"AeroDyn requires > 0; no section is wider than the blade is long ({_g(blade_length)} m)")
+                  basis=f"AeroDyn requires > 0; no section is wider than the blade is long, {_g(blade_length)} m")
 
 
 def chord_solidity(n_blades: int, tip_radius: float) -> Bounds:
