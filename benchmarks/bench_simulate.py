@@ -100,7 +100,7 @@ def main():
     where = lambda s: s.wind.data  # noqa: E731
     for method in ("map", "vmap", "loop"):
         n = args.batch if method != "loop" else min(args.batch, 8)
-        t_m, _ = timed(lambda: sweep(tsys, y0t, where, fields.data[:n], args.batch_seconds, method=method).states.rotor_speed)
+        t_m, _ = timed(lambda: sweep(tsys, y0t, fields.data[:n], args.batch_seconds, where=where, method=method).states.rotor_speed)
         rows.append((f"{n} turbulent seeds x {args.batch_seconds:g} s ({method}, incl. compile)", t_m, t_m / n,
                      OPENFAST_S * args.batch_seconds / 150.0))
 
@@ -113,7 +113,7 @@ def main():
                             (sb.mass_density * scales[0], sb.flap_stiffness * scales[1], sb.edge_stiffness * scales[2]))
         t2 = eqx.tree_at(lambda t: t.structural_blade, turbine, blade)
         model = st.modal_reduction(st.build_rotor_model(t2, options=opts), 2, 1, rotor_speed=2.1, pitch=np.radians(15.0))
-        s2 = sy.make_system(t2, model, system.wind, system.pitch)
+        s2 = sy.RotorSystem(t2, model, system.wind, system.pitch, structural_model=system.structural_model)
         sim = sy.simulate(s2, tg, sy.initial_state(s2, jr.units.rpm_to_rad_s(19.0)), dt_save=0.5, check_result=False)
         return jnp.mean(sim.states.rotor_speed) + jnp.mean(sim.loads.tip_oop)
 

@@ -118,6 +118,13 @@ def increasing(owner: str, name: str, x) -> None:
         )
 
 
+def one_of(name: str, value, choices) -> None:
+    """``value`` is one of ``choices``; ``name`` is what the user wrote (``"Case.inflow_model"``,
+    ``"--model"``)."""
+    if value not in choices:
+        raise InputError(f"{name}: must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
+
+
 def same_shape(owner: str, **arrays) -> None:
     """All named arrays have the same shape."""
     shapes = {k: np.shape(v) for k, v in arrays.items()}

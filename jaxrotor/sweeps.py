@@ -1,8 +1,9 @@
 """Batched runs: one simulation per value of a parameter, in one call.
 
-``sweep(system, y0, where, values, t_final, method=...)`` sets ``where(system)`` (any array
-leaf of the system pytree: the wind speed, a shear exponent, a fault magnitude, ...) to each
-entry of ``values`` and integrates each case. Three strategies, same results:
+``sweep(system, y0, values, t_final, where=...)`` sets ``where(system)`` (any primary input
+of the system: the wind speed, a shear exponent, an aerodynamic property, ...) to each entry
+of ``values``; ``sweep(system, y0, values, t_final, build=...)`` builds each member's system
+from its value (a fault magnitude, a structural property). Three strategies, same results:
 
 * ``"map"`` (default): ``jax.lax.map`` over the cases inside one compiled function: one
   compile, cases run one after another. On CPU this is the fastest: each adaptive solve
@@ -31,10 +32,11 @@ METHODS = ("map", "vmap", "loop")
 def sweep(
     system: RotorSystem,
     y0: SystemState,
-    where,
     values,
     t_final: float,
     *,
+    where=None,
+    build=None,
     method: str = "map",
     dt_save: float = 0.05,
     solver=None,
@@ -43,43 +45,97 @@ def sweep(
     dt0: float = 1e-3,
     max_steps: int = 400_000,
 ) -> Simulation:
-    """Simulate ``system`` once per entry of ``values`` (leading axis), with
-    ``where(system)`` replaced by that entry.
+    """Simulate once per entry of ``values`` (leading axis): either ``where(system)``
+    replaced by the entry, or the system ``build(value)``.
 
-    ``where`` must point at a primary input (wind, pitch schedule, turbine aerodynamics):
-    the arrays that :func:`jaxrotor.system.make_system` derives from the structure are not
-    rebuilt here; for structural parameters build the systems with ``make_system``.
+    Args:
+        system: the system (with ``build``: the one whose solver and compiled shape the
+            members share; ``build(values[0])`` is a good choice).
+        y0: initial state of every member.
+        values: one entry per member (leading axis).
+        t_final: s.
+        where: a path into the system's primary inputs (``lambda s: s.wind.speed``,
+            ``lambda s: s.turbine.aero_blade.chord``, ``lambda s: s.structure.hub_inertia``):
+            whatever the right-hand side derives from them is derived per member
+            (:func:`jaxrotor.system.prepare`). The turbine's ``structural_blade`` is the
+            source the structure was *built* from, so a path into it is refused: use
+            ``build``.
+        build: ``value -> RotorSystem``, traced once (e.g. a fault magnitude through
+            :func:`jaxrotor.system.build_system`); every member must have the structure of
+            ``system``.
+        method: ``"map"``, ``"vmap"`` or ``"loop"`` (module docstring).
+        dt_save, solver, rtol, atol, dt0, max_steps: as :func:`jaxrotor.system.simulate`;
+            the tolerances are traced (a new tolerance does not recompile).
 
     Returns:
         a :class:`Simulation` whose arrays have a leading batch axis. The batch never
         raises for a bad member: each member's outcome is in ``status``
         (:class:`jaxrotor.system.RunStatus`), ``t_end`` and ``messages()``; the other
         members are unaffected.
+
+    Raises:
+        InputError: an unknown method, bad times, neither or both of ``where`` and
+            ``build``, or a ``where`` into ``turbine.structural_blade``.
     """
-    if method not in METHODS:
-        raise check.InputError(f"sweep.method: one of {METHODS}, got {method!r}")
+    check.one_of("sweep.method", method, METHODS)
+    if (where is None) == (build is None):
+        raise check.InputError("sweep: give exactly one of where= (a path into the system's inputs) and build= "
+                               "(value -> RotorSystem)")
+    if where is not None:
+        _check_where(system, where)
     values = jnp.asarray(values, float)
     ts = jnp.asarray(save_times(0.0, t_final, dt_save, dt0, max_steps, owner="sweep"))
     solver = default_solver(system) if solver is None else solver
     settings = SolveSettings(solver=solver, rtol=jnp.asarray(rtol, float), atol=jnp.asarray(atol, float),
                              dt0=jnp.asarray(dt0, float), max_steps=int(max_steps))
     t1 = jnp.asarray(t_final, float)
+    make = _Replace(where) if where is not None else _Build(build)
     if method == "loop":
-        sims = [_one_jit(system, y0, v, ts, t1, where, settings) for v in values]
+        sims = [_one_jit(system, y0, v, ts, t1, make, settings) for v in values]
         return jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *sims)
-    return (_map_jit if method == "map" else _vmap_jit)(system, y0, values, ts, t1, where, settings)
+    return (_map_jit if method == "map" else _vmap_jit)(system, y0, values, ts, t1, make, settings)
 
 
-def _one(system, y0, v, ts, t1, where, settings):
-    s = eqx.tree_at(where, system, v)
+def _check_where(system: RotorSystem, where) -> None:
+    """A ``where`` must not land in the turbine's structural blade (the structure is built
+    from it once; it would not follow)."""
+    try:
+        target = jax.tree_util.tree_leaves(where(system))
+    except Exception as err:  # noqa: BLE001 - a user function: report what it did
+        raise check.InputError(f"sweep.where: cannot be applied to the system ({type(err).__name__}: {err})") from None
+    blade = system.turbine.structural_blade
+    ids = {id(x) for x in jax.tree_util.tree_leaves(blade)} if blade is not None else set()
+    if any(id(x) in ids for x in target):
+        raise check.InputError("sweep.where: points into turbine.structural_blade, from which the structure was "
+                               "built once; a change there would not reach the structure: use build=lambda v: "
+                               "build_system(...) instead")
+
+
+class _Replace(eqx.Module):
+    where: object = eqx.field(static=True)
+
+    def __call__(self, system, v):
+        return eqx.tree_at(self.where, system, v)
+
+
+class _Build(eqx.Module):
+    build: object = eqx.field(static=True)
+
+    def __call__(self, system, v):
+        del system
+        return self.build(v)
+
+
+def _one(system, y0, v, ts, t1, make, settings):
+    s = make(system, v)
     run = _solve(s, y0, 0.0, t1, ts, settings)
     return Simulation(ts=ts, states=run.ys, loads=loads_at(s, ts, run.ys), stats=run.stats, result=run.result,
                       status=run.status, t_end=run.t_end, last_step=run.last_step)
 
 
-# module-level compiled functions: the same (where, settings' static part) reuses the compilation
+# module-level compiled functions: the same (where or build, settings' static part) reuses the compilation
 _one_jit = eqx.filter_jit(_one)
-_map_jit = eqx.filter_jit(lambda system, y0, values, ts, t1, where, settings: jax.lax.map(
-    lambda v: _one(system, y0, v, ts, t1, where, settings), values))
-_vmap_jit = eqx.filter_jit(lambda system, y0, values, ts, t1, where, settings: jax.vmap(
-    lambda v: _one(system, y0, v, ts, t1, where, settings))(values))
+_map_jit = eqx.filter_jit(lambda system, y0, values, ts, t1, make, settings: jax.lax.map(
+    lambda v: _one(system, y0, v, ts, t1, make, settings), values))
+_vmap_jit = eqx.filter_jit(lambda system, y0, values, ts, t1, make, settings: jax.vmap(
+    lambda v: _one(system, y0, v, ts, t1, make, settings))(values))

@@ -520,7 +520,6 @@ class GDWOptions(eqx.Module):
             ``max_mean_induction`` (near a = 1/2 the mass-flow parameter V -> 0: the
             state equation is singular, turbulent-wake state). ``"none"``: always GDW.
         min_wind_speed: m/s. max_mean_induction: dimensionless.
-        bem_options: corrections of the BEMT solve (swirl ``"bem"`` and the fallback).
         states: the :class:`StateSet`.
     """
 
@@ -528,7 +527,6 @@ class GDWOptions(eqx.Module):
     fallback: str = eqx.field(static=True, default="aerodyn")
     min_wind_speed: float = eqx.field(static=True, default=8.0)
     max_mean_induction: float = eqx.field(static=True, default=0.45)
-    bem_options: BEMOptions = eqx.field(static=True, default=BEMOptions())
     states: StateSet = eqx.field(static=True, default=THESIS_STATES)
 
     def __check_init__(self):
@@ -601,6 +599,7 @@ def gdw_section_loads(
     wind_normal=None,
     wind_inplane=0.0,
     options: GDWOptions = GDWOptions(),
+    bem_options: BEMOptions = BEMOptions(),
 ) -> GDWLoads:
     r"""Element loads with the GDW induced velocity and the state derivative (Fig. 2.5).
 
@@ -619,7 +618,8 @@ def gdw_section_loads(
             signature; may be None).
         wind_normal: rotor-averaged wind normal to the rotor, m/s; default: the mean of
             ``vx`` over all sections. wind_inplane: mu, m/s (skewed flow).
-        options: :class:`GDWOptions`.
+        options: :class:`GDWOptions`. bem_options: the corrections of the BEMT solves it
+            needs (the swirl ``"bem"`` and the fallback).
     """
     del rotor_speed
     opt = options
@@ -635,7 +635,7 @@ def gdw_section_loads(
 
     w = induced_velocity(states_vec, radius, azimuth, rr, opt.states)
     need_bem = opt.swirl == "bem" or opt.fallback == "aerodyn"
-    bem = solve_sections(turbine, vx, vy, pitch, options=opt.bem_options) if need_bem else None
+    bem = solve_sections(turbine, vx, vy, pitch, options=bem_options) if need_bem else None
     if opt.swirl == "bem":
         swirl = bem.tangential_induced_velocity
     elif opt.swirl == "momentum":
@@ -672,6 +672,7 @@ def initial_states(
     wind_normal=None,
     wind_inplane=0.0,
     options: GDWOptions = GDWOptions(),
+    bem_options: BEMOptions = BEMOptions(),
 ) -> Float[Array, " S"]:
     r"""Fig. 2.5's start: the states in equilibrium with the steady BEMT loads at these
     sections (the thesis runs BEMT first and hands its loads to GDW), m/s, (S,).
@@ -685,7 +686,7 @@ def initial_states(
     the blocks of L at the current X, and the cosine/sine blocks taken equal, exact for
     axial flow where L^c = L^s on m > 0).
     """
-    sec = solve_sections(turbine, vx, vy, pitch, options=options.bem_options)
+    sec = solve_sections(turbine, vx, vy, pitch, options=bem_options)
     radius = section_radius(turbine)
     st = options.states
     g = load_forcing(sec.normal_load, radius, element_widths(turbine, radius), azimuth,

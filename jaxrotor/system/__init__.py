@@ -1,7 +1,8 @@
 """The coupled rotor-blade system: state, right-hand side, time integration, outputs."""
 
-from .rotor_system import CouplingOptions, Loads, RotorSystem, evaluate, make_system, section_shapes, vector_field
-from .integrate import (DT_MIN, RunStatus, Simulation, SolveSettings, default_solver, explain_failure, initial_state,
+from .rotor_system import (CouplingOptions, Loads, PreparedSystem, RotorSystem, evaluate, prepare, section_shapes,
+                           vector_field)
+from .integrate import (DT_MIN, STIFF_FREQUENCY_HZ, RunStatus, highest_frequency_hz, Simulation, SolveSettings, default_solver, explain_failure, initial_state,
                         loads_at, simulate)
 from ..errors import SimulationError
 from .state import SystemState
@@ -12,7 +13,7 @@ from .outputs import VALIDITY_LIMITS, energy_balance, read_netcdf, summary, to_d
 __all__ = [
     "STRUCTURAL_MODELS", "VALIDITY_LIMITS", "validity", "build_system", "energy_balance", "read_netcdf", "summary", "to_dataset", "write_netcdf",
     "CouplingOptions", "Loads", "RotorSystem", "Simulation", "SimulationError", "StructuralJacobian", "SystemState",
-    "DT_MIN", "RunStatus", "SolveSettings", "explain_failure",
-    "default_solver", "evaluate", "initial_state", "loads_at", "make_system", "section_shapes",
+    "DT_MIN", "STIFF_FREQUENCY_HZ", "highest_frequency_hz", "RunStatus", "SolveSettings", "explain_failure",
+    "default_solver", "evaluate", "initial_state", "loads_at", "PreparedSystem", "prepare", "section_shapes",
     "simulate", "vector_field",
 ]

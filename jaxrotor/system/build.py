@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import jax.numpy as jnp
+import numpy as np
 
 from .. import _validate as check
-from ..aero.bem import BEMOptions, InflowAngleBracket
-from ..aero.gdw import GDWOptions
+from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
 from ..control.pitch import PitchSchedule
 from ..structure.assembly import StructureOptions, build_rotor_model
 from ..structure.reduced import assumed_mode_model, modal_reduction
 from ..turbine.model import Turbine
 from ..wind.fields import AbstractWindField, SteadyWind
-from .rotor_system import CouplingOptions, RotorSystem, make_system
+from .rotor_system import CouplingOptions, RotorSystem
 
 STRUCTURAL_MODELS = ("reduced", "fem", "elastodyn")
 
@@ -32,7 +32,8 @@ def build_system(
     faults=(),
     basis_rotor_speed: float | None = None,
     inflow_model: str = "bemt",
-    gdw_options=None,
+    gdw_options: GDWOptions = GDWOptions(),
+    bem_solver: AbstractInductionSolver = InflowAngleBracket(),
 ) -> RotorSystem:
     """Build the coupled rotor-blade system.
 
@@ -58,10 +59,19 @@ def build_system(
             computed; default the rated rotor speed. The rotor-speed dependence itself is
             kept exactly in the reduced operators.
         inflow_model: ``"bemt"`` (default) or ``"gdw"`` (generalized dynamic wake, thesis
-            ch. 2.2). gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions` (default options).
+            ch. 2.2). gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions`.
+        bem_solver: the induction solver (:class:`jaxrotor.InflowAngleBracket`, default, or
+            :class:`jaxrotor.FixedPointInduction`).
+
+    Returns:
+        a :class:`RotorSystem` (primary inputs only: the derived arrays are computed when it
+        is integrated, :func:`jaxrotor.system.prepare`).
+
+    Raises:
+        InputError: an unknown model, a bad mode count, a turbine without structural blade,
+            drivetrain or (with the generator on) controller, a non-finite structural model.
     """
-    if structural_model not in STRUCTURAL_MODELS:
-        raise check.InputError(f"build_system.structural_model: must be one of {STRUCTURAL_MODELS}, got {structural_model!r}")
+    check.one_of("build_system.structural_model", structural_model, STRUCTURAL_MODELS)
     if not isinstance(wind, AbstractWindField):
         wind = SteadyWind(wind)
     if not isinstance(pitch, PitchSchedule):
@@ -86,8 +96,12 @@ def build_system(
             )
         model = modal_reduction(model, n_flap=n_flap, n_edge=n_edge, rotor_speed=jnp.asarray(basis_rotor_speed),
                                 pitch=pitch(0.0))
-    return make_system(
-        turbine, model, wind, pitch, coupling=coupling, bem_options=bem_options,
-        bem_solver=InflowAngleBracket(), structural_model=structural_model, inflow_model=inflow_model,
-        gdw_options=GDWOptions() if gdw_options is None else gdw_options,
-    )
+    bad = check.first_non_finite(model)
+    if bad is not None:
+        sb = turbine.structural_blade
+        largest = ", ".join(f"{n} up to {float(np.max(np.abs(np.asarray(getattr(sb, n))))):.3g}"
+                            for n in ("mass_density", "flap_stiffness", "edge_stiffness"))
+        raise check.InputError(f"build_system: the structural model is not finite ({bad[0]} = {bad[1]!r}): the "
+                               f"blade data overflow in float64 ({largest})")
+    return RotorSystem(turbine, model, wind, pitch, coupling=coupling, bem_options=bem_options, bem_solver=bem_solver,
+                       inflow_model=inflow_model, gdw_options=gdw_options, structural_model=structural_model)

@@ -45,7 +45,8 @@ from jaxtyping import Array, Float, Int
 from .. import _validate as check
 from ..errors import SimulationError
 from ..numerics.rosenbrock import RosenbrockW
-from .rotor_system import Loads, RotorSystem, evaluate, load_field, section_wind, structural_field, vector_field
+from .rotor_system import (Loads, PreparedSystem, RotorSystem, evaluate, load_field, prepare, section_wind,
+                           structural_field, vector_field)
 from .state import SystemState
 from .structural_jacobian import StructuralJacobian
 
@@ -172,12 +173,33 @@ class SolveSettings(eqx.Module):
     adjoint: diffrax.AbstractAdjoint = diffrax.RecursiveCheckpointAdjoint()
 
 
+#: A blade mode above this frequency makes the system stiff for an explicit solver: its
+#: stability limit (|lambda h| < ~3.5 for Tsit5, h < 3.5 / (2 pi f) = 11 ms at 50 Hz) then
+#: falls below the ~10-20 ms steps that accuracy asks for. The default reduced model's
+#: highest mode is ~4 Hz (4 flap + 4 edge: 26 Hz), the full FEM's element modes 2-3 kHz.
+STIFF_FREQUENCY_HZ = 50.0
+
+
+def highest_frequency_hz(system: RotorSystem) -> float | None:
+    """The highest natural frequency (Hz) of the blades' generalized coordinates at rest
+    (``max sqrt(eig(M^-1 K)) / 2 pi`` over the blades), or None when the structure is not
+    concrete (traced)."""
+    blades = system.structure.blades
+    if not check.is_concrete((blades.mass, blades.stiffness)):
+        return None
+    lam = [np.max(np.real(np.linalg.eigvals(np.linalg.solve(m, k))))
+           for m, k in zip(np.asarray(blades.mass), np.asarray(blades.stiffness))]
+    return float(np.sqrt(max(max(lam), 0.0)) / (2 * np.pi))
+
+
 def default_solver(system: RotorSystem):
-    """Tsit5 for the reduced model; for the full FEM the Rosenbrock-W method ROS34PW2 with
-    the structural Jacobian (module docstring)."""
-    if system.structural_model == "fem":
-        return RosenbrockW(jacobian=StructuralJacobian())
-    return diffrax.Tsit5()
+    """The solver for the structure's stiffness: ``diffrax.Tsit5`` when every blade mode is
+    below :data:`STIFF_FREQUENCY_HZ` (modal models), else the Rosenbrock-W method ROS34PW2
+    with the structural Jacobian (the full FEM, or any model with stiff modes; module
+    docstring). A traced structure counts as stiff above 12 coordinates per blade."""
+    f = highest_frequency_hz(system)
+    stiff = system.n_dof > 12 if f is None else f > STIFF_FREQUENCY_HZ
+    return RosenbrockW(jacobian=StructuralJacobian()) if stiff else diffrax.Tsit5()
 
 
 def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
@@ -199,13 +221,14 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
         vy = jnp.asarray(rotor_speed, float) * jnp.broadcast_to(system.radius, u.shape)
         inflow = jax.jit(initial_states, static_argnames="options")(
             system.turbine, u, vy, system.pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
-            wind_normal=jnp.mean(u), options=system.gdw_options)
+            wind_normal=jnp.mean(u), options=system.gdw_options, bem_options=system.bem_options)
     return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow)
 
 
-def loads_at(system: RotorSystem, ts, states: SystemState) -> Loads:
+def loads_at(system: RotorSystem | PreparedSystem, ts, states: SystemState) -> Loads:
     """The :class:`Loads` at every saved time (one vmapped evaluation)."""
-    return jax.vmap(lambda t, y: evaluate(system, t, y)[1])(ts, states)
+    prepared = prepare(system)
+    return jax.vmap(lambda t, y: evaluate(prepared, t, y)[1])(ts, states)
 
 
 IMEX_SOLVERS = (diffrax.KenCarp3, diffrax.KenCarp4, diffrax.KenCarp5)
@@ -230,7 +253,9 @@ class _Run(eqx.Module):
 
 
 def _solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSettings) -> _Run:
-    """One diffrax solve from ``t0`` to ``t1`` saving at ``ts``, with the status of the end."""
+    """One diffrax solve from ``t0`` to ``t1`` saving at ``ts``, with the status of the end.
+    The system is prepared here, inside the traced computation (:func:`prepare`)."""
+    prepared = prepare(system)
     if isinstance(settings.solver, IMEX_SOLVERS):
         # explicit: the loads (BEM); implicit: the stiff structure (its Jacobian is cheap)
         term = diffrax.MultiTerm(diffrax.ODETerm(load_field), diffrax.ODETerm(structural_field))
@@ -248,7 +273,7 @@ def _solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSett
         t1,
         settings.dt0,
         y0,
-        args=system,
+        args=prepared,
         saveat=diffrax.SaveAt(subs=(diffrax.SubSaveAt(ts=ts), diffrax.SubSaveAt(t1=True)),
                               controller_state=not settings.fixed_step),
         stepsize_controller=controller,
@@ -268,7 +293,7 @@ def _solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSett
     t_end = jnp.where(sol.result == diffrax.RESULTS.successful, t1, t_end)
     # the failing steps evaluated the field within the step last tried: look there too
     probe = jnp.stack([t_end, 0.5 * (tried[0] + tried[1]), tried[1]])
-    derivative_finite = _all_finite(jax.vmap(lambda tt: vector_field(tt, y_end, system))(probe))
+    derivative_finite = _all_finite(jax.vmap(lambda tt: vector_field(tt, y_end, prepared))(probe))
     R = diffrax.RESULTS
     status = jnp.select(
         [sol.result == R.successful, sol.result == R.event_occurred,

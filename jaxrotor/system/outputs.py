@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import ValidityWarning
 from ..structure.assembly import energies
 from .integrate import Simulation
-from .rotor_system import RotorSystem
+from .rotor_system import RotorSystem, prepare
 
 _RPM = 30.0 / np.pi
 
@@ -50,7 +50,8 @@ def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray
     and the residual measures that modelling inconsistency as well as integration error.
     """
     st = sim.states
-    e = jax.vmap(lambda q, qd, az, w, th: energies(system.structure, q, qd, az, w, th)["total"])(
+    structure = prepare(system).structure  # with the drivetrain inertia
+    e = jax.vmap(lambda q, qd, az, w, th: energies(structure, q, qd, az, w, th)["total"])(
         st.q, st.qdot, st.azimuth, st.rotor_speed, sim.loads.pitch
     )
     e = np.asarray(e)

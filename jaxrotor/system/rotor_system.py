@@ -26,23 +26,22 @@ The blade deflection does not move the sections in the wind field (small deflect
 
 from __future__ import annotations
 
-import dataclasses
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import _validate as check
-from ..aero.bem import BEMOptions, InflowAngleBracket, load_radii, loads_at_load_radii, section_radius, solve_sections
-from ..aero.gdw import GDWOptions, gdw_section_loads
-from ..control.pitch import PitchSchedule
-from ..control.torque import generator_torque
-from ..structure import assembly as asm
-from ..structure.assembly import RotorModel
-from ..turbine.model import Turbine
-from ..wind.fields import AbstractWindField
+from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket, gdw_section_loads, load_radii,
+                    loads_at_load_radii, section_radius, solve_sections)
+from ..control import PitchSchedule, generator_torque
+from ..structure import (RotorModel, accelerations, blade_azimuths, element_shape_at, project_distributed_loads,
+                         tip_deflection)
+from ..turbine import Turbine
+from ..wind import AbstractWindField
 from .state import SystemState
+
+INFLOW_MODELS = ("bemt", "gdw")
 
 
 class CouplingOptions(eqx.Module):
@@ -62,55 +61,64 @@ class CouplingOptions(eqx.Module):
 
 
 class RotorSystem(eqx.Module):
-    """Everything the right-hand side needs; a pytree (differentiable in every array).
+    """The coupled rotor-blade system, as its primary inputs only; a pytree (differentiable
+    in every array, ``vmap``-able over any of them).
 
-    ``radius``, ``shape_*``, ``load_*`` and ``mass_inverse`` are derived from ``turbine`` and
-    ``structure`` by :func:`make_system`: after changing the structure (a fault, a
-    stiffness scaling), build the system again with :func:`make_system` (it is cheap and
-    differentiable) rather than editing ``structure`` in place.
+    Nothing here is derived from anything else: the arrays the right-hand side needs that
+    follow from these inputs (section radii, shape and load-projection matrices, the mass
+    inverses, the drivetrain inertia on the rotor) are computed by :func:`prepare`, once per
+    solve, inside the traced computation. So a changed input (a sweep's ``where``, a
+    gradient, a ``tree_at``) can never leave a derived array stale, and the generator
+    inertia is counted exactly once.
 
     Attributes:
-        turbine: aerodynamic data, drivetrain and controller.
-        structure: the structural model (full FEM or reduced), with the generator inertia
-            included in ``structure.hub_inertia``.
+        turbine: aerodynamic data, drivetrain and controller (the drivetrain's generator
+            inertia enters the rotor inertia as ``N^2 J_gen``, in :func:`prepare`).
+        structure: the structural model (full FEM or reduced); its ``hub_inertia`` is the
+            hub's alone.
         wind: the wind field.
         pitch: the collective pitch schedule.
-        radius: BEM section radii, m, (P,).
-        shape_flap, shape_edge: flap / edge displacement at each section per unit of the
-            blade coordinates, (B, P, k).
-        load_flap, load_edge, load_torque: the load projection of thesis Eq. 3.31 as
-            matrices (it is linear in the loads): generalized forces
-            ``F = load_flap (c p_x + s p_y) + load_edge (-s p_x + c p_y)`` (``c, s`` of the
-            pitch) and blade torque ``load_torque p_y``, for loads given at the P2 radii of
-            :func:`jaxrotor.aero.bem.load_radii` (``[r_hub, radius, r_tip]`` with zero load at
-            both ends, or the AeroDyn nodes alone), (B, k, P2) and (B, P2).
-        mass_inverse: inverse of each blade's (constant) mass matrix, (B, k, k).
-        coupling: :class:`CouplingOptions`. bem_options, bem_solver: the steady BEMT.
+        coupling: :class:`CouplingOptions`.
+        bem_options: the steady BEMT corrections (also those of the GDW's BEMT parts).
+        bem_solver: the induction solver.
         inflow_model: ``"bemt"`` (steady BEMT at every evaluation) or ``"gdw"`` (Peters-He
             generalized dynamic wake, thesis ch. 2.2: the state carries the wake states,
-            :mod:`jaxrotor.aero.gdw`). gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions`
-            (its ``bem_options`` are set to ``bem_options`` by :func:`make_system`).
-        structural_model: ``"reduced"``, ``"fem"`` or ``"elastodyn"`` (label; picks the
-            default ODE solver).
+            :mod:`jaxrotor.aero.gdw`).
+        gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions`.
+        structural_model: a label of how ``structure`` was built (``"reduced"``, ``"fem"``,
+            ``"elastodyn"``, ``"custom"``), for the outputs only: the default ODE solver
+            follows the structure's stiffness (:func:`jaxrotor.system.default_solver`).
+
+    Raises:
+        InputError: (at construction) no drivetrain, no controller with the generator on,
+            an unknown inflow model, the GDW with AeroDyn's end nodes, or a structure with
+            another number of blades than the turbine.
     """
 
     turbine: Turbine
     structure: RotorModel
     wind: AbstractWindField
     pitch: PitchSchedule
-    radius: Float[Array, " P"]
-    shape_flap: Float[Array, "B P k"]
-    shape_edge: Float[Array, "B P k"]
-    load_flap: Float[Array, "B k P2"]
-    load_edge: Float[Array, "B k P2"]
-    load_torque: Float[Array, "B P2"]
-    mass_inverse: Float[Array, "B k k"]
     coupling: CouplingOptions = eqx.field(static=True, default=CouplingOptions())
     bem_options: BEMOptions = eqx.field(static=True, default=BEMOptions())
-    bem_solver: InflowAngleBracket = eqx.field(static=True, default=InflowAngleBracket())
-    structural_model: str = eqx.field(static=True, default="reduced")
+    bem_solver: AbstractInductionSolver = eqx.field(static=True, default=InflowAngleBracket())
     inflow_model: str = eqx.field(static=True, default="bemt")
     gdw_options: GDWOptions = eqx.field(static=True, default=GDWOptions())
+    structural_model: str = eqx.field(static=True, default="custom")
+
+    def __check_init__(self):
+        check.one_of("RotorSystem.inflow_model", self.inflow_model, INFLOW_MODELS)
+        name = self.turbine.name
+        if self.turbine.drivetrain is None:
+            raise check.InputError(f"Turbine({name!r}).drivetrain: required for a simulation, got None")
+        if self.coupling.generator and self.turbine.controller is None:
+            raise check.InputError(f"Turbine({name!r}).controller: required with the generator on, got None")
+        if self.inflow_model == "gdw" and self.bem_options.end_nodes != "ccblade":
+            raise check.InputError("RotorSystem.bem_options.end_nodes: the GDW inflow supports 'ccblade' only, got "
+                                   f"{self.bem_options.end_nodes!r}")
+        if self.structure.n_blades != self.turbine.rotor.n_blades:
+            raise check.InputError(f"RotorSystem.structure: {self.structure.n_blades} blades for a turbine with "
+                                   f"{self.turbine.rotor.n_blades}")
 
     @property
     def n_blades(self) -> int:
@@ -122,68 +130,94 @@ class RotorSystem(eqx.Module):
         """Generalized coordinates per blade k."""
         return self.structure.n_dof
 
+    @property
+    def radius(self) -> Float[Array, " P"]:
+        """BEM section radii, m, (P,) (:func:`jaxrotor.aero.section_radius`)."""
+        return section_radius(self.turbine, self.bem_options)
+
+
+class PreparedSystem(eqx.Module):
+    """A :class:`RotorSystem` with the arrays its right-hand side derives from it
+    (:func:`prepare`); what the vector field, the step controller's Jacobian
+    (:class:`jaxrotor.system.StructuralJacobian`) and the outputs receive.
+
+    Attributes:
+        system: the primary inputs.
+        structure: ``system.structure`` with the drivetrain-equivalent inertia
+            ``N^2 J_gen`` added to the hub's (rigid drivetrain, as in the thesis).
+        radius: BEM section radii, m, (P,).
+        shape_flap, shape_edge: flap / edge displacement at each section per unit of the
+            blade coordinates, (B, P, k).
+        load_flap, load_edge, load_torque: the load projection of thesis Eq. 3.31 as
+            matrices (it is linear in the loads): generalized forces
+            ``F = load_flap (c p_x + s p_y) + load_edge (-s p_x + c p_y)`` (``c, s`` of the
+            pitch) and blade torque ``load_torque p_y``, for loads given at the P2 radii of
+            :func:`jaxrotor.aero.bem.load_radii`, (B, k, P2) and (B, P2).
+        mass_inverse: inverse of each blade's (constant) mass matrix, (B, k, k).
+    """
+
+    system: RotorSystem
+    structure: RotorModel
+    radius: Float[Array, " P"]
+    shape_flap: Float[Array, "B P k"]
+    shape_edge: Float[Array, "B P k"]
+    load_flap: Float[Array, "B k P2"]
+    load_edge: Float[Array, "B k P2"]
+    load_torque: Float[Array, "B P2"]
+    mass_inverse: Float[Array, "B k k"]
+
+    # the primary inputs, read through
+    turbine = property(lambda self: self.system.turbine)
+    wind = property(lambda self: self.system.wind)
+    pitch = property(lambda self: self.system.pitch)
+    coupling = property(lambda self: self.system.coupling)
+    bem_options = property(lambda self: self.system.bem_options)
+    bem_solver = property(lambda self: self.system.bem_solver)
+    inflow_model = property(lambda self: self.system.inflow_model)
+    gdw_options = property(lambda self: self.system.gdw_options)
+    n_blades = property(lambda self: self.system.n_blades)
+    n_dof = property(lambda self: self.system.n_dof)
+
+
+def prepare(system: RotorSystem | PreparedSystem) -> PreparedSystem:
+    """The arrays the right-hand side derives from the primary inputs (a
+    :class:`PreparedSystem`; a prepared system is returned as it is). Pure and cheap:
+    :func:`jaxrotor.system.simulate` calls it once per solve, inside the traced
+    computation, so gradients flow through it."""
+    if isinstance(system, PreparedSystem):
+        return system
+    dt = system.turbine.drivetrain
+    structure = eqx.tree_at(lambda s: s.hub_inertia, system.structure,
+                            system.structure.hub_inertia + dt.gearbox_ratio**2 * dt.generator_inertia)
+    radius = section_radius(system.turbine, system.bem_options)
+    flap, edge = section_shapes(structure, radius)
+    lf, le, lt = load_matrices(structure, load_radii(system.turbine, system.bem_options))
+    return PreparedSystem(system=system, structure=structure, radius=radius, shape_flap=flap, shape_edge=edge,
+                          load_flap=lf, load_edge=le, load_torque=lt,
+                          mass_inverse=jnp.linalg.inv(structure.blades.mass))
+
 
 def section_shapes(structure: RotorModel, radius: Float[Array, " P"]):
     """Flap and edge displacement at radii ``radius`` (m from the apex) per unit of each
     blade's coordinates: two arrays (B, P, k)."""
 
     def one(props, ops):
-        rows = asm.element_shape_at(props, radius - props.hub_radius)  # (P, 2m)
+        rows = element_shape_at(props, radius - props.hub_radius)  # (P, 2m)
         n = rows.shape[1]
         return rows @ ops.basis[:n], rows @ ops.basis[n:]
 
     return jax.vmap(one)(structure.elements, structure.blades)
 
 
-def make_system(
-    turbine: Turbine,
-    structure: RotorModel,
-    wind: AbstractWindField,
-    pitch: PitchSchedule,
-    *,
-    coupling: CouplingOptions = CouplingOptions(),
-    bem_options: BEMOptions = BEMOptions(),
-    bem_solver: InflowAngleBracket = InflowAngleBracket(),
-    structural_model: str = "reduced",
-    inflow_model: str = "bemt",
-    gdw_options: GDWOptions = GDWOptions(),
-) -> RotorSystem:
-    """Assemble a :class:`RotorSystem`; the generator inertia (``N^2 J_gen``) is added to
-    the structure's hub inertia here."""
-    if inflow_model not in ("bemt", "gdw"):
-        raise check.InputError(f"make_system.inflow_model: must be 'bemt' or 'gdw', got {inflow_model!r}")
-    gdw_options = dataclasses.replace(gdw_options, bem_options=bem_options)
-    if turbine.drivetrain is None:
-        raise check.InputError(f"Turbine({turbine.name!r}).drivetrain: required for a simulation, got None")
-    if coupling.generator and turbine.controller is None:
-        raise check.InputError(
-            f"Turbine({turbine.name!r}).controller: required with the generator on, got None"
-        )
-    dt = turbine.drivetrain
-    structure = eqx.tree_at(
-        lambda s: s.hub_inertia, structure, structure.hub_inertia + dt.gearbox_ratio**2 * dt.generator_inertia
-    )
-    if inflow_model == "gdw" and bem_options.end_nodes != "ccblade":
-        raise check.InputError(
-            f"make_system.bem_options.end_nodes: the GDW inflow supports 'ccblade' only, got {bem_options.end_nodes!r}"
-        )
-    radius = section_radius(turbine, bem_options)
-    flap, edge = section_shapes(structure, radius)
-    lf, le, lt = load_matrices(structure, load_radii(turbine, bem_options))
-    mass_inverse = jnp.linalg.inv(structure.blades.mass)
-    return RotorSystem(turbine, structure, wind, pitch, radius, flap, edge, lf, le, lt, mass_inverse, coupling,
-                       bem_options, bem_solver, structural_model, inflow_model, gdw_options)
-
-
 def load_matrices(structure: RotorModel, radii: Float[Array, " P"]):
     """:func:`jaxrotor.structure.project_distributed_loads` at zero pitch as matrices (it is
     linear in the loads): ``(load_flap (B, k, P), load_edge (B, k, P), load_torque (B, P))``
-    with ``F = load_flap p_x + load_edge p_y`` at zero pitch (see :class:`RotorSystem`)."""
+    with ``F = load_flap p_x + load_edge p_y`` at zero pitch (see :class:`PreparedSystem`)."""
     nb, p = structure.n_blades, radii.shape[0]
     zero = jnp.zeros((nb, p))
 
     def project(px, py):
-        return asm.project_distributed_loads(structure, radii, px, py, 0.0)
+        return project_distributed_loads(structure, radii, px, py, 0.0)
 
     (fx, fy), (tx, ty) = jax.jacfwd(project, argnums=(0, 1))(zero, zero)
     # fx: (B, k, B, P) -> per-blade diagonal blocks
@@ -227,29 +261,42 @@ class Loads(eqx.Module):
     tip_ip: Float[Array, " B"]
 
 
-def section_wind(system: RotorSystem, t, azimuth):
+def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
     """Blade azimuths ``psi_j`` (B,) and the free wind at every section's rotating
     position (B, P), m/s: ``y = -r sin(psi_j)``, ``z = z_hub + r cos(psi_j)`` (module
     docstring). A non-finite wind is not raised here (it would end a whole batch): it makes
     the derivative non-finite, which ends that run with its cause
     (:func:`jaxrotor.system.integrate.explain_failure`)."""
     r = system.radius
-    psi = asm.blade_azimuths(azimuth, system.n_blades)
+    psi = blade_azimuths(azimuth, system.n_blades)
     y = -r[None, :] * jnp.sin(psi)[:, None]
     z = system.turbine.rotor.hub_height + r[None, :] * jnp.cos(psi)[:, None]
     return psi, system.wind.velocity(t, y, z)
 
 
-def _damping_power(system: RotorSystem, qdot):
+def _damping_power(system: PreparedSystem, qdot):
     """Power dissipated by the Rayleigh damping, ``sum_j qdot_j^T C qdot_j``, W."""
     if not system.structure.options.damping:
         return jnp.zeros(())
     return jnp.einsum("bk,bkl,bl->", qdot, system.structure.blades.damping, qdot)
 
 
-def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tuple[SystemState, Loads]:
-    """Time derivative of the state and the loads at ``(t, state)``."""
-    s = system
+def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
+             state: SystemState) -> tuple[SystemState, Loads]:
+    """Time derivative of the state and the loads at ``(t, state)``: the steps 1-5 of the
+    module docstring (thesis Eqs. 2.26, 2.33-2.34, 3.31, 3.35).
+
+    Args:
+        system: the system (prepared once here if it is a :class:`RotorSystem`: prepare it
+            yourself to evaluate it many times).
+        t: time, s. state: the :class:`SystemState` at ``t``.
+
+    Returns:
+        ``(derivative, loads)``: d(state)/dt as a :class:`SystemState` (rad/s, rad/s^2, the
+        blade coordinates' rates and accelerations, W for the two energy integrals, m/s^2
+        for the wake states) and the :class:`Loads` at ``t``.
+    """
+    s = prepare(system)
     nb, p = s.n_blades, s.radius.shape[0]
     turbine = s.turbine
     r = s.radius
@@ -272,7 +319,7 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
     inflow_rate = None if state.inflow is None else jnp.zeros_like(state.inflow)
     if s.coupling.aerodynamics and s.inflow_model == "gdw":
         out = gdw_section_loads(turbine, state.inflow, vx, vy, theta, psi, omega, wind_normal=jnp.mean(u),
-                                options=s.gdw_options)
+                                options=s.gdw_options, bem_options=s.bem_options)
         sec, inflow_rate = out.sections, out.derivative
     elif s.coupling.aerodynamics:
         sec = solve_sections(turbine, vx, vy, theta, options=s.bem_options, solver=s.bem_solver)
@@ -300,7 +347,7 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
     torque_lss = n_gear * t_gen
 
     # 5. equations of motion
-    acc_r, qdd = asm.accelerations(
+    acc_r, qdd = accelerations(
         s.structure, state.q, state.qdot, state.azimuth, omega, theta,
         blade_forces=forces, rotor_torque=jnp.sum(blade_torque) - torque_lss, mass_inverse=s.mass_inverse,
     )
@@ -316,7 +363,7 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
         dissipation=damp,
         inflow=inflow_rate,
     )
-    oop, ip = asm.tip_deflection(s.structure, state.q, theta)
+    oop, ip = tip_deflection(s.structure, state.q, theta)
     loads = Loads(
         pitch=theta, wind=u, inflow_angle=phi, angle_of_attack=alpha, axial_induction=a_ax,
         tangential_induction=a_tan, normal_load=pn, tangential_load=pt, blade_torque=blade_torque,
@@ -326,25 +373,25 @@ def evaluate(system: RotorSystem, t: Float[Array, ""], state: SystemState) -> tu
     return deriv, loads
 
 
-def vector_field(t, state: SystemState, system: RotorSystem) -> SystemState:
-    """diffrax vector field: ``d state / dt``."""
+def vector_field(t, state: SystemState, system: PreparedSystem) -> SystemState:
+    """diffrax vector field: ``d state / dt`` (``args`` is the :class:`PreparedSystem`)."""
     return evaluate(system, t, state)[0]
 
 
-def structural_field(t, state: SystemState, system: RotorSystem) -> SystemState:
+def structural_field(t, state: SystemState, system: PreparedSystem) -> SystemState:
     """The structural part of the vector field: the rotor/blade equations with no
     aerodynamic or generator load (inertia, stiffness, damping, gravity, coupling). Cheap
     and stiff (the FEM's element modes): the implicit part of an IMEX split."""
-    s = system
+    s = prepare(system)
     theta = s.pitch(t)
-    acc_r, qdd = asm.accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta,
-                                   mass_inverse=s.mass_inverse)
+    acc_r, qdd = accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta,
+                               mass_inverse=s.mass_inverse)
     return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,
                        work=jnp.zeros(()), dissipation=_damping_power(s, state.qdot),
                        inflow=None if state.inflow is None else jnp.zeros_like(state.inflow))
 
 
-def load_field(t, state: SystemState, system: RotorSystem) -> SystemState:
+def load_field(t, state: SystemState, system: PreparedSystem) -> SystemState:
     """The load part of the vector field, ``vector_field - structural_field``: the
     accelerations caused by the aerodynamic and generator loads (affine in the loads, so
     the split is exact) and the rate of their work. Expensive (the BEM) and non-stiff: the

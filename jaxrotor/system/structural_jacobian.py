@@ -28,7 +28,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from ..numerics.rosenbrock import AbstractWJacobian, AbstractWOperator
-from ..structure import assembly as asm
+from ..structure import blade_azimuths, effective_stiffness
 from .state import SystemState
 
 
@@ -57,7 +57,7 @@ class _StructuralW(AbstractWOperator):
 
 class StructuralJacobian(AbstractWJacobian):
     """``J`` = the blades' linear structural equations (module docstring); for a
-    :class:`jaxrotor.system.RotorSystem` passed as the ``diffrax`` ``args``."""
+    :class:`jaxrotor.system.PreparedSystem` passed as the ``diffrax`` ``args``."""
 
     def linearise(self, vector_field, t, y: SystemState, args, gamma_h) -> _StructuralW:
         del vector_field
@@ -65,9 +65,9 @@ class StructuralJacobian(AbstractWJacobian):
         model = system.structure
         opts = model.options
         nb = model.n_blades
-        psi = asm.blade_azimuths(y.azimuth, nb)
+        psi = blade_azimuths(y.azimuth, nb)
         theta = jnp.broadcast_to(jnp.asarray(system.pitch(t), float), (nb,))
-        stiffness = jax.vmap(lambda o, p, th: asm.effective_stiffness(o, opts, y.rotor_speed, th, p, model.gravity))(
+        stiffness = jax.vmap(lambda o, p, th: effective_stiffness(o, opts, y.rotor_speed, th, p, model.gravity))(
             model.blades, psi, theta)
         mass = model.blades.mass
         damping = model.blades.damping if opts.damping else jnp.zeros_like(mass)

@@ -201,7 +201,7 @@ def test_gradient_of_mean_rotor_speed(windpact):
         fem = st.build_rotor_model(windpact, options=base_sys.structure.options,
                                    faults=(st.IceAccretion(2, (5,), mass_factor=ice),))
         red = st.modal_reduction(fem, 2, 1, rotor_speed=1.9, pitch=PITCH)
-        system = sy.make_system(windpact, red, base_sys.wind, jr.control.PitchSchedule([0.0], jnp.reshape(pitch, (1,))))
+        system = sy.RotorSystem(windpact, red, base_sys.wind, jr.control.PitchSchedule([0.0], jnp.reshape(pitch, (1,))))
         sim = sy.simulate(system, 20.0, y0, dt_save=0.5, fixed_step=0.02, max_steps=2000, check_result=False)
         return jnp.mean(sim.states.rotor_speed)
 
@@ -262,8 +262,8 @@ def test_sweep_over_wind_speeds(windpact):
     y0 = sy.initial_state(system, jr.units.rpm_to_rad_s(16.0))
     where = lambda s: s.wind.speed  # noqa: E731
     speeds = np.array([11.0, 13.0, np.nan])
-    batch = sweep(system, y0, where, speeds, 2.1, dt_save=0.4, method="map")
-    loop = sweep(system, y0, where, speeds, 2.1, dt_save=0.4, method="loop")
+    batch = sweep(system, y0, speeds, 2.1, where=where, dt_save=0.4, method="map")
+    loop = sweep(system, y0, speeds, 2.1, where=where, dt_save=0.4, method="loop")
     np.testing.assert_allclose(batch.ts, [[0.0, 0.4, 0.8, 1.2, 1.6, 2.0]] * 3)
     ok = [sy.RunStatus.successful] * 2 + [sy.RunStatus.non_finite_derivative]
     np.testing.assert_array_equal(np.asarray(batch.status), ok)
