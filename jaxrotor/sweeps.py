@@ -20,9 +20,11 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from . import _validate as check
-from .system.integrate import Simulation, SolveSettings, _solve, default_solver, loads_at, save_times
+from .system.integrate import (RunStatus, Simulation, SolveSettings, _solve, default_solver, loads_at, refine_status,
+                               save_times)
 from .system.rotor_system import RotorSystem
 from .system.state import SystemState
 
@@ -92,8 +94,15 @@ def sweep(
     make = _Replace(where) if where is not None else _Build(build)
     if method == "loop":
         sims = [_one_jit(system, y0, v, ts, t1, make, settings) for v in values]
-        return jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *sims)
-    return (_map_jit if method == "map" else _vmap_jit)(system, y0, values, ts, t1, make, settings)
+        batch = jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *sims)
+    else:
+        batch = (_map_jit if method == "map" else _vmap_jit)(system, y0, values, ts, t1, make, settings)
+    status = batch.status
+    for i in map(int, np.flatnonzero(np.asarray(status) == RunStatus.step_size_collapse)):
+        y_end = jax.tree_util.tree_map(lambda x: x[i], batch.y_end)
+        status = status.at[i].set(refine_status(make(system, values[i]), status[i], batch.t_end[i],
+                                                batch.last_step[i], y_end))
+    return eqx.tree_at(lambda b: b.status, batch, status)
 
 
 def _check_where(system: RotorSystem, where) -> None:
@@ -130,7 +139,7 @@ def _one(system, y0, v, ts, t1, make, settings):
     s = make(system, v)
     run = _solve(s, y0, 0.0, t1, ts, settings)
     return Simulation(ts=ts, states=run.ys, loads=loads_at(s, ts, run.ys), stats=run.stats, result=run.result,
-                      status=run.status, t_end=run.t_end, last_step=run.last_step)
+                      status=run.status, t_end=run.t_end, last_step=run.last_step, y_end=run.y_end)
 
 
 # module-level compiled functions: the same (where or build, settings' static part) reuses the compilation

@@ -319,7 +319,7 @@ class InflowAngleBracket(AbstractInductionSolver):
     rtol: float = 4.0 * float(jnp.finfo(jnp.float64).eps)
     atol: float = 1e-13
     max_steps: int = eqx.field(static=True, default=100)
-    n_scan: int = eqx.field(static=True, default=4)
+    n_scan: int = eqx.field(static=True, default=2)
     residual_rtol: float = 1e-13
 
     def inflow_angle(self, s):
@@ -605,11 +605,12 @@ def solve_sections(
         options=options,
     )
     phi_m, status = solver.inflow_angle(s)
-    u, v, w, status = _induced_velocities(s, phi_m, status)
-    ok = status == SectionStatus.successful
-    # no physical solution: the geometric inflow angle, no induction
-    phi_m = jnp.where(ok, phi_m, jnp.arctan2(s.vx, s.vy))
     ind = _evaluate(phi_m, s)
+    u, v, w, status = _induced_velocities(s, phi_m, ind, status)
+    ok = status == SectionStatus.successful
+    # no physical solution: the geometric inflow angle, no induction (evaluated only when a
+    # section needs it)
+    ind = jax.lax.cond(jnp.all(ok), lambda: ind, lambda: _evaluate(jnp.where(ok, phi_m, jnp.arctan2(s.vx, s.vy)), s))
     phi, alpha, cl, cd, loss = ind.phi, ind.alpha, ind.cl, ind.cd, ind.loss
     if options.end_nodes == "aerodyn":
         # AeroDyn's fixed inductions a = 1, a' = 0: phi = atan2(0, vy), i.e. the mirrored
@@ -644,7 +645,7 @@ def solve_sections(
     return jax.tree_util.tree_map(lambda x: x.reshape(shape), out)
 
 
-def _induced_velocities(s: _Sections, phi, status):
+def _induced_velocities(s: _Sections, phi, ind: _Induction, status):
     """Induced velocities ``u``, ``v`` (m/s) and relative speed ``W`` (m/s) of the root
     ``phi`` (mirrored frame), and the status with physical validity judged.
 
@@ -652,8 +653,8 @@ def _induced_velocities(s: _Sections, phi, status):
     ``W sin(phi) = vx (1 - a)`` where ``|sin(phi)| >= |cos(phi)|`` (finite as
     ``a' -> inf`` for a parked rotor) and from ``W cos(phi) = vy (1 + a')`` elsewhere
     (finite as ``a -> inf`` in hover); then ``u = vx - W sin(phi)``, ``v = W cos(phi) - vy``.
-    Without a physical solution: ``u = v = 0``, ``W = |(vx, vy)|``."""
-    ind = _evaluate(phi, s)
+    Without a physical solution: ``u = v = 0``, ``W = |(vx, vy)|``. ``ind``: the residual's
+    terms at ``phi``."""
     sphi, cphi = jnp.sin(phi), jnp.cos(phi)
     use_axial = jnp.abs(sphi) >= jnp.abs(cphi)
     # each branch sees only its own, finite, factor (a NaN in the unused branch would

@@ -97,6 +97,7 @@ class Simulation(eqx.Module):
         status: :class:`RunStatus` code (int array; a leading batch axis in a sweep).
         t_end: the last time the run reached, s (``ts[-1]`` if successful).
         last_step: the size of the last step tried, s (how far the step size had shrunk).
+        y_end: the last accepted state (at ``t_end``).
     """
 
     ts: Float[Array, " n"]
@@ -107,6 +108,7 @@ class Simulation(eqx.Module):
     status: Int[Array, ""]
     t_end: Float[Array, ""]
     last_step: Float[Array, ""]
+    y_end: SystemState
 
     @property
     def successful(self):
@@ -291,19 +293,29 @@ def _solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSett
         _, tried, t_end, y_end = sol.controller_state
     last_step = tried[1] - tried[0]
     t_end = jnp.where(sol.result == diffrax.RESULTS.successful, t1, t_end)
-    # the failing steps evaluated the field within the step last tried: look there too
-    probe = jnp.stack([t_end, 0.5 * (tried[0] + tried[1]), tried[1]])
-    derivative_finite = _all_finite(jax.vmap(lambda tt: vector_field(tt, y_end, prepared))(probe))
     R = diffrax.RESULTS
+    # a step-size collapse is told apart from a non-finite derivative afterwards, on the
+    # failure path only (refine_status): that costs no compilation in a healthy run
     status = jnp.select(
-        [sol.result == R.successful, sol.result == R.event_occurred,
-         (sol.result == R.dt_min_reached) & ~derivative_finite, sol.result == R.dt_min_reached],
-        [RunStatus.successful, RunStatus.non_finite_state, RunStatus.non_finite_derivative,
-         RunStatus.step_size_collapse],
+        [sol.result == R.successful, sol.result == R.event_occurred, sol.result == R.dt_min_reached],
+        [RunStatus.successful, RunStatus.non_finite_state, RunStatus.step_size_collapse],
         RunStatus.max_steps,
     )
     return _Run(ys=ys, y_end=y_end, t_end=t_end, last_step=jnp.asarray(last_step, float), status=status,
                 stats=dict(sol.stats), result=sol.result)
+
+
+def refine_status(system: RotorSystem | PreparedSystem, status, t_end, last_step, y_end):
+    """A run's status with a step-size collapse told apart from a non-finite derivative:
+    the failing steps evaluated the field within the step last tried, so the derivative is
+    checked at ``t_end``, half a step and a step beyond (Python, on the failure path only;
+    one compiled evaluation)."""
+    if int(status) != RunStatus.step_size_collapse:
+        return status
+    field = eqx.filter_jit(lambda tt, y: _all_finite(vector_field(tt, y, prepare(system))))
+    t, dt = float(t_end), float(last_step)
+    finite = all(bool(field(jnp.asarray(tt), y_end)) for tt in (t, t + 0.5 * dt, t + dt))
+    return jnp.asarray(RunStatus.step_size_collapse if finite else RunStatus.non_finite_derivative)
 
 
 def save_times(t0, t_final, dt_save, dt0=1e-3, max_steps=1, owner="simulate") -> np.ndarray:
@@ -393,11 +405,14 @@ def simulate(
                              adjoint=adjoint)
     # the end times traced: runs with as many save times share one compilation
     run = _solve_jit(system, y0, jnp.asarray(float(t0)), jnp.asarray(float(t_final)), jnp.asarray(ts), settings)
+    status = run.status
+    if check.is_concrete(status):
+        status = refine_status(system, status, run.t_end, run.last_step, run.y_end)
     sim = Simulation(ts=jnp.asarray(ts), states=run.ys, loads=_loads_jit(system, jnp.asarray(ts), run.ys),
-                     stats=run.stats, result=run.result, status=run.status, t_end=run.t_end,
-                     last_step=run.last_step)
+                     stats=run.stats, result=run.result, status=status, t_end=run.t_end,
+                     last_step=run.last_step, y_end=run.y_end)
     if check_result and check.is_concrete(run.status) and int(run.status) != RunStatus.successful:
-        raise SimulationError(explain_failure(system, sim, run.y_end, solver_name=type(solver).__name__,
+        raise SimulationError(explain_failure(system, sim, solver_name=type(solver).__name__,
                                               max_steps=max_steps))
     return sim
 
@@ -429,7 +444,7 @@ def _not_finite(tree) -> SystemState:
     return jax.tree_util.tree_map(lambda v: ~np.isfinite(np.asarray(v)), tree)
 
 
-def explain_failure(system: RotorSystem, sim: Simulation, y_end: SystemState, *, solver_name: str = "the",
+def explain_failure(system: RotorSystem, sim: Simulation, *, solver_name: str = "the",
                     max_steps: int | None = None) -> str:
     """The message of a failed run: where it stopped, what was not finite, the likely cause.
 
@@ -438,6 +453,7 @@ def explain_failure(system: RotorSystem, sim: Simulation, y_end: SystemState, *,
     the wind at the blade sections, the aerodynamic loads, the generator torque, the state
     itself, and a run-away rotor (against its rated speed)."""
     status = RunStatus(int(sim.status))
+    y_end = sim.y_end
     t, dt = float(sim.t_end), float(sim.last_step)
     steps = {k: int(v) for k, v in sim.stats.items()}
     head = (f"simulate: the {solver_name} integration stopped at t = {t:.6g} s of {float(sim.ts[-1]):g} s after "
