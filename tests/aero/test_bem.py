@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import jaxrotor as jr
+from helpers import INDUCTION_SOLVER_IDS, INDUCTION_SOLVERS, central_difference, run_python
 from jaxrotor.aero import section_radius
 from jaxrotor.aero.losses import buhl_thrust_coefficient
 
@@ -279,14 +280,10 @@ def power_grads(windpact):
     return f_jit, grads(*x), x
 
 
-def _central(f, x, h):
-    return (f(x + h) - f(x - h)) / (2 * h)
-
-
 def test_power_gradient_wrt_pitch_and_rotor_speed(power_grads):
     f, g, (c, tw, p, w) = power_grads
-    fd_pitch = _central(lambda v: f(c, tw, v, w), p, 1e-6)
-    fd_omega = _central(lambda v: f(c, tw, p, v), w, 1e-6)
+    fd_pitch = central_difference(lambda v: f(c, tw, v, w), p, 1e-6)
+    fd_omega = central_difference(lambda v: f(c, tw, p, v), w, 1e-6)
     assert float(g[2]) == pytest.approx(float(fd_pitch), rel=1e-6)
     assert float(g[3]) == pytest.approx(float(fd_omega), rel=1e-6)
 
@@ -297,12 +294,12 @@ def test_power_gradient_wrt_all_chords_and_twists(power_grads):
     for k, x0 in ((0, c), (1, tw)):
         direction = jnp.asarray(rng.normal(size=x0.shape))
         args = lambda v: (c + v * direction, tw, p, w) if k == 0 else (c, tw + v * direction, p, w)  # noqa: E731
-        fd = _central(lambda v: f(*args(v)), 0.0, 1e-6)
+        fd = central_difference(lambda v: f(*args(v)), 0.0, 1e-6)
         assert float(g[k] @ direction) == pytest.approx(float(fd), rel=1e-6)
         # single component: the node-10 chord (1-based), the one CCBlade reports
         e = jnp.zeros_like(x0).at[9].set(1.0)
         args1 = lambda v: (c + v * e, tw, p, w) if k == 0 else (c, tw + v * e, p, w)  # noqa: E731
-        assert float(g[k][9]) == pytest.approx(float(_central(lambda v: f(*args1(v)), 0.0, 1e-6)), rel=1e-6)
+        assert float(g[k][9]) == pytest.approx(float(central_difference(lambda v: f(*args1(v)), 0.0, 1e-6)), rel=1e-6)
 
 
 def test_cp_gradients_match_ccblade(windpact_ccblade):
@@ -321,11 +318,14 @@ def test_cp_gradients_match_ccblade(windpact_ccblade):
     assert float(g_chord[10]) == pytest.approx(0.00744916, rel=2e-4)
 
 
-def test_gradient_through_fixed_point_solver(windpact):
+@pytest.mark.parametrize("solver", INDUCTION_SOLVERS, ids=INDUCTION_SOLVER_IDS)
+def test_pitch_gradient_through_each_solver(windpact, solver):
+    """The implicit adjoint of either induction solve against central differences."""
     pitch, omega = jnp.radians(15.0), jr.units.rpm_to_rad_s(13.44)
-    f = jax.jit(lambda p: _power(windpact, p, omega, solver=jr.FixedPointInduction()))
-    g = jax.jit(jax.grad(lambda p: _power(windpact, p, omega, solver=jr.FixedPointInduction())))(pitch)
-    assert float(g) == pytest.approx(float(_central(f, pitch, 1e-6)), rel=1e-6)
+    f = jax.jit(lambda p: _power(windpact, p, omega, solver=solver))
+    g = jax.jit(jax.grad(lambda p: _power(windpact, p, omega, solver=solver)))(pitch)
+    assert float(g) == pytest.approx(float(central_difference(f, pitch, 1e-6)), rel=1e-6)
+    assert float(g) < 0.0  # more pitch, less power (below rated)
 
 
 # --- bad input
@@ -345,15 +345,8 @@ except Exception as err:
 def test_negative_wind_inside_jit_raises():
     """Known only inside jit (a traced wind speed): ``equinox.error_if`` for a negative (or
     non-finite) wind; zero wind is a valid state (loads defined, coefficients NaN). Run in a
-    fresh interpreter: after an error_if callback has raised, JAX's CPU runtime can hang a
-    later computation of the same process (cf. jax-ml/jax#25861; see tests/wind)."""
-    import os
-    import subprocess
-    import sys
-
-    run = subprocess.run([sys.executable, "-c", _JIT_ERROR], capture_output=True, text=True, timeout=300,
-                         env=dict(os.environ, JAX_PLATFORMS="cpu"))
-    assert run.returncode == 0, run.stderr[-3000:]
+    fresh interpreter (:func:`helpers.run_python`)."""
+    run = run_python(_JIT_ERROR)
     assert "zero wind power finite: True" in run.stdout
     assert "OperatingPoint: wind_speed must be finite and >= 0 m/s" in run.stdout
 

@@ -11,6 +11,7 @@ import optimistix as optx
 import pytest
 
 import jaxrotor as jr
+from helpers import central_difference
 from jaxrotor.aero import INDUCED_VELOCITY_LIMIT, SectionStatus, section_radius
 from jaxrotor.aero.bem import AbstractInductionSolver, blade_element_loads
 from jaxrotor.numerics import Chandrupatla, first_point
@@ -152,9 +153,7 @@ def test_gradient_at_zero_rotor_speed_matches_central_differences(windpact, wind
     def torque(omega):
         return jr.rotor_performance(windpact, jr.OperatingPoint(wind, omega, np.radians(pitch_deg))).torque
 
-    h = 1e-6
-    f = jax.jit(torque)
-    fd = (float(f(h)) - float(f(-h))) / (2 * h)
+    fd = float(central_difference(jax.jit(torque), 0.0, 1e-6))
     ad = float(jax.jit(jax.grad(torque))(0.0))
     assert ad == pytest.approx(fd, rel=1e-6)
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import jaxrotor as jr
+from helpers import central_difference
 from jaxrotor._validate import InputError
 from jaxrotor.aero import gdw
 from jaxrotor.aero.bem import BEMOptions, section_radius, solve_sections
@@ -277,9 +278,8 @@ def test_gradient_through_integration(turbine):
     g = jax.jit(jax.grad(final_thrust, argnums=(0, 1)))
     x = (jnp.asarray(math.radians(13.0)), jnp.asarray(12.0))
     gp, gw = g(*x)
-    h = 1e-6
-    fd_p = (f(x[0] + h, x[1]) - f(x[0] - h, x[1])) / (2 * h)
-    fd_w = (f(x[0], x[1] + h) - f(x[0], x[1] - h)) / (2 * h)
+    fd_p = central_difference(lambda v: f(v, x[1]), x[0], 1e-6)
+    fd_w = central_difference(lambda v: f(x[0], v), x[1], 1e-6)
     assert float(gp) == pytest.approx(float(fd_p), rel=1e-5)
     assert float(gw) == pytest.approx(float(fd_w), rel=1e-5)
 

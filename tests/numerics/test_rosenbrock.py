@@ -8,6 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from helpers import central_difference
 from jaxrotor.numerics import ROS34PW2, AbstractWJacobian, AbstractWOperator, DenseJacobian, RosenbrockW
 
 
@@ -81,6 +82,5 @@ def test_gradient_through_the_solver_matches_finite_differences():
         return sol.ys[-1, 0]
 
     g = jax.grad(final)(4.0)
-    h = 1e-5
-    fd = (final(4.0 + h) - final(4.0 - h)) / (2 * h)
+    fd = central_difference(final, 4.0, 1e-5)
     assert float(g) == pytest.approx(float(fd), rel=1e-7)

@@ -1,32 +1,11 @@
-"""Module-scope fixtures for the structure tests: models and compiled functions built once."""
+"""Session-scope fixtures for the structure tests: models and compiled functions built once
+(the turbine itself is the suite-wide ``windpact`` fixture of ``tests/conftest.py``)."""
 
 import equinox as eqx
 import pytest
 
 import jaxrotor as jr
 from jaxrotor import structure as S
-
-
-def uniform_blade(length=10.0, mass_density=5.0, stiffness=1.0e4, edge_stiffness=None):
-    """A uniform untwisted cantilever (two stations) and its root/tip radii (hub radius 0)."""
-    sb = jr.StructuralBlade(
-        span_fraction=[0.0, 1.0],
-        mass_density=[mass_density] * 2,
-        flap_stiffness=[stiffness] * 2,
-        edge_stiffness=[edge_stiffness or stiffness] * 2,
-        structural_twist=[0.0, 0.0],
-    )
-    return sb
-
-
-def uniform_ops(n_elements=15, hub_radius=0.0, length=10.0, options=S.StructureOptions(), **kw):
-    sb = uniform_blade(length=length, **kw)
-    return S.assembly.blade_fem_operators(sb, hub_radius, hub_radius + length, n_elements, options)
-
-
-@pytest.fixture(scope="session")
-def windpact():
-    return jr.windpact15()
 
 
 @pytest.fixture(scope="session")

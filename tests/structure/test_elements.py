@@ -9,7 +9,7 @@ import pytest
 from jaxrotor import structure as S
 from jaxrotor.structure import elements as E
 
-from .conftest import uniform_blade, uniform_ops
+from helpers import uniform_blade, uniform_ops
 
 BETA_L = np.array([1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349])
 

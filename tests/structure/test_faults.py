@@ -6,6 +6,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from helpers import central_difference
 from jaxrotor import structure as S
 from jaxrotor._validate import InputError
 
@@ -43,8 +44,7 @@ def test_fault_magnitudes_are_differentiable(windpact):
     x = jnp.array([1.5, 0.3])
     both = jax.jit(lambda x: (f1(x), jax.jacfwd(f1)(x)))  # one compile for values and Jacobian
     jac = both(x)[1]
-    h = 1e-4
-    fd = jnp.stack([(both(x.at[i].add(h))[0] - both(x.at[i].add(-h))[0]) / (2 * h) for i in range(2)], -1)
+    fd = central_difference(lambda v: both(v)[0], x, 1e-4)
     np.testing.assert_allclose(jac, fd, rtol=1e-6)
     assert np.all(np.asarray(jac) < 0)  # more ice, more stiffness loss: lower frequencies
 

@@ -9,7 +9,7 @@ import pytest
 
 from jaxrotor import structure as S
 
-from .conftest import uniform_ops
+from helpers import central_difference, uniform_ops
 
 RPM = np.pi / 30.0
 
@@ -97,8 +97,7 @@ def test_frequency_gradients_vs_finite_differences(windpact):
     x0 = jnp.ones(3)
     both = jax.jit(lambda x: (freqs(x), jax.jacfwd(freqs)(x)))  # one compile
     jac = both(x0)[1]
-    h = 1e-4
-    fd = jnp.stack([(both(x0.at[i].add(h))[0] - both(x0.at[i].add(-h))[0]) / (2 * h) for i in range(3)], -1)
+    fd = central_difference(lambda v: both(v)[0], x0, 1e-4)
     np.testing.assert_allclose(jac, fd, rtol=1e-6, atol=1e-9 * float(jnp.max(jnp.abs(jac))))
     # physics: stiffer -> higher, heavier -> lower (at Omega > 0 not exactly -f/2)
     assert np.all(np.asarray(jac[:2, 0]) > 0) and np.all(np.asarray(jac[:, 2]) < 0)

@@ -14,6 +14,7 @@ import pytest
 import scipy.optimize
 
 import jaxrotor as jr
+from helpers import central_difference
 from jaxrotor import structure as st
 from jaxrotor import system as sy
 from jaxrotor.plots import amplitude_spectrum
@@ -207,9 +208,8 @@ def test_gradient_of_mean_rotor_speed(windpact):
 
     f = jax.jit(mean_speed)
     g = jax.jit(jax.grad(mean_speed, argnums=(0, 1)))(PITCH, 2.0)
-    h_p, h_i = 1e-5, 1e-4
-    fd_p = (f(PITCH + h_p, 2.0) - f(PITCH - h_p, 2.0)) / (2 * h_p)
-    fd_i = (f(PITCH, 2.0 + h_i) - f(PITCH, 2.0 - h_i)) / (2 * h_i)
+    fd_p = central_difference(lambda p: f(p, 2.0), PITCH, 1e-5)
+    fd_i = central_difference(lambda i: f(PITCH, i), 2.0, 1e-4)
     assert float(g[0]) == pytest.approx(float(fd_p), rel=1e-5)
     assert float(g[1]) == pytest.approx(float(fd_i), rel=1e-4)
     assert float(g[0]) < 0  # more pitch, less torque, slower rotor

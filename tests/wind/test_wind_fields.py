@@ -1,10 +1,6 @@
 """Uniform, time-series, sheared and gridded wind fields: values, continuity, gradients,
 out-of-grid behaviour and input validation."""
 
-import os
-import subprocess
-import sys
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -12,6 +8,7 @@ import numpy as np
 import pytest
 
 import jaxrotor  # noqa: F401  (float64)
+from helpers import central_difference, run_python
 from jaxrotor._validate import InputError
 from jaxrotor.wind import (
     AbstractWindField,
@@ -159,8 +156,7 @@ def test_shear_gradient_wrt_exponent_matches_finite_differences():
 
     for z in (30.0, 84.0, 130.0):
         g = jax.grad(u)(0.2, z)
-        h = 1e-6
-        fd = (u(0.2 + h, z) - u(0.2 - h, z)) / (2 * h)
+        fd = central_difference(lambda a: u(a, z), 0.2, 1e-6)
         np.testing.assert_allclose(g, fd, rtol=1e-7, atol=1e-10)
         np.testing.assert_allclose(g, 10.0 * (z / 84.0) ** 0.2 * np.log(z / 84.0), rtol=1e-10, atol=1e-12)
 
@@ -250,14 +246,10 @@ report("t", ev, 6.0, 0.0, 70.0)
 
 
 def test_runtime_errors_inside_jit():
-    # Run in a fresh interpreter: once an ``eqx.error_if`` callback has raised inside a
-    # jitted computation, JAX's CPU runtime can hang a later computation in the same
-    # process (raising from ``pure_callback`` is undefined behaviour in JAX; seen here
-    # about 1 run in 9 with jax 0.10.2; cf. jax-ml/jax#25861).
-    env = dict(os.environ, JAX_PLATFORMS="cpu")
-    run = subprocess.run([sys.executable, "-c", _RUNTIME_ERRORS], capture_output=True, text=True,
-                         timeout=300, env=env)
-    assert run.returncode == 0, run.stderr[-3000:]
+    """Run in a fresh interpreter (:func:`helpers.run_python`): once an ``eqx.error_if``
+    callback has raised inside a jitted computation, JAX's CPU runtime can hang a later
+    computation in the same process (seen here about 1 run in 9 with jax 0.10.2)."""
+    run = run_python(_RUNTIME_ERRORS)
     lines = dict(line.split(" ", 1) for line in run.stdout.splitlines())
     assert lines["shear_ok"] == "OK True"
     assert lines["edge"] == "OK True"  # on the grid edge is inside
