@@ -2,50 +2,49 @@
 edgewise bending, rotor/blade assembly with the azimuth DOF, rotating modal analysis,
 Campbell diagrams, modal (Ritz) reduction, the assumed-mode model, and blade faults.
 
-Layout: ``elements`` (shape functions, element matrices) -> ``assembly`` (operators,
-equations of motion, loads, energies) -> ``modal`` (eigen-analysis, Campbell) ->
-``reduced`` (Ritz and assumed-mode models); ``faults`` changes element properties.
+Layout (each module imports only those before it): ``elements`` (shape functions, element
+matrices; a public namespace) -> ``_operators`` (options, blade operators, rotor model, FEM
+assembly, Rayleigh damping) -> ``_dynamics`` (equations of motion, energies) and ``_loads``
+(load projection, tip deflection) -> ``_modal`` (eigen-analysis, Campbell) -> ``_build``
+(the rotor model of a turbine: faults applied, damping fitted to the first modes) ->
+``_reduced`` (Ritz and assumed-mode models); ``_faults`` changes element properties. The
+public API is what this package exports.
 """
 
-from .assembly import (
-    BladeOperators,
-    RotorModel,
-    StructureOptions,
-    accelerations,
-    blade_fem_operators,
-    blade_azimuths,
-    build_rotor_model,
-    effective_stiffness,
-    element_shape_at,
-    energies,
-    fem_operators,
-    project_distributed_loads,
-    rayleigh_coefficients,
-    rotor_dynamics,
-    tip_deflection,
-    with_rayleigh_damping,
-)
-from .elements import ElementProperties, element_properties, hermite
-from .faults import BilinearCrack, IceAccretion, StiffnessLoss
-from .modal import (
+from . import elements
+from ._build import blade_modes_summary, build_rotor_model
+from ._dynamics import accelerations, blade_azimuths, energies, rotor_dynamics
+from ._faults import BilinearCrack, IceAccretion, StiffnessLoss
+from ._loads import element_shape_at, project_distributed_loads, tip_deflection
+from ._modal import (
     CampbellData,
     ModalResult,
     blade_modes,
-    blade_modes_summary,
     campbell,
     generalized_eigh,
     modal_damping_ratios,
     plot_campbell,
     rotor_blade_modes,
 )
-from .reduced import assumed_mode_model, compare_reduction, modal_basis, modal_reduction, static_deflection
+from ._operators import (
+    BladeOperators,
+    RotorModel,
+    StructureOptions,
+    blade_fem_operators,
+    effective_stiffness,
+    fem_operators,
+    rayleigh_coefficients,
+    with_rayleigh_damping,
+)
+from ._reduced import assumed_mode_model, compare_reduction, modal_basis, modal_reduction, static_deflection
+from .elements import ElementProperties, element_properties, hermite
 
 __all__ = [
     "BilinearCrack", "BladeOperators", "CampbellData", "ElementProperties", "IceAccretion",
     "ModalResult", "RotorModel", "StiffnessLoss", "StructureOptions", "accelerations",
     "assumed_mode_model", "blade_azimuths", "blade_fem_operators", "blade_modes", "blade_modes_summary",
     "build_rotor_model", "campbell", "compare_reduction", "effective_stiffness", "element_shape_at",
-    "element_properties", "energies", "fem_operators", "generalized_eigh", "hermite",
+    "element_properties", "elements", "energies", "fem_operators", "generalized_eigh", "hermite",
     "modal_basis", "modal_damping_ratios", "modal_reduction", "plot_campbell", "project_distributed_loads",
     "rayleigh_coefficients", "rotor_blade_modes", "rotor_dynamics", "static_deflection",
     "tip_deflection", "with_rayleigh_damping",

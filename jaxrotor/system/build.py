@@ -8,8 +8,7 @@ import numpy as np
 from .. import _validate as check
 from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
 from ..control.pitch import PitchSchedule
-from ..structure.assembly import StructureOptions, build_rotor_model
-from ..structure.reduced import assumed_mode_model, modal_reduction
+from ..structure import StructureOptions, assumed_mode_model, build_rotor_model, modal_reduction
 from ..turbine.model import Turbine
 from ..wind.fields import AbstractWindField, SteadyWind
 from .rotor_system import CouplingOptions, RotorSystem

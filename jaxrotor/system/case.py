@@ -309,7 +309,7 @@ def _solver(name: str):
 def model_faults(case: Case, turbine) -> tuple:
     """The case's faults as model faults (0-based), after checking that each blade and
     element exists on this turbine and mesh (messages in the user's 1-based numbers)."""
-    from ..structure.faults import IceAccretion, StiffnessLoss
+    from ..structure import IceAccretion, StiffnessLoss
 
     out = []
     nb = turbine.rotor.n_blades
@@ -333,7 +333,7 @@ def system_from_case(case: Case, turbine):
 
     from ..aero.bem import BEMOptions
     from ..control.pitch import PitchSchedule
-    from ..structure.assembly import StructureOptions
+    from ..structure import StructureOptions
     from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
     from .build import build_system
     from .integrate import initial_state

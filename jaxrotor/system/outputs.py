@@ -23,7 +23,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import ValidityWarning
-from ..structure.assembly import energies
+from ..structure import energies
 from .integrate import Simulation
 from .rotor_system import RotorSystem, prepare
 

@@ -21,7 +21,7 @@ def uniform_blade(length=10.0, mass_density=5.0, stiffness=1.0e4, edge_stiffness
 
 def uniform_ops(n_elements=15, hub_radius=0.0, length=10.0, options=S.StructureOptions(), **kw):
     sb = uniform_blade(length=length, **kw)
-    return S.assembly.blade_fem_operators(sb, hub_radius, hub_radius + length, n_elements, options)
+    return S.blade_fem_operators(sb, hub_radius, hub_radius + length, n_elements, options)
 
 
 @pytest.fixture(scope="session")

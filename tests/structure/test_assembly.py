@@ -32,7 +32,7 @@ def test_blade_mass_and_moments_vs_station_trapezoid(windpact, wp_model):
     assert float(ops.first_moment) == pytest.approx(np.trapezoid(rho * r, r), rel=0.015)
     assert float(ops.inertia) == pytest.approx(np.trapezoid(rho * r**2, r), rel=0.015)
     # the finer the mesh, the closer (the elements converge to the station interpolation)
-    fine = S.assembly.blade_fem_operators(sb, 1.75, 35.0, 60)
+    fine = S.blade_fem_operators(sb, 1.75, 35.0, 60)
     exact1 = np.trapezoid(rho * r, r)
     assert abs(float(fine.first_moment) / exact1 - 1) < abs(float(ops.first_moment) / exact1 - 1)
 

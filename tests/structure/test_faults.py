@@ -35,7 +35,7 @@ def test_fault_magnitudes_are_differentiable(windpact):
 
     def f1(mag):
         base = S.element_properties(sb, 1.75, 35.0, 15)
-        props, _ = S.faults.apply_faults(base, 3, (S.IceAccretion(0, (5, 6), mag[0]),
+        props, _ = S._faults.apply_faults(base, 3, (S.IceAccretion(0, (5, 6), mag[0]),
                                                   S.StiffnessLoss(0, (3,), mag[1], mag[1])))
         ops = S.fem_operators(jax.tree_util.tree_map(lambda a: a[0], props))
         return S.blade_modes(ops, S.StructureOptions(), 2.0, 0.0).frequencies_hz[:2]

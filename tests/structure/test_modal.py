@@ -89,7 +89,7 @@ def test_frequency_gradients_vs_finite_differences(windpact):
         sb = eqx.tree_at(lambda b: (b.flap_stiffness, b.edge_stiffness, b.mass_density), sb0,
                          (sb0.flap_stiffness * scales[0], sb0.edge_stiffness * scales[1],
                           sb0.mass_density * scales[2]))
-        ops = S.assembly.fem_operators(S.element_properties(sb, 1.75, 35.0, 15), opts)
+        ops = S.fem_operators(S.element_properties(sb, 1.75, 35.0, 15), opts)
         res = S.blade_modes(ops, opts, 20.3 * RPM, 0.1)
         f, e = res.first_flap_edge(2)
         return jnp.concatenate([f, e])

@@ -17,13 +17,15 @@ reported as a negative frequency ``-sqrt(-lambda) / 2 pi``.
 
 from __future__ import annotations
 
+import dataclasses
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Bool, Float
 
-from .assembly import BladeOperators, RotorModel, StructureOptions, effective_stiffness
+from ._operators import BladeOperators, RotorModel, StructureOptions, effective_stiffness
 
 
 class ModalResult(eqx.Module):
@@ -93,7 +95,7 @@ def blade_modes(ops: BladeOperators, options: StructureOptions = StructureOption
         gravity: include the gravity geometric stiffness at ``azimuth`` (static flag).
         g: m/s^2. crack_open: ``True`` to use the open-crack stiffness (bilinear fault).
     """
-    kk = effective_stiffness(ops, _with_gravity(options, gravity), rotor_speed, pitch, azimuth, g,
+    kk = effective_stiffness(ops, with_gravity(options, gravity), rotor_speed, pitch, azimuth, g,
                              crack_open=crack_open)
     lam, v = generalized_eigh(kk, ops.mass)
     freq = jnp.sign(lam) * jnp.sqrt(jnp.abs(lam)) / (2 * jnp.pi)
@@ -103,9 +105,9 @@ def blade_modes(ops: BladeOperators, options: StructureOptions = StructureOption
     return ModalResult(frequencies_hz=freq, shapes=v, flap_fraction=frac, is_flap=frac > 0.5)
 
 
-def _with_gravity(options: StructureOptions, gravity: bool) -> StructureOptions:
-    import dataclasses
-
+def with_gravity(options: StructureOptions, gravity: bool) -> StructureOptions:
+    """``options`` with the gravity load and the gravity stiffness kept only when ``gravity``
+    is true (and they are on in ``options``)."""
     return dataclasses.replace(options, gravity=bool(gravity) and options.gravity,
                                gravity_stiffness=bool(gravity) and options.gravity_stiffness)
 
@@ -176,29 +178,6 @@ def plot_campbell(data: CampbellData, path, harmonics=(1, 3, 6), title="Campbell
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
-
-
-@eqx.filter_jit
-def _summary_modes(model, rotor_speed, pitch, n_modes):
-    return rotor_blade_modes(model, rotor_speed, pitch).first_flap_edge(n_modes)
-
-
-def blade_modes_summary(turbine, rpm, pitch=0.0, n_modes: int = 3, n_elements: int = 15,
-                        options: StructureOptions = StructureOptions(), sampling: str = "mean") -> dict:
-    """First flap and edge natural frequencies of the turbine's blade at ``rpm`` and ``pitch``
-    (rad), gravity off, for the CLI: ``{"rpm", "pitch_deg", "flap_hz", "edge_hz",
-    "n_elements"}`` (plain Python floats)."""
-    from .assembly import build_rotor_model
-
-    model = build_rotor_model(turbine, n_elements, options, sampling=sampling, damping=None)
-    f, e = _summary_modes(model, jnp.asarray(float(rpm) * np.pi / 30.0), jnp.asarray(pitch, float), n_modes)
-    return {
-        "rpm": float(rpm),
-        "pitch_deg": round(float(np.degrees(pitch)), 10),
-        "n_elements": int(n_elements),
-        "flap_hz": [float(x) for x in np.asarray(f)],
-        "edge_hz": [float(x) for x in np.asarray(e)],
-    }
 
 
 def modal_damping_ratios(ops: BladeOperators, result: ModalResult):

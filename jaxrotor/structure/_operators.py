@@ -1,5 +1,6 @@
-"""Blade and rotor assembly: mass, damping, stiffness, nonlinear and generalized-force terms
-of the rotor/blade system (thesis Eqs. 3.12-3.35), as pure functions of the state.
+"""Structural operators of the rotor/blade system (thesis Eqs. 3.12-3.32): the mass, stiffness,
+geometric-stiffness, coupling and weight terms of one blade assembled from the element
+matrices, Rayleigh damping, and the rotor model that stacks them per blade.
 
 Frames and signs (all SI, angles in rad)
 ----------------------------------------
@@ -59,14 +60,6 @@ kinematics ``v = d(u)/dt + omega x R``:
   both from T, so the equations conserve ``T + V`` exactly;
 * pitch is a prescribed parameter: pitch-rate terms are not included.
 
-Equations of motion (Lagrange, Eq. 3.4), ``D = M_yy - Kc`` (each term behind its switch):
-
-    [M_rr   b_j^T] [azimuth_dd]   [ tau + sum_j(-2 Omega q_j^T D qd_j + g sin(phi_j)(S1 - q_j^T Km q_j / 2)
-    [b_j    M    ] [q_j_dd    ] = [                    + g cos(phi_j) e_y^T q_j)                      ]
-                                  [ F_j + g sin(phi_j) e_y - C qd_j - (K - Omega^2 D - g cos(phi_j) Km) q_j ]
-
-    M_rr = J_h + sum_j (A + q_j^T D q_j),   C = alpha M + beta K (Rayleigh, Eq. 3.35).
-
 The generic :class:`BladeOperators` holds these matrices in any generalized coordinates:
 the FEM nodal DOFs, or the modal coordinates of a reduced model (``reduced.py``).
 """
@@ -76,7 +69,6 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import numpy as np
 from jaxtyping import Array, Float
 
 from .. import _validate as check
@@ -269,6 +261,11 @@ class RotorModel(eqx.Module):
         return jax.tree_util.tree_map(lambda a: a[j], self.blades)
 
 
+def per_blade(x, nb):
+    """Broadcast ``x`` (a scalar or (B,), e.g. the pitch) to one value per blade, (B,)."""
+    return jnp.broadcast_to(jnp.asarray(x, float), (nb,))
+
+
 # ----------------------------------------------------------------------------------------
 # building the FEM operators
 # ----------------------------------------------------------------------------------------
@@ -384,304 +381,6 @@ def with_rayleigh_damping(ops: BladeOperators, alpha, beta) -> BladeOperators:
     alpha, beta = jnp.asarray(alpha, float), jnp.asarray(beta, float)
     c = alpha * ops.mass + beta * ops.stiffness
     return eqx.tree_at(lambda o: (o.damping, o.alpha, o.beta), ops, (c, alpha, beta))
-
-
-def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions = StructureOptions(),
-                      faults=(), sampling: str = "mean", damping="elastodyn",
-                      hub_inertia=None, crack_smoothing: float = 0.0) -> RotorModel:
-    """The full FEM rotor model of a :class:`jaxrotor.Turbine` (thesis Eq. 3.35).
-
-    Args:
-        turbine: the turbine (``structural_blade``, ``rotor``, ``environment`` are used).
-        n_elements: elements per blade (static; thesis 15). options: switches.
-        faults: a sequence of fault objects from :mod:`jaxrotor.structure.faults`.
-        sampling: element property sampling, see :mod:`jaxrotor.structure.elements`.
-        damping: ``"elastodyn"``: Rayleigh alpha, beta matching the blade's first flap and first
-            edge damping ratios (``flap_damping[0]``, ``edge_damping[0]``) at the blade's own
-            non-rotating first flap and edge frequencies; or ``(alpha, beta)``; or ``None``.
-        hub_inertia: kg m^2; default ``rotor.hub_inertia``.
-        crack_smoothing: see :class:`RotorModel`.
-    """
-    sb = turbine.structural_blade
-    if sb is None:
-        raise check.InputError(f"Turbine({turbine.name!r}).structural_blade: required, got None")
-    if not isinstance(n_elements, (int, np.integer)) or n_elements < 1:
-        raise check.InputError(f"build_rotor_model.n_elements: must be an integer >= 1, got {n_elements!r}")
-    if sampling not in el.SAMPLINGS:
-        raise check.InputError(f"build_rotor_model.sampling: must be one of {el.SAMPLINGS}, got {sampling!r}")
-    if not (damping is None or (isinstance(damping, str) and damping == "elastodyn")
-            or (isinstance(damping, (tuple, list)) and len(damping) == 2)):
-        raise check.InputError(f"build_rotor_model.damping: 'elastodyn', None or (alpha, beta), got {damping!r}")
-    if isinstance(damping, list):
-        damping = tuple(damping)
-    return _build_jit(sb, turbine.rotor, turbine.environment.gravity, int(n_elements), options,
-                      tuple(faults), sampling, damping, hub_inertia, float(crack_smoothing))
-
-
-def _build(sb, rotor, gravity, n_elements, options, faults, sampling, damping, hub_inertia,
-           crack_smoothing):
-    from . import faults as flt  # local import: faults builds on element properties
-
-    nb = rotor.n_blades
-    base = el.element_properties(sb, rotor.hub_radius, rotor.tip_radius, n_elements, sampling)
-    props, cracks = flt.apply_faults(base, nb, faults)
-    if cracks:  # one vmapped build; uncracked blades get a zero-size crack
-        none = (0, 0.0, 1)
-        e_idx = jnp.array([int(cracks.get(j, none)[0]) for j in range(nb)])
-        frac = jnp.stack([jnp.asarray(cracks.get(j, none)[1], float) for j in range(nb)])
-        side = jnp.array([float(cracks.get(j, none)[2]) for j in range(nb)])
-        blades = jax.vmap(lambda p, e, f, s: fem_operators(p, options, (e, f, s)))(props, e_idx, frac, side)
-    else:
-        blades = jax.vmap(lambda p: fem_operators(p, options))(props)
-    if damping == "elastodyn":
-        from .modal import blade_modes
-
-        intact = fem_operators(base, options)
-        res = blade_modes(intact, options, 0.0, 0.0, gravity=False)
-        f1, e1 = res.first_flap_edge(1)
-        w_f, w_e = 2 * jnp.pi * f1[0], 2 * jnp.pi * e1[0]
-        alpha, beta = rayleigh_coefficients(w_f, sb.flap_damping[0], w_e, sb.edge_damping[0])
-    elif damping is None:
-        alpha, beta = 0.0, 0.0
-    else:
-        alpha, beta = damping
-    if not options.damping:
-        alpha, beta = 0.0, 0.0
-    blades = jax.vmap(lambda o: with_rayleigh_damping(o, alpha, beta))(blades)
-    hub = rotor.hub_inertia if hub_inertia is None else jnp.asarray(hub_inertia, float)
-    return RotorModel(blades=blades, elements=props, hub_inertia=hub, gravity=gravity,
-                      options=options, n_blades=nb, crack_smoothing=crack_smoothing)
-
-
-_build_jit = eqx.filter_jit(_build)
-
-
-# ----------------------------------------------------------------------------------------
-# equations of motion
-# ----------------------------------------------------------------------------------------
-
-
-def blade_azimuths(azimuth, n_blades: int):
-    """Azimuth of each blade, ``azimuth + 2 pi j / B``, rad, (B,)."""
-    return azimuth + 2 * jnp.pi * jnp.arange(n_blades) / n_blades
-
-
-def _per_blade(x, nb):
-    return jnp.broadcast_to(jnp.asarray(x, float), (nb,))
-
-
-def _blade_terms(ops: BladeOperators, options, q, qd, phi_j, omega, theta, g, smoothing):
-    """Per-blade pieces of Eq. 3.35 (to be vmapped over blades)."""
-    d = jnp.zeros_like(ops.mass)
-    if options.inplane_softening:
-        d = d + ops.inplane_mass(theta)
-    if options.centrifugal_stiffening:
-        d = d - ops.centrifugal
-    b = ops.inplane_coupling(theta) if options.rotor_coupling else jnp.zeros_like(q)
-    k_eff = effective_stiffness(ops, options, omega, theta, phi_j, g, q=q, crack_smoothing=smoothing)
-    rhs_q = -k_eff @ q
-    if options.damping:
-        rhs_q = rhs_q - ops.damping @ qd
-    rot_m = ops.inertia
-    rot_rhs = jnp.asarray(0.0)
-    if options.gravity:
-        ey = ops.inplane_weight(theta)
-        rhs_q = rhs_q + g * jnp.sin(phi_j) * ey
-        s1 = ops.first_moment
-        if options.gravity_stiffness and options.rotor_coupling:
-            s1 = s1 - 0.5 * q @ ops.gravity_geometric @ q
-        rot_rhs = rot_rhs + g * jnp.sin(phi_j) * s1
-        if options.rotor_coupling:
-            rot_rhs = rot_rhs + g * jnp.cos(phi_j) * (ey @ q)
-    if options.rotor_coupling:
-        rot_m = rot_m + q @ d @ q
-        rot_rhs = rot_rhs - 2 * omega * (q @ d @ qd)
-    return rot_m, rot_rhs, b, rhs_q
-
-
-def _all_blade_terms(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, blade_forces):
-    """:func:`_blade_terms` of every blade, with the generalized blade forces added."""
-    nb = model.n_blades
-    rot_m, rot_rhs, b, rhs_q = jax.vmap(
-        lambda o, qq, qqd, ph, t: _blade_terms(o, model.options, qq, qqd, ph, rotor_speed, t,
-                                               model.gravity, model.crack_smoothing)
-    )(model.blades, q, qdot, blade_azimuths(azimuth, nb), _per_blade(pitch, nb))
-    if blade_forces is not None:
-        rhs_q = rhs_q + blade_forces
-    return rot_m, rot_rhs, b, rhs_q
-
-
-def rotor_dynamics(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch,
-                   blade_forces=None, rotor_torque=0.0):
-    """Mass matrix and right-hand side of the rotor/blade equations (thesis Eq. 3.35).
-
-    Args:
-        model: :class:`RotorModel` (full FEM or reduced).
-        q, qdot: blade coordinates and rates, (B, k).
-        azimuth: rotor azimuth, rad (blade 0 up at 0). rotor_speed: d(azimuth)/dt, rad/s.
-        pitch: rad, scalar or (B,).
-        blade_forces: generalized blade forces (B, k), e.g. from :func:`project_distributed_loads`.
-        rotor_torque: external torque about the rotor axis, N m (aero torque ``T_a`` minus the
-            generator torque on the low-speed shaft).
-
-    Returns:
-        ``(M, rhs)`` with ``M (1 + B k, 1 + B k)`` symmetric and ``rhs (1 + B k,)``; the unknown
-        vector is ``[azimuth_dd, q_0_dd, ..., q_{B-1}_dd]``.
-    """
-    nb = model.n_blades
-    rot_m, rot_rhs, b, rhs_q = _all_blade_terms(model, q, qdot, azimuth, rotor_speed, pitch, blade_forces)
-    m_rr = model.hub_inertia + jnp.sum(rot_m)
-    mqq = jax.scipy.linalg.block_diag(*[model.blades.mass[j] for j in range(nb)])
-    brow = b.reshape(-1)
-    mass = jnp.block([[m_rr[None, None], brow[None, :]], [brow[:, None], mqq]])
-    rhs = jnp.concatenate([(rotor_torque + jnp.sum(rot_rhs))[None], rhs_q.reshape(-1)])
-    return mass, rhs
-
-
-def accelerations(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, blade_forces=None,
-                  rotor_torque=0.0, mass_inverse=None):
-    """Rotor angular acceleration (rad/s^2) and blade accelerations (B, k) from Eq. 3.35.
-
-    The blade mass blocks are inverted blade by blade through a Schur complement on the
-    single rotor DOF (``B`` small solves instead of one ``1 + B k`` solve). The blade mass
-    matrices are constant: pass their inverses ``mass_inverse`` (B, k, k) (precomputed once,
-    e.g. by :func:`jaxrotor.system.make_system`) to replace the solves by products.
-    """
-    rot_m, rot_rhs, b, rhs_q = _all_blade_terms(model, q, qdot, azimuth, rotor_speed, pitch, blade_forces)
-    if mass_inverse is None:
-        chol = jax.vmap(jnp.linalg.cholesky)(model.blades.mass)
-        solve = jax.vmap(lambda c, v: jax.scipy.linalg.cho_solve((c, True), v))
-        minv_rhs = solve(chol, rhs_q)
-        minv_b = solve(chol, b)
-    else:
-        minv_rhs = jnp.einsum("bkl,bl->bk", mass_inverse, rhs_q)
-        minv_b = jnp.einsum("bkl,bl->bk", mass_inverse, b)
-    m_rr = model.hub_inertia + jnp.sum(rot_m)
-    schur = m_rr - jnp.sum(b * minv_b)
-    acc_r = (rotor_torque + jnp.sum(rot_rhs) - jnp.sum(b * minv_rhs)) / schur
-    qdd = minv_rhs - minv_b * acc_r
-    return acc_r, qdd
-
-
-# ----------------------------------------------------------------------------------------
-# loads and outputs
-# ----------------------------------------------------------------------------------------
-
-
-def element_shape_at(props: el.ElementProperties, x):
-    """Hermite shape functions at blade positions ``x`` (m from the root, shape (P,)) as rows
-    of the clamped one-direction FEM vector: (P, 2 m)."""
-    m = props.n_elements
-    l = props.element_length
-    e = jnp.clip(jnp.floor(x / l).astype(int), 0, m - 1)
-    xi = x / l - e
-    n, _, _ = el.hermite(xi, l)  # (P, 4)
-    idx = 2 * e[:, None] + jnp.arange(4)[None, :]
-    rows = jnp.zeros((x.shape[0], 2 * (m + 1))).at[jnp.arange(x.shape[0])[:, None], idx].add(n)
-    return rows[:, 2:]
-
-
-def _load_quadrature(props: el.ElementProperties):
-    """Gauss points on every element (radii, weights), flattened (m K,)."""
-    l = props.element_length
-    x = ((jnp.arange(props.n_elements)[:, None] + el.GAUSS_XI[None, :]) * l).reshape(-1)
-    w = jnp.tile(el.GAUSS_W * l, props.n_elements)
-    return x, w
-
-
-def project_distributed_loads(model: RotorModel, radii, out_of_plane, in_plane, pitch):
-    """Generalized blade forces and blade torques from distributed loads (thesis Eq. 3.31).
-
-    ``F = int N^T (dU_x/dq p_x + dU_y/dq p_y) dx`` by Gauss quadrature on every element, with
-    the loads interpolated linearly between the given radii (constant beyond the first and
-    last one) and zero outside the blade.
-
-    Args:
-        radii: radii from the rotor apex where the loads are given, m, (P,), increasing.
-        out_of_plane: load per unit length along the rotor axis (downwind), N/m, (P,) or (B, P).
-        in_plane: load per unit length in the direction of rotation, N/m, (P,) or (B, P).
-        pitch: rad, scalar or (B,).
-
-    Returns:
-        ``(forces (B, k), torque (B,))``: generalized forces in the model's coordinates and the
-        aerodynamic torque of each blade about the rotor axis, ``int p_y r dr`` (N m).
-    """
-    nb = model.n_blades
-    radii = jnp.asarray(radii, float)
-    if check.is_concrete(radii):
-        check.increasing("project_distributed_loads", "radii", radii)
-    else:
-        radii = eqx.error_if(radii, jnp.any(jnp.diff(radii) <= 0),
-                             "project_distributed_loads.radii: must be strictly increasing")
-    px = jnp.broadcast_to(jnp.asarray(out_of_plane, float), (nb, radii.shape[0]))
-    py = jnp.broadcast_to(jnp.asarray(in_plane, float), (nb, radii.shape[0]))
-    th = _per_blade(pitch, nb)
-
-    def one(props, ops, px_j, py_j, t):
-        x, w = _load_quadrature(props)
-        r = props.hub_radius + x
-        fx = jnp.interp(r, radii, px_j)
-        fy = jnp.interp(r, radii, py_j)
-        nmat = element_shape_at(props, x)  # (Q, 2m)
-        s, c = jnp.sin(t), jnp.cos(t)
-        ff = nmat.T @ (w * (c * fx + s * fy))
-        fe = nmat.T @ (w * (-s * fx + c * fy))
-        f_full = jnp.concatenate([ff, fe])
-        return ops.basis.T @ f_full, jnp.sum(w * fy * r)
-
-    return jax.vmap(one)(model.elements, model.blades, px, py, th)
-
-
-def tip_deflection(model: RotorModel, q, pitch):
-    """Tip deflections out of plane (downwind, OpenFAST ``OoPDefl``) and in plane (direction of
-    rotation; OpenFAST ``IPDefl`` is positive the other way), m, each (B,)."""
-    th = _per_blade(pitch, model.n_blades)
-    uf = jnp.sum(model.blades.tip_f * q, -1)
-    ue = jnp.sum(model.blades.tip_e * q, -1)
-    return jnp.cos(th) * uf - jnp.sin(th) * ue, jnp.sin(th) * uf + jnp.cos(th) * ue
-
-
-def energies(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch):
-    """Energies of the rotor/blade system (J), as dict, consistent with :func:`rotor_dynamics`:
-
-    * ``kinetic``: total T (hub, rigid rotation, deflection rates, coupling, Omega^2 terms),
-    * ``strain``: ``sum 1/2 q^T K q`` (Eq. 3.27; the crack is not included),
-    * ``centrifugal``: ``1/2 Omega^2 sum q^T (Kc - M_yy) q``, the part of ``-T`` that acts as the
-      thesis' centrifugal potential (Eq. 3.28; already inside ``kinetic`` with a minus sign),
-    * ``gravity``: ``sum g cos(phi_j)(S1 - 1/2 q^T Km q) - g sin(phi_j) e_y^T q`` (Eq. 3.29),
-    * ``total``: ``kinetic + strain + gravity``, conserved without damping and external loads
-      (when all coupling terms are on).
-    """
-    opt = model.options
-    nb = model.n_blades
-    phis = blade_azimuths(azimuth, nb)
-    th = _per_blade(pitch, nb)
-    g = model.gravity
-
-    def one(ops, qq, qqd, ph, t):
-        d = jnp.zeros_like(ops.mass)
-        if opt.inplane_softening:
-            d = d + ops.inplane_mass(t)
-        if opt.centrifugal_stiffening:
-            d = d - ops.centrifugal
-        kin = 0.5 * qqd @ ops.mass @ qqd + 0.5 * rotor_speed**2 * (ops.inertia + qq @ d @ qq)
-        if opt.rotor_coupling:
-            kin = kin + rotor_speed * ops.inplane_coupling(t) @ qqd
-        strain = 0.5 * qq @ ops.stiffness @ qq
-        grav = jnp.asarray(0.0)
-        if opt.gravity:
-            s1 = ops.first_moment
-            if opt.gravity_stiffness:
-                s1 = s1 - 0.5 * qq @ ops.gravity_geometric @ qq
-            grav = g * jnp.cos(ph) * s1 - g * jnp.sin(ph) * ops.inplane_weight(t) @ qq
-        return kin, strain, -0.5 * rotor_speed**2 * qq @ d @ qq, grav
-
-    kin, strain, cf, grav = jax.vmap(one)(model.blades, q, qdot, phis, th)
-    kinetic = 0.5 * model.hub_inertia * rotor_speed**2 + jnp.sum(kin)
-    out = dict(kinetic=kinetic, strain=jnp.sum(strain), centrifugal=jnp.sum(cf),
-               gravity=jnp.sum(grav))
-    out["total"] = out["kinetic"] + out["strain"] + out["gravity"]
-    return out
 
 
 @eqx.filter_jit

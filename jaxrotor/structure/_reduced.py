@@ -18,8 +18,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import _validate as check
-from .assembly import RotorModel, effective_stiffness
-from .modal import _with_gravity, blade_modes
+from ._loads import project_distributed_loads, tip_deflection
+from ._modal import blade_modes, with_gravity
+from ._operators import RotorModel, effective_stiffness
 
 
 def _reduce(model: RotorModel, bases):
@@ -73,7 +74,7 @@ def static_deflection(model: RotorModel, forces, rotor_speed=0.0, pitch=0.0, bla
     """Static blade coordinates ``K(Omega, theta)^-1 F`` of one blade (gravity off), (k,)."""
     ops = model.blade(blade)
     opt = model.options
-    k = effective_stiffness(ops, _with_gravity(opt, False), rotor_speed, pitch, 0.0, 0.0)
+    k = effective_stiffness(ops, with_gravity(opt, False), rotor_speed, pitch, 0.0, 0.0)
     return jnp.linalg.solve(k, forces)
 
 
@@ -111,8 +112,6 @@ def compare_reduction(model: RotorModel, n_modes_list=(1, 2, 4, 6, 8), rotor_spe
 
 @eqx.filter_jit
 def _summary(mdl, rotor_speed, pitch, uniform_load, n_compare):
-    from .assembly import project_distributed_loads, tip_deflection
-
     res = blade_modes(mdl.blade(0), mdl.options, rotor_speed, pitch)
     f, e = res.first_flap_edge(n_compare)
     r0 = mdl.elements.hub_radius[0]
