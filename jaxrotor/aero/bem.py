@@ -99,8 +99,7 @@ from jaxtyping import Array, Bool, Float, Int
 
 from .._validate import InputError
 from ..numerics import Chandrupatla, first_point
-from ..turbine.airfoil import PolarTable
-from ..turbine.model import Turbine
+from ..turbine import PolarTable, Turbine
 from .losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust, prandtl_hub_loss, prandtl_tip_loss
 
 END_NODES = ("ccblade", "aerodyn")

@@ -77,7 +77,7 @@ import numpy as np
 from jaxtyping import Array, Bool, Float
 
 from .. import _validate as check
-from ..turbine.model import Turbine
+from ..turbine import Turbine
 from .bem import BEMOptions, SectionSolution, SectionStatus, blade_element_loads, section_radius, solve_sections
 
 __all__ = [

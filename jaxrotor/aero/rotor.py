@@ -21,7 +21,7 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array, Bool, Float
 
-from ..turbine.model import OperatingPoint, Turbine
+from ..turbine import OperatingPoint, Turbine
 from .bem import (
     AbstractInductionSolver,
     BEMOptions,

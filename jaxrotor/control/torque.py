@@ -20,7 +20,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ..turbine.model import TorqueController
+from ..turbine import TorqueController
 
 
 def generator_torque(controller: TorqueController, generator_speed: Float[Array, "..."]) -> Float[Array, "..."]:

@@ -9,7 +9,7 @@ from .. import _validate as check
 from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
 from ..control.pitch import PitchSchedule
 from ..structure import StructureOptions, assumed_mode_model, build_rotor_model, modal_reduction
-from ..turbine.model import Turbine
+from ..turbine import Turbine
 from ..wind.fields import AbstractWindField, SteadyWind
 from .rotor_system import CouplingOptions, RotorSystem
 

@@ -1,8 +1,9 @@
 """Turbine data: validated pytrees, polars, OpenFAST loading, the bundled WindPACT 1.5 MW."""
 
-from .airfoil import Airfoil, PolarTable, spline_smoothed, wrap_angle
-from .bundled import windpact15, windpact15_path
-from .model import (
+from . import plausibility
+from ._airfoil import Airfoil, PolarTable, spline_smoothed, wrap_angle
+from ._bundled import windpact15, windpact15_path
+from ._model import (
     AeroBlade,
     Drivetrain,
     Environment,
@@ -12,7 +13,7 @@ from .model import (
     TorqueController,
     Turbine,
 )
-from .openfast import FastFile, load_openfast, read_aerodyn_blade, read_airfoil, read_elastodyn_blade
+from ._openfast import FastFile, load_openfast, read_aerodyn_blade, read_airfoil, read_elastodyn_blade
 
 __all__ = [
     "AeroBlade",
@@ -27,6 +28,7 @@ __all__ = [
     "TorqueController",
     "Turbine",
     "load_openfast",
+    "plausibility",
     "read_aerodyn_blade",
     "read_airfoil",
     "read_elastodyn_blade",

@@ -16,7 +16,7 @@ from jaxtyping import Array, Float
 
 from .. import _validate as check
 from ..errors import UndefinedCoefficientsWarning
-from .airfoil import PolarTable
+from ._airfoil import PolarTable
 
 
 def _f(x):

@@ -6,8 +6,8 @@ import functools
 from importlib import resources
 from pathlib import Path
 
-from .model import Turbine
-from .openfast import load_openfast
+from ._model import Turbine
+from ._openfast import load_openfast
 
 
 def windpact15_path() -> Path:

@@ -38,8 +38,8 @@ import numpy as np
 from .._validate import InputError
 from ..errors import PlausibilityWarning
 from . import plausibility as plaus
-from .airfoil import Airfoil, PolarTable, spline_smoothed
-from .model import (
+from ._airfoil import Airfoil, PolarTable, spline_smoothed
+from ._model import (
     AeroBlade,
     Drivetrain,
     Environment,
