@@ -21,7 +21,7 @@ import jax.numpy as jnp
 
 import jaxrotor as jr
 from jaxrotor.aero import gdw
-from jaxrotor.aero.bem import section_radius, solve_sections
+from jaxrotor.aero import section_radius, solve_sections
 from _timing import cold_and_warm, print_table
 
 

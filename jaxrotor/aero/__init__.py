@@ -1,8 +1,9 @@
 """Aerodynamics: steady BEM (losses, induction solvers, rotor performance)."""
 
-from .bem import (
+from ._bem import (
     AbstractInductionSolver,
     BEMOptions,
+    END_NODES,
     FixedPointInduction,
     InflowAngleBracket,
     INDUCED_VELOCITY_LIMIT,
@@ -14,7 +15,8 @@ from .bem import (
     section_radius,
     solve_sections,
 )
-from .losses import (
+from ._losses import (
+    BUHL_SWITCH_K,
     axial_induction,
     axial_induction_from_thrust,
     buhl_thrust_coefficient,
@@ -23,13 +25,15 @@ from .losses import (
 )
 from . import gdw
 from .gdw import GDWOptions, gdw_section_loads
-from .rotor import CpOptimum, CpSurface, RotorPerformance, blade_thrust_torque, cp_surface, optimum_cp, rotor_performance
+from ._rotor import CpOptimum, CpSurface, RotorPerformance, blade_thrust_torque, cp_surface, optimum_cp, rotor_performance
 
 __all__ = [
     "AbstractInductionSolver",
     "BEMOptions",
+    "BUHL_SWITCH_K",
     "CpOptimum",
     "CpSurface",
+    "END_NODES",
     "FixedPointInduction",
     "GDWOptions",
     "INDUCED_VELOCITY_LIMIT",

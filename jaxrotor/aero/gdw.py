@@ -78,7 +78,7 @@ from jaxtyping import Array, Bool, Float
 
 from .. import _validate as check
 from ..turbine import Turbine
-from .bem import BEMOptions, SectionSolution, SectionStatus, blade_element_loads, section_radius, solve_sections
+from ._bem import BEMOptions, SectionSolution, SectionStatus, blade_element_loads, section_radius, solve_sections
 
 __all__ = [
     "THESIS_STATES",

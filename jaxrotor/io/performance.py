@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .._validate import InputError
-from ..aero.rotor import CpSurface
+from ..aero import CpSurface
 
 
 def surface_to_dataset(surface: CpSurface, turbine_name: str = ""):

@@ -38,7 +38,7 @@ from pathlib import Path
 
 from .. import _validate as check
 from .._settings import Setting, key_line, setting, settings_of, toml_value
-from ..aero.bem import END_NODES
+from ..aero import END_NODES
 from .build import STRUCTURAL_MODELS
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
@@ -331,7 +331,7 @@ def system_from_case(case: Case, turbine):
     import jax
     import numpy as np
 
-    from ..aero.bem import BEMOptions
+    from ..aero import BEMOptions
     from ..control.pitch import PitchSchedule
     from ..structure import StructureOptions
     from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts

@@ -9,7 +9,7 @@ import pytest
 
 import jaxrotor as jr
 from jaxrotor.aero import section_radius
-from jaxrotor.aero.losses import buhl_thrust_coefficient
+from jaxrotor.aero import buhl_thrust_coefficient
 
 RHO = 1.225
 BETZ = 16.0 / 27.0

@@ -12,7 +12,7 @@ import pytest
 
 import jaxrotor as jr
 from jaxrotor.aero import INDUCED_VELOCITY_LIMIT, SectionStatus, section_radius
-from jaxrotor.aero.bem import AbstractInductionSolver, blade_element_loads
+from jaxrotor.aero import AbstractInductionSolver, blade_element_loads
 from jaxrotor.numerics import Chandrupatla, first_point
 
 RHO = 1.225
@@ -248,7 +248,7 @@ class _BrakeOnly(AbstractInductionSolver):
 
     def inflow_angle(self, s):
         lo, hi = jnp.full_like(s.vx, -0.25 * jnp.pi), jnp.full_like(s.vx, -1e-6)
-        sol = optx.root_find(lambda p, sec: jr.aero.bem._evaluate(p, sec).residual, Chandrupatla(),
+        sol = optx.root_find(lambda p, sec: jr.aero._bem._evaluate(p, sec).residual, Chandrupatla(),
                              first_point(lo, hi), args=s, options=dict(lower=lo, upper=hi), throw=False)
         return sol.value, jnp.full(s.vx.shape, SectionStatus.successful)
 

@@ -12,7 +12,7 @@ import pytest
 import jaxrotor as jr
 from jaxrotor._validate import InputError
 from jaxrotor.aero import gdw
-from jaxrotor.aero.bem import BEMOptions, section_radius, solve_sections
+from jaxrotor.aero import BEMOptions, section_radius, solve_sections
 
 S = gdw.THESIS_STATES
 MN = S.cos_mn + S.sin_mn

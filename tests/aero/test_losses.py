@@ -5,7 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxrotor.aero.losses import (
+from jaxrotor.aero import (
     BUHL_SWITCH_K,
     axial_induction,
     axial_induction_from_thrust,

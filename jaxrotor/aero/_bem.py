@@ -100,8 +100,9 @@ from jaxtyping import Array, Bool, Float, Int
 from .._validate import InputError
 from ..numerics import Chandrupatla, first_point
 from ..turbine import PolarTable, Turbine
-from .losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust, prandtl_hub_loss, prandtl_tip_loss
+from ._losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust, prandtl_hub_loss, prandtl_tip_loss
 
+#: The treatments of blade nodes on the hub or tip radius, ``BEMOptions.end_nodes``.
 END_NODES = ("ccblade", "aerodyn")
 _EPS_PHI = 1e-6  # rad: bracket ends stay this far from phi = 0 and phi = pi (Ning 2014)
 _TINY = 1e-300

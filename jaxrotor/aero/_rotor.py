@@ -22,7 +22,7 @@ import optimistix as optx
 from jaxtyping import Array, Bool, Float
 
 from ..turbine import OperatingPoint, Turbine
-from .bem import (
+from ._bem import (
     AbstractInductionSolver,
     BEMOptions,
     InflowAngleBracket,
