@@ -1,6 +1,6 @@
 """Reading and writing result files (CSV, netCDF, ROSCO performance tables)."""
 
-from .performance import (
+from ._performance import (
     read_rosco_performance,
     surface_to_dataset,
     write_surface_csv,

@@ -1,7 +1,7 @@
 """Numerical building blocks shared by the physics layers."""
 
-from .rootfind import Chandrupatla, first_point
-from .rosenbrock import ROS34PW2, AbstractWJacobian, AbstractWOperator, DenseJacobian, RosenbrockTableau, RosenbrockW
+from ._rootfind import Chandrupatla, first_point
+from ._rosenbrock import ROS34PW2, AbstractWJacobian, AbstractWOperator, DenseJacobian, RosenbrockTableau, RosenbrockW
 
 __all__ = [
     "Chandrupatla", "first_point",

@@ -7,10 +7,10 @@ import numpy as np
 
 from .. import _validate as check
 from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
-from ..control.pitch import PitchSchedule
+from ..control import PitchSchedule
 from ..structure import StructureOptions, assumed_mode_model, build_rotor_model, modal_reduction
 from ..turbine import Turbine
-from ..wind.fields import AbstractWindField, SteadyWind
+from ..wind import AbstractWindField, SteadyWind
 from .rotor_system import CouplingOptions, RotorSystem
 
 STRUCTURAL_MODELS = ("reduced", "fem", "elastodyn")

@@ -295,7 +295,7 @@ def read_case(path: str | os.PathLike) -> Case:
 def _solver(name: str):
     import diffrax
 
-    from ..numerics.rosenbrock import RosenbrockW
+    from ..numerics import RosenbrockW
     from .structural_jacobian import StructuralJacobian
 
     if name == "auto":
@@ -332,7 +332,7 @@ def system_from_case(case: Case, turbine):
     import numpy as np
 
     from ..aero import BEMOptions
-    from ..control.pitch import PitchSchedule
+    from ..control import PitchSchedule
     from ..structure import StructureOptions
     from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
     from .build import build_system

@@ -44,7 +44,7 @@ from jaxtyping import Array, Float, Int
 
 from .. import _validate as check
 from ..errors import SimulationError
-from ..numerics.rosenbrock import RosenbrockW
+from ..numerics import RosenbrockW
 from .rotor_system import (Loads, PreparedSystem, RotorSystem, evaluate, load_field, prepare, section_wind,
                            structural_field, vector_field)
 from .state import SystemState

@@ -27,7 +27,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ..numerics.rosenbrock import AbstractWJacobian, AbstractWOperator
+from ..numerics import AbstractWJacobian, AbstractWOperator
 from ..structure import blade_azimuths, effective_stiffness
 from .state import SystemState
 

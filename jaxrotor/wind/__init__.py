@@ -6,15 +6,15 @@ speed, m/s; ``t`` s, ``y`` lateral m, ``z`` height above ground m; broadcasting,
 vmap- and grad-safe) and ``velocity_uvw(t, y, z)``.
 """
 
-from .fields import (
+from ._fields import (
     AbstractWindField,
     PowerLawShear,
     SteadyWind,
     TurbulentField,
     WindTimeSeries,
 )
-from .turbsim import BtsHeader, read_bts, read_bts_header, write_bts
-from .turbulence import (
+from ._turbsim import BtsHeader, read_bts, read_bts_header, write_bts
+from ._turbulence import (
     IEC_REFERENCE_INTENSITY,
     TurbulenceParams,
     generate_turbulence,

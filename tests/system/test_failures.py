@@ -20,7 +20,7 @@ from jaxrotor import structure as st
 from jaxrotor import system as sy
 from jaxrotor.system import RunStatus
 from jaxrotor.system.integrate import save_times
-from jaxrotor.wind.fields import AbstractWindField
+from jaxrotor.wind import AbstractWindField
 
 PITCH = np.radians(15.0)
 NO_COUPLING = st.StructureOptions(rotor_coupling=False)

@@ -57,7 +57,7 @@ import numpy as np
 from jaxtyping import Array, ArrayLike, Float, PRNGKeyArray
 
 from .. import _validate as check
-from .fields import TurbulentField
+from ._fields import TurbulentField
 
 #: IEC 61400-1 reference turbulence intensities I_ref (Ed. 3 Table 1; A+ from Ed. 4).
 IEC_REFERENCE_INTENSITY = {"A+": 0.18, "A": 0.16, "B": 0.14, "C": 0.12}

@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import _validate as check
-from .fields import TurbulentField
+from ._fields import TurbulentField
 
 _HEAD = struct.Struct("<h4i6f6fi")  # 70 bytes: ID, nz, ny, ntwr, nt, 6 reals, 6 scalings, nchar
 _ID_NONPERIODIC = 7
