@@ -22,9 +22,7 @@ import jax
 import jax.numpy as jnp
 
 from . import _validate as check
-from .system.integrate import Simulation, SolveSettings, _solve, default_solver, loads_at, save_times
-from .system.rotor_system import RotorSystem
-from .system.state import SystemState
+from .system import RotorSystem, Simulation, SolveSettings, SystemState, default_solver, loads_at, save_times, solve
 
 METHODS = ("map", "vmap", "loop")
 
@@ -128,7 +126,7 @@ class _Build(eqx.Module):
 
 def _one(system, y0, v, ts, t1, make, settings):
     s = make(system, v)
-    run = _solve(s, y0, 0.0, t1, ts, settings)
+    run = solve(s, y0, 0.0, t1, ts, settings)
     return Simulation(ts=ts, states=run.ys, loads=loads_at(s, ts, run.ys), stats=run.stats, result=run.result,
                       status=run.status, t_end=run.t_end, last_step=run.last_step)
 

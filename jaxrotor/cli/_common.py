@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .._settings import Setting, add_argument, value
-from ..system.case import case_settings
+from ..system import case_settings
 
 #: the declarations of the simulation case, by name: other commands reuse them (with their
 #: own defaults where they differ), so a setting has one declaration

@@ -27,7 +27,7 @@ SETTINGS = (CASE_FILE, *c.CASE.values(), PLOT, PROGRESS, c.JSON)
 
 def add_arguments(parser) -> None:
     """The flags of ``jaxrotor simulate``: the case settings, the fault flags, the outputs."""
-    from ..system.case import FAULT_FLAGS
+    from ..system import FAULT_FLAGS
 
     for s in SETTINGS:
         add_argument(parser, s)
@@ -37,7 +37,7 @@ def add_arguments(parser) -> None:
 
 def extra_markdown_rows() -> list[str]:
     """The fault flags' rows of the settings table (faults are ``[[faults]]`` tables in TOML)."""
-    from ..system.case import FAULT_FLAGS
+    from ..system import FAULT_FLAGS
 
     return [f"| `{flag} {metavar}` | `[[faults]] kind = \"{kind}\"` | - | 1-based blade and element | - | "
             f"{text}; repeatable |" for kind, (flag, metavar, _, text) in FAULT_FLAGS.items()]
@@ -46,7 +46,7 @@ def extra_markdown_rows() -> list[str]:
 def case_from_args(args):
     """The :class:`Case`: the TOML file (``--case``) if given, overridden by the flags, with
     the source of each value recorded for the messages."""
-    from ..system.case import FAULT_FLAGS, Case, fault_from_text, read_case
+    from ..system import FAULT_FLAGS, Case, fault_from_text, read_case
 
     case = read_case(value(args, CASE_FILE)) if given(args, "case") else Case()
     for s in c.CASE.values():
@@ -67,8 +67,7 @@ def run(args) -> int:
 
     from ..errors import ValidityWarning
     from ..plots import plot_simulation
-    from ..system import simulate, summary, to_dataset, write_netcdf
-    from ..system.case import system_from_case
+    from ..system import simulate, summary, system_from_case, to_dataset, write_netcdf
 
     case = case_from_args(args)
     turbine = c.turbine(args, fst=case.fst, polars=case.polars)

@@ -8,7 +8,7 @@ import pytest
 import jaxrotor as jr
 from jaxrotor.cli import main
 from jaxrotor.system import read_netcdf
-from jaxrotor.system.case import Case, read_case
+from jaxrotor.system import Case, read_case
 
 
 def test_case_file_roundtrip(tmp_path):

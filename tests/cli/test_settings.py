@@ -10,7 +10,7 @@ import pytest
 import jaxrotor as jr
 from jaxrotor._settings import Setting
 from jaxrotor.cli import COMMANDS, build_parser, main, settings_markdown
-from jaxrotor.system.case import Case, case_settings, read_case
+from jaxrotor.system import Case, case_settings, read_case
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 
@@ -107,7 +107,7 @@ def test_unknown_keys_and_tables_are_rejected_by_name(tmp_path):
 
 
 def test_faults_are_one_based_and_checked_against_the_turbine(windpact, tmp_path):
-    from jaxrotor.system.case import model_faults
+    from jaxrotor.system import model_faults
 
     path = tmp_path / "case.toml"
     path.write_text('[[faults]]\nkind = "ice"\nblade = 3\nelement = 6\nfactor = 3.0\n')

@@ -19,7 +19,7 @@ import jaxrotor as jr
 from jaxrotor import structure as st
 from jaxrotor import system as sy
 from jaxrotor.system import RunStatus
-from jaxrotor.system.integrate import save_times
+from jaxrotor.system import save_times
 from jaxrotor.wind import AbstractWindField
 
 PITCH = np.radians(15.0)

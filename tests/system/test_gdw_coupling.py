@@ -6,7 +6,7 @@ import pytest
 import jaxrotor as jr
 from jaxrotor import system as sy
 from jaxrotor._validate import InputError
-from jaxrotor.system.case import Case
+from jaxrotor.system import Case
 
 
 def test_gdw_inflow_in_simulation():

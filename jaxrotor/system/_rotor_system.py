@@ -39,7 +39,7 @@ from ..structure import (RotorModel, accelerations, blade_azimuths, element_shap
                          tip_deflection)
 from ..turbine import Turbine
 from ..wind import AbstractWindField
-from .state import SystemState
+from ._state import SystemState
 
 INFLOW_MODELS = ("bemt", "gdw")
 

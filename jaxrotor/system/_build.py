@@ -11,7 +11,7 @@ from ..control import PitchSchedule
 from ..structure import StructureOptions, assumed_mode_model, build_rotor_model, modal_reduction
 from ..turbine import Turbine
 from ..wind import AbstractWindField, SteadyWind
-from .rotor_system import CouplingOptions, RotorSystem
+from ._rotor_system import CouplingOptions, RotorSystem
 
 STRUCTURAL_MODELS = ("reduced", "fem", "elastodyn")
 

@@ -43,12 +43,13 @@ import numpy as np
 from jaxtyping import Array, Float, Int
 
 from .. import _validate as check
+from ..aero import gdw
 from ..errors import SimulationError
 from ..numerics import RosenbrockW
-from .rotor_system import (Loads, PreparedSystem, RotorSystem, evaluate, load_field, prepare, section_wind,
+from ._rotor_system import (Loads, PreparedSystem, RotorSystem, evaluate, load_field, prepare, section_wind,
                            structural_field, vector_field)
-from .state import SystemState
-from .structural_jacobian import StructuralJacobian
+from ._state import SystemState
+from ._structural_jacobian import StructuralJacobian
 
 #: Smallest step (s) the adaptive controller may take before the run is declared failed.
 #: Four orders of magnitude below what the stiffest valid run needs (the FEM's element
@@ -215,11 +216,9 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
             raise check.InputError(f"initial_state.{name}: must be finite, got {v!r}")
     inflow = None
     if system.inflow_model == "gdw":
-        from ..aero.gdw import initial_states
-
         psi, u = section_wind(system, jnp.asarray(0.0), jnp.asarray(azimuth, float))
         vy = jnp.asarray(rotor_speed, float) * jnp.broadcast_to(system.radius, u.shape)
-        inflow = jax.jit(initial_states, static_argnames="options")(
+        inflow = jax.jit(gdw.initial_states, static_argnames="options")(
             system.turbine, u, vy, system.pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
             wind_normal=jnp.mean(u), options=system.gdw_options, bem_options=system.bem_options)
     return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow)
@@ -242,7 +241,20 @@ def _non_finite_state(t, y, args, **kwargs):
     return ~_all_finite(y)
 
 
-class _Run(eqx.Module):
+class Run(eqx.Module):
+    """The raw outcome of one :func:`solve`, from which :func:`simulate` and
+    :func:`jaxrotor.sweeps.sweep` make their :class:`Simulation`.
+
+    Attributes:
+        ys: :class:`SystemState` at the save times, with a leading time axis (inf after
+            ``t_end`` if the run failed).
+        y_end: the last accepted state.
+        t_end: the last time the run reached, s. last_step: the size of the last step
+            tried, s.
+        status: :class:`RunStatus` code. stats: diffrax statistics. result: diffrax
+            result code.
+    """
+
     ys: SystemState
     y_end: SystemState
     t_end: Float[Array, ""]
@@ -252,7 +264,7 @@ class _Run(eqx.Module):
     result: diffrax.RESULTS
 
 
-def _solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSettings) -> _Run:
+def solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSettings) -> Run:
     """One diffrax solve from ``t0`` to ``t1`` saving at ``ts``, with the status of the end.
     The system is prepared here, inside the traced computation (:func:`prepare`)."""
     prepared = prepare(system)
@@ -302,7 +314,7 @@ def _solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSett
          RunStatus.step_size_collapse],
         RunStatus.max_steps,
     )
-    return _Run(ys=ys, y_end=y_end, t_end=t_end, last_step=jnp.asarray(last_step, float), status=status,
+    return Run(ys=ys, y_end=y_end, t_end=t_end, last_step=jnp.asarray(last_step, float), status=status,
                 stats=dict(sol.stats), result=sol.result)
 
 
@@ -487,5 +499,5 @@ def explain_failure(system: RotorSystem, sim: Simulation, y_end: SystemState, *,
     return head + ". Likely cause: " + "; ".join(causes or ["unknown"]) + "."
 
 
-_solve_jit = eqx.filter_jit(_solve)
+_solve_jit = eqx.filter_jit(solve)
 _loads_jit = eqx.filter_jit(loads_at)

@@ -29,7 +29,7 @@ from jaxtyping import Array, Float
 
 from ..numerics import AbstractWJacobian, AbstractWOperator
 from ..structure import blade_azimuths, effective_stiffness
-from .state import SystemState
+from ._state import SystemState
 
 
 class _StructuralW(AbstractWOperator):

@@ -36,10 +36,21 @@ import os
 import tomllib
 from pathlib import Path
 
+import diffrax
+import jax
+import numpy as np
+
 from .. import _validate as check
 from .._settings import Setting, key_line, setting, settings_of, toml_value
-from ..aero import END_NODES
-from .build import STRUCTURAL_MODELS
+from ..aero import END_NODES, BEMOptions
+from ..control import PitchSchedule
+from ..numerics import RosenbrockW
+from ..structure import IceAccretion, StiffnessLoss, StructureOptions
+from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
+from ._build import STRUCTURAL_MODELS, build_system
+from ._integrate import initial_state
+from ._rotor_system import CouplingOptions
+from ._structural_jacobian import StructuralJacobian
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
 INFLOW_MODELS = ("bemt", "gdw")
@@ -293,11 +304,6 @@ def read_case(path: str | os.PathLike) -> Case:
 
 
 def _solver(name: str):
-    import diffrax
-
-    from ..numerics import RosenbrockW
-    from .structural_jacobian import StructuralJacobian
-
     if name == "auto":
         return None
     if name == "rosenbrock-w":
@@ -309,8 +315,6 @@ def _solver(name: str):
 def model_faults(case: Case, turbine) -> tuple:
     """The case's faults as model faults (0-based), after checking that each blade and
     element exists on this turbine and mesh (messages in the user's 1-based numbers)."""
-    from ..structure import IceAccretion, StiffnessLoss
-
     out = []
     nb = turbine.rotor.n_blades
     for f in case.faults:
@@ -328,17 +332,6 @@ def model_faults(case: Case, turbine) -> tuple:
 
 def system_from_case(case: Case, turbine):
     """``(system, initial_state, solver)`` for a :class:`Case` on ``turbine``."""
-    import jax
-    import numpy as np
-
-    from ..aero import BEMOptions
-    from ..control import PitchSchedule
-    from ..structure import StructureOptions
-    from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
-    from .build import build_system
-    from .integrate import initial_state
-    from .rotor_system import CouplingOptions
-
     case.validate()
     hub = float(turbine.rotor.hub_height)
     if case.wind_step is not None:

@@ -24,8 +24,8 @@ import numpy as np
 
 from ..errors import ValidityWarning
 from ..structure import energies
-from .integrate import Simulation
-from .rotor_system import RotorSystem, prepare
+from ._integrate import Simulation
+from ._rotor_system import RotorSystem, prepare
 
 _RPM = 30.0 / np.pi
 
