@@ -37,7 +37,9 @@ from .aero import (  # noqa: E402
     solve_sections,
 )
 
-from . import structure, wind  # noqa: E402
+# every subpackage and public module is an attribute after ``import jaxrotor``; imported
+# eagerly: those that nothing above imports add ~20 ms (1-2 %, python -X importtime)
+from . import aero, cli, control, io, numerics, plots, structure, sweeps, system, turbine, wind  # noqa: E402
 from .structure import StructureOptions, blade_modes_summary, build_rotor_model  # noqa: E402
 
 __version__ = "0.1.0"
@@ -71,7 +73,16 @@ __all__ = [
     "optimum_cp",
     "rotor_performance",
     "solve_sections",
+    "aero",
+    "cli",
+    "control",
+    "io",
+    "numerics",
+    "plots",
     "structure",
+    "sweeps",
+    "system",
+    "turbine",
     "wind",
     "units",
     "windpact15",

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+__all__ = ["amplitude_spectrum", "plot_cp_surface", "plot_simulation"]
+
 
 def _pyplot():
     import matplotlib

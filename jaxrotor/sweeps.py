@@ -26,6 +26,8 @@ from .system import RotorSystem, Simulation, SolveSettings, SystemState, default
 
 METHODS = ("map", "vmap", "loop")
 
+__all__ = ["METHODS", "sweep"]
+
 
 def sweep(
     system: RotorSystem,

@@ -6,6 +6,8 @@ boundaries only.
 
 import math
 
+__all__ = ["RPM_PER_RAD_S", "deg", "rad_s_to_rpm", "rpm_to_rad_s", "to_deg"]
+
 RPM_PER_RAD_S = 30.0 / math.pi
 
 
