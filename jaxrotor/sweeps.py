@@ -23,12 +23,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import _validate as check
-from .system.integrate import (RunStatus, Simulation, SolveSettings, _solve, default_solver, loads_at, refine_status,
-                               save_times)
-from .system.rotor_system import RotorSystem
-from .system.state import SystemState
+from .system import (RotorSystem, RunStatus, Simulation, SolveSettings, SystemState, default_solver, loads_at,
+                     refine_status, save_times, solve)
 
 METHODS = ("map", "vmap", "loop")
+
+__all__ = ["METHODS", "sweep"]
 
 
 def sweep(
@@ -137,7 +137,7 @@ class _Build(eqx.Module):
 
 def _one(system, y0, v, ts, t1, make, settings):
     s = make(system, v)
-    run = _solve(s, y0, 0.0, t1, ts, settings)
+    run = solve(s, y0, 0.0, t1, ts, settings)
     return Simulation(ts=ts, states=run.ys, loads=loads_at(s, ts, run.ys), stats=run.stats, result=run.result,
                       status=run.status, t_end=run.t_end, last_step=run.last_step, y_end=run.y_end)
 

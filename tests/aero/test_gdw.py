@@ -13,7 +13,7 @@ import jaxrotor as jr
 from helpers import central_difference
 from jaxrotor._validate import InputError
 from jaxrotor.aero import gdw
-from jaxrotor.aero.bem import BEMOptions, section_radius, solve_sections
+from jaxrotor.aero import BEMOptions, section_radius, solve_sections
 
 S = gdw.THESIS_STATES
 MN = S.cos_mn + S.sin_mn

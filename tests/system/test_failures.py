@@ -19,8 +19,8 @@ import jaxrotor as jr
 from jaxrotor import structure as st
 from jaxrotor import system as sy
 from jaxrotor.system import RunStatus
-from jaxrotor.system.integrate import save_times
-from jaxrotor.wind.fields import AbstractWindField
+from jaxrotor.system import save_times
+from jaxrotor.wind import AbstractWindField
 
 PITCH = np.radians(15.0)
 NO_COUPLING = st.StructureOptions(rotor_coupling=False)

@@ -27,9 +27,9 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ..numerics.rosenbrock import AbstractWJacobian, AbstractWOperator
+from ..numerics import AbstractWJacobian, AbstractWOperator
 from ..structure import blade_azimuths, effective_stiffness
-from .state import SystemState
+from ._state import SystemState
 
 
 class _StructuralW(AbstractWOperator):

@@ -21,8 +21,8 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array, Bool, Float
 
-from ..turbine.model import OperatingPoint, Turbine
-from .bem import (
+from ..turbine import OperatingPoint, Turbine
+from ._bem import (
     AbstractInductionSolver,
     BEMOptions,
     InflowAngleBracket,

@@ -23,9 +23,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..errors import ValidityWarning
-from ..structure.assembly import energies
-from .integrate import Simulation
-from .rotor_system import RotorSystem, prepare
+from ..structure import energies
+from ._integrate import Simulation
+from ._rotor_system import RotorSystem, prepare
 
 _RPM = 30.0 / np.pi
 
