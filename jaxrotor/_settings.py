@@ -351,7 +351,7 @@ def _toml_name(alias: str) -> str:
 
 def setting(type_: type, help: str, unit: str = "", default=None, **kw) -> dataclasses.Field:
     """A dataclass field declared as a :class:`Setting` (named after the field): the field
-    of a settings record (e.g. :class:`jaxrotor.system.case.Case`) is its declaration."""
+    of a settings record (e.g. :class:`jaxrotor.system.Case`) is its declaration."""
     return dataclasses.field(default=default,
                              metadata={"setting": dict(type=type_, help=help, unit=unit, default=default, **kw)})
 

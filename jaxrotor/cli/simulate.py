@@ -1,6 +1,6 @@
 """``jaxrotor simulate``: the coupled aeroelastic time simulation (the main job).
 
-Every setting of :class:`jaxrotor.system.case.Case` is a flag (generated from its
+Every setting of :class:`jaxrotor.system.Case` is a flag (generated from its
 declaration); ``--case FILE`` reads a TOML case first and the flags override it. Writes a
 netCDF file with OpenFAST channel names and a PNG of time series and amplitude spectra,
 and prints a summary over the last 30 s (or half the run), with the validity warnings.
