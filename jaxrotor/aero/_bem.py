@@ -319,23 +319,33 @@ class InflowAngleBracket(AbstractInductionSolver):
     rtol: float = 4.0 * float(jnp.finfo(jnp.float64).eps)
     atol: float = 1e-13
     max_steps: int = eqx.field(static=True, default=100)
-    n_scan: int = eqx.field(static=True, default=2)
+    n_scan: int = eqx.field(static=True, default=3)
     residual_rtol: float = 1e-13
 
     def inflow_angle(self, s):
         eps = _EPS_PHI
         phi_geom = jnp.arctan2(s.vx, s.vy)  # mirrored frame: [0, pi/2]
-        node = jnp.clip(phi_geom, eps, 0.5 * jnp.pi)
-        t = jnp.linspace(0.0, 1.0, self.n_scan + 1)[:, None]
-        grid = jnp.concatenate([
-            eps + (node - eps) * t,  # eps .. phi_0
-            node + (jnp.pi - eps - node) * t[1:],  # .. pi - eps
-            jnp.broadcast_to(jnp.array([[-0.25 * jnp.pi], [-eps]]), (2,) + node.shape),  # propeller brake
-        ])
-        f = jax.vmap(lambda p: _evaluate(p, s).residual)(grid)  # (2 n_scan + 3, n)
+        # one grid for every section, mirror symmetric about pi/2 (the geometric angle of a
+        # parked section; scalar angles keep their sines and cosines scalar in XLA), plus the
+        # section's own geometric angle, which splits the interval its root of least induction
+        # lies in from the singular neighbourhood of phi = 0 (fast sections, small phi_0)
         m = 2 * self.n_scan
-        lo = jnp.array(list(range(m)) + [m + 1])
-        x_lo, x_hi, f_lo, f_hi = grid[lo], grid[lo + 1], f[lo], f[lo + 1]
+        common = jnp.array([eps] + [k * jnp.pi / m for k in range(1, m)] + [jnp.pi - eps])
+        f_common = jax.vmap(lambda p: _evaluate(jnp.full_like(s.vx, p), s).residual)(common)  # (m + 1, n)
+        node = jnp.clip(phi_geom, eps, jnp.pi - eps)
+        f_node = _evaluate(node, s).residual
+        # the common interval holding the node ends at the node; one more interval from the
+        # node to that interval's upper end
+        holds = (common[:-1, None] < node[None]) & (node[None] <= common[1:, None])  # (m, n)
+        c_lo, c_hi = jnp.broadcast_to(common[:-1, None], holds.shape), jnp.broadcast_to(common[1:, None], holds.shape)
+        up = jnp.sum(jnp.where(holds, c_hi, 0.0), axis=0)
+        f_up = jnp.sum(jnp.where(holds, f_common[1:], 0.0), axis=0)
+        brake = jnp.array([-0.25 * jnp.pi, -eps])
+        f_brake = jax.vmap(lambda p: _evaluate(jnp.full_like(s.vx, p), s).residual)(brake)  # (2, n)
+        x_lo = jnp.concatenate([c_lo, node[None], jnp.broadcast_to(brake[0], node.shape)[None]])
+        x_hi = jnp.concatenate([jnp.where(holds, node[None], c_hi), up[None], jnp.broadcast_to(brake[1], node.shape)[None]])
+        f_lo = jnp.concatenate([f_common[:-1], f_node[None], f_brake[:1]])
+        f_hi = jnp.concatenate([jnp.where(holds, f_node[None], f_common[1:]), f_up[None], f_brake[1:]])
         change = f_lo * f_hi <= 0
         df = f_hi - f_lo
         estimate = jnp.where(df != 0, x_lo - f_lo * (x_hi - x_lo) / jnp.where(df != 0, df, 1.0), 0.5 * (x_lo + x_hi))
