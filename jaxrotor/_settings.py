@@ -37,7 +37,8 @@ _MISSING = object()
 
 @dataclasses.dataclass(frozen=True)
 class Setting:
-    """A user-facing setting (module docstring).
+    """A user-facing setting, declared once (see the module docstring for what derives
+    from it).
 
     Attributes:
         name: canonical name: Python field, TOML key, dataset attribute.
@@ -47,8 +48,10 @@ class Setting:
         help: one sentence, no unit (the unit is its own column).
         unit: SI-style unit symbol, or "" for dimensionless.
         default: the default value (``None``: unset, optional).
-        minimum, maximum: closed bounds (None: unbounded); ``exclusive_minimum`` and
-            ``exclusive_maximum`` make them open.
+        minimum: the lower bound, closed unless ``exclusive_minimum`` (None: unbounded).
+        maximum: the upper bound, closed unless ``exclusive_maximum`` (None: unbounded).
+        exclusive_minimum: ``True`` makes ``minimum`` an open bound.
+        exclusive_maximum: ``True`` makes ``maximum`` an open bound.
         choices: the allowed values of a ``str`` setting.
         length: number of values of a ``tuple`` setting.
         flag: CLI flag (default ``--name-with-dashes``; "" for no flag).
@@ -90,7 +93,14 @@ class Setting:
         return self.name if self.key is None else self.key
 
     def with_(self, **changes) -> Setting:
-        """This declaration with some attributes changed (a command's own default or range)."""
+        """This declaration with some attributes changed (a command's own default or range).
+
+        Args:
+            **changes: the attributes to replace, by name.
+
+        Returns:
+            A new :class:`Setting`.
+        """
         return dataclasses.replace(self, **changes)
 
     # -- validation -----------------------------------------------------------------
@@ -137,9 +147,22 @@ class Setting:
         return int(v) if self.type is int else float(v)
 
     def check(self, value, source: str):
-        """``value`` (already of a Python type) checked against this declaration and
-        returned in its canonical type; ``InputError`` naming ``source`` otherwise.
-        ``None`` is accepted (unset) where the default is None."""
+        """Check a value against this declaration.
+
+        ``None`` is accepted (unset) where the default is None.
+
+        Args:
+            value: the value, already of a Python type (from TOML, the CLI or Python).
+            source: what the user typed, for the message (a flag, ``file:line key``, a
+                Python field).
+
+        Returns:
+            The value in its canonical type (``float``, ``int``, ``tuple`` of floats, ...).
+
+        Raises:
+            InputError: the value has the wrong type, is not finite, is outside the bounds
+                or choices, or names a missing file; the message starts with ``source``.
+        """
         if value is None and self.default is None:
             return None
         if self.type is bool:
@@ -165,7 +188,18 @@ class Setting:
         return self._check_number(value, source)
 
     def parse_text(self, text: str, source: str):
-        """A CLI string converted to this setting's type and checked."""
+        """Convert a CLI string to this setting's type and check it.
+
+        Args:
+            text: the string typed after the flag.
+            source: the flag typed, for the message.
+
+        Returns:
+            The checked value (see :meth:`check`).
+
+        Raises:
+            InputError: the text does not parse or the value fails :meth:`check`.
+        """
         if self.type is bool:
             raise AssertionError("boolean flags take no value")
         if self.type is str:
@@ -247,10 +281,18 @@ class _Append(_Store):
 
 
 def add_argument(parser: argparse.ArgumentParser, setting: Setting, *, repeatable: bool = False) -> None:
-    """Add ``setting``'s flag(s) to ``parser``: ``--flag VALUE`` (and its aliases); for a
-    switch ``--flag`` / ``--no-flag`` (a default-on switch's old ``--no-...`` aliases too).
-    The parsed attribute (``setting.name``) is ``(value, option string)`` or None if not
-    given; ``repeatable`` flags collect a list of those."""
+    """Add a setting's flag(s) to a parser.
+
+    ``--flag VALUE`` (and its aliases); for a switch ``--flag`` / ``--no-flag`` (a
+    default-on switch's old ``--no-...`` aliases too). The parsed attribute
+    (``setting.name``) is ``(value, option string)`` or None if not given.
+
+    Args:
+        parser: the command's parser.
+        setting: the declaration.
+        repeatable: ``True`` to collect a list of ``(value, option string)``, one per
+            occurrence of the flag.
+    """
     if not setting.cli_flag:
         return
     hidden = setting.default is None or setting.default is False or setting.default == () or repeatable
@@ -279,12 +321,28 @@ def _escape(text: str) -> str:
 
 
 def given(args: argparse.Namespace, name: str):
-    """``(value, flag typed)`` of a setting on the command line, or None."""
+    """A setting as given on the command line.
+
+    Args:
+        args: the parsed arguments.
+        name: the setting's name.
+
+    Returns:
+        ``(value, flag typed)``, or None if the flag was not given.
+    """
     return getattr(args, name, None)
 
 
 def value(args: argparse.Namespace, setting: Setting):
-    """The value of ``setting`` on the command line, or its default."""
+    """The value of a setting on the command line, or its default.
+
+    Args:
+        args: the parsed arguments.
+        setting: the declaration.
+
+    Returns:
+        The value given, else ``setting.default``.
+    """
     got = getattr(args, setting.name, None)
     return setting.default if got is None else got[0]
 
@@ -306,8 +364,18 @@ class OneLineParser(argparse.ArgumentParser):
 
 # -- TOML ------------------------------------------------------------------------------------
 def key_line(text: str, key: str, table: str | None = None) -> int | None:
-    """1-based line of ``key = ...`` in TOML ``text`` (inside ``[table]`` if given), or None
-    (tomllib reports no positions; this is enough to point at the line a user wrote)."""
+    """The line of a key in a TOML text.
+
+    ``tomllib`` reports no positions; this is enough to point at the line a user wrote.
+
+    Args:
+        text: the TOML text.
+        key: the key.
+        table: the table the key is in (``None``: top level).
+
+    Returns:
+        The 1-based line of ``key = ...`` (inside ``[table]`` if given), or None.
+    """
     current = None
     pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
     for n, line in enumerate(text.splitlines(), start=1):
@@ -322,8 +390,22 @@ def key_line(text: str, key: str, table: str | None = None) -> int | None:
 
 
 def toml_value(setting: Setting, value, source: str):
-    """A value read from TOML, checked strictly: TOML's types must match (a switch is a TOML
-    boolean, a number a TOML number, a tuple an array); arrays become tuples."""
+    """Check a value read from TOML strictly.
+
+    TOML's types must match: a switch is a TOML boolean, a number a TOML number, a tuple
+    an array; arrays become tuples.
+
+    Args:
+        setting: the declaration.
+        value: the value ``tomllib`` read.
+        source: ``file:line key``, for the message.
+
+    Returns:
+        The checked value (see :meth:`Setting.check`).
+
+    Raises:
+        InputError: the value fails :meth:`Setting.check`.
+    """
     if setting.type is tuple and isinstance(value, list):
         value = tuple(value)
     return setting.check(value, source)
@@ -350,21 +432,51 @@ def _toml_name(alias: str) -> str:
 
 
 def setting(type_: type, help: str, unit: str = "", default=None, **kw) -> dataclasses.Field:
-    """A dataclass field declared as a :class:`Setting` (named after the field): the field
-    of a settings record (e.g. :class:`jaxrotor.system.Case`) is its declaration."""
+    """A dataclass field declared as a :class:`Setting` named after the field.
+
+    The field of a settings record (e.g. :class:`jaxrotor.system.Case`) is its
+    declaration.
+
+    Args:
+        type_: the setting's type (see :class:`Setting`).
+        help: one sentence, no unit.
+        unit: unit symbol, "" for dimensionless.
+        default: the default value.
+        **kw: the other attributes of :class:`Setting`.
+
+    Returns:
+        A ``dataclasses.field`` carrying the declaration in its metadata.
+    """
     return dataclasses.field(default=default,
                              metadata={"setting": dict(type=type_, help=help, unit=unit, default=default, **kw)})
 
 
 def settings_of(cls) -> tuple[Setting, ...]:
-    """The :class:`Setting` of every field of a settings record declared with :func:`setting`."""
+    """The declarations of a settings record.
+
+    Args:
+        cls: a dataclass whose fields are declared with :func:`setting`.
+
+    Returns:
+        The :class:`Setting` of every such field, in field order.
+    """
     return tuple(Setting(name=f.name, **f.metadata["setting"]) for f in dataclasses.fields(cls)
                  if "setting" in f.metadata)
 
 
 def markdown_table(settings: Sequence[Setting], *, toml: bool = True) -> str:
-    """The documentation table of ``settings``: flag (older flags), TOML key (older keys;
-    ``toml=False`` for a command that reads no TOML), unit, valid values, default, meaning."""
+    """The documentation table of some settings, in Markdown.
+
+    Columns: flag (older flags), TOML key (older keys), unit, valid values, default,
+    meaning.
+
+    Args:
+        settings: the declarations, one row each.
+        toml: ``False`` for a command that reads no TOML (no key column).
+
+    Returns:
+        The table, one line per row.
+    """
     head = ["flag", "TOML key", "unit", "valid", "default", "meaning"] if toml else \
         ["flag", "unit", "valid", "default", "meaning"]
     rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]

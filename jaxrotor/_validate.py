@@ -15,13 +15,27 @@ from .errors import InputError  # noqa: F401  (re-exported: the checks raise it)
 
 
 def is_concrete(x) -> bool:
-    """True when ``x`` holds actual numbers (not a JAX tracer)."""
+    """True when ``x`` holds actual numbers (not a JAX tracer).
+
+    Args:
+        x: any pytree.
+
+    Returns:
+        ``True`` when no leaf of ``x`` is a ``jax.core.Tracer``.
+    """
     return not any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(x))
 
 
 def first_non_finite(tree) -> tuple[str, float] | None:
-    """The path (``jax.tree_util.keystr`` form, e.g. ``.pitch.pitch[0]``) and value of the
-    first non-finite entry among the concrete float arrays of ``tree``, or None."""
+    """The first non-finite entry among the concrete float arrays of a pytree.
+
+    Args:
+        tree: any pytree; tracers and non-float leaves are skipped.
+
+    Returns:
+        ``(path, value)``: the path in ``jax.tree_util.keystr`` form with the index
+        (e.g. ``.pitch.pitch[0]``) and the value; ``None`` when every entry is finite.
+    """
     leaves, _ = jax.tree_util.tree_flatten_with_path(tree)
     for path, leaf in leaves:
         if isinstance(leaf, jax.core.Tracer) or not hasattr(leaf, "dtype"):
@@ -53,7 +67,16 @@ def _first_bad(mask: np.ndarray) -> int:
 
 
 def finite(owner: str, name: str, x) -> None:
-    """Every entry of ``x`` is finite (no NaN or inf)."""
+    """Every entry of ``x`` is finite (no NaN or inf).
+
+    Args:
+        owner: the class or function the value belongs to, for the message.
+        name: the field name, for the message.
+        x: the value (a tracer is not checked).
+
+    Raises:
+        InputError: ``"{owner}.{name}: must be finite, got ... at index i"``.
+    """
     v = _values(x)
     if v is None:
         return
@@ -64,7 +87,16 @@ def finite(owner: str, name: str, x) -> None:
 
 
 def positive(owner: str, name: str, x) -> None:
-    """Every entry of ``x`` is finite and > 0."""
+    """Every entry of ``x`` is finite and $> 0$.
+
+    Args:
+        owner: the class or function the value belongs to, for the message.
+        name: the field name, for the message.
+        x: the value (a tracer is not checked).
+
+    Raises:
+        InputError: an entry is not finite or not positive.
+    """
     finite(owner, name, x)
     v = _values(x)
     if v is None:
@@ -76,7 +108,16 @@ def positive(owner: str, name: str, x) -> None:
 
 
 def nonnegative(owner: str, name: str, x) -> None:
-    """Every entry of ``x`` is finite and >= 0."""
+    r"""Every entry of ``x`` is finite and $\geq 0$.
+
+    Args:
+        owner: the class or function the value belongs to, for the message.
+        name: the field name, for the message.
+        x: the value (a tracer is not checked).
+
+    Raises:
+        InputError: an entry is not finite or negative.
+    """
     finite(owner, name, x)
     v = _values(x)
     if v is None:
@@ -88,7 +129,18 @@ def nonnegative(owner: str, name: str, x) -> None:
 
 
 def in_range(owner: str, name: str, x, lo: float, hi: float) -> None:
-    """Every entry of ``x`` lies in the closed interval [lo, hi]."""
+    """Every entry of ``x`` is finite and lies in the closed interval $[lo, hi]$.
+
+    Args:
+        owner: the class or function the value belongs to, for the message.
+        name: the field name, for the message.
+        x: the value (a tracer is not checked).
+        lo: the lower bound (included).
+        hi: the upper bound (included).
+
+    Raises:
+        InputError: an entry is not finite or outside $[lo, hi]$.
+    """
     finite(owner, name, x)
     v = _values(x)
     if v is None:
@@ -102,7 +154,17 @@ def in_range(owner: str, name: str, x, lo: float, hi: float) -> None:
 
 
 def increasing(owner: str, name: str, x) -> None:
-    """``x`` is one-dimensional and strictly increasing."""
+    """``x`` is finite, one-dimensional and strictly increasing.
+
+    Args:
+        owner: the class or function the value belongs to, for the message.
+        name: the field name, for the message.
+        x: the value (a tracer is not checked).
+
+    Raises:
+        InputError: ``x`` is not finite, not one-dimensional or not strictly increasing
+            (the message names the first two offending entries).
+    """
     finite(owner, name, x)
     v = _values(x)
     if v is None:
@@ -119,14 +181,30 @@ def increasing(owner: str, name: str, x) -> None:
 
 
 def one_of(name: str, value, choices) -> None:
-    """``value`` is one of ``choices``; ``name`` is what the user wrote (``"Case.inflow_model"``,
-    ``"--model"``)."""
+    """``value`` is one of ``choices``.
+
+    Args:
+        name: the field as the user wrote it (``"Case.inflow_model"``, ``"--model"``).
+        value: the value given.
+        choices: the allowed values, in the order the message lists them.
+
+    Raises:
+        InputError: ``"{name}: must be one of 'a', 'b', got 'x'"``.
+    """
     if value not in choices:
         raise InputError(f"{name}: must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
 
 
 def same_shape(owner: str, **arrays) -> None:
-    """All named arrays have the same shape."""
+    """All named arrays have the same shape.
+
+    Args:
+        owner: the class or function the arrays belong to, for the message.
+        **arrays: the arrays by field name.
+
+    Raises:
+        InputError: the shapes differ (the message lists each name with its shape).
+    """
     shapes = {k: np.shape(v) for k, v in arrays.items()}
     if len(set(shapes.values())) > 1:
         desc = ", ".join(f"{k} {s}" for k, s in shapes.items())
