@@ -1,17 +1,21 @@
-"""Bracketed scalar root finding, vectorised over independent equations.
+r"""Bracketed scalar root finding, vectorised over independent equations.
 
-:class:`Chandrupatla` is an ``optimistix`` root finder for a function whose i-th output
-depends only on the i-th input (a diagonal Jacobian: e.g. one BEM residual per blade
+:class:`Chandrupatla` is an ``optimistix`` root finder for a function whose $i$-th output
+depends only on the $i$-th input (a diagonal Jacobian: e.g. one BEM residual per blade
 section). Each component keeps its own bracket and converges on its own; the loop ends
 when all have. Being an ``optimistix.AbstractRootFinder``, gradients through the solve
 come from ``optimistix.ImplicitAdjoint`` (the implicit function theorem), never from
 unrolling the iterations.
 
-Reference: T. R. Chandrupatla, "A new hybrid quadratic/bisection algorithm for finding
-the zero of a nonlinear function without using derivatives", Advances in Engineering
-Software 28 (1997) 145-149. It is Brent-like (inverse quadratic interpolation where it is
-safe, bisection otherwise) with guaranteed convergence inside the bracket, and typically
-needs 6-10 evaluations to reach machine precision.
+Chandrupatla's method is Brent-like (inverse quadratic interpolation where it is safe,
+bisection otherwise) with guaranteed convergence inside the bracket, and typically needs
+6-10 evaluations to reach machine precision.
+
+??? cite "References"
+
+    - T. R. Chandrupatla, "A new hybrid quadratic/bisection algorithm for finding the zero
+      of a nonlinear function without using derivatives", Advances in Engineering
+      Software 28 (1997) 145-149.
 """
 
 from __future__ import annotations
@@ -41,18 +45,31 @@ def _safe_div(num, den):
 
 
 class Chandrupatla(optx.AbstractRootFinder):
-    """Chandrupatla's bracketed root finder, componentwise.
+    r"""Chandrupatla's bracketed root finder, componentwise.
 
-    Requires ``options=dict(lower=..., upper=...)``: arrays of the same shape as ``y``
-    with ``fn(lower)`` and ``fn(upper)`` of opposite sign (or zero) in every component.
-    Optional ``f_lower``, ``f_upper`` in ``options``: those values, if the caller already
-    has them (saves two evaluations). Optional ``ftol`` (scalar or per component): also
-    stop where ``|f| <= ftol`` (a residual at round-off level), which saves the last
-    bracket-closing steps.
+    Each component $i$ of ``y`` keeps its own bracket and stops when the bracket is
+    shorter than $2\delta_i$, $\delta_i = 2\,\mathrm{rtol}\,|y_i| + \mathrm{atol}$ with
+    $y_i$ the bracket end of smaller $|f_i|$ (or, with ``ftol``, when
+    $|f_i| \le \mathrm{ftol}$); the solve ends when every component has stopped.
+
+    ``options`` (passed to ``optimistix.root_find``):
+
+    - ``lower``, ``upper`` (required): arrays of the same shape as ``y`` with
+      ``fn(lower)`` and ``fn(upper)`` of opposite sign (or zero) in every component.
+    - ``f_lower``, ``f_upper`` (optional): those values, if the caller already has them
+      (saves two evaluations).
+    - ``ftol`` (optional, scalar or per component): also stop where $|f| \le$ ``ftol``
+      (a residual at round-off level), which saves the last bracket-closing steps.
 
     Attributes:
         rtol: relative tolerance on the root.
         atol: absolute tolerance on the root (same units as ``y``).
+
+    ??? cite "References"
+
+        - T. R. Chandrupatla, "A new hybrid quadratic/bisection algorithm for finding the
+          zero of a nonlinear function without using derivatives", Advances in
+          Engineering Software 28 (1997) 145-149.
     """
 
     rtol: float = 4.0 * float(jnp.finfo(jnp.float64).eps)
@@ -123,7 +140,17 @@ class Chandrupatla(optx.AbstractRootFinder):
 
 
 def first_point(lower: Float[Array, " n"], upper: Float[Array, " n"]) -> Float[Array, " n"]:
-    """The first point :class:`Chandrupatla` evaluates (the bracket midpoint): pass as ``y0``."""
+    r"""The first point :class:`Chandrupatla` evaluates: the bracket midpoint.
+
+    Pass it as ``y0`` to ``optimistix.root_find``.
+
+    Args:
+        lower: lower bracket ends, shape (n,).
+        upper: upper bracket ends, shape (n,).
+
+    Returns:
+        $(\mathrm{lower} + \mathrm{upper})/2$, shape (n,).
+    """
     return 0.5 * (lower + upper)
 
 

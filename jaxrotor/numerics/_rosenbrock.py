@@ -1,34 +1,38 @@
 r"""Linearly implicit Rosenbrock-W methods as ``diffrax`` solvers.
 
 A Rosenbrock-W method replaces the Newton iterations of an implicit Runge-Kutta method by
-one linear solve per stage with a *fixed* matrix ``W = I - gamma h J``, where ``J`` may be
-any approximation of the Jacobian ``df/dy`` (the "W" property: the order conditions hold
-for every ``J``; only stability needs ``J`` to capture the stiff part). Stage ``i`` of an
-``s``-stage method (Hairer & Wanner, *Solving ODEs II*, ch. IV.7, Eq. 7.4 with ``J``
-free):
+one linear solve per stage with a *fixed* matrix $W = I - \gamma h J$, where $J$ may be
+any approximation of the Jacobian $\partial f/\partial y$ (the "W" property: the order
+conditions hold for every $J$; only stability needs $J$ to capture the stiff part).
+Stage $i$ of an $s$-stage method (Hairer & Wanner, ch. IV.7, Eq. 7.4 with $J$ free):
 
-    W k_i = h f(t_0 + c_i h, y_0 + sum_{j<i} a_ij k_j) + h J sum_{j<i} g_ij k_j,
+$$W k_i = h f\Big(t_0 + c_i h,\; y_0 + \sum_{j<i} a_{ij} k_j\Big) + h J \sum_{j<i} g_{ij} k_j,$$
 
-    y_1 = y_0 + sum_i b_i k_i,      error estimate  sum_i (b_i - bhat_i) k_i,
+$$y_1 = y_0 + \sum_i b_i k_i, \qquad \text{error estimate } \sum_i (b_i - \hat b_i) k_i,$$
 
-with ``c_i = sum_j a_ij``. A non-autonomous ``f`` is handled as the autonomous system
-``(y, t)`` with the ``t`` column of ``J`` set to zero, which a W-method allows: no
-``df/dt`` term is needed.
+with $c_i = \sum_j a_{ij}$. A non-autonomous $f$ is handled as the autonomous system
+$(y, t)$ with the $t$ column of $J$ set to zero, which a W-method allows: no
+$\partial f/\partial t$ term is needed.
 
-That is what makes these methods fit the aeroelastic full FEM: ``J`` is the *linear
+That is what makes these methods fit the aeroelastic full FEM: $J$ is the *linear
 structural* part (mass, damping, stiffness of each blade: the kHz element modes that make
 the system stiff), cheap to factor blade by blade, while the expensive and non-stiff
-aerodynamic loads enter only through ``f``, explicitly, four times per step (no
+aerodynamic loads enter only through $f$, explicitly, four times per step (no
 Jacobian of the BEM, no Newton loop, no convergence failures).
 
 :class:`RosenbrockW` takes the tableau (default :data:`ROS34PW2`) and an
-:class:`AbstractWJacobian` that says how to build and solve with ``W``; the generic
+:class:`AbstractWJacobian` that says how to build and solve with $W$; the generic
 :class:`DenseJacobian` (exact ``jax.jacfwd`` Jacobian, LU) makes it a plain Rosenbrock
-method for any small system.
+method for any small system. ROS34PW2 (Rang & Angermann): 4 stages, order 3 for any $J$,
+embedded order 2, L-stable, stiffly accurate.
 
-Reference: J. Rang and L. Angermann, "New Rosenbrock W-methods of order 3 for partial
-differential algebraic equations of index 1", BIT Numer. Math. 45 (2005) 761-787
-(ROS34PW2: 4 stages, order 3 for any ``J``, embedded order 2, L-stable, stiffly accurate).
+??? cite "References"
+
+    - E. Hairer, G. Wanner, "Solving Ordinary Differential Equations II: Stiff and
+      Differential-Algebraic Problems", 2nd ed., Springer, 1996.
+    - J. Rang, L. Angermann, "New Rosenbrock W-methods of order 3 for partial
+      differential algebraic equations of index 1", BIT Numerical Mathematics 45 (2005)
+      761-787.
 """
 
 from __future__ import annotations
@@ -48,14 +52,17 @@ from jaxtyping import PyTree
 
 
 class RosenbrockTableau(eqx.Module):
-    """Coefficients of an ``s``-stage Rosenbrock-W method (Hairer-Wanner form).
+    r"""Coefficients of an $s$-stage Rosenbrock-W method (Hairer-Wanner form, module
+    docstring).
 
     Attributes:
-        gamma: the diagonal ``gamma`` (``W = I - gamma h J``).
-        a: (s, s) strictly lower triangular: stage arguments.
-        g: (s, s) strictly lower triangular: the off-diagonal ``gamma_ij``.
-        b: (s,) solution weights. b_hat: (s,) embedded solution weights.
-        order: order of ``b``. embedded_order: order of ``b_hat``.
+        gamma: the diagonal $\gamma$ ($W = I - \gamma h J$).
+        a: the stage arguments $a_{ij}$, strictly lower triangular, shape (s, s).
+        g: the off-diagonal $\gamma_{ij}$ (``g_ij``), strictly lower triangular, shape (s, s).
+        b: the solution weights $b_i$, shape (s,).
+        b_hat: the embedded solution weights $\hat b_i$, shape (s,).
+        order: the order of ``b``.
+        embedded_order: the order of ``b_hat``.
     """
 
     gamma: float = eqx.field(static=True)
@@ -68,17 +75,27 @@ class RosenbrockTableau(eqx.Module):
 
     @property
     def stages(self) -> int:
-        """Number of stages ``s``."""
+        """Number of stages $s$."""
         return len(self.b)
 
     @property
     def c(self) -> np.ndarray:
-        """Stage times ``c_i = sum_j a_ij`` (fractions of the step)."""
+        r"""Stage times $c_i = \sum_j a_{ij}$ (fractions of the step), shape (s,)."""
         return np.sum(np.asarray(self.a), axis=1)
 
     def stability_function(self, z: complex) -> complex:
-        """``R(z)``: the step's growth factor on ``y' = lambda y`` with ``J = lambda``,
-        ``z = h lambda``: ``R = 1 + z b^T (I - z (a + g + gamma I))^{-1} 1``."""
+        r"""The stability function $R(z)$.
+
+        The step's growth factor on $y' = \lambda y$ with $J = \lambda$, $z = h\lambda$:
+
+        $$R(z) = 1 + z\, b^T \big(I - z (a + g + \gamma I)\big)^{-1} \mathbf{1}.$$
+
+        Args:
+            z: $h\lambda$.
+
+        Returns:
+            $R(z)$.
+        """
         s = self.stages
         beta = np.asarray(self.a) + np.asarray(self.g) + self.gamma * np.eye(s)
         return complex(1 + z * np.asarray(self.b) @ np.linalg.solve(np.eye(s) - z * beta, np.ones(s)))
@@ -107,28 +124,53 @@ ROS34PW2 = RosenbrockTableau(
     order=3,
     embedded_order=2,
 )
-"""Rang & Angermann (2005) ROS34PW2: order 3(2), L-stable, stiffly accurate W-method."""
+"""Rang & Angermann (2005) ROS34PW2: order 3(2), L-stable, stiffly accurate W-method,
+4 stages."""
 
 
 class AbstractWOperator(eqx.Module):
-    """``W = I - gamma h J`` at one step, ready to solve with."""
+    r"""$W = I - \gamma h J$ at one step, ready to solve with."""
 
     @abc.abstractmethod
     def solve(self, rhs: PyTree) -> PyTree:
-        """``W^{-1} rhs`` (same pytree structure as the state)."""
+        r"""Solve with $W$.
+
+        Args:
+            rhs: a pytree of the state's structure.
+
+        Returns:
+            $W^{-1}\,\mathrm{rhs}$, same structure.
+        """
 
     @abc.abstractmethod
     def jacobian_product(self, v: PyTree) -> PyTree:
-        """``J v``."""
+        """The Jacobian approximation times a vector.
+
+        Args:
+            v: a pytree of the state's structure.
+
+        Returns:
+            $J v$, same structure.
+        """
 
 
 class AbstractWJacobian(eqx.Module):
-    """How a :class:`RosenbrockW` solver approximates ``J`` and factors ``W``."""
+    """How a :class:`RosenbrockW` solver approximates $J$ and factors $W$."""
 
     @abc.abstractmethod
     def linearise(self, vector_field: Callable, t, y: PyTree, args, gamma_h) -> AbstractWOperator:
-        """``W = I - gamma_h J`` with ``J ~ d vector_field(t, y, args) / dy``; ``gamma_h`` is
-        ``gamma`` times the step (s)."""
+        r"""Build $W = I - \gamma h J$ at one step.
+
+        Args:
+            vector_field: ``f(t, y, args)``.
+            t: the time, s.
+            y: the state (a pytree).
+            args: passed to ``vector_field``.
+            gamma_h: $\gamma h$, $\gamma$ times the step, s.
+
+        Returns:
+            The operator, with $J \approx \partial f(t, y, \mathrm{args})/\partial y$.
+        """
 
 
 class _DenseW(AbstractWOperator):
@@ -145,8 +187,11 @@ class _DenseW(AbstractWOperator):
 
 
 class DenseJacobian(AbstractWJacobian):
-    """The exact Jacobian (``jax.jacfwd`` on the flattened state) and a dense LU of ``W``:
-    a classical Rosenbrock method. For small systems and tests; its cost grows as n^3."""
+    """The exact Jacobian (``jax.jacfwd`` on the flattened state) and a dense LU of $W$:
+    a classical Rosenbrock method.
+
+    For small systems and tests; its cost grows as $n^3$ for $n$ state entries.
+    """
 
     def linearise(self, vector_field, t, y, args, gamma_h):
         flat, unravel = jax.flatten_util.ravel_pytree(y)
@@ -170,24 +215,33 @@ def _add(y, dy):
 
 
 class RosenbrockW(diffrax.AbstractAdaptiveSolver):
-    """A Rosenbrock-W method (module docstring) for ``diffrax.diffeqsolve`` with an
-    ``ODETerm``: adaptive with any ``diffrax`` step-size controller (the embedded
-    estimate), or fixed-step with ``ConstantStepSize``.
+    r"""A Rosenbrock-W method (module docstring) as a ``diffrax`` solver.
 
-    Dense output is the cubic Hermite interpolant of ``y`` and ``f`` at both ends of the
-    step. ``f(t_1, y_1)`` is evaluated at the end of each step and reused as the first
-    stage of the next ("first same as last"), so a step costs ``s`` evaluations of ``f``
-    (4 for ROS34PW2) and one factorisation of ``W``.
+    For ``diffrax.diffeqsolve`` with an ``ODETerm``: adaptive with any ``diffrax``
+    step-size controller (the embedded estimate), or fixed-step with ``ConstantStepSize``.
 
-    The embedded method is not L-stable (``|R_hat(-inf)| = 0.48``): *undamped* stiff
-    components (e.g. FEM element modes excited at ``t = 0`` with the structural damping
+    Dense output is the cubic Hermite interpolant of $y$ and $f$ at both ends of the
+    step. $f(t_1, y_1)$ is evaluated at the end of each step and reused as the first
+    stage of the next ("first same as last"), so a step costs $s$ evaluations of $f$
+    (4 for ROS34PW2) and one factorisation of $W$.
+
+    The embedded method is not L-stable ($|\hat R(-\infty)| = 0.48$): *undamped* stiff
+    components (e.g. FEM element modes excited at $t = 0$ with the structural damping
     switched off) keep the error estimate up and the controller then resolves them with
     small steps. With damping (the blades' Rayleigh damping) they decay and do not limit
     the step; a fixed step (``ConstantStepSize``) damps them numerically.
 
     Attributes:
-        jacobian: builds ``W`` each step (:class:`DenseJacobian` by default).
+        jacobian: builds $W$ each step (:class:`DenseJacobian` by default).
         tableau: the method's coefficients (:data:`ROS34PW2` by default).
+
+    ??? cite "References"
+
+        - J. Rang, L. Angermann, "New Rosenbrock W-methods of order 3 for partial
+          differential algebraic equations of index 1", BIT Numerical Mathematics 45
+          (2005) 761-787.
+        - E. Hairer, G. Wanner, "Solving Ordinary Differential Equations II: Stiff and
+          Differential-Algebraic Problems", 2nd ed., Springer, 1996.
     """
 
     jacobian: AbstractWJacobian = DenseJacobian()
