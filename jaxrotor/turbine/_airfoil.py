@@ -23,17 +23,26 @@ _FULL_CIRCLE_TOL = 1e-6  # rad: how close the table ends must be to -pi and +pi
 
 
 def wrap_angle(alpha: Float[Array, "..."]) -> Float[Array, "..."]:
-    """Wrap an angle (rad) into [-pi, pi)."""
+    r"""Wrap an angle into $[-\pi, \pi)$.
+
+    Args:
+        alpha: angle, rad, any shape.
+
+    Returns:
+        The wrapped angle, rad, same shape.
+    """
     return jnp.mod(alpha + jnp.pi, 2.0 * jnp.pi) - jnp.pi
 
 
 class Airfoil(eqx.Module):
-    """One airfoil polar.
+    r"""One airfoil polar.
 
     Attributes:
         name: label (file name or airfoil designation).
-        alpha: angles of attack, rad, shape (n,), strictly increasing from -pi to pi.
-        cl, cd, cm: lift, drag and pitching-moment coefficients, shape (n,).
+        alpha: angles of attack, rad, shape (n,), strictly increasing from $-\pi$ to $\pi$.
+        cl: lift coefficient, shape (n,).
+        cd: drag coefficient, shape (n,).
+        cm: pitching-moment coefficient, shape (n,) (zeros when not given).
     """
 
     name: str = eqx.field(static=True)
@@ -65,11 +74,13 @@ class Airfoil(eqx.Module):
 
 
 class PolarTable(eqx.Module):
-    """Polars of every blade section on one common angle-of-attack grid.
+    r"""Polars of every blade section on one common angle-of-attack grid.
 
     Attributes:
-        alpha: common grid, rad, shape (n_alpha,), from -pi to pi.
-        cl, cd, cm: coefficients per section, shape (n_sections, n_alpha).
+        alpha: common grid, rad, shape (n_alpha,), from $-\pi$ to $\pi$.
+        cl: lift coefficient per section, shape (n_sections, n_alpha).
+        cd: drag coefficient per section, shape (n_sections, n_alpha).
+        cm: pitching-moment coefficient per section, shape (n_sections, n_alpha).
         names: airfoil name of each section (static metadata).
     """
 
@@ -95,9 +106,18 @@ class PolarTable(eqx.Module):
     def from_airfoils(cls, airfoils: Sequence[Airfoil], index: Sequence[int]) -> PolarTable:
         """Build the table for sections that use ``airfoils[index[i]]``.
 
+        The common grid is the union of every airfoil's breakpoints (those closer than
+        1e-9 rad merged), so linear interpolation on it reproduces each airfoil's own.
+
         Args:
             airfoils: the distinct polars.
             index: for each blade section, the (0-based) airfoil it uses.
+
+        Returns:
+            The :class:`PolarTable`, one row per entry of ``index``.
+
+        Raises:
+            InputError: an index does not name an airfoil.
         """
         index = [int(i) for i in index]
         for j, i in enumerate(index):
@@ -125,10 +145,10 @@ class PolarTable(eqx.Module):
         )
 
     def coefficients(self, alpha: Float[Array, " n"], section=None):
-        """Lift, drag and moment coefficients of every section at its angle of attack.
+        r"""Lift, drag and moment coefficients of every section at its angle of attack.
 
         Linear interpolation, periodic in ``alpha`` (any real angle is wrapped into
-        [-pi, pi)). Differentiable in ``alpha`` (piecewise-constant slope) and in the
+        $[-\pi, \pi)$). Differentiable in ``alpha`` (piecewise-constant slope) and in the
         table values.
 
         Args:
@@ -160,16 +180,26 @@ def spline_smoothed(
     cd_smoothing: float = 0.001,
     n_points: int = 7201,
 ) -> Airfoil:
-    """The polar smoothed by splines as CCBlade's ``CCAirfoil`` does, resampled densely.
+    r"""The polar smoothed by splines as CCBlade's ``CCAirfoil`` does, resampled densely.
 
-    CCBlade fits ``scipy.interpolate.RectBivariateSpline`` in (alpha [rad], Re) with
+    CCBlade fits ``scipy.interpolate.RectBivariateSpline`` in ($\alpha$ [rad], Re) with
     ``kx = min(n - 1, 3)``, ``ky = 1`` over a single-Reynolds table duplicated at
-    Re = 1e1 and 1e15, and smoothing ``s = 0.01`` on c_l, ``s = 0.001`` on c_d. This
-    builds the same cubic smoothing spline in alpha once, at load time (numpy/scipy, not
-    traced), and samples it on ``n_points`` equally spaced angles over -180..180 deg (0.05
-    deg by default), where the linear interpolation of :class:`PolarTable` then follows
-    the spline to within ~1e-6. Use it to compare with CCBlade; AeroDyn interpolates the
-    raw table linearly (the default here). c_m is resampled linearly.
+    $Re = 10^1$ and $10^{15}$, and smoothing ``s = 0.01`` on $c_l$, ``s = 0.001`` on
+    $c_d$. This builds the same cubic smoothing spline in $\alpha$ once, at load time
+    (numpy/scipy, not traced), and samples it on ``n_points`` equally spaced angles over
+    -180..180 deg (0.05 deg by default), where the linear interpolation of
+    :class:`PolarTable` then follows the spline to within ~1e-6. Use it to compare with
+    CCBlade; AeroDyn interpolates the raw table linearly (the default here). $c_m$ is
+    resampled linearly.
+
+    Args:
+        airfoil: the polar as read.
+        cl_smoothing: the spline smoothing factor ``s`` on $c_l$.
+        cd_smoothing: the spline smoothing factor ``s`` on $c_d$.
+        n_points: number of equally spaced angles from -180 to 180 deg.
+
+    Returns:
+        The smoothed :class:`Airfoil`, ``n_points`` angles.
     """
     from scipy.interpolate import RectBivariateSpline
 

@@ -2,7 +2,7 @@
 
 Every array field is a leaf that ``jax.grad`` can differentiate and ``jax.vmap`` can
 batch; integers, flags and names are static. Construction from concrete values validates
-the data and raises :class:`jaxrotor._validate.InputError` naming the field and the value.
+the data and raises :class:`jaxrotor.InputError` naming the field and the value.
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ class AeroBlade(eqx.Module):
 
 
 class StructuralBlade(eqx.Module):
-    """Structural blade properties at the input stations (ElastoDyn blade file, thesis
+    r"""Structural blade properties at the input stations (ElastoDyn blade file, thesis
     Table C.1).
 
     Attributes:
@@ -73,8 +73,10 @@ class StructuralBlade(eqx.Module):
         flap_damping: structural damping ratio of flap modes 1 and 2 (fraction of
             critical, not percent), shape (2,).
         edge_damping: structural damping ratio of edge mode 1, shape (1,).
-        flap_mode_1, flap_mode_2, edge_mode_1: ElastoDyn mode-shape polynomial
-            coefficients of x^2..x^6, shape (5,).
+        flap_mode_1: ElastoDyn mode-shape polynomial of flap mode 1: the coefficients of
+            $x^2, \dots, x^6$ ($x$ the span fraction), shape (5,).
+        flap_mode_2: the same for flap mode 2, shape (5,).
+        edge_mode_1: the same for edge mode 1, shape (5,).
     """
 
     span_fraction: Float[Array, " m"]
@@ -149,7 +151,8 @@ class Rotor(eqx.Module):
         precone: blade cone angle, rad (stored; the BEM assumes 0, as the thesis does).
         shaft_tilt: rotor shaft tilt, rad (ElastoDyn sign; stored, thesis sets 0).
         hub_height: height of the rotor centre above ground, m.
-        hub_mass: kg. hub_inertia: about the rotor axis, kg m^2.
+        hub_mass: hub mass, kg.
+        hub_inertia: hub inertia about the rotor axis, kg m^2.
     """
 
     n_blades: int = eqx.field(static=True)
@@ -199,10 +202,11 @@ class Drivetrain(eqx.Module):
     """Drivetrain (ElastoDyn).
 
     Attributes:
-        gearbox_ratio: high-speed / low-speed shaft speed, -.
+        gearbox_ratio: high-speed / low-speed shaft speed, dimensionless.
         gearbox_efficiency: fraction (1 = lossless).
-        generator_inertia: about the high-speed shaft, kg m^2.
-        torsional_stiffness: N m/rad. torsional_damping: N m/(rad/s).
+        generator_inertia: generator inertia about the high-speed shaft, kg m^2.
+        torsional_stiffness: drivetrain torsional stiffness, N m/rad (``inf``: rigid).
+        torsional_damping: drivetrain torsional damping, N m/(rad/s).
     """
 
     gearbox_ratio: Float[Array, ""]
@@ -232,19 +236,22 @@ class Drivetrain(eqx.Module):
 
     @property
     def rotor_equivalent_generator_inertia(self):
-        """Generator inertia referred to the low-speed shaft, N^2 J_gen, kg m^2."""
+        """Generator inertia referred to the low-speed shaft, $N^2 J_{gen}$ ($N$ the
+        gearbox ratio), kg m^2."""
         return self.gearbox_ratio**2 * self.generator_inertia
 
 
 class TorqueController(eqx.Module):
-    """Simple variable-speed generator torque law (ServoDyn ``VSContrl = 1``).
+    r"""Simple variable-speed generator torque law (ServoDyn ``VSContrl = 1``).
 
-    Region 2: T = k w^2 below rated generator speed; region 3: constant rated torque.
+    Region 2: $T = k \omega^2$ below rated generator speed; region 3: constant rated
+    torque; a linear region 2 1/2 between them (:func:`jaxrotor.control.generator_torque`).
     All on the high-speed shaft.
 
     Attributes:
-        region2_gain: k, N m/(rad/s)^2 (ServoDyn ``VS_Rgn2K`` is in N m/rpm^2).
-        rated_generator_speed: rad/s. rated_generator_torque: N m.
+        region2_gain: $k$, N m/(rad/s)^2 (ServoDyn ``VS_Rgn2K`` is in N m/rpm^2).
+        rated_generator_speed: rated generator speed, rad/s.
+        rated_generator_torque: rated generator torque, N m.
         slip: rated slip in region 2 1/2, fraction (ServoDyn ``VS_SlPc`` is percent).
         generator_efficiency: electrical / mechanical power, fraction.
     """
@@ -276,7 +283,9 @@ class Environment(eqx.Module):
     """Fluid and gravity.
 
     Attributes:
-        air_density: kg/m^3. kinematic_viscosity: m^2/s. gravity: m/s^2.
+        air_density: air density, kg/m^3.
+        kinematic_viscosity: kinematic viscosity of air, m^2/s.
+        gravity: gravitational acceleration, m/s^2.
         speed_of_sound: m/s (OpenFAST ``SpdSound``; default 340.3 m/s, ISA at sea level);
             used for the tip Mach number validity monitor (the polars are incompressible).
     """
@@ -304,7 +313,13 @@ class Turbine(eqx.Module):
 
     Attributes:
         name: label (static).
-        rotor, aero_blade, structural_blade, drivetrain, controller, environment.
+        rotor: the rotor geometry and hub (:class:`Rotor`).
+        aero_blade: the BEM sections (:class:`AeroBlade`).
+        structural_blade: the structural stations (:class:`StructuralBlade`), or None
+            for an aerodynamics-only turbine.
+        drivetrain: the drivetrain (:class:`Drivetrain`), or None.
+        controller: the generator torque law (:class:`TorqueController`), or None.
+        environment: air and gravity (:class:`Environment`).
     """
 
     name: str = eqx.field(static=True)
@@ -335,10 +350,11 @@ class OperatingPoint(eqx.Module):
     Building such a point from concrete values warns once with that message.
 
     Attributes:
-        wind_speed: free-stream wind speed normal to the rotor, m/s, >= 0.
-        rotor_speed: rad/s (any sign; 0 for a parked rotor, negative for a rotor turning
-            backwards).
-        pitch: collective blade pitch, rad (positive towards feather).
+        wind_speed: free-stream wind speed normal to the rotor, m/s, >= 0, any batch
+            shape.
+        rotor_speed: rotor speed, rad/s (any sign; 0 for a parked rotor, negative for a
+            rotor turning backwards), same batch shape.
+        pitch: collective blade pitch, rad (positive towards feather), same batch shape.
     """
 
     wind_speed: Float[Array, "*batch"]
@@ -361,5 +377,14 @@ class OperatingPoint(eqx.Module):
 
     @classmethod
     def from_rpm_deg(cls, wind_speed, rotor_speed_rpm, pitch_deg=0.0):
-        """Build from the units people quote: m/s, rpm, degrees."""
+        """Build from the units people quote: m/s, rpm, degrees.
+
+        Args:
+            wind_speed: m/s.
+            rotor_speed_rpm: rpm.
+            pitch_deg: deg.
+
+        Returns:
+            The :class:`OperatingPoint` (SI, rad, rad/s).
+        """
         return cls(wind_speed, np.asarray(rotor_speed_rpm) * np.pi / 30.0, np.radians(pitch_deg))

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validate import InputError
+from .._validate import InputError, one_of
 from ..errors import PlausibilityWarning
 from . import plausibility as plaus
 from ._airfoil import Airfoil, PolarTable, spline_smoothed
@@ -140,11 +140,28 @@ class DeckTable:
     header_line: int
 
     def has(self, name: str) -> bool:
-        """Whether the table has column ``name``."""
+        """Whether the table has column ``name``.
+
+        Args:
+            name: the column name.
+
+        Returns:
+            ``True`` if the header lists it.
+        """
         return name in self.names
 
     def column(self, name: str) -> np.ndarray:
-        """Column ``name``; ``InputError`` naming the header line if it is missing."""
+        """One column of the table.
+
+        Args:
+            name: the column name.
+
+        Returns:
+            The column's numbers, shape (rows,).
+
+        Raises:
+            InputError: the column is missing (the message names the header line).
+        """
         if name not in self.names:
             raise InputError(
                 f"{self.file.path}:{self.header_line}: table column {name!r} not found (have {self.names})"
@@ -152,7 +169,15 @@ class DeckTable:
         return self.values[:, self.names.index(name)]
 
     def cell(self, name: str, row: int) -> DeckValue:
-        """The value of column ``name`` in 0-based ``row``, with its line and token."""
+        """One cell of the table, with its line and token.
+
+        Args:
+            name: the column name.
+            row: the 0-based row.
+
+        Returns:
+            The :class:`DeckValue`, its field named ``"name (row n)"`` (1-based ``n``).
+        """
         j = self.names.index(name)
         return DeckValue(self.file.path, self.lines[row], f"{name} (row {row + 1})", self.tokens[row][j],
                          float(self.values[row, j]), name)
@@ -177,7 +202,17 @@ class FastFile:
 
     @classmethod
     def read(cls, path: str | os.PathLike) -> FastFile:
-        """Parse ``path``; a missing or unreadable file is an ``InputError`` naming it."""
+        """Parse an OpenFAST input file.
+
+        Args:
+            path: the file.
+
+        Returns:
+            The parsed :class:`FastFile`.
+
+        Raises:
+            InputError: the file is missing or unreadable (the message names it).
+        """
         path = Path(path)
         if not path.is_file():
             raise InputError(f"{path}: file not found")
@@ -214,11 +249,18 @@ class FastFile:
         return f"{self.path}:{line}" if line else str(self.path)
 
     def check_unique(self, start: int = 1, stop: int | None = None) -> None:
-        """Every field between 1-based lines ``start`` and ``stop`` (exclusive) is given once.
+        """Check that every field between two lines is given once.
 
         OpenFAST reads its files line by line in a fixed order, so a field written twice
         is a mistake (an edit pasted instead of replacing); we index fields by name and
-        would silently use the first. Raises ``InputError`` naming both lines.
+        would silently use the first.
+
+        Args:
+            start: the first 1-based line checked.
+            stop: the 1-based line after the last one checked (None: the end of the file).
+
+        Raises:
+            InputError: a field is given twice (the message names both lines).
         """
         stop = stop or len(self.lines) + 1
         twice = []
@@ -234,22 +276,62 @@ class FastFile:
             )
 
     def has(self, label: str) -> bool:
-        """Whether the file has a field ``label`` (case-insensitive, as OpenFAST)."""
+        """Whether the file has a field.
+
+        Args:
+            label: the field label (case-insensitive, as OpenFAST).
+
+        Returns:
+            ``True`` if the file gives it.
+        """
         return label.lower() in self.fields
 
     def line_of(self, label: str) -> int:
-        """1-based line of field ``label``; ``InputError`` if it is missing."""
+        """The line of a field.
+
+        Args:
+            label: the field label.
+
+        Returns:
+            The 1-based line of its first occurrence.
+
+        Raises:
+            InputError: the field is missing.
+        """
         if not self.has(label):
             raise InputError(f"{self.path}: required field {label!r} not found")
         return self.fields[label.lower()][1]
 
     def raw(self, label: str) -> str:
-        """The value token of field ``label``, unparsed."""
+        """The value token of a field, unparsed.
+
+        Args:
+            label: the field label.
+
+        Returns:
+            The token as written.
+
+        Raises:
+            InputError: the field is missing.
+        """
         self.line_of(label)
         return self.fields[label.lower()][0]
 
     def number(self, label: str, default: float | None = None) -> float:
-        """A numeric field; ``default`` is used when the file says "default" (or lacks it)."""
+        """A numeric field.
+
+        Args:
+            label: the field label.
+            default: the value used when the file says "default" or lacks the field
+                (None: the field is required).
+
+        Returns:
+            The number (Fortran ``D`` exponents read too).
+
+        Raises:
+            InputError: the field is missing or "default" without a default, not a
+                number, or not finite.
+        """
         if not self.has(label):
             if default is not None:
                 return float(default)
@@ -268,7 +350,18 @@ class FastFile:
         return value
 
     def value(self, label: str, default: float | None = None) -> DeckValue:
-        """A numeric field with its line and token (see :meth:`number`)."""
+        """A numeric field with its line and token.
+
+        Args:
+            label: the field label.
+            default: as for :meth:`number`.
+
+        Returns:
+            The :class:`DeckValue` (line None for a default the file does not give).
+
+        Raises:
+            InputError: as :meth:`number`.
+        """
         x = self.number(label, default)
         if not self.has(label):
             return DeckValue(self.path, None, label, f"{default:g} (default: not in the file)", x, label)
@@ -276,14 +369,35 @@ class FastFile:
         return DeckValue(self.path, line, label, token, x, label)
 
     def integer(self, label: str) -> int:
-        """An integer field; a non-integral number is an ``InputError`` naming file and line."""
+        """An integer field.
+
+        Args:
+            label: the field label.
+
+        Returns:
+            The integer.
+
+        Raises:
+            InputError: the field is missing, not a number or not integral (the message
+                names file and line).
+        """
         value = self.number(label)
         if value != int(value):
             raise InputError(f"{self._where(self.line_of(label))}: field {label!r} must be an integer, got {value!r}")
         return int(value)
 
     def flag(self, label: str) -> bool:
-        """A True/False field."""
+        """A True/False field (``True``, ``T``, ``False``, ``F``, any case).
+
+        Args:
+            label: the field label.
+
+        Returns:
+            The flag.
+
+        Raises:
+            InputError: the field is missing or not True/False.
+        """
         token = self.raw(label).lower()
         if token in ("true", "t"):
             return True
@@ -292,12 +406,29 @@ class FastFile:
         raise InputError(f"{self._where(self.line_of(label))}: field {label!r} must be True/False, got {token!r}")
 
     def filename(self, label: str) -> Path:
-        """A (quoted) file-name field, resolved relative to this file's folder."""
+        """A (quoted) file-name field, resolved relative to this file's folder.
+
+        Args:
+            label: the field label.
+
+        Returns:
+            The path (not checked to exist).
+        """
         return self.path.parent / self.raw(label).strip('"')
 
     def open(self, label: str) -> FastFile:
-        """Read the file that field ``label`` names; a missing one is an ``InputError``
-        naming this file, the line, the field and the name as written."""
+        """Read the file that a field names.
+
+        Args:
+            label: the field label.
+
+        Returns:
+            The parsed :class:`FastFile`.
+
+        Raises:
+            InputError: the file is missing (the message names this file, the line, the
+                field and the name as written).
+        """
         path = self.filename(label)
         if not path.is_file():
             raise InputError(
@@ -306,11 +437,19 @@ class FastFile:
         return FastFile.read(path)
 
     def list_entries(self, label: str, count: int) -> list[tuple[str, int]]:
-        """Up to ``count`` entries of a list field: the value on the labelled line and the
-        first token of the lines after it (AeroDyn's ``AFNames``), with their lines.
+        """The entries of a list field, with their lines.
 
-        The list ends at a section separator, an ``END`` line or the next labelled field,
-        so a count larger than the list never reads a separator as an entry.
+        The value on the labelled line and the first token of the lines after it
+        (AeroDyn's ``AFNames``). The list ends at a section separator, an ``END`` line or
+        the next labelled field, so a count larger than the list never reads a separator
+        as an entry.
+
+        Args:
+            label: the field label.
+            count: the most entries to read.
+
+        Returns:
+            Up to ``count`` ``(token, 1-based line)`` pairs.
         """
         start = self.line_of(label)
         out = [(self.raw(label), start)]
@@ -327,8 +466,19 @@ class FastFile:
         return out[:count]
 
     def strings_from(self, label: str, count: int) -> list[str]:
-        """The value on the labelled line and the first token of the next ``count-1`` lines
-        (AeroDyn's ``AFNames`` list); ``InputError`` if the list ends before."""
+        """The tokens of a list field (AeroDyn's ``AFNames`` list).
+
+        Args:
+            label: the field label.
+            count: the number of entries.
+
+        Returns:
+            The value on the labelled line and the first token of the next ``count - 1``
+            lines.
+
+        Raises:
+            InputError: the list ends before ``count`` entries.
+        """
         entries = self.list_entries(label, count)
         if len(entries) < count:
             raise InputError(
@@ -414,13 +564,27 @@ class FastFile:
               f"(lines {extra[0]}-{extra[-1]}); OpenFAST ignores them")
 
     def numeric_rows(self, start: int, n_rows: int, what: str) -> list[list[float]]:
-        """``n_rows`` rows of numbers from 0-based line ``start`` on, skipping blank and
-        ``!`` comment lines; errors name the file, the line and ``what``."""
+        """Rows of numbers, skipping blank and ``!`` comment lines.
+
+        Args:
+            start: the 0-based line to start from.
+            n_rows: the number of rows.
+            what: the table's name, for messages.
+
+        Returns:
+            The rows, each a list of numbers.
+
+        Raises:
+            InputError: fewer rows, or a cell that is not a finite number (the message
+                names the file, the line and ``what``).
+        """
         return self._rows(start, n_rows, what=what)[0]
 
     def read_table(self, first_header: str, n_rows: int, *, units_line: bool = True, after_line: int = 0,
                    count: DeckValue | None = None) -> DeckTable:
-        """A numeric table whose header line starts with ``first_header``, as a :class:`DeckTable`.
+        """A numeric table whose header line starts with ``first_header``.
+
+        Trailing optional columns may be missing where the file omits them in every row.
 
         Args:
             first_header: name of the first column.
@@ -429,6 +593,13 @@ class FastFile:
             after_line: 0-based line to start looking for the header from.
             count: the field that declares ``n_rows`` (for messages, and to detect more
                 rows in the file than declared).
+
+        Returns:
+            The :class:`DeckTable`.
+
+        Raises:
+            InputError: no such header, too few rows (or rows continuing the table beyond
+                ``count``), a non-number, or rows of unequal width.
         """
         header_line = None
         for n in range(after_line, len(self.lines)):
@@ -458,8 +629,20 @@ class FastFile:
               after_line: int = 0) -> tuple[list[str], np.ndarray, int]:
         """A numeric table whose header line starts with ``first_header``.
 
-        Returns ``(column names, values of shape (n_rows, n_cols), line of first row)``.
         Comment lines (``!``) inside the table are skipped.
+
+        Args:
+            first_header: name of the first column.
+            n_rows: number of rows.
+            units_line: whether a units line follows the header.
+            after_line: 0-based line to start looking for the header from.
+
+        Returns:
+            ``(column names, values of shape (n_rows, n_cols), 1-based line of the first
+            row)``.
+
+        Raises:
+            InputError: as :meth:`read_table`.
         """
         t = self.read_table(first_header, n_rows, units_line=units_line, after_line=after_line)
         return t.names, t.values, t.lines[0]
@@ -590,7 +773,8 @@ def read_airfoil(path: str | os.PathLike, columns: tuple[int, int, int, int] = (
     Args:
         path: the polar file.
         columns: 1-based columns of alpha, Cl, Cd, Cm in the table (0 = absent), as
-            AeroDyn's ``InCol_Alfa``, ``InCol_Cl``, ``InCol_Cd``, ``InCol_Cm``.
+            AeroDyn's ``InCol_Alfa``, ``InCol_Cl``, ``InCol_Cd``, ``InCol_Cm``; a tuple
+            of four.
 
     Returns:
         The :class:`Airfoil` (alpha in rad).
@@ -811,13 +995,15 @@ def load_openfast(
 
     Args:
         fst: the ``.fst`` main file.
-        elastodyn, aerodyn, servodyn: component files (override those the ``.fst`` names;
-            without ``fst``, ``elastodyn`` and ``aerodyn`` are required and ``servodyn``
-            optional).
+        elastodyn: the ElastoDyn main file (overrides the one the ``.fst`` names;
+            required without ``fst``).
+        aerodyn: the AeroDyn main file (overrides the one the ``.fst`` names; required
+            without ``fst``).
+        servodyn: the ServoDyn file (overrides the one the ``.fst`` names; optional).
         name: the turbine's name (default: the ``.fst`` or ElastoDyn file name).
         polar_smoothing: ``"linear"`` (default) interpolates the polar tables linearly, as
             AeroDyn does; ``"ccblade"`` first smooths them with CCBlade's splines
-            (:func:`~jaxrotor.turbine.airfoil.spline_smoothed`), for like-for-like
+            (:func:`~jaxrotor.turbine.spline_smoothed`), for like-for-like
             comparisons with CCBlade.
 
     Returns:
@@ -825,15 +1011,13 @@ def load_openfast(
 
     Raises:
         InputError: a file is missing (named with the field and line that refer to it),
-            malformed, or has an impossible value.
+            malformed, or has an impossible value; ``polar_smoothing`` is not one of
+            ``"linear"``, ``"ccblade"``.
 
     Warns:
         PlausibilityWarning: a value that is possible but unusual for a wind turbine.
     """
-    if polar_smoothing not in ("linear", "ccblade"):
-        raise InputError(
-            f"load_openfast: polar_smoothing must be 'linear' or 'ccblade', got {polar_smoothing!r}"
-        )
+    one_of("load_openfast.polar_smoothing", polar_smoothing, ("linear", "ccblade"))
     main = None
     if fst is not None:
         main = FastFile.read(fst)

@@ -1,4 +1,4 @@
-"""Plausibility bounds for the values of an OpenFAST deck, in one place.
+r"""Plausibility bounds for the values of an OpenFAST deck, in one place.
 
 Every bound here is one of two kinds:
 
@@ -10,33 +10,37 @@ Every bound here is one of two kinds:
   fraction for a percentage) or a swapped column. The reader warns with
   :class:`~jaxrotor.errors.PlausibilityWarning` and goes on.
 
-The reader (:mod:`jaxrotor.turbine.openfast`) applies them to the values as written in the
-deck and names the file, the line, the deck field and the value in its message; the data
+The reader (:func:`jaxrotor.turbine.load_openfast` and the ``read_*`` functions of
+:mod:`jaxrotor.turbine`) applies them to the values as written in the deck and names the file, the line, the deck field and the value in its message; the data
 model's own checks (``__check_init__``) stay as they are, for pytrees built in Python.
 
 Bounds and their physical basis
 -------------------------------
-Blade geometry (AeroDyn blade file; ``c`` chord, ``R`` = ``TipRad``, ``L`` = blade length,
-``B`` = ``NumBl``):
+Blade geometry (AeroDyn blade file; $c$ chord, $R$ = ``TipRad``, $L$ = blade length,
+$B$ = ``NumBl``):
 
-* ``BlChord``: impossible if <= 0 (AeroDyn's own check) or > ``L``: BEM strip theory and
+* ``BlChord``: impossible if $\le 0$ (AeroDyn's own check) or $> L$: BEM strip theory and
   the beam model treat the blade as slender; a section wider than the blade is long is no
-  blade. Unusual if ``B c / R`` > :data:`SOLIDITY_CHORD_MAX` = 0.6: Schmitz' optimum
-  rotor (wake rotation included) has its widest chord ``B c_max / R = 16 pi max_x [x
-  sin^2(atan(1/x) / 3)] / (C_l lambda) = 3.49 / (C_l lambda)`` (at ``lambda_r = 0.75``),
-  0.58 for a design lift coefficient ``C_l = 1`` and a design tip-speed ratio ``lambda = 6``,
-  the lowest of electricity-producing rotors; real blades are narrower still because the
-  root chord is capped for transport (``B c_max / R`` = 0.24 WindPACT 1.5 MW, 0.22 NREL
-  5 MW, 0.14 IEA 15 MW, 0.16 BAR 10, about 0.3 for the two-bladed NREL Phase VI). A twist
-  column (degrees) read as chords gives ~1 (0.95 for the bundled deck).
-* ``BlTwist`` (deg): impossible if ``|twist|`` > 90: the section's leading edge would face
+  blade. Unusual if $B c / R$ > :data:`SOLIDITY_CHORD_MAX` = 0.6: Schmitz' optimum
+  rotor (wake rotation included) has its widest chord
+
+  $$\frac{B c_{max}}{R} = \frac{16 \pi \max_x \big[x \sin^2(\arctan(1/x) / 3)\big]}{C_l \lambda}
+  = \frac{3.49}{C_l \lambda}$$
+
+  (at $\lambda_r = 0.75$), 0.58 for a design lift coefficient $C_l = 1$ and a design
+  tip-speed ratio $\lambda = 6$, the lowest of electricity-producing rotors; real blades
+  are narrower still because the root chord is capped for transport ($B c_{max} / R$ =
+  0.24 WindPACT 1.5 MW, 0.22 NREL 5 MW, 0.14 IEA 15 MW, 0.16 BAR 10, about 0.3 for the
+  two-bladed NREL Phase VI). A twist column (degrees) read as chords gives ~1 (0.95 for
+  the bundled deck).
+* ``BlTwist`` (deg): impossible above 90 in magnitude: the section's leading edge would face
   downwind of the rotor plane, and its lift would drive the rotor backwards. Unusual above
-  45: with ``phi = 2/3 atan(1/lambda_r)`` (Schmitz), the inflow angle exceeds 45 deg only
-  inboard of the local speed ratio ``lambda_r = 0.41``, where no real blade is twisted that
-  far (root twists are 11-20 deg).
+  45: with $\phi = \frac{2}{3} \arctan(1/\lambda_r)$ (Schmitz), the inflow angle exceeds
+  45 deg only inboard of the local speed ratio $\lambda_r = 0.41$, where no real blade is
+  twisted that far (root twists are 11-20 deg).
 * ``BlSpn``: must start at 0 and increase (AeroDyn); the last node must reach ``TipRad``:
   ``HubRad + BlSpn(last)`` above ``TipRad`` is impossible (a node outside the rotor disc);
-  short of it by more than :data:`TIP_GAP_UNUSUAL` (0.5 % of ``L``) is unusual and by more
+  short of it by more than :data:`TIP_GAP_UNUSUAL` (0.5 % of $L$) is unusual and by more
   than :data:`TIP_GAP_IMPOSSIBLE` (10 %) impossible: the aerodynamic and the structural
   files would describe different blades (the outer tenth of the radius sweeps a fifth of
   the disc and carries about that share of the power).
@@ -47,13 +51,13 @@ Blade geometry (AeroDyn blade file; ``c`` chord, ``R`` = ``TipRad``, ``L`` = bla
 * ``HubRad``: impossible below 0 or at/above ``TipRad`` (ElastoDyn); unusual above
   :data:`HUB_RADIUS_FRACTION_MAX` = 0.25 ``TipRad``: the inner quarter of the disc sweeps 6 %
   of the area and real hubs end at 2-15 % of the tip radius.
-* Hub height ``TowerHt + Twr2Shft + OverHang sin(ShftTilt)``: impossible at or below
+* Hub height ``TowerHt`` + ``Twr2Shft`` + ``OverHang`` $\sin$(``ShftTilt``): impossible at or below
   ``TipRad`` (ElastoDyn: the tip would strike the ground).
 
 Airfoil polars (AirfoilInfo file):
 
 * ``Alpha``: strictly increasing, from -180 to 180 deg (AeroDyn's full-circle tables).
-* ``Cl``: impossible if ``|Cl|`` > :data:`CL_IMPOSSIBLE` = 6: the largest lift measured on
+* ``Cl``: impossible if $|C_l|$ > :data:`CL_IMPOSSIBLE` = 6: the largest lift measured on
   unblown two-dimensional sections, multi-element high-lift ones included, is about 4.5;
   wind-turbine airfoils reach 1.2-2.2 and flat-plate post-stall values are below 1.3.
   Unusual above :data:`CL_UNUSUAL` = 3, beyond any single-element airfoil.
@@ -62,59 +66,61 @@ Airfoil polars (AirfoilInfo file):
   :data:`CD_IMPOSSIBLE` = 6; unusual above :data:`CD_UNUSUAL` = 3: the largest
   two-dimensional drag is ~2.0 for a flat plate normal to the flow and ~2.3 for a concave
   plate, on a frontal height of at most ~1.4 chords.
-* ``Cm`` (where read): impossible if ``|Cm|`` > 3, unusual above 1 (the quarter-chord
-  moment is the normal force, |Cn| < ~2.3, times a lever arm of at most 3/4 chord; real
+* ``Cm`` (where read): impossible if $|C_m|$ > 3, unusual above 1 (the quarter-chord
+  moment is the normal force, $|C_n| <$ ~2.3, times a lever arm of at most 3/4 chord; real
   polars stay within ~0.6).
 
-Structural blade (ElastoDyn blade file; ``m`` = ``BMassDen``, ``EI`` = ``FlpStff`` or
-``EdgStff``, ``c`` = the widest ``BlChord`` of the AeroDyn blade):
+Structural blade (ElastoDyn blade file; $m$ = ``BMassDen``, $EI$ = ``FlpStff`` or
+``EdgStff``, $c$ = the widest ``BlChord`` of the AeroDyn blade):
 
 * ``BlFract``: 0 to 1, increasing (ElastoDyn). ``StrcTwst``: impossible outside
   (-180, 180] deg (ElastoDyn), unusual above 45 deg in magnitude (as ``BlTwist``).
-* ``BMassDen``: impossible if <= 0 (ElastoDyn) or > :data:`RHO_STEEL` ``c^2``: a solid
+* ``BMassDen``: impossible if $\le 0$ (ElastoDyn) or > :data:`RHO_STEEL` $c^2$: a solid
   steel bar filling the square of the widest chord, heavier than any section can be.
-  Unusual above :data:`RHO_LAMINATE` ``c^2``: a solid glass-fibre laminate bar of that size;
-  blades are hollow shells (the heaviest station is 192 ``c^2`` in the bundled WindPACT
+  Unusual above :data:`RHO_LAMINATE` $c^2$: a solid glass-fibre laminate bar of that size;
+  blades are hollow shells (the heaviest station is 192 $c^2$ in the bundled WindPACT
   deck, its root flange; 37 in NREL 5 MW, 96 in IEA 15 MW, 79 in BAR 10).
-* ``FlpStff``, ``EdgStff``: impossible if <= 0 (ElastoDyn) or > :data:`E_STEEL`
-  ``c^4 / 12``: a solid steel square section of side ``c``. Unusual above :data:`E_GLASS`
-  ``c^4 / 12``, the same section in solid glass-fibre laminate (the stiffest stations of
+* ``FlpStff``, ``EdgStff``: impossible if $\le 0$ (ElastoDyn) or > :data:`E_STEEL`
+  $c^4 / 12$: a solid steel square section of side $c$. Unusual above :data:`E_GLASS`
+  $c^4 / 12$, the same section in solid glass-fibre laminate (the stiffest stations of
   real blades, thin-walled root cylinders, are 24-100 times below it).
-* ``EI / m`` (stiffness per unit mass, m^2/s^2) = ``(E / rho) r_g^2`` with ``r_g`` the
-  radius of gyration of the section: impossible above :data:`SPECIFIC_MODULUS_MAX` ``(c /
-  2)^2`` (no material is stiffer per mass than high-modulus carbon fibre, 2e8 m^2/s^2, and
-  no section of width ``c`` has ``r_g > c / 2``); unusual above :data:`EI_PER_MASS_UNUSUAL`
-  ``c^2`` (= 1.5e7 ``c^2``; real blades reach 0.9e6-1.8e6 ``c^2``); impossible below
+* $EI / m$ (stiffness per unit mass, m^2/s^2) $= (E / \rho)\, r_g^2$ with $r_g$ the
+  radius of gyration of the section: impossible above :data:`SPECIFIC_MODULUS_MAX`
+  $(c/2)^2$ (no material is stiffer per mass than high-modulus carbon fibre, 2e8 m^2/s^2,
+  and no section of width $c$ has $r_g > c / 2$); unusual above
+  :data:`EI_PER_MASS_UNUSUAL` $c^2$ (= 1.5e7 $c^2$; real blades reach 0.9e6-1.8e6
+  $c^2$); impossible below
   :data:`EI_PER_MASS_MIN` = 1 m^2/s^2 (structural material no more compliant per mass than
   wood, 1e7 m^2/s^2, carrying at most ten times its mass as non-structural mass, on a
   radius of gyration of at least 1 mm). A mass column swapped with a stiffness column
   gives 1e-7..1e-4 here, real blades 1e3..1e8.
 * ``BldFlDmp``, ``BldEdDmp`` (percent of critical): impossible outside [0, 100]; unusual
   above :data:`DAMPING_PERCENT_UNUSUAL` = 20 % (composite blades have 0.5-6 %).
-* ``BldFl1Sh``, ``BldFl2Sh``, ``BldEdgSh`` (x^2..x^6): must sum to 1 within
+* ``BldFl1Sh``, ``BldFl2Sh``, ``BldEdgSh`` ($x^2, \dots, x^6$): must sum to 1 within
   :data:`MODE_SHAPE_SUM_TOL` = 0.0015, ElastoDyn's own tolerance (``ValidateModeShapeCoeffs``):
   the mode shapes are normalised to a unit tip deflection.
 * ``AdjBlMs``, ``AdjFlSt``, ``AdjEdSt``: impossible if <= 0; unusual outside [0.5, 2]
   (tuning factors correct a model by some per cent, not by a factor of two).
 
-Hub, drivetrain and generator, against the rotor they carry (``J_b`` the blades' inertia
-about the shaft, ``M_b`` their mass, from ``BMassDen``): ``HubMass`` above 10 ``M_b``
-(real hubs: 0.2-1.2 ``M_b``), ``HubIner`` above ``J_b`` (real: 0.1-1.2 %), ``GBRatio^2
-GenIner`` above 10 ``J_b`` (real: 0.5 % in the direct-drive IEA 15 MW to 2.3 ``J_b`` in
+Hub, drivetrain and generator, against the rotor they carry ($J_b$ the blades' inertia
+about the shaft, $M_b$ their mass, from ``BMassDen``): ``HubMass`` above $10 M_b$
+(real hubs: 0.2-1.2 $M_b$), ``HubIner`` above $J_b$ (real: 0.1-1.2 %), ``GBRatio``$^2$
+``GenIner`` above $10 J_b$ (real: 0.5 % in the direct-drive IEA 15 MW to 2.3 $J_b$ in
 NREL 2.8-127), ``GBRatio`` above 200 and a hub height above 300 m are unusual; with
-``DrTrDOF`` on, a drivetrain torsional frequency ``sqrt(DTTorSpr (1/J_r + 1/J_g)) / 2 pi``
-(``J_r = J_b + HubIner``, ``J_g = GBRatio^2 GenIner``) above 300 Hz (real: 0.7-31 Hz) and a
-damping ratio ``DTTorDmp / (2 sqrt(DTTorSpr J_r J_g / (J_r + J_g)))`` above 1 (real:
-1-11 %) are unusual. The
-rated generator speed sets the tip speed ``VS_RtGnSp / GBRatio x TipRad``: impossible at or
-above the speed of sound (340 m/s, the polars and BEM are incompressible), unusual above
-120 m/s (real: 60-100 m/s); a rated power ``VS_RtTq VS_RtGnSp`` above the rotor's Betz
+``DrTrDOF`` on, a drivetrain torsional frequency
+$\sqrt{k (1/J_r + 1/J_g)} / 2\pi$ ($k$ = ``DTTorSpr``, $J_r = J_b$ + ``HubIner``,
+$J_g$ = ``GBRatio``$^2$ ``GenIner``) above 300 Hz (real: 0.7-31 Hz) and a damping ratio
+$d / \big(2 \sqrt{k J_r J_g / (J_r + J_g)}\big)$ ($d$ = ``DTTorDmp``) above 1 (real:
+1-11 %) are unusual. The rated generator speed sets the tip speed
+``VS_RtGnSp`` / ``GBRatio`` $\times$ ``TipRad``: impossible at or above the speed of sound
+(340 m/s, the polars and BEM are incompressible), unusual above 120 m/s (real:
+60-100 m/s); a rated power ``VS_RtTq`` $\times$ ``VS_RtGnSp`` above the rotor's Betz
 limit at 30 m/s is unusual. ``Gravity`` outside [9.7, 9.9] m/s^2 is unusual unless 0.
 
 Rotor, drivetrain, generator, environment: the ranges ElastoDyn and ServoDyn enforce
 (``NumBl`` >= 1, ``PreCone`` within +-90 deg, ``ShftTilt`` within +-90 deg, efficiencies in
 (0, 100] %, masses, inertias and stiffnesses non-negative), ServoDyn's
-``VS_Rgn2K VS_RtGnSp^2 <= VS_RtTq`` (with ``VSContrl = 1``), and as unusual: ``NumBl`` above
+``VS_Rgn2K`` $\times$ ``VS_RtGnSp``$^2 \le$ ``VS_RtTq`` (with ``VSContrl = 1``), and as unusual: ``NumBl`` above
 3 (ElastoDyn's limit; the BEM handles more), ``PreCone`` or ``ShftTilt`` above 15 deg (real
 rotors have 0-6 deg; ElastoDyn's small-angle limit), efficiencies below 80 %, air
 density outside [0.7, 1.6] kg/m^3 (ISA at 5000 m to -50 degC at sea level) and kinematic
@@ -189,9 +195,12 @@ class Bounds:
 
     Attributes:
         unit: unit as the deck writes it ("" for dimensionless).
-        lo, hi: impossible below ``lo`` / above ``hi`` (at the bound too when the side is
-            open: ``lo_open``, ``hi_open``).
-        warn_lo, warn_hi: unusual below / above.
+        lo: impossible below it (at it too when ``lo_open``).
+        hi: impossible above it (at it too when ``hi_open``).
+        lo_open: ``True``: ``lo`` itself is impossible.
+        hi_open: ``True``: ``hi`` itself is impossible.
+        warn_lo: unusual below it.
+        warn_hi: unusual above it.
         basis: why the impossible bounds hold (a short clause for the message).
         warn_basis: why the unusual bounds hold.
     """
@@ -210,7 +219,15 @@ class Bounds:
         return f" {self.unit}" if self.unit and self.unit != "-" else ""
 
     def expected(self, name: str, kind: str) -> str:
-        """The expected range of ``name`` as text, for an ``"impossible"`` or ``"unusual"`` value."""
+        """The expected range as text, for a message.
+
+        Args:
+            name: the deck field, as the text names it.
+            kind: ``"impossible"`` or ``"unusual"``: which range to state.
+
+        Returns:
+            E.g. ``"0 < HubRad <= 35 m (ElastoDyn requires HubRad >= 0)"``.
+        """
         if kind == "impossible":
             lo, hi = self.lo, self.hi
             lo_op = "<" if self.lo_open else "<="
@@ -235,7 +252,15 @@ class Bounds:
         return f"{text} ({basis})" if basis else text
 
     def judge(self, value: float) -> str | None:
-        """``"impossible"``, ``"unusual"`` or ``None`` (plausible) for ``value``."""
+        """Judge a value.
+
+        Args:
+            value: the value, in :attr:`unit`.
+
+        Returns:
+            ``"impossible"`` (also for a non-finite value), ``"unusual"`` or ``None``
+            (plausible).
+        """
         if not math.isfinite(value):
             return "impossible"
         if value < self.lo or (self.lo_open and value == self.lo):
@@ -315,12 +340,28 @@ SPEED_OF_SOUND = Bounds(
 
 
 def nonnegative(unit: str, what: str = "") -> Bounds:
-    """``>= 0`` (a mass, an inertia, a damping, a gain): negative is impossible."""
+    r"""Bounds $\ge 0$ (a mass, an inertia, a damping, a gain): negative is impossible.
+
+    Args:
+        unit: the unit, as the deck writes it.
+        what: the basis for the message (default "cannot be negative").
+
+    Returns:
+        The :class:`Bounds`.
+    """
     return Bounds(unit, 0.0, basis=what or "cannot be negative")
 
 
 def positive(unit: str, what: str = "") -> Bounds:
-    """``> 0`` (a length, a speed, a ratio, a stiffness)."""
+    """Bounds $> 0$ (a length, a speed, a ratio, a stiffness).
+
+    Args:
+        unit: the unit, as the deck writes it.
+        what: the basis for the message (default "must be positive").
+
+    Returns:
+        The :class:`Bounds`.
+    """
     return Bounds(unit, 0.0, lo_open=True, basis=what or "must be positive")
 
 
@@ -337,14 +378,29 @@ GEARBOX_RATIO = Bounds(
 
 # --- bounds that scale with the blade -------------------------------------------------------
 def chord(blade_length: float) -> Bounds:
-    """``BlChord`` against the blade length (m): impossible <= 0 or above the length."""
+    r"""``BlChord`` against the blade length: impossible $\le 0$ or above the length.
+
+    Args:
+        blade_length: m.
+
+    Returns:
+        The :class:`Bounds`, m.
+    """
     return Bounds("m", 0.0, blade_length, lo_open=True,
                   basis=f"AeroDyn requires > 0; no section is wider than the blade is long, {_g(blade_length)} m")
 
 
 def chord_solidity(n_blades: int, tip_radius: float) -> Bounds:
-    """``BlChord`` against the rotor (m): unusual where ``NumBl c / TipRad`` exceeds
-    :data:`SOLIDITY_CHORD_MAX` (Schmitz' optimum blade)."""
+    """``BlChord`` against the rotor: unusual where $B c / R$ exceeds
+    :data:`SOLIDITY_CHORD_MAX` (Schmitz' optimum blade).
+
+    Args:
+        n_blades: $B$ (``NumBl``).
+        tip_radius: $R$ (``TipRad``), m.
+
+    Returns:
+        The :class:`Bounds`, m.
+    """
     c = SOLIDITY_CHORD_MAX * tip_radius / n_blades
     return Bounds("m", warn_hi=c, warn_basis=(
         f"NumBl x BlChord / TipRad <= {SOLIDITY_CHORD_MAX}, the widest Schmitz-optimum chord of a rotor "
@@ -352,7 +408,15 @@ def chord_solidity(n_blades: int, tip_radius: float) -> Bounds:
 
 
 def mass_density(max_chord: float) -> Bounds:
-    """``BMassDen`` (kg/m) against the widest chord (m)."""
+    """``BMassDen`` against the widest chord $c$: impossible above :data:`RHO_STEEL` $c^2$,
+    unusual above :data:`RHO_LAMINATE` $c^2$.
+
+    Args:
+        max_chord: the widest ``BlChord``, m.
+
+    Returns:
+        The :class:`Bounds`, kg/m.
+    """
     c2 = max_chord**2
     return Bounds(
         "kg/m", 0.0, RHO_STEEL * c2, lo_open=True, warn_hi=RHO_LAMINATE * c2,
@@ -363,7 +427,15 @@ def mass_density(max_chord: float) -> Bounds:
 
 
 def bending_stiffness(max_chord: float) -> Bounds:
-    """``FlpStff``, ``EdgStff`` (N m^2) against the widest chord (m)."""
+    """``FlpStff``, ``EdgStff`` against the widest chord $c$: impossible above
+    :data:`E_STEEL` $c^4/12$, unusual above :data:`E_GLASS` $c^4/12$.
+
+    Args:
+        max_chord: the widest ``BlChord``, m.
+
+    Returns:
+        The :class:`Bounds`, N m^2.
+    """
     c4 = max_chord**4 / 12.0
     return Bounds(
         "N m^2", 0.0, E_STEEL * c4, lo_open=True, warn_hi=E_GLASS * c4,
@@ -374,8 +446,16 @@ def bending_stiffness(max_chord: float) -> Bounds:
 
 
 def stiffness_per_mass(max_chord: float | None) -> Bounds:
-    """``EI / BMassDen`` (m^2/s^2); the upper bounds need the widest chord (m), ``None``
-    gives the lower bound only."""
+    """``FlpStff`` or ``EdgStff`` per ``BMassDen``: impossible below
+    :data:`EI_PER_MASS_MIN` and above :data:`SPECIFIC_MODULUS_MAX` $(c/2)^2$, unusual above
+    :data:`EI_PER_MASS_UNUSUAL` $c^2$.
+
+    Args:
+        max_chord: the widest ``BlChord`` $c$, m; ``None`` gives the lower bound only.
+
+    Returns:
+        The :class:`Bounds`, m^2/s^2.
+    """
     if max_chord is None:
         return Bounds("m^2/s^2", EI_PER_MASS_MIN, basis=_EI_PER_MASS_LOW)
     hi = SPECIFIC_MODULUS_MAX * (max_chord / 2.0) ** 2
@@ -391,21 +471,45 @@ _EI_PER_MASS_LOW = "stiffness per unit mass below 1 m^2/s^2 is no structure (mas
 
 
 def hub_mass(blades_mass: float) -> Bounds:
-    """``HubMass`` (kg) against the mass of all blades (kg)."""
+    """``HubMass`` against the mass of all blades: unusual above
+    :data:`HUB_MASS_PER_BLADES` times it.
+
+    Args:
+        blades_mass: the mass of all blades, kg.
+
+    Returns:
+        The :class:`Bounds`, kg.
+    """
     return Bounds("kg", 0.0, warn_hi=HUB_MASS_PER_BLADES * blades_mass, basis="a mass cannot be negative",
                   warn_basis=f"{HUB_MASS_PER_BLADES:g} x the blades' mass {_g(blades_mass)} kg; real hubs weigh "
                              "about as much as the blades")
 
 
 def hub_inertia(blades_inertia: float) -> Bounds:
-    """``HubIner`` (kg m^2) against the blades' inertia about the shaft (kg m^2)."""
+    """``HubIner`` against the blades' inertia about the shaft: unusual above it.
+
+    Args:
+        blades_inertia: the inertia of all blades about the shaft, kg m^2.
+
+    Returns:
+        The :class:`Bounds`, kg m^2.
+    """
     return Bounds("kg m^2", 0.0, warn_hi=blades_inertia, basis="an inertia cannot be negative",
                   warn_basis=f"the blades' inertia about the shaft, {_g(blades_inertia)} kg m^2; real hubs have "
                              "0.1-1.2 % of it")
 
 
 def generator_inertia(blades_inertia: float, gearbox_ratio: float) -> Bounds:
-    """``GenIner`` (kg m^2, high-speed shaft) against the blades' inertia about the shaft."""
+    """``GenIner`` (high-speed shaft) against the blades' inertia about the shaft: unusual
+    where ``GBRatio``$^2$ ``GenIner`` exceeds :data:`GENERATOR_INERTIA_PER_BLADES` times it.
+
+    Args:
+        blades_inertia: the inertia of all blades about the shaft, kg m^2.
+        gearbox_ratio: ``GBRatio``.
+
+    Returns:
+        The :class:`Bounds`, kg m^2.
+    """
     limit = GENERATOR_INERTIA_PER_BLADES * blades_inertia / (gearbox_ratio * gearbox_ratio)  # no ** overflow
     return Bounds("kg m^2", 0.0, warn_hi=limit, basis="an inertia cannot be negative",
                   warn_basis=f"GBRatio^2 x GenIner at most {GENERATOR_INERTIA_PER_BLADES:g} x the blades' inertia "
@@ -414,18 +518,37 @@ def generator_inertia(blades_inertia: float, gearbox_ratio: float) -> Bounds:
 
 
 def drivetrain_frequency() -> Bounds:
-    """The drivetrain's torsional natural frequency (Hz) from ``DTTorSpr``."""
+    """The drivetrain's torsional natural frequency from ``DTTorSpr``: unusual above
+    :data:`DRIVETRAIN_FREQUENCY_UNUSUAL`.
+
+    Returns:
+        The :class:`Bounds`, Hz.
+    """
     return Bounds("Hz", warn_hi=DRIVETRAIN_FREQUENCY_UNUSUAL,
                   warn_basis="real drivetrains have 0.7-31 Hz; a rigid one is DrTrDOF False")
 
 
 def drivetrain_damping_ratio() -> Bounds:
-    """The drivetrain's torsional damping ratio (-) from ``DTTorDmp``."""
+    """The drivetrain's torsional damping ratio from ``DTTorDmp``: unusual above 1.
+
+    Returns:
+        The :class:`Bounds`, dimensionless.
+    """
     return Bounds("", warn_hi=1.0, warn_basis="critical damping; real drivetrains have 1-11 %")
 
 
 def rated_generator_speed(tip_radius: float, gearbox_ratio: float) -> Bounds:
-    """``VS_RtGnSp`` (rpm) from the tip speed it gives, ``VS_RtGnSp / GBRatio x TipRad``."""
+    r"""``VS_RtGnSp`` from the tip speed it gives, ``VS_RtGnSp`` / ``GBRatio`` $\times$
+    ``TipRad``: impossible at :data:`TIP_SPEED_IMPOSSIBLE`, unusual above
+    :data:`TIP_SPEED_UNUSUAL`.
+
+    Args:
+        tip_radius: ``TipRad``, m.
+        gearbox_ratio: ``GBRatio``.
+
+    Returns:
+        The :class:`Bounds`, rpm.
+    """
     per_rpm = math.pi / 30.0 / gearbox_ratio * tip_radius  # tip speed (m/s) per generator rpm
     return Bounds(
         "rpm", 0.0, TIP_SPEED_IMPOSSIBLE / per_rpm, lo_open=True, warn_hi=TIP_SPEED_UNUSUAL / per_rpm,
@@ -435,8 +558,18 @@ def rated_generator_speed(tip_radius: float, gearbox_ratio: float) -> Bounds:
 
 
 def rated_generator_torque(tip_radius: float, air_density: float, generator_speed_rpm: float) -> Bounds:
-    """``VS_RtTq`` (N m) from the power it gives at ``VS_RtGnSp`` against the Betz limit of
-    the rotor at :data:`RATED_WIND_MAX`."""
+    r"""``VS_RtTq`` from the power it gives at ``VS_RtGnSp``: unusual above the Betz limit
+    of the rotor at :data:`RATED_WIND_MAX`,
+    $P = \frac{16}{27} \cdot \frac{1}{2} \rho \pi R^2 V^3$.
+
+    Args:
+        tip_radius: $R$ (``TipRad``), m.
+        air_density: $\rho$, kg/m^3.
+        generator_speed_rpm: ``VS_RtGnSp``, rpm.
+
+    Returns:
+        The :class:`Bounds`, N m.
+    """
     betz = BETZ_CP * 0.5 * air_density * math.pi * tip_radius**2 * RATED_WIND_MAX**3
     return Bounds(
         "N m", 0.0, warn_hi=betz / (generator_speed_rpm * math.pi / 30.0), basis="cannot be negative",
