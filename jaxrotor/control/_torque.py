@@ -1,18 +1,23 @@
-"""Generator torque of ServoDyn's simple variable-speed controller (``VSContrl = 1``).
+r"""Generator torque of ServoDyn's simple variable-speed controller (``VSContrl = 1``).
 
-OpenFAST ServoDyn, subroutine ``CalculateTorque`` (high-speed shaft, SI units):
+OpenFAST ServoDyn, subroutine ``CalculateTorque`` (high-speed shaft, SI units; $k$ the
+region-2 gain, $s$ the slip):
 
-    omega_sync = omega_rated / (1 + slip)                  synchronous speed of region 2 1/2
-    slope      = T_rated / (omega_rated - omega_sync)
-    omega_tr   = (slope - sqrt(slope (slope - 4 k omega_sync))) / (2 k)   (omega_sync if k = 0)
+$$\omega_{sync} = \frac{\omega_{rated}}{1 + s} \quad \text{(synchronous speed of region 2 1/2)},
+\qquad m = \frac{T_{rated}}{\omega_{rated} - \omega_{sync}},$$
 
-    T = T_rated                          omega >= omega_rated          (region 3)
-    T = k omega^2                        omega <  omega_tr             (region 2)
-    T = slope (omega - omega_sync)       otherwise                     (region 2 1/2)
+$$\omega_{tr} = \frac{m - \sqrt{m (m - 4 k \omega_{sync})}}{2 k} \quad (\omega_{sync} \text{ if } k = 0),$$
 
-``omega_tr`` is where the region-2 parabola meets the region-2 1/2 line, so T is continuous.
-Below zero speed the parabola is continued as ``k omega |omega|`` (a motoring generator
-opposes reverse rotation too), so that start-up from rest and reverse flow stay smooth.
+$$T = \begin{cases}
+T_{rated} & \omega \ge \omega_{rated} \quad \text{(region 3)} \\
+k \omega^2 & \omega < \omega_{tr} \quad \text{(region 2)} \\
+m (\omega - \omega_{sync}) & \text{otherwise} \quad \text{(region 2 1/2)}
+\end{cases}$$
+
+$\omega_{tr}$ is where the region-2 parabola meets the region-2 1/2 line, so $T$ is
+continuous. Below zero speed the parabola is continued as $k \omega |\omega|$ (a motoring
+generator opposes reverse rotation too), so that start-up from rest and reverse flow stay
+smooth.
 """
 
 from __future__ import annotations
@@ -24,11 +29,15 @@ from ..turbine import TorqueController
 
 
 def generator_torque(controller: TorqueController, generator_speed: Float[Array, "..."]) -> Float[Array, "..."]:
-    """Generator torque on the high-speed shaft, N m, at ``generator_speed`` (rad/s).
+    """Generator torque on the high-speed shaft (module docstring).
 
     Args:
         controller: the torque law (ServoDyn ``VS_*`` constants, in SI).
-        generator_speed: high-speed-shaft speed, rad/s (gearbox ratio x rotor speed).
+        generator_speed: high-speed-shaft speed, rad/s (gearbox ratio x rotor speed), any
+            shape.
+
+    Returns:
+        The generator torque, N m, shape of ``generator_speed``.
     """
     k = controller.region2_gain
     w_rated = controller.rated_generator_speed
