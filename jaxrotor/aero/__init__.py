@@ -1,4 +1,5 @@
-"""Aerodynamics: steady BEM (losses, induction solvers, rotor performance)."""
+"""Aerodynamics: steady BEM (losses, induction solvers, rotor performance, Cp surfaces) and
+the generalized dynamic wake (:mod:`jaxrotor.aero.gdw`)."""
 
 from ._bem import (
     AbstractInductionSolver,

@@ -1,80 +1,84 @@
 r"""Steady blade element momentum theory at the blade sections (thesis ch. 2.1).
 
-For each section, given the local relative inflow (axial ``vx`` through the rotor, positive
-downwind; tangential ``vy`` from the blade's rotation, positive for normal rotation), solve
-for the axial and tangential induction ``a``, ``a'`` and the inflow angle ``phi``:
+For each section, given the local relative inflow (axial $v_x$ through the rotor, positive
+downwind; tangential $v_y$ from the blade's rotation, positive for normal rotation), solve
+for the axial and tangential induction $a$, $a'$ and the inflow angle $\phi$:
 
-    tan(phi) = vx (1 - a) / (vy (1 + a'))                               (thesis Eq. 2.25/2.26)
+$$\tan\phi = \frac{v_x (1 - a)}{v_y (1 + a')} \qquad \text{(thesis Eq. 2.25/2.26)}$$
 
 with the blade-element loads balancing the annular momentum, including the Prandtl tip and
-hub losses and Buhl's high-induction correction (Eqs. 2.39-2.47). ``vx`` and ``vy`` are
+hub losses and Buhl's high-induction correction (Eqs. 2.39-2.47). $v_x$ and $v_y$ are
 the *total* relative velocity (wind, shear, turbulence, blade motion): the induction
 factors multiply the whole of them, as in AeroDyn 15 and CCBlade. Thesis Eq. 2.26 applies
 the induction to the wind part only and adds the blade velocities afterwards; the two
-differ by ``a * V_op`` (and ``a' * V_ip``), second order in small blade motion.
+differ by $a V_{op}$ (and $a' V_{ip}$), second order in small blade motion.
 
 Two solvers:
 
-* :class:`InflowAngleBracket` (default): Ning's one-equation residual in ``phi`` (S. A. Ning,
-  "A simple solution method for the blade element momentum equations with guaranteed
-  convergence", Wind Energy 17, 2014), bracketed in (0, pi/2], [-pi/4, 0) (propeller
-  brake) or [pi/2, pi) and solved by Chandrupatla's method: guaranteed convergence.
-* :class:`FixedPointInduction`: the thesis' iteration on ``(a, a')`` (Fig. 2.4), not
+* :class:`InflowAngleBracket` (default): Ning's (2014) one-equation residual in $\phi$,
+  bracketed in $(0, \pi/2]$, $[-\pi/4, 0)$ (propeller brake) or $[\pi/2, \pi)$ and solved
+  by Chandrupatla's method: guaranteed convergence.
+* :class:`FixedPointInduction`: the thesis' iteration on $(a, a')$ (Fig. 2.4), not
   guaranteed to converge (an optional relaxation factor helps).
 
 Gradients through either solve use the implicit function theorem (``optimistix``
 ``ImplicitAdjoint``), not unrolled iterations.
 
-Sign handling. The residual is written for ``vx >= 0, vy >= 0``. Other quadrants
+Sign handling. The residual is written for $v_x \ge 0$, $v_y \ge 0$. Other quadrants
 (reversed flow, a rotor turning backwards) are mapped onto it by mirroring: with
-``s_x = sign(vx)``, ``s_y = sign(vy)`` the mirrored section sees ``|vx|, |vy|``, the
-inflow angle ``phi' `` with ``phi = atan2(s_x sin(phi'), s_y cos(phi'))``, and a mirrored
-polar ``c_l' = s_x s_y c_l``, ``c_d' = c_d``; the momentum balance is then the standard
-one. The residual is multiplied through by ``vy`` and by the loss factor ``F``:
+$s_x = \operatorname{sign}(v_x)$, $s_y = \operatorname{sign}(v_y)$ the mirrored section
+sees $|v_x|, |v_y|$, the inflow angle $\phi'$ with
+$\phi = \operatorname{atan2}(s_x \sin\phi', s_y \cos\phi')$, and a mirrored polar
+$c_l' = s_x s_y c_l$, $c_d' = c_d$; the momentum balance is then the standard one. The
+residual is multiplied through by $v_y$ and by the loss factor $F$:
 
-    R(phi) = vy F sin(phi) / (1 - a) - vx cos(phi) (F - F k')         (windmill, phi > 0)
-    R(phi) = vy sin(phi) (F - F k) - vx cos(phi) (F - F k')           (propeller brake, phi < 0)
+$$R(\phi) = \frac{v_y F \sin\phi}{1 - a} - v_x \cos\phi\, (F - F k') \qquad \text{(windmill, } \phi > 0\text{)}$$
 
-with ``F k = sigma' c_n / (4 sin^2 phi)``, ``F k' = sigma' c_t / (4 sin(phi) cos(phi))``
-(Ning 2014, Eqs. 20-28, times ``F vy``). Both branches are continuous (no poles) on
-their open intervals (0, pi) and (-pi, 0) and stay finite where ``F -> 0`` or ``vy = 0``.
+$$R(\phi) = v_y \sin\phi\, (F - F k) - v_x \cos\phi\, (F - F k') \qquad \text{(propeller brake, } \phi < 0\text{)}$$
 
-Parked, idling and hovering sections. Where the rotation is slow (``vy -> 0``) the
-tangential induction ``a' = k' / (1 - k')`` of the solution diverges while the swirl
-velocity ``v = a' vy`` stays finite (the root tends to ``k' = 1``, the locked-rotor state
-of CCBlade.jl); without wind (``vx -> 0``, a hovering rotor) ``a = k / (1 + k)`` diverges
-while ``u = a vx`` stays finite. So the solution is carried by the *induced velocities*:
-at the root, ``W`` follows from whichever of ``W sin(phi) = vx (1 - a)`` and
-``W cos(phi) = vy (1 + a')`` is well conditioned, and ``u = vx - W sin(phi)``,
-``v = W cos(phi) - vy``; the factors are reported as ``a = u / vx``, ``a' = v / vy`` (0
+with $F k = \sigma' c_n / (4 \sin^2\phi)$, $F k' = \sigma' c_t / (4 \sin\phi \cos\phi)$
+(Ning 2014, Eqs. 20-28, times $F v_y$). Both branches are continuous (no poles) on
+their open intervals $(0, \pi)$ and $(-\pi, 0)$ and stay finite where $F \to 0$ or
+$v_y = 0$.
+
+Parked, idling and hovering sections. Where the rotation is slow ($v_y \to 0$) the
+tangential induction $a' = k' / (1 - k')$ of the solution diverges while the swirl
+velocity $v = a' v_y$ stays finite (the root tends to $k' = 1$, the locked-rotor state
+of CCBlade.jl); without wind ($v_x \to 0$, a hovering rotor) $a = k / (1 + k)$ diverges
+while $u = a v_x$ stays finite. So the solution is carried by the *induced velocities*:
+at the root, $W$ follows from whichever of $W \sin\phi = v_x (1 - a)$ and
+$W \cos\phi = v_y (1 + a')$ is well conditioned, and $u = v_x - W \sin\phi$,
+$v = W \cos\phi - v_y$; the factors are reported as $a = u / v_x$, $a' = v / v_y$ (0
 where that speed is exactly 0, where they are undefined). The loads are then continuous
-through ``Omega = 0`` (parked, start-up and a rotor turning backwards are one regime).
+through $\Omega = 0$ (parked, start-up and a rotor turning backwards are one regime).
 
 Which root. The BEM equations can have several roots. The one taken is the root nearest
-the geometric inflow angle ``phi_0 = atan2(vx, vy)`` (the solution with the least
-induction): the residual is scanned on a grid that has ``phi_0`` as a node, over
-(0, phi_0] and [phi_0, pi) and the propeller-brake interval [-pi/4, 0), and the sign
-change whose secant estimate of the root lies nearest ``phi_0`` is refined. For a turning
-rotor in wind this is CCBlade's and AeroDyn's root (the search from the low end of
-(0, pi/2]) wherever the root is unique; near ``Omega = 0`` it is the only choice that is
+the geometric inflow angle $\phi_0 = \operatorname{atan2}(v_x, v_y)$ (the solution with
+the least induction): the residual is scanned on a grid that has $\phi_0$ as a node, over
+$(0, \phi_0]$ and $[\phi_0, \pi)$ and the propeller-brake interval $[-\pi/4, 0)$, and the
+sign change whose secant estimate of the root lies nearest $\phi_0$ is refined. For a
+turning rotor in wind this is CCBlade's and AeroDyn's root (the search from the low end of
+$(0, \pi/2]$) wherever the root is unique; near $\Omega = 0$ it is the only choice that is
 the same seen from either sense of rotation (the mirror image of the grid about
-``phi_0 = pi/2``), hence continuous, and it never picks the far roots next to the poles of
-``a`` and ``a'`` (the issue's example: 25 m/s, 0.001 rpm, pitch 84.74 deg, a = 16.9,
-a' = 7.8e6, W = 4172 m/s on a root at phi = -5.45 deg).
+$\phi_0 = \pi/2$), hence continuous, and it never picks the far roots next to the poles of
+$a$ and $a'$ (an example: 25 m/s, 0.001 rpm, pitch 84.74 deg, where the far root at
+$\phi = -5.45$ deg has $a = 16.9$, $a' = 7.8 \times 10^6$, $W = 4172$ m/s).
 
 Physical validity. A root counts as a solution (``status == SectionStatus.successful``,
 ``converged``) only if its induced velocity is at most :data:`INDUCED_VELOCITY_LIMIT`
-times the undisturbed relative speed ``W0 = |(vx, vy)|`` in each component. Momentum
-theory with Buhl's correction gives at most ``|u| = vx`` (a -> 1) in the windmill and
+times the undisturbed relative speed $W_0 = |(v_x, v_y)|$ in each component. Momentum
+theory with Buhl's correction gives at most $|u| = v_x$ ($a \to 1$) in the windmill and
 turbulent-wake states; the hover and locked-rotor limits give induced velocities of a few
-to a few tens of per cent of ``W0``; twice ``W0`` admits those and the propeller-brake
-branch up to ``a = 2`` and bounds every load by ``(1 + 2 sqrt 2)^2 ~ 15`` times its
-no-induction value (in practice the loads stay within 1.5 times it, see the tests). A
-section without a valid root gets the geometric inflow angle, zero induction and a status
-that says why (:class:`SectionStatus`).
+to a few tens of per cent of $W_0$; twice $W_0$ admits those and the propeller-brake
+branch up to $a = 2$ and bounds every load by $(1 + 2\sqrt{2})^2 \approx 15$ times its
+no-induction value (in practice the loads stay within 1.5 times it, see
+``tests/aero/test_bem_regimes.py``). A section without a valid root gets the geometric
+inflow angle, zero induction and a status that says why (:class:`SectionStatus`).
 
 ??? cite "References"
 
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
     - S. A. Ning, "A simple solution method for the blade element momentum equations
       with guaranteed convergence", Wind Energy 17(9), 1327-1345, 2014.
     - A. Ning, "Using blade element momentum methods with gradient-based design
@@ -83,6 +87,9 @@ that says why (:class:`SectionStatus`).
     - M. L. Buhl, "A new empirical relationship between thrust coefficient and induction
       factor for the turbulent windmill state", NREL/TP-500-36834, 2005.
     - P. J. Moriarty and A. C. Hansen, "AeroDyn theory manual", NREL/TP-500-36881, 2005.
+    - T. R. Chandrupatla, "A new hybrid quadratic/bisection algorithm for finding the zero
+      of a nonlinear function without using derivatives", Advances in Engineering
+      Software 28 (1997) 145-149.
 """
 
 from __future__ import annotations
@@ -97,7 +104,7 @@ import lineax as lx
 import optimistix as optx
 from jaxtyping import Array, Bool, Float, Int
 
-from .._validate import InputError
+from .._validate import one_of
 from ..numerics import Chandrupatla, first_point
 from ..turbine import PolarTable, Turbine
 from ._losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust, prandtl_hub_loss, prandtl_tip_loss
@@ -113,10 +120,23 @@ INDUCED_VELOCITY_LIMIT = 2.0
 
 
 class SectionStatus(enum.IntEnum):
-    """Outcome of the induction solve at one section (``SectionSolution.status`` holds
-    these codes as an int array; ``SectionStatus(code).message`` says what happened).
-    Every status but ``successful`` comes with zero induction (the geometric inflow
-    angle), except ``non_finite_input``, whose outputs are NaN."""
+    """Outcome of the induction solve at one section.
+
+    ``SectionSolution.status`` holds these codes as an int array;
+    ``SectionStatus(code).message`` says what happened. Every status but ``successful``
+    comes with zero induction (the geometric inflow angle), except ``non_finite_input``,
+    whose outputs are NaN.
+
+    Attributes:
+        successful: solved (a root that is a physical solution).
+        no_solution: the BEM residual has no root: zero induction used.
+        inadmissible: the only root needs an induced velocity above
+            :data:`INDUCED_VELOCITY_LIMIT` times the undisturbed relative speed: zero
+            induction used.
+        max_steps: the iterative solve did not converge within ``max_steps``: zero
+            induction used.
+        non_finite_input: a non-finite inflow velocity or pitch: outputs are NaN.
+    """
 
     successful = 0
     no_solution = 1
@@ -142,27 +162,31 @@ _STATUS_MESSAGES = {
 
 
 class BEMOptions(eqx.Module):
-    """Which corrections enter the induction (all static switches).
+    r"""Which corrections enter the induction (all static switches).
 
     Attributes:
         tip_loss: Prandtl tip loss (Eq. 2.39).
         hub_loss: Prandtl hub loss (Eq. 2.40).
-        high_induction: Buhl's correction above a = 0.4 (Eqs. 2.42-2.43); off = plain
+        high_induction: Buhl's correction above $a = 0.4$ (Eqs. 2.42-2.43); off = plain
             momentum theory everywhere.
-        drag_in_induction: include c_d in the normal/tangential coefficients that drive the
-            induction (the thesis does, Eqs. 2.44-2.45; CCBlade ``usecd``; AeroDyn
+        drag_in_induction: include $c_d$ in the normal/tangential coefficients that drive
+            the induction (the thesis does, Eqs. 2.44-2.45; CCBlade ``usecd``; AeroDyn
             ``AIDrag``/``TIDrag``). Drag always enters the loads.
-        wake_rotation: tangential induction a' (off: a' = 0).
-        end_nodes: how blade nodes on the hub or tip radius (where the loss factor F is 0)
-            are treated. ``"ccblade"`` (default, CCBlade): such a node is moved 1 % of the
-            span inward and the loads are integrated over ``[r_hub, nodes, r_tip]`` with zero
-            load at both ends. ``"aerodyn"`` (AeroDyn 15, for comparisons with OpenFAST): the
-            nodes stay where they are; at a node whose tip- (or hub-) loss constant is 0
-            AeroDyn fixes the inductions to ``a = 1, a' = 0`` (``BEMTU_InductionWithResidual``,
-            ``FixedInductions``), so the node sees only the in-plane velocity at ``phi = 0``
-            and carries the loads of the angle of attack ``-theta`` (for the WindPACT deck at
-            pitch 15 deg, -2.3 kN/m normal and -0.5 kN/m tangential at the tip); the loads are
-            integrated over the nodes only (AeroDyn's line2 load mesh).
+        wake_rotation: tangential induction $a'$ (off: $a' = 0$).
+        end_nodes: how blade nodes on the hub or tip radius (where the loss factor $F$ is
+            0) are treated, one of :data:`END_NODES`. ``"ccblade"`` (default, CCBlade):
+            such a node is moved 1 % of the span inward and the loads are integrated over
+            $[r_{hub}, \text{nodes}, r_{tip}]$ with zero load at both ends. ``"aerodyn"``
+            (AeroDyn 15, for comparisons with OpenFAST): the nodes stay where they are; at
+            a node whose tip- (or hub-) loss constant is 0 AeroDyn fixes the inductions to
+            $a = 1$, $a' = 0$ (``BEMTU_InductionWithResidual``, ``FixedInductions``), so the
+            node sees only the in-plane velocity at $\phi = 0$ and carries the loads of the
+            angle of attack $-\theta$ (for the WindPACT deck at pitch 15 deg, -2.3 kN/m
+            normal and -0.5 kN/m tangential at the tip); the loads are integrated over the
+            nodes only (AeroDyn's line2 load mesh).
+
+    Raises:
+        InputError: ``end_nodes`` is not one of :data:`END_NODES`.
     """
 
     tip_loss: bool = eqx.field(static=True, default=True)
@@ -173,8 +197,7 @@ class BEMOptions(eqx.Module):
     end_nodes: str = eqx.field(static=True, default="ccblade")
 
     def __check_init__(self):
-        if self.end_nodes not in END_NODES:
-            raise InputError(f"BEMOptions.end_nodes: one of {END_NODES}, got {self.end_nodes!r}")
+        one_of("BEMOptions.end_nodes", self.end_nodes, END_NODES)
 
 
 class _Sections(eqx.Module):
@@ -287,33 +310,56 @@ def _evaluate(phi: Float[Array, " n"], s: _Sections) -> _Induction:
 
 
 class AbstractInductionSolver(eqx.Module):
-    """A method to solve the BEM equations of every section for the inflow angle."""
+    """A method to solve the BEM equations of every section for the inflow angle.
+
+    Subclasses implement :meth:`inflow_angle`; :func:`solve_sections` does the rest
+    (induced velocities, validity, loads).
+    """
 
     @abc.abstractmethod
     def inflow_angle(self, s: _Sections) -> tuple[Float[Array, " n"], Int[Array, " n"]]:
-        """Mirrored-frame inflow angle per section and a :class:`SectionStatus` code per
-        section (``successful`` where a root of the residual was found; physical validity
-        is judged afterwards)."""
+        r"""Solve for the inflow angle of every section.
+
+        Args:
+            s: the sections' inputs in the mirrored frame ($v_x, v_y \ge 0$; module
+                docstring), flattened to shape (n,).
+
+        Returns:
+            ``(phi, status)``: the mirrored-frame inflow angle, rad, shape (n,), and a
+            :class:`SectionStatus` code per section (``successful`` where a root of the
+            residual was found; physical validity is judged afterwards).
+        """
 
 
 class InflowAngleBracket(AbstractInductionSolver):
-    """Bracketed root of Ning's residual in the inflow angle (guaranteed convergence).
+    r"""Bracketed root of Ning's residual in the inflow angle (guaranteed convergence).
 
     The residual is scanned per section on a grid with the geometric inflow angle
-    ``phi_0 = atan2(vx, vy)`` as a node: ``n_scan`` equal sub-intervals of (eps, phi_0],
-    ``n_scan`` of [phi_0, pi - eps) and the propeller-brake interval [-pi/4, -eps] (one
-    vectorised evaluation of ``2 n_scan + 3`` angles). Of the sub-intervals with a sign
-    change, the one whose secant estimate of the root lies nearest ``phi_0`` is refined by
-    Chandrupatla's method (module docstring: the root of least induction, the same from
-    either sense of rotation). A section with no sign change (no solution, e.g. no wind
-    and no rotation) gets the geometric inflow angle.
+    $\phi_0 = \operatorname{atan2}(v_x, v_y)$ as a node: ``n_scan`` equal sub-intervals of
+    $(\epsilon, \phi_0]$, ``n_scan`` of $[\phi_0, \pi - \epsilon)$ and the propeller-brake
+    interval $[-\pi/4, -\epsilon]$ (one vectorised evaluation of $2 n_{scan} + 3$ angles;
+    $\epsilon = 10^{-6}$ rad). Of the sub-intervals with a sign change, the one whose
+    secant estimate of the root lies nearest $\phi_0$ is refined by Chandrupatla's method
+    (module docstring: the root of least induction, the same from either sense of
+    rotation). A section with no sign change (no solution, e.g. no wind and no rotation)
+    gets the geometric inflow angle.
 
     Attributes:
-        rtol, atol: tolerances on phi (rad).
+        rtol: relative tolerance on $\phi$.
+        atol: absolute tolerance on $\phi$, rad.
         max_steps: iteration cap of the root finder.
-        n_scan: sub-intervals on each side of ``phi_0`` in the initial scan.
-        residual_rtol: also stop where ``|R(phi)| <= residual_rtol (|vx| + |vy|)`` (the
-            residual is a velocity of that scale; this is round-off level).
+        n_scan: sub-intervals on each side of $\phi_0$ in the initial scan.
+        residual_rtol: also stop where
+            $|R(\phi)| \le \mathrm{residual\_rtol}\,(|v_x| + |v_y|)$ (the residual is a
+            velocity of that scale; this is round-off level).
+
+    ??? cite "References"
+
+        - S. A. Ning, "A simple solution method for the blade element momentum equations
+          with guaranteed convergence", Wind Energy 17(9), 1327-1345, 2014.
+        - T. R. Chandrupatla, "A new hybrid quadratic/bisection algorithm for finding the
+          zero of a nonlinear function without using derivatives", Advances in
+          Engineering Software 28 (1997) 145-149.
     """
 
     rtol: float = 4.0 * float(jnp.finfo(jnp.float64).eps)
@@ -372,19 +418,29 @@ class InflowAngleBracket(AbstractInductionSolver):
 
 
 class FixedPointInduction(AbstractInductionSolver):
-    """The thesis' fixed-point iteration on (a, a') (Fig. 2.4).
+    r"""The thesis' fixed-point iteration on $(a, a')$ (Fig. 2.4).
 
-    From (a, a'): phi from Eq. 2.25, alpha, c_l, c_d, F (Eq. 2.41), the local thrust
-    coefficient C_T = sigma' (1 - a)^2 c_n / sin^2(phi) (Eq. 2.47 without the stray
-    "1 +" of the extracted text), then a from Eq. 2.43 (Buhl) if C_T > 0.96 F, else
-    Eq. 2.44 (momentum), and a' from Eq. 2.45. Optional under-relaxation
-    a <- a + w (a_new - a). Not guaranteed to converge; ``converged`` says.
+    From $(a, a')$: $\phi$ from Eq. 2.25, $\alpha$, $c_l$, $c_d$, $F$ (Eq. 2.41), the
+    local thrust coefficient
+
+    $$C_T = \frac{\sigma' (1 - a)^2 c_n}{\sin^2\phi}$$
+
+    (Eq. 2.47 without the stray "1 +" of the extracted text), then $a$ from Eq. 2.43
+    (Buhl) if $C_T > 0.96 F$, else Eq. 2.44 (momentum), and $a'$ from Eq. 2.45. Optional
+    under-relaxation $a \leftarrow a + w (a_{new} - a)$. Not guaranteed to converge;
+    ``converged`` says.
 
     Attributes:
-        rtol, atol: tolerances on (a, a').
+        rtol: relative tolerance on $(a, a')$.
+        atol: absolute tolerance on $(a, a')$.
         max_steps: iteration cap.
-        relaxation: w in (0, 1].
-        initial_induction: starting a (thesis: anything in 0..0.4); a' starts at 0.
+        relaxation: $w \in (0, 1]$.
+        initial_induction: starting $a$ (thesis: anything in 0..0.4); $a'$ starts at 0.
+
+    ??? cite "References"
+
+        - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications",
+          PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
     """
 
     rtol: float = 1e-12
@@ -436,21 +492,24 @@ class FixedPointInduction(AbstractInductionSolver):
 
 
 class SectionSolution(eqx.Module):
-    """BEM solution per blade section (shapes (n,), or (B, n) for several blades).
+    r"""BEM solution per blade section.
+
+    Every field has shape (n,), or (B, n) for several blades.
 
     Attributes:
         radius: analysis radius, m.
-        inflow_angle: phi, rad, between the relative wind and the rotor plane.
-        angle_of_attack: alpha = phi - twist - pitch, rad.
-        axial_induction: a = u / vx (0 where vx = 0, where it is undefined).
-        tangential_induction: a' = v / vy (0 where vy = 0, where it is undefined).
-        axial_induced_velocity: u, m/s, the reduction of the axial inflow (``vx (1 - a)``
-            is the axial relative speed at the section).
-        tangential_induced_velocity: v, m/s, the swirl added to the in-plane inflow
-            (``vy + v`` is the in-plane relative speed); finite for a parked rotor.
-        cl, cd: polar coefficients at alpha.
-        loss_factor: F = F_tip F_hub.
-        relative_speed: W, m/s.
+        inflow_angle: $\phi$, rad, between the relative wind and the rotor plane.
+        angle_of_attack: $\alpha = \phi - \text{twist} - \text{pitch}$, rad.
+        axial_induction: $a = u / v_x$ (0 where $v_x = 0$, where it is undefined).
+        tangential_induction: $a' = v / v_y$ (0 where $v_y = 0$, where it is undefined).
+        axial_induced_velocity: $u$, m/s, the reduction of the axial inflow
+            ($v_x (1 - a)$ is the axial relative speed at the section).
+        tangential_induced_velocity: $v$, m/s, the swirl added to the in-plane inflow
+            ($v_y + v$ is the in-plane relative speed); finite for a parked rotor.
+        cl: lift coefficient at $\alpha$.
+        cd: drag coefficient at $\alpha$.
+        loss_factor: $F = F_{tip} F_{hub}$.
+        relative_speed: $W$, m/s.
         normal_load: force per unit span normal to the rotor plane (downwind +), N/m.
         tangential_load: force per unit span in the rotor plane, in the direction of
             rotation +, N/m.
@@ -479,13 +538,24 @@ class SectionSolution(eqx.Module):
 
 
 def blade_element_loads(air_density, chord, relative_speed, inflow_angle, cl, cd):
-    """Loads per unit span of a blade element (thesis Eqs. 2.33-2.34), N/m:
+    r"""Loads per unit span of a blade element (thesis Eqs. 2.33-2.34).
 
-        p_n = 1/2 rho W^2 c (c_l cos(phi) + c_d sin(phi))     (normal to the rotor plane, downwind +)
-        p_t = 1/2 rho W^2 c (c_l sin(phi) - c_d cos(phi))     (in the plane, direction of rotation +)
+    $$p_n = \tfrac12 \rho W^2 c\, (c_l \cos\phi + c_d \sin\phi), \qquad
+    p_t = \tfrac12 \rho W^2 c\, (c_l \sin\phi - c_d \cos\phi)$$
 
-    Args: air density kg/m^3, chord m, relative speed W m/s, inflow angle phi rad, c_l, c_d
-    (broadcasting). Returns ``(p_n, p_t)``.
+    $p_n$ normal to the rotor plane (downwind +), $p_t$ in the plane (direction of
+    rotation +). All arguments broadcast.
+
+    Args:
+        air_density: $\rho$, kg/m^3.
+        chord: $c$, m.
+        relative_speed: $W$, m/s.
+        inflow_angle: $\phi$, rad.
+        cl: lift coefficient $c_l$.
+        cd: drag coefficient $c_d$.
+
+    Returns:
+        ``(p_n, p_t)``, N/m, the broadcast shape.
     """
     q_c = 0.5 * air_density * relative_speed**2 * chord
     sphi, cphi = jnp.sin(inflow_angle), jnp.cos(inflow_angle)
@@ -493,11 +563,20 @@ def blade_element_loads(air_density, chord, relative_speed, inflow_angle, cl, cd
 
 
 def section_radius(turbine: Turbine, options: BEMOptions = BEMOptions()) -> Float[Array, " n"]:
-    """Radii (m) at which the BEM is evaluated: the AeroDyn node radii. With
-    ``options.end_nodes == "ccblade"`` (default) an end node lying exactly on the hub or tip
-    radius (where F = 0 and BEM is singular) is moved inward to 1 % of the span from that
-    end, as CCBlade does (chord and twist stay those of the node); with ``"aerodyn"`` the
-    nodes stay (:class:`BEMOptions`)."""
+    """The radii at which the BEM is evaluated: the AeroDyn node radii.
+
+    With ``options.end_nodes == "ccblade"`` (default) an end node lying exactly on the hub
+    or tip radius (where $F = 0$ and BEM is singular) is moved inward to 1 % of the span
+    from that end, as CCBlade does (chord and twist stay those of the node); with
+    ``"aerodyn"`` the nodes stay (:class:`BEMOptions`).
+
+    Args:
+        turbine: the turbine (aero blade, rotor radii).
+        options: the BEM options (only ``end_nodes`` matters).
+
+    Returns:
+        The section radii, m, shape (n,).
+    """
     r = turbine.aero_blade.radius
     if options.end_nodes == "aerodyn":
         return r
@@ -511,9 +590,19 @@ def section_radius(turbine: Turbine, options: BEMOptions = BEMOptions()) -> Floa
 
 
 def load_radii(turbine: Turbine, options: BEMOptions = BEMOptions()) -> Float[Array, " P2"]:
-    """Radii (m) over which section loads are integrated along the span (linear between
-    them): ``[r_hub, sections, r_tip]`` with ``end_nodes="ccblade"``, the sections alone with
-    ``"aerodyn"``. Pair with :func:`loads_at_load_radii`."""
+    r"""The radii over which section loads are integrated along the span (linear between
+    them).
+
+    Pair with :func:`loads_at_load_radii`.
+
+    Args:
+        turbine: the turbine (aero blade, rotor radii).
+        options: the BEM options (only ``end_nodes`` matters).
+
+    Returns:
+        $[r_{hub}, \text{sections}, r_{tip}]$ with ``end_nodes="ccblade"``, shape (n + 2,);
+        the :func:`section_radius` alone with ``"aerodyn"``, shape (n,); m.
+    """
     r = section_radius(turbine, options)
     if options.end_nodes == "aerodyn":
         return r
@@ -522,8 +611,16 @@ def load_radii(turbine: Turbine, options: BEMOptions = BEMOptions()) -> Float[Ar
 
 
 def loads_at_load_radii(loads: Float[Array, "... n"], options: BEMOptions = BEMOptions()) -> Float[Array, "... P2"]:
-    """Section loads (last axis) at the :func:`load_radii`: zero added at the hub and tip
-    radii with ``end_nodes="ccblade"``, unchanged with ``"aerodyn"``."""
+    """Section loads at the :func:`load_radii`.
+
+    Args:
+        loads: loads at the sections (last axis), any unit, shape (..., n).
+        options: the BEM options (only ``end_nodes`` matters).
+
+    Returns:
+        With ``end_nodes="ccblade"``, zero added at the hub and tip radii, shape
+        (..., n + 2); unchanged with ``"aerodyn"``.
+    """
     if options.end_nodes == "aerodyn":
         return loads
     pad = [(0, 0)] * (loads.ndim - 1) + [(1, 1)]
@@ -539,16 +636,16 @@ def solve_sections(
     options: BEMOptions = BEMOptions(),
     solver: AbstractInductionSolver = InflowAngleBracket(),
 ) -> SectionSolution:
-    """Solve the steady BEM equations at every section of one blade (or of several).
+    r"""Solve the steady BEM equations at every section of one blade (or of several).
 
     Args:
         turbine: the turbine (aero blade, rotor radii, air density).
-        vx: relative inflow normal to the rotor plane at each section (wind minus blade
-            out-of-plane velocity), m/s, shape (n,) or (B, n) for B blades at once;
+        vx: relative inflow $v_x$ normal to the rotor plane at each section (wind minus
+            blade out-of-plane velocity), m/s, shape (n,) or (B, n) for B blades at once;
             positive downwind; any sign, 0 included (no wind).
-        vy: relative inflow in the rotor plane (Omega r plus blade in-plane velocity
-            against the rotation), m/s, shape (n,) or (B, n); positive for normal rotation;
-            any sign, 0 included (parked).
+        vy: relative inflow $v_y$ in the rotor plane ($\Omega r$ plus blade in-plane
+            velocity against the rotation), m/s, shape (n,) or (B, n); positive for normal
+            rotation; any sign, 0 included (parked).
         pitch: blade pitch, rad (positive to feather: lowers the angle of attack), scalar
             or (B,).
         options: corrections (:class:`BEMOptions`).
@@ -558,7 +655,14 @@ def solve_sections(
         :class:`SectionSolution` at the radii of :func:`section_radius`, every field of the
         broadcast shape of ``vx`` and ``vy`` ((n,) or (B, n)). Sections without a physical
         solution carry zero induction and say why in ``status`` (module docstring); the
-        loads are continuous through ``vy = 0``.
+        loads are continuous through $v_y = 0$.
+
+    ??? cite "References"
+
+        - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications",
+          PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+        - S. A. Ning, "A simple solution method for the blade element momentum equations
+          with guaranteed convergence", Wind Energy 17(9), 1327-1345, 2014.
     """
     blade, rotor = turbine.aero_blade, turbine.rotor
     radius0 = section_radius(turbine, options)

@@ -1,15 +1,23 @@
-"""Integrated rotor performance from the section loads: thrust, torque, power, Cp, Ct,
+r"""Integrated rotor performance from the section loads: thrust, torque, power, Cp, Ct,
 and batched Cp surfaces.
 
 Thrust and torque per blade (thesis Eqs. 2.35-2.36, integrated along the span):
 
-    T_b = int_{r_h}^{R} p_n dr,        Q_b = int_{r_h}^{R} p_t r dr,
+$$T_b = \int_{r_h}^{R} p_n\, dr, \qquad Q_b = \int_{r_h}^{R} p_t\, r\, dr,$$
 
-by the trapezoidal rule over :func:`jaxrotor.aero.bem.load_radii`: the sections with zero
+by the trapezoidal rule over :func:`jaxrotor.aero.load_radii`: the sections with zero
 load added at the hub and tip radii (CCBlade, default), or the AeroDyn nodes alone
-(``BEMOptions(end_nodes="aerodyn")``). Rotor: T = B T_b, Q = B Q_b, P = Q Omega,
-C_P = P / (rho/2 U^3 pi R^2), C_T = T / (rho/2 U^2 pi R^2), C_Q = Q / (rho/2 U^2 pi R^3),
-lambda = Omega R / U.
+(``BEMOptions(end_nodes="aerodyn")``). Rotor: $T = B T_b$, $Q = B Q_b$, $P = Q \Omega$,
+
+$$C_P = \frac{P}{\frac{\rho}{2} U^3 \pi R^2}, \qquad
+C_T = \frac{T}{\frac{\rho}{2} U^2 \pi R^2}, \qquad
+C_Q = \frac{Q}{\frac{\rho}{2} U^2 \pi R^3}, \qquad
+\lambda = \frac{\Omega R}{U}.$$
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
 """
 
 from __future__ import annotations
@@ -40,8 +48,19 @@ def blade_thrust_torque(
     tangential_load: Float[Array, "... n"],
     options: BEMOptions = BEMOptions(),
 ) -> tuple[Float[Array, "..."], Float[Array, "..."]]:
-    """Thrust (N) and torque (N m) of one blade from its section loads (N/m, at the radii of
-    :func:`section_radius`): trapezoidal integration over :func:`load_radii`."""
+    """Thrust and torque of one blade from its section loads (module docstring).
+
+    Trapezoidal integration over :func:`load_radii`.
+
+    Args:
+        turbine: the turbine (aero blade, rotor radii).
+        normal_load: $p_n$ at the radii of :func:`section_radius`, N/m, shape (..., n).
+        tangential_load: $p_t$ at the same radii, N/m, shape (..., n).
+        options: the BEM options (``end_nodes`` sets the integration radii).
+
+    Returns:
+        ``(thrust, torque)``: $T_b$, N, and $Q_b$, N m, shape (...).
+    """
     r = load_radii(turbine, options)
     pn = loads_at_load_radii(normal_load, options)
     pt = loads_at_load_radii(tangential_load, options)
@@ -49,12 +68,16 @@ def blade_thrust_torque(
 
 
 class RotorPerformance(eqx.Module):
-    """Steady rotor performance at one operating point (SI units).
+    r"""Steady rotor performance at one operating point (SI units).
 
     Attributes:
-        thrust: N. torque: N m (aerodynamic, on the low-speed shaft). power: W.
-        cp, ct, cq: power, thrust and torque coefficients; NaN without wind (undefined).
-        tsr: tip-speed ratio; NaN without wind.
+        thrust: rotor thrust, N.
+        torque: aerodynamic torque on the low-speed shaft, N m.
+        power: aerodynamic power $Q\Omega$, W.
+        cp: power coefficient $C_P$; NaN without wind (undefined).
+        ct: thrust coefficient $C_T$; NaN without wind.
+        cq: torque coefficient $C_Q$; NaN without wind.
+        tsr: tip-speed ratio $\lambda$; NaN without wind.
         sections: the per-section BEM solution (one blade; all blades see the same
             uniform inflow).
     """
@@ -70,7 +93,7 @@ class RotorPerformance(eqx.Module):
 
     @property
     def converged(self) -> Bool[Array, ""]:
-        """Every section has a physical solution (:class:`~jaxrotor.aero.bem.SectionStatus`)."""
+        """Every section has a physical solution (:class:`~jaxrotor.aero.SectionStatus`)."""
         return jnp.all(self.sections.converged, axis=-1)
 
 
@@ -81,21 +104,25 @@ def rotor_performance(
     options: BEMOptions = BEMOptions(),
     solver: AbstractInductionSolver = InflowAngleBracket(),
 ) -> RotorPerformance:
-    """Steady BEM performance of the rotor in uniform axial wind (no tilt, yaw, precone
-    or shear: the thesis' set-up).
+    """Steady BEM performance of the rotor in uniform axial wind.
+
+    No tilt, yaw, precone or shear: the thesis' set-up. The coefficients are those of the
+    module docstring.
 
     Args:
         turbine: the turbine.
         op: wind speed (m/s, >= 0), rotor speed (rad/s, any sign), pitch (rad).
-        options, solver: see :func:`solve_sections`.
+        options: the BEM corrections, see :func:`solve_sections`.
+        solver: the induction solver, see :func:`solve_sections`.
 
     Returns:
         :class:`RotorPerformance`. Without wind (``op.wind_speed == 0``) the loads are
         those of the rotor in still air and the coefficients are NaN (undefined).
 
     Raises:
-        equinox's runtime error (inside ``jit``, where the values are traced) for a
-        negative or non-finite wind speed or a non-finite rotor speed or pitch.
+        RuntimeError: equinox's runtime error (raised inside ``jit`` too, where the values
+            are traced) for a negative or non-finite wind speed or a non-finite rotor
+            speed or pitch.
     """
     rotor, env = turbine.rotor, turbine.environment
     wind = eqx.error_if(
@@ -132,8 +159,14 @@ class CpSurface(eqx.Module):
     """Rotor coefficients on a tip-speed-ratio x pitch grid.
 
     Attributes:
-        tsr: shape (n_tsr,). pitch: rad, shape (n_pitch,). wind_speed: m/s.
-        cp, ct, cq: shape (n_tsr, n_pitch). converged: shape (n_tsr, n_pitch).
+        tsr: tip-speed ratios, shape (n_tsr,).
+        pitch: pitch angles, rad, shape (n_pitch,).
+        wind_speed: the wind speed of the evaluation, m/s.
+        cp: power coefficient, shape (n_tsr, n_pitch).
+        ct: thrust coefficient, shape (n_tsr, n_pitch).
+        cq: torque coefficient, shape (n_tsr, n_pitch).
+        converged: every section solved (:attr:`RotorPerformance.converged`), shape
+            (n_tsr, n_pitch).
     """
 
     tsr: Float[Array, " n_tsr"]
@@ -154,10 +187,21 @@ def cp_surface(
     options: BEMOptions = BEMOptions(),
     solver: AbstractInductionSolver = InflowAngleBracket(),
 ) -> CpSurface:
-    """Cp, Ct, Cq over a grid of tip-speed ratios and pitch angles (rad), one ``vmap``.
+    """Cp, Ct, Cq over a grid of tip-speed ratios and pitch angles, one ``vmap``.
 
     The coefficients of a rigid rotor in uniform wind depend on TSR and pitch only
     (no Reynolds-number effects in the polars), so ``wind_speed`` just sets the scale.
+
+    Args:
+        turbine: the turbine.
+        tsr_grid: tip-speed ratios, shape (n_tsr,).
+        pitch_grid: pitch angles, rad, shape (n_pitch,).
+        wind_speed: m/s.
+        options: the BEM corrections, see :func:`solve_sections`.
+        solver: the induction solver, see :func:`solve_sections`.
+
+    Returns:
+        The :class:`CpSurface`.
     """
     tsr_grid = jnp.asarray(tsr_grid, float)
     pitch_grid = jnp.asarray(pitch_grid, float)
@@ -186,7 +230,10 @@ class CpOptimum(eqx.Module):
     """Maximum power coefficient and where it occurs.
 
     Attributes:
-        cp: the maximum. tsr: tip-speed ratio. pitch: rad. ct: thrust coefficient there.
+        cp: the maximum power coefficient.
+        tsr: the tip-speed ratio there.
+        pitch: the pitch there, rad.
+        ct: the thrust coefficient there.
     """
 
     cp: Float[Array, ""]
@@ -203,8 +250,22 @@ def optimum_cp(
     options: BEMOptions = BEMOptions(),
     solver: AbstractInductionSolver = InflowAngleBracket(),
 ) -> CpOptimum:
-    """The best grid point of ``surface``, then (``refine``) a gradient-based polish of
-    (TSR, pitch) with BFGS through the differentiable BEM, kept only if it improves Cp."""
+    """The maximum power coefficient of a rotor.
+
+    The best grid point of ``surface``, then (``refine``) a gradient-based polish of
+    (TSR, pitch) with BFGS through the differentiable BEM, kept only if it improves Cp
+    and every section converged.
+
+    Args:
+        turbine: the turbine the surface was computed for.
+        surface: a :class:`CpSurface` (from :func:`cp_surface`).
+        refine: polish the best grid point with BFGS.
+        options: the BEM corrections, see :func:`solve_sections`.
+        solver: the induction solver, see :func:`solve_sections`.
+
+    Returns:
+        The :class:`CpOptimum`.
+    """
     i, j = np.unravel_index(int(np.argmax(np.asarray(surface.cp))), surface.cp.shape)
     best = CpOptimum(surface.cp[i, j], surface.tsr[i], surface.pitch[j], surface.ct[i, j])
     if not refine:

@@ -4,65 +4,78 @@ subroutines ``infinit``, ``infdist``, ``LMATRIX``, ``FGAMMA``, ``HFUNC``, ``xphi
 ``GetRM``/``GetPhiLq``, ``VINDINF``).
 
 The axial induced velocity over the rotor disc (positive *upwind*, i.e. opposing the wind,
-the sign of ``a U`` in BEM) is expanded as (thesis Eq. 2.60/2.63)
+the sign of $a U$ in BEM) is expanded as (thesis Eq. 2.60/2.63)
 
-    w(r, psi, t) = sum_{(m, n)} phi_n^m(r / R) [a_n^m(t) cos(m psi) + b_n^m(t) sin(m psi)]
+$$w(r, \psi, t) = \sum_{(m, n)} \phi_n^m(r / R) \left[a_n^m(t) \cos(m \psi) + b_n^m(t) \sin(m \psi)\right]$$
 
-on the thesis' 10-state truncation (:data:`THESIS_STATES`): cosine states (m, n) = (0,1),
-(0,3), (1,2), (1,4), (2,3), (3,4) and sine states (1,2), (1,4), (2,3), (3,4) (AeroDyn 14
-``MRvector``/``NJvector``).
+on the thesis' 10-state truncation (:data:`THESIS_STATES`): cosine states $(m, n)$ =
+(0,1), (0,3), (1,2), (1,4), (2,3), (3,4) and sine states (1,2), (1,4), (2,3), (3,4)
+(AeroDyn 14 ``MRvector``/``NJvector``).
 
-**States are dimensional.** Here ``a_n^m, b_n^m`` are in m/s: ``a = Omega R alpha`` with
-the thesis' nondimensional ``alpha_n^m`` (normalised by the tip speed) and with the sign
+**States are dimensional.** Here $a_n^m, b_n^m$ are in m/s: $a = \Omega R \alpha$ with
+the thesis' nondimensional $\alpha_n^m$ (normalised by the tip speed) and with the sign
 flipped (the thesis/helicopter convention is positive downwind with loads positive
 upwind; AeroDyn 14 flips both signs in ``infdist`` and ``VINDINF``). The thesis'
-state equation (Eqs. 2.64-2.65) in nondimensional time ``t_hat = Omega t``
+state equation (Eqs. 2.64-2.65) in nondimensional time $\hat t = \Omega t$
 
-    [M] d{alpha}/dt_hat + [V][L]^-1 {alpha} = 1/2 {tau}
+$$[M] \frac{d\{\alpha\}}{d\hat t} + [V][L]^{-1} \{\alpha\} = \frac{1}{2} \{\tau\}$$
 
-becomes, with ``a = Omega R alpha``, ``d/dt_hat = (1/Omega) d/dt`` (constant rotor speed),
-``V_dim = Omega R V`` and the load forcing ``g = Omega^2 R^2 tau``:
+becomes, with $a = \Omega R \alpha$, $d/d\hat t = (1/\Omega)\, d/dt$ (constant rotor
+speed), $V_{dim} = \Omega R V$ and the load forcing $g = \Omega^2 R^2 \tau$:
 
-    [M] d{a}/dt = ( 1/2 {g} - [V_dim][L]^-1 {a} ) / R                      (m/s^2)
+$$[M] \frac{d\{a\}}{dt} = \frac{1}{R} \left(\frac{1}{2} \{g\} - [V_{dim}][L]^{-1} \{a\}\right) \qquad \text{(m/s}^2\text{)}$$
 
-which has no ``1/Omega``: it stays regular at zero rotor speed (parked, start-up), unlike
-the nondimensional form. The two forms differ only by an ``Omega_dot`` term when the rotor
+which has no $1/\Omega$: it stays regular at zero rotor speed (parked, start-up), unlike
+the nondimensional form. The two forms differ only by an $\dot\Omega$ term when the rotor
 speed varies (the thesis' states are then re-normalised by the instantaneous tip speed).
 :func:`to_thesis_states` / :func:`from_thesis_states` convert.
 
 Pieces (all pure, jit/vmap/grad-safe, no Python control flow on traced values):
 
-* :func:`shape_functions` phi_n^m (Eqs. 2.61-2.62), :func:`apparent_mass` (Eqs. 2.66-2.67),
-  :func:`inflow_gain_matrix` L(X) (Eqs. 2.68-2.75), :func:`flow_parameters` (Eqs.
-  2.76-2.81), :func:`load_forcing` / :func:`pressure_coefficients` (Eqs. 2.82-2.84),
-  :func:`state_derivative` (Eqs. 2.64-2.65), :func:`induced_velocity` (Eq. 2.63),
-  :func:`equilibrium_states` (steady solution).
+* :func:`shape_functions` $\phi_n^m$ (Eqs. 2.61-2.62), :func:`apparent_mass` (Eqs.
+  2.66-2.67), :func:`inflow_gain_matrix` $L(X)$ (Eqs. 2.68-2.75), :func:`flow_parameters`
+  (Eqs. 2.76-2.81), :func:`load_forcing` / :func:`pressure_coefficients` (Eqs.
+  2.82-2.84), :func:`state_derivative` (Eqs. 2.64-2.65), :func:`induced_velocity` (Eq.
+  2.63), :func:`equilibrium_states` (steady solution).
 * The Fig. 2.5 procedure: :func:`initial_states` (from the BEMT loads),
   :func:`gdw_section_loads` (element loads with the GDW induced velocity and the state
   derivative), with the fallback to BEMT of :class:`GDWOptions`.
 
 Deviations from the extracted thesis text (checked against Peters & He and AeroDyn 14):
 
-* Eq. 2.61: the denominator is ``(q - m)!! (q + m)!! (n - q - 1)!!`` (the extracted text
-  lost the ``!!`` of ``(q + m)``). Sum over ``q = m, m+2, ..., n-1``.
-* Eq. 2.73: ``[(j - n)^2 - 1]`` in the denominator (thesis' erratum, as AeroDyn 14
-  ``FGAMMA``); numerator ``2 sqrt((2n+1)(2j+1))``, denominator
-  ``sqrt(H_n^m H_j^r) (j+n)(j+n+2)[(j-n)^2-1]`` (the extracted fraction bars are lost).
-* Eq. 2.74 holds for ``r + m`` *odd* and ``|j - n| = 1`` (the extracted text says even).
-* Eq. 2.69/2.70 are written for ``r > 0``; for ``r = 0`` Eq. 2.68 (``X^m Gamma``).
-* Eq. 2.72: ``X = tan(chi/2) = mu / (V_T + |lambda|)``; evaluated with the total inflow
-  ``lambda`` including the induced part (AeroDyn 14: ``tan(atan(mu/lambda)/2)``).
-* Eq. 2.78: ``V = (mu^2 + (lambda - lambda_m) lambda) / V_T`` in this file's sign (the
-  thesis' ``lambda + lambda_m`` with its downwind-positive ``lambda_m < 0``); Eq. 2.79:
-  ``lambda = lambda_f - lambda_m``. The (0,1) row uses ``V_T`` (Eq. 2.76; this is what
-  makes the steady (0,1) balance exactly momentum theory, ``T = 2 rho A lambda_m V_T``).
-* Eq. 2.82-2.84: ``L_i^q`` is the element force, here ``normal_load x dr`` with the
+* Eq. 2.61: the denominator is $(q - m)!!\,(q + m)!!\,(n - q - 1)!!$ (the extracted text
+  lost the $!!$ of $(q + m)$). Sum over $q = m, m+2, \dots, n-1$.
+* Eq. 2.73: $[(j - n)^2 - 1]$ in the denominator (thesis' erratum, as AeroDyn 14
+  ``FGAMMA``); numerator $2 \sqrt{(2n+1)(2j+1)}$, denominator
+  $\sqrt{H_n^m H_j^r}\,(j+n)(j+n+2)\,[(j-n)^2-1]$ (the extracted fraction bars are lost).
+* Eq. 2.74 holds for $r + m$ *odd* and $|j - n| = 1$ (the extracted text says even).
+* Eq. 2.69/2.70 are written for $r > 0$; for $r = 0$ Eq. 2.68 ($X^m \Gamma$).
+* Eq. 2.72: $X = \tan(\chi/2) = \mu / (V_T + |\lambda|)$; evaluated with the total inflow
+  $\lambda$ including the induced part (AeroDyn 14: ``tan(atan(mu/lambda)/2)``).
+* Eq. 2.78: $V = (\mu^2 + (\lambda - \lambda_m) \lambda) / V_T$ in this file's sign (the
+  thesis' $\lambda + \lambda_m$ with its downwind-positive $\lambda_m < 0$); Eq. 2.79:
+  $\lambda = \lambda_f - \lambda_m$. The (0,1) row uses $V_T$ (Eq. 2.76; this is what
+  makes the steady (0,1) balance exactly momentum theory, $T = 2 \rho A \lambda_m V_T$).
+* Eq. 2.82-2.84: $L_i^q$ is the element force, here ``normal_load`` $\times\, dr$ with the
   trapezoidal weights of :func:`element_widths` (zero load at hub and tip, as the
   system's thrust integral).
-* Eq. 2.63's azimuth: ``psi`` is measured in the rotor plane from the direction toward
+* Eq. 2.63's azimuth: $\psi$ is measured in the rotor plane from the direction toward
   which the in-plane wind blows (the downstream side of the skewed wake), as Peters-He
-  and AeroDyn 14 ``WindAzimuthZero``; for axial flow (``X = 0``) any origin gives the same
+  and AeroDyn 14 ``WindAzimuthZero``; for axial flow ($X = 0$) any origin gives the same
   loads, as long as the forcing and the induced velocity use the same one.
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+    - D. A. Peters, C. J. He, "Correlation of measured induced velocities with a
+      finite-state wake model", Journal of the American Helicopter Society 36(3), 1991.
+    - D. A. Peters, C. J. He, "Finite state induced flow models. Part II:
+      Three-dimensional rotor disk", Journal of Aircraft 32(2), 1995.
+    - A. Suzuki, "Application of dynamic inflow theory to wind turbine rotors", PhD
+      thesis, University of Utah, 2000.
+    - P. J. Moriarty and A. C. Hansen, "AeroDyn theory manual", NREL/TP-500-36881, 2005
+      (the generalized dynamic wake of AeroDyn 14).
 """
 
 from __future__ import annotations
@@ -114,11 +127,17 @@ _SQRT3 = math.sqrt(3.0)
 
 
 class StateSet(eqx.Module):
-    """Which (m, n) harmonics are kept (static: no array leaves).
+    r"""Which $(m, n)$ harmonics are kept (static: no array leaves).
 
-    The state vector is ``[cosine states..., sine states...]``; ``cos_mn`` and ``sin_mn``
-    list ``(m, n)`` with ``n > m``, ``n + m`` odd; sine states need ``m > 0``; the first
-    cosine state must be (0, 1) (it carries the mean induced velocity, Eq. 2.81).
+    The state vector is ``[cosine states..., sine states...]``.
+
+    Attributes:
+        cos_mn: the cosine states, a tuple of ``(m, n)`` with $0 \le m < n$, $n + m$ odd;
+            the first must be (0, 1) (it carries the mean induced velocity, Eq. 2.81).
+        sin_mn: the sine states, ``(m, n)`` as for ``cos_mn`` with $m > 0$.
+
+    Raises:
+        InputError: a state breaks these rules.
     """
 
     cos_mn: tuple = eqx.field(static=True)
@@ -138,24 +157,27 @@ class StateSet(eqx.Module):
 
     @property
     def n_cos(self) -> int:
+        """Number of cosine states."""
         return len(self.cos_mn)
 
     @property
     def size(self) -> int:
+        """Number of states $S$."""
         return len(self.cos_mn) + len(self.sin_mn)
 
     @property
     def m(self) -> tuple:
-        """Azimuthal harmonic of every state, (size,)."""
+        """Azimuthal harmonic $m$ of every state, a tuple of length $S$."""
         return tuple(m for m, _ in self.cos_mn + self.sin_mn)
 
     @property
     def n(self) -> tuple:
-        """Radial index of every state, (size,)."""
+        """Radial index $n$ of every state, a tuple of length $S$."""
         return tuple(n for _, n in self.cos_mn + self.sin_mn)
 
     @property
     def is_sine(self) -> tuple:
+        """Whether each state is a sine state, a tuple of length $S$."""
         return (False,) * len(self.cos_mn) + (True,) * len(self.sin_mn)
 
 
@@ -182,7 +204,17 @@ def _dfact(k: int) -> int:
 
 
 def h_coefficient(m: int, n: int) -> float:
-    """``H_n^m = (n+m-1)!! (n-m-1)!! / ((n+m)!! (n-m)!!)`` (thesis Eq. 2.62/2.67)."""
+    r"""The coefficient $H_n^m$ (thesis Eq. 2.62/2.67).
+
+    $$H_n^m = \frac{(n+m-1)!!\,(n-m-1)!!}{(n+m)!!\,(n-m)!!}$$
+
+    Args:
+        m: azimuthal harmonic.
+        n: radial index.
+
+    Returns:
+        $H_n^m$.
+    """
     return _dfact(n + m - 1) * _dfact(n - m - 1) / (_dfact(n + m) * _dfact(n - m))
 
 
@@ -243,23 +275,36 @@ def _tables(states: StateSet):
 
 
 def shape_function(r_hat: Float[Array, "..."], m: int, n: int) -> Float[Array, "..."]:
-    r"""Radial shape function (thesis Eq. 2.61; AeroDyn 14 ``phis``/``xphi``)
+    r"""Radial shape function (thesis Eq. 2.61; AeroDyn 14 ``phis``/``xphi``).
 
-        phi_n^m(r) = sqrt((2n+1) H_n^m) sum_{q=m,m+2..n-1} r^q (-1)^((q-m)/2)
-                     (n+q)!! / ((q-m)!! (q+m)!! (n-q-1)!!)
+    $$\phi_n^m(r) = \sqrt{(2n+1) H_n^m} \sum_{q=m,m+2,\dots}^{n-1} r^q (-1)^{(q-m)/2}
+    \frac{(n+q)!!}{(q-m)!!\,(q+m)!!\,(n-q-1)!!}$$
 
-    ``= P_n^m(nu) / nu`` (normalised associated Legendre function of
-    ``nu = sqrt(1 - r^2)``); orthonormal: ``int_0^1 phi_n^m phi_j^m nu r dr = delta_nj``.
+    $= \bar P_n^m(\nu) / \nu$ (normalised associated Legendre function of
+    $\nu = \sqrt{1 - r^2}$); orthonormal: $\int_0^1 \phi_n^m \phi_j^m \nu r\, dr = \delta_{nj}$.
 
     Args:
-        r_hat: radius / tip radius (dimensionless), any shape; m, n: Python ints.
+        r_hat: radius / tip radius (dimensionless), any shape.
+        m: azimuthal harmonic (a Python int).
+        n: radial index (a Python int).
+
+    Returns:
+        $\phi_n^m$, shape of ``r_hat``.
     """
     c = _shape_coefficients(m, n)
     return jnp.polyval(jnp.asarray(c[::-1]), jnp.asarray(r_hat, float))
 
 
 def shape_functions(r_hat: Float[Array, "..."], states: StateSet = THESIS_STATES) -> Float[Array, "... S"]:
-    """phi of every state at ``r_hat`` (dimensionless), shape ``r_hat.shape + (S,)``."""
+    r"""The shape function $\phi_n^m$ of every state.
+
+    Args:
+        r_hat: radius / tip radius (dimensionless), any shape.
+        states: the state set.
+
+    Returns:
+        The shape functions, shape ``r_hat.shape + (S,)``.
+    """
     coef = _tables(states)[0]
     r = jnp.asarray(r_hat, float)[..., None]
     powers = r ** jnp.arange(coef.shape[1])  # (..., nmax)
@@ -267,29 +312,56 @@ def shape_functions(r_hat: Float[Array, "..."], states: StateSet = THESIS_STATES
 
 
 def apparent_mass(states: StateSet = THESIS_STATES) -> Float[Array, " S"]:
-    """Diagonal of the apparent mass matrix ``K_n^m = (2/pi) H_n^m`` (thesis Eqs. 2.66-2.67;
-    the same for cosine and sine states), dimensionless, (S,)."""
+    r"""Diagonal of the apparent mass matrix, $K_n^m = \frac{2}{\pi} H_n^m$ (thesis Eqs.
+    2.66-2.67; the same for cosine and sine states).
+
+    Args:
+        states: the state set.
+
+    Returns:
+        $K_n^m$, dimensionless, shape (S,).
+    """
     return jnp.asarray(_tables(states)[1])
 
 
 def gamma_matrix(states: StateSet = THESIS_STATES) -> Float[Array, "S S"]:
-    """Gamma_{jn}^{rm} (thesis Eqs. 2.73-2.75, erratum applied), block-diagonal in (cosine,
-    sine), rows = (r, j), columns = (m, n), dimensionless, (S, S)."""
+    r"""The matrix $\Gamma_{jn}^{rm}$ (thesis Eqs. 2.73-2.75, erratum applied).
+
+    For $r + m$ even,
+
+    $$\Gamma_{jn}^{rm} = \frac{(-1)^{(n+j-2r)/2}\, 2 \sqrt{(2n+1)(2j+1)}}
+    {\sqrt{H_n^m H_j^r}\,(j+n)(j+n+2)\,[(j-n)^2-1]};$$
+
+    for $r + m$ odd and $|j - n| = 1$,
+    $\Gamma_{jn}^{rm} = \frac{\pi}{2} \operatorname{sign}(r - m) / \big(\sqrt{H_n^m H_j^r}
+    \sqrt{(2n+1)(2j+1)}\big)$; 0 otherwise.
+
+    Args:
+        states: the state set.
+
+    Returns:
+        $\Gamma$, block-diagonal in (cosine, sine), rows $(r, j)$, columns $(m, n)$,
+        dimensionless, shape (S, S).
+    """
     return jnp.asarray(_tables(states)[2])
 
 
 def inflow_gain_matrix(x: Float[Array, ""], states: StateSet = THESIS_STATES) -> Float[Array, "S S"]:
-    r"""The inflow gain matrix L (thesis Eqs. 2.68-2.71), block-diagonal (cosine, sine):
+    r"""The inflow gain matrix $L$ (thesis Eqs. 2.68-2.71), block-diagonal (cosine, sine).
 
-        [L^c]_{jn}^{0m} = X^m Gamma_{jn}^{0m}                                 (r = 0)
-        [L^c]_{jn}^{rm} = [X^|m-r| + (-1)^l X^(m+r)] Gamma_{jn}^{rm}          (r > 0)
-        [L^s]_{jn}^{rm} = [X^|m-r| - (-1)^l X^(m+r)] Gamma_{jn}^{rm},  l = min(r, m)
+    $$[L^c]_{jn}^{0m} = X^m\, \Gamma_{jn}^{0m} \qquad (r = 0)$$
+
+    $$[L^c]_{jn}^{rm} = \left[X^{|m-r|} + (-1)^l X^{m+r}\right] \Gamma_{jn}^{rm} \qquad (r > 0)$$
+
+    $$[L^s]_{jn}^{rm} = \left[X^{|m-r|} - (-1)^l X^{m+r}\right] \Gamma_{jn}^{rm}, \qquad l = \min(r, m)$$
 
     Args:
-        x: ``X = tan(chi / 2)`` of the wake skew angle chi (0 for axial flow), in [0, 1).
+        x: $X = \tan(\chi / 2)$ of the wake skew angle $\chi$ (0 for axial flow), in
+            $[0, 1)$.
+        states: the state set.
 
     Returns:
-        (S, S), dimensionless.
+        $L$, dimensionless, shape (S, S).
     """
     lpoly = _tables(states)[3]
     x = jnp.asarray(x, float)
@@ -302,20 +374,31 @@ def inflow_gain_matrix(x: Float[Array, ""], states: StateSet = THESIS_STATES) ->
 
 
 def mean_induced_velocity(states_vec: Float[Array, " S"], l_matrix: Float[Array, "S S"]) -> Float[Array, ""]:
-    """Momentum-theory mean induced velocity (thesis Eq. 2.81), m/s, positive upwind:
-    ``lambda_m = (2 / sqrt 3) [L^-1 a]_(0,1)``."""
+    r"""Momentum-theory mean induced velocity (thesis Eq. 2.81), positive upwind.
+
+    $$\lambda_m = \frac{2}{\sqrt 3} \left[L^{-1} a\right]_{(0,1)}$$
+
+    Args:
+        states_vec: the states $a$, m/s, shape (S,).
+        l_matrix: $L$ (:func:`inflow_gain_matrix`), shape (S, S).
+
+    Returns:
+        $\lambda_m$, m/s.
+    """
     return 2.0 / _SQRT3 * jnp.linalg.solve(l_matrix, states_vec)[0]
 
 
 class FlowParameters(eqx.Module):
-    """Flow parameters of thesis Eqs. 2.72 and 2.76-2.80, dimensional (m/s).
+    r"""Flow parameters of thesis Eqs. 2.72 and 2.76-2.80, dimensional (m/s).
 
     Attributes:
-        total: V_T = sqrt(mu^2 + lambda^2) (Eq. 2.77), floored at 1e-6 m/s.
-        mass_flow: V = (mu^2 + (lambda - lambda_m) lambda) / V_T (Eq. 2.78), floored at
-            ``1e-3 V_T`` (it reaches 0 at a = 1/2 in axial flow, where GDW is not valid).
-        x: X = tan(chi / 2) = mu / (V_T + |lambda|) (Eq. 2.72).
-        diagonal: [V] of Eq. 2.76 as its diagonal, (S,): V_T for (0,1), V for the rest.
+        total: $V_T = \sqrt{\mu^2 + \lambda^2}$ (Eq. 2.77), m/s, floored at 1e-6 m/s.
+        mass_flow: $V = (\mu^2 + (\lambda - \lambda_m) \lambda) / V_T$ (Eq. 2.78), m/s,
+            floored at $10^{-3} V_T$ (it reaches 0 at $a = 1/2$ in axial flow, where GDW
+            is not valid).
+        x: $X = \tan(\chi / 2) = \mu / (V_T + |\lambda|)$ (Eq. 2.72), dimensionless.
+        diagonal: $[V]$ of Eq. 2.76 as its diagonal, m/s, shape (S,): $V_T$ for (0,1),
+            $V$ for the rest.
     """
 
     total: Float[Array, ""]
@@ -327,9 +410,18 @@ class FlowParameters(eqx.Module):
 def flow_parameters(
     wind_normal, wind_inplane, lambda_m, states: StateSet = THESIS_STATES
 ) -> FlowParameters:
-    """Flow parameters from the rotor-normal wind ``U cos(chi_w)`` (lambda_f, Eq. 2.80,
-    times Omega R), the in-plane wind magnitude ``mu`` and the mean induced velocity
-    ``lambda_m`` (all m/s; ``lambda_m`` positive upwind). ``lambda = U_n - lambda_m``."""
+    r"""Flow parameters (thesis Eqs. 2.72, 2.76-2.80) with $\lambda = U_n - \lambda_m$.
+
+    Args:
+        wind_normal: the rotor-normal wind $U_n = U \cos\chi_w$ ($\lambda_f$, Eq. 2.80,
+            times $\Omega R$), m/s.
+        wind_inplane: the in-plane wind magnitude $\mu$, m/s.
+        lambda_m: the mean induced velocity, m/s, positive upwind.
+        states: the state set.
+
+    Returns:
+        The :class:`FlowParameters`.
+    """
     lam = jnp.asarray(wind_normal, float) - lambda_m
     mu = jnp.asarray(wind_inplane, float)
     vt = jnp.maximum(jnp.sqrt(mu**2 + lam**2), 1e-6)
@@ -344,9 +436,18 @@ def flow_parameters(
 
 
 def element_widths(turbine: Turbine, radius=None) -> Float[Array, " n"]:
-    """Trapezoidal quadrature weights (m) at the BEM section radii for a load that is zero
-    at the hub and tip radii (the system's thrust integral): ``dr_i = (r_{i+1} - r_{i-1})/2``
-    with ``r_0 = r_hub``, ``r_{n+1} = r_tip``."""
+    r"""Trapezoidal quadrature weights at the BEM section radii for a load that is zero
+    at the hub and tip radii (the system's thrust integral).
+
+    $dr_i = (r_{i+1} - r_{i-1})/2$ with $r_0 = r_{hub}$, $r_{n+1} = r_{tip}$.
+
+    Args:
+        turbine: the turbine (rotor radii).
+        radius: the section radii, m, shape (n,) (default: :func:`section_radius`).
+
+    Returns:
+        $dr_i$, m, shape (n,).
+    """
     r = section_radius(turbine) if radius is None else radius
     ends = jnp.concatenate([jnp.reshape(turbine.rotor.hub_radius, (1,)), r,
                             jnp.reshape(turbine.rotor.tip_radius, (1,))])
@@ -362,21 +463,29 @@ def load_forcing(
     tip_radius,
     states: StateSet = THESIS_STATES,
 ) -> Float[Array, " S"]:
-    r"""Load forcing ``g = Omega^2 R^2 tau`` (m^2/s^2) of thesis Eqs. 2.82-2.84:
+    r"""Load forcing $g = \Omega^2 R^2 \tau$ of thesis Eqs. 2.82-2.84.
 
-        g_n^mc = 1/(pi rho R^2) sum_q sum_i F_i^q phi_n^m(r_i/R) cos(m psi_q)   (m > 0)
-        g_n^ms = 1/(pi rho R^2) sum_q sum_i F_i^q phi_n^m(r_i/R) sin(m psi_q)
-        g_n^0c = 1/(2 pi rho R^2) sum_q sum_i F_i^q phi_n^0(r_i/R)               (Eq. 2.84)
+    $$g_n^{mc} = \frac{1}{\pi \rho R^2} \sum_q \sum_i F_i^q\, \phi_n^m(r_i/R) \cos(m \psi_q) \qquad (m > 0)$$
 
-    with the element force ``F_i^q = normal_load[q, i] * widths[i]`` (N; positive downwind,
-    i.e. the thrust of a windmill; the thesis' helicopter sign is the opposite, absorbed
-    in the state sign, see the module doc).
+    $$g_n^{ms} = \frac{1}{\pi \rho R^2} \sum_q \sum_i F_i^q\, \phi_n^m(r_i/R) \sin(m \psi_q)$$
+
+    $$g_n^{0c} = \frac{1}{2 \pi \rho R^2} \sum_q \sum_i F_i^q\, \phi_n^0(r_i/R) \qquad \text{(Eq. 2.84)}$$
+
+    with the element force $F_i^q$ = ``normal_load[q, i] * widths[i]`` (N; positive
+    downwind, i.e. the thrust of a windmill; the thesis' helicopter sign is the opposite,
+    absorbed in the state sign, see the module docstring).
 
     Args:
-        normal_load: force per unit span normal to the rotor plane, N/m, (B, n).
-        radius, widths: section radii and quadrature widths, m, (n,).
-        azimuth: blade azimuths psi_q (module doc for the origin), rad, (B,).
-        air_density: kg/m^3. tip_radius: R, m.
+        normal_load: force per unit span normal to the rotor plane, N/m, shape (B, n).
+        radius: section radii $r_i$, m, shape (n,).
+        widths: quadrature widths (:func:`element_widths`), m, shape (n,).
+        azimuth: blade azimuths $\psi_q$ (module docstring for the origin), rad, shape (B,).
+        air_density: $\rho$, kg/m^3.
+        tip_radius: $R$, m.
+        states: the state set.
+
+    Returns:
+        $g$, m^2/s^2, shape (S,).
     """
     phi = shape_functions(radius / tip_radius, states)  # (n, S)
     mm = jnp.asarray(states.m, float)
@@ -389,8 +498,23 @@ def load_forcing(
 
 def pressure_coefficients(normal_load, radius, widths, azimuth, air_density, rotor_speed, tip_radius,
                           states: StateSet = THESIS_STATES) -> Float[Array, " S"]:
-    """The thesis' nondimensional pressure coefficients tau (Eqs. 2.82-2.84):
-    ``tau = g / (Omega R)^2`` with ``g`` of :func:`load_forcing` (needs Omega > 0)."""
+    r"""The thesis' nondimensional pressure coefficients $\tau$ (Eqs. 2.82-2.84).
+
+    $\tau = g / (\Omega R)^2$ with $g$ of :func:`load_forcing` (needs $\Omega > 0$).
+
+    Args:
+        normal_load: as :func:`load_forcing`, N/m, shape (B, n).
+        radius: as :func:`load_forcing`, m, shape (n,).
+        widths: as :func:`load_forcing`, m, shape (n,).
+        azimuth: as :func:`load_forcing`, rad, shape (B,).
+        air_density: kg/m^3.
+        rotor_speed: $\Omega$, rad/s, > 0.
+        tip_radius: $R$, m.
+        states: the state set.
+
+    Returns:
+        $\tau$, dimensionless, shape (S,).
+    """
     g = load_forcing(normal_load, radius, widths, azimuth, air_density, tip_radius, states)
     return g / (rotor_speed * tip_radius) ** 2
 
@@ -407,17 +531,23 @@ def state_derivative(
     wind_inplane=0.0,
     states: StateSet = THESIS_STATES,
 ) -> Float[Array, " S"]:
-    r"""Time derivative (m/s^2) of the dimensional states (thesis Eqs. 2.64-2.65, see the
-    module doc):
+    r"""Time derivative of the dimensional states (thesis Eqs. 2.64-2.65, module docstring).
 
-        d{a}/dt = [M]^-1 ( 1/2 {g} - [V] [L(X)]^-1 {a} ) / R
+    $$\frac{d\{a\}}{dt} = \frac{1}{R} [M]^{-1} \left(\frac{1}{2} \{g\} - [V] [L(X)]^{-1} \{a\}\right)$$
 
-    with lambda_m (Eq. 2.81), V (Eqs. 2.76-2.78) and X (Eq. 2.72) from the current states.
+    with $\lambda_m$ (Eq. 2.81), $V$ (Eqs. 2.76-2.78) and $X$ (Eq. 2.72) from the current
+    states ($X$ from the $\lambda_m$ of $L(0)$: one fixed-point pass).
 
     Args:
-        states_vec: (S,) m/s. forcing: g of :func:`load_forcing`, m^2/s^2, (S,).
-        wind_normal: rotor-averaged wind normal to the rotor, m/s. wind_inplane: mu, m/s.
-        tip_radius: R, m.
+        states_vec: the states $a$, m/s, shape (S,).
+        forcing: $g$ of :func:`load_forcing`, m^2/s^2, shape (S,).
+        wind_normal: rotor-averaged wind normal to the rotor, m/s.
+        tip_radius: $R$, m.
+        wind_inplane: $\mu$, m/s.
+        states: the state set.
+
+    Returns:
+        $d\{a\}/dt$, m/s^2, shape (S,).
     """
     # X depends on lambda_m, which depends on L(X): one fixed-point pass, X from the
     # lambda_m of L(0) (AeroDyn 14 uses the previous time step's lambda_m)
@@ -436,11 +566,22 @@ def induced_velocity(
     tip_radius,
     states: StateSet = THESIS_STATES,
 ) -> Float[Array, "B n"]:
-    r"""Axial induced velocity at the sections (thesis Eq. 2.63), m/s, positive upwind:
+    r"""Axial induced velocity at the sections (thesis Eq. 2.63), positive upwind.
 
-        w(r, psi_q) = sum phi_n^m(r/R) [a_n^m cos(m psi_q) + b_n^m sin(m psi_q)]
+    $$w(r, \psi_q) = \sum \phi_n^m(r/R) \left[a_n^m \cos(m \psi_q) + b_n^m \sin(m \psi_q)\right]$$
 
-    (the thesis' ``Omega R sum phi [alpha cos + beta sin]`` with dimensional states)."""
+    (the thesis' $\Omega R \sum \phi\, [\alpha \cos + \beta \sin]$ with dimensional states).
+
+    Args:
+        states_vec: the states, m/s, shape (S,).
+        radius: section radii, m, shape (n,).
+        azimuth: blade azimuths $\psi_q$, rad, shape (B,).
+        tip_radius: $R$, m.
+        states: the state set.
+
+    Returns:
+        $w$, m/s, shape (B, n).
+    """
     phi = shape_functions(radius / tip_radius, states)  # (n, S)
     psi = jnp.asarray(azimuth, float)[:, None] * jnp.asarray(states.m, float)
     harm = jnp.where(jnp.asarray(states.is_sine), jnp.sin(psi), jnp.cos(psi))  # (B, S)
@@ -448,12 +589,31 @@ def induced_velocity(
 
 
 def to_thesis_states(states_vec, rotor_speed, tip_radius):
-    """Thesis' nondimensional (alpha, beta), positive downwind: ``-a / (Omega R)``."""
+    r"""The thesis' nondimensional states $(\alpha, \beta)$, positive downwind.
+
+    Args:
+        states_vec: the dimensional states $a$, m/s, shape (S,).
+        rotor_speed: $\Omega$, rad/s (nonzero).
+        tip_radius: $R$, m.
+
+    Returns:
+        $-a / (\Omega R)$, shape (S,).
+    """
     return -states_vec / (rotor_speed * tip_radius)
 
 
 def from_thesis_states(alpha_beta, rotor_speed, tip_radius):
-    """Inverse of :func:`to_thesis_states`."""
+    r"""The dimensional states from the thesis' nondimensional ones (inverse of
+    :func:`to_thesis_states`).
+
+    Args:
+        alpha_beta: the thesis' states $(\alpha, \beta)$, positive downwind, shape (S,).
+        rotor_speed: $\Omega$, rad/s.
+        tip_radius: $R$, m.
+
+    Returns:
+        $a = -\Omega R\, \alpha$, m/s, shape (S,).
+    """
     return -alpha_beta * rotor_speed * tip_radius
 
 
@@ -464,20 +624,31 @@ def equilibrium_states(
     states: StateSet = THESIS_STATES,
     n_newton: int = 8,
 ) -> Float[Array, " S"]:
-    r"""Steady solution of the state equation, ``[V][L]^-1 {a} = 1/2 {g}``, m/s.
+    r"""Steady solution of the state equation, $[V][L]^{-1} \{a\} = \frac{1}{2} \{g\}$.
 
-    Since [V] is diagonal, ``{a} = [L] [V]^-1 {g} / 2`` once V is known; V depends on the
-    states only through lambda_m = (2/sqrt 3) [V^-1 g / 2]_(0,1) = g_1^0 / (sqrt 3 V_T), i.e.
-    the scalar momentum balance ``lambda_m V_T(lambda_m) = g_1^0 / sqrt 3``
-    (``T = 2 rho pi R^2 lambda_m V_T`` for uniform load). Axial flow: closed form, the
-    windmill root ``lambda_m = (U - sqrt(U^2 - 4 c)) / 2``; beyond the momentum limit
-    (``c > U^2 / 4``, a > 1/2, where GDW is not valid) the root ``lambda_m > U`` of
-    ``lambda_m |U - lambda_m| = c`` (finite, ``sqrt(c)`` at zero wind; the switch is
+    Since $[V]$ is diagonal, $\{a\} = [L] [V]^{-1} \{g\} / 2$ once $V$ is known; $V$
+    depends on the states only through
+    $\lambda_m = \frac{2}{\sqrt 3} [V^{-1} g / 2]_{(0,1)} = g_1^0 / (\sqrt 3 V_T)$, i.e.
+    the scalar momentum balance $\lambda_m V_T(\lambda_m) = g_1^0 / \sqrt 3 = c$
+    ($T = 2 \rho \pi R^2 \lambda_m V_T$ for uniform load). Axial flow: closed form, the
+    windmill root $\lambda_m = (U - \sqrt{U^2 - 4 c}) / 2$; beyond the momentum limit
+    ($c > U^2 / 4$, $a > 1/2$, where GDW is not valid) the root $\lambda_m > U$ of
+    $\lambda_m |U - \lambda_m| = c$ (finite, $\sqrt c$ at zero wind; the switch is
     discontinuous). With in-plane wind: ``n_newton`` Newton steps from the axial root.
     Differentiable (closed form / unrolled Newton).
 
     This neglects the apparent mass, which matters for harmonics that rotate with the
-    blades (m = B); the periodic steady state of the full equation differs there.
+    blades ($m = B$); the periodic steady state of the full equation differs there.
+
+    Args:
+        forcing: $g$ of :func:`load_forcing`, m^2/s^2, shape (S,).
+        wind_normal: rotor-averaged wind normal to the rotor $U$, m/s.
+        wind_inplane: $\mu$, m/s.
+        states: the state set.
+        n_newton: Newton steps for skewed flow (static).
+
+    Returns:
+        The states $a$, m/s, shape (S,).
     """
     c = forcing[0] / _SQRT3
     u = jnp.asarray(wind_normal, float)
@@ -506,21 +677,26 @@ def equilibrium_states(
 
 
 class GDWOptions(eqx.Module):
-    """Static switches of the GDW element loads (:func:`gdw_section_loads`).
+    r"""Static switches of the GDW element loads (:func:`gdw_section_loads`).
 
     Attributes:
-        swirl: tangential induction a': ``"bem"`` (from a steady BEMT solve of the same
+        swirl: tangential induction $a'$: ``"bem"`` (from a steady BEMT solve of the same
             sections, as the thesis: GDW has no wake rotation), ``"momentum"`` (AeroDyn 14
-            ``VINDINF``: ``a'(1 + a') vy^2 = w (vx - w)``, no BEM solve: cheap) or
+            ``VINDINF``: $a'(1 + a') v_y^2 = w (v_x - w)$, no BEM solve: cheap) or
             ``"none"``.
         fallback: ``"aerodyn"``: use the BEMT loads (and drive the states toward the
             equilibrium of those loads) where the rotor-averaged normal wind is below
             ``min_wind_speed`` (AeroDyn 14 switched GDW off below 8 m/s, where it goes
             unstable) or the rotor-averaged BEMT axial induction exceeds
-            ``max_mean_induction`` (near a = 1/2 the mass-flow parameter V -> 0: the
+            ``max_mean_induction`` (near $a = 1/2$ the mass-flow parameter $V \to 0$: the
             state equation is singular, turbulent-wake state). ``"none"``: always GDW.
-        min_wind_speed: m/s. max_mean_induction: dimensionless.
+        min_wind_speed: the fallback's wind speed threshold, m/s, >= 0.
+        max_mean_induction: the fallback's mean axial induction threshold, in (0, 0.5].
         states: the :class:`StateSet`.
+
+    Raises:
+        InputError: ``swirl`` or ``fallback`` is not one of its choices, or a threshold
+            is out of range.
     """
 
     swirl: str = eqx.field(static=True, default="bem")
@@ -530,10 +706,8 @@ class GDWOptions(eqx.Module):
     states: StateSet = eqx.field(static=True, default=THESIS_STATES)
 
     def __check_init__(self):
-        if self.swirl not in ("bem", "momentum", "none"):
-            raise check.InputError(f"GDWOptions.swirl: must be 'bem', 'momentum' or 'none', got {self.swirl!r}")
-        if self.fallback not in ("aerodyn", "none"):
-            raise check.InputError(f"GDWOptions.fallback: must be 'aerodyn' or 'none', got {self.fallback!r}")
+        check.one_of("GDWOptions.swirl", self.swirl, ("bem", "momentum", "none"))
+        check.one_of("GDWOptions.fallback", self.fallback, ("aerodyn", "none"))
         if not self.min_wind_speed >= 0.0:
             raise check.InputError(f"GDWOptions.min_wind_speed: must be >= 0, got {self.min_wind_speed!r}")
         if not 0.0 < self.max_mean_induction <= 0.5:
@@ -542,15 +716,15 @@ class GDWOptions(eqx.Module):
 
 
 class GDWLoads(eqx.Module):
-    """Result of :func:`gdw_section_loads`.
+    r"""Result of :func:`gdw_section_loads`.
 
     Attributes:
-        sections: the element loads as a :class:`SectionSolution` (B, n):
-            ``axial_induction = w / vx``, ``loss_factor = 1`` (GDW has no tip-loss factor)
-            where GDW is used.
-        derivative: d(states)/dt, m/s^2, (S,).
-        induced_velocity: w, m/s, positive upwind, (B, n).
-        forcing: g of :func:`load_forcing`, m^2/s^2, (S,).
+        sections: the element loads as a :class:`SectionSolution`, shape (B, n):
+            ``axial_induction`` $= w / v_x$, ``loss_factor`` $= 1$ (GDW has no tip-loss
+            factor) where GDW is used.
+        derivative: $d\{a\}/dt$, m/s^2, shape (S,).
+        induced_velocity: $w$, m/s, positive upwind, shape (B, n).
+        forcing: $g$ of :func:`load_forcing`, m^2/s^2, shape (S,).
         fallback: whether the BEMT fallback was active (scalar bool).
     """
 
@@ -603,23 +777,33 @@ def gdw_section_loads(
 ) -> GDWLoads:
     r"""Element loads with the GDW induced velocity and the state derivative (Fig. 2.5).
 
-    Per section: ``w`` from :func:`induced_velocity`, ``a'`` (``options.swirl``), the
-    inflow angle ``phi = atan2(vx - w, vy (1 + a'))``, ``alpha = phi - twist - pitch``,
-    c_l, c_d from the polars, ``W^2 = (vx - w)^2 + (vy (1 + a'))^2`` and the loads per
-    unit span ``p_n = q c (c_l cos phi + c_d sin phi)``, ``p_t = q c (c_l sin phi - c_d
-    cos phi)``; then the forcing (Eqs. 2.82-2.84) and ``d{a}/dt`` (Eqs. 2.64-2.65).
+    Per section: $w$ from :func:`induced_velocity`, $a'$ (``options.swirl``), the
+    inflow angle $\phi = \operatorname{atan2}(v_x - w, v_y (1 + a'))$,
+    $\alpha = \phi - \text{twist} - \text{pitch}$, $c_l$, $c_d$ from the polars,
+    $W^2 = (v_x - w)^2 + (v_y (1 + a'))^2$ and the loads per unit span
+    $p_n = q c\, (c_l \cos\phi + c_d \sin\phi)$, $p_t = q c\, (c_l \sin\phi - c_d \cos\phi)$
+    ($q = \frac12 \rho W^2$); then the forcing (Eqs. 2.82-2.84) and $d\{a\}/dt$ (Eqs.
+    2.64-2.65).
 
     Args:
-        turbine: the turbine. states_vec: GDW states, m/s, (S,).
-        vx, vy: relative inflow at the sections without induction (as
-            :func:`jaxrotor.aero.solve_sections`), m/s, (B, n).
-        pitch: rad, scalar or (B,). azimuth: blade azimuths, rad, (B,) (module doc).
+        turbine: the turbine.
+        states_vec: GDW states, m/s, shape (S,).
+        vx: axial relative inflow at the sections without induction (as
+            :func:`jaxrotor.aero.solve_sections`), m/s, shape (B, n).
+        vy: in-plane relative inflow at the sections, m/s, shape (B, n).
+        pitch: blade pitch, rad, scalar or shape (B,).
+        azimuth: blade azimuths, rad, shape (B,) (module docstring).
         rotor_speed: unused by the dimensional state equation (kept for the thesis'
             signature; may be None).
         wind_normal: rotor-averaged wind normal to the rotor, m/s; default: the mean of
-            ``vx`` over all sections. wind_inplane: mu, m/s (skewed flow).
-        options: :class:`GDWOptions`. bem_options: the corrections of the BEMT solves it
-            needs (the swirl ``"bem"`` and the fallback).
+            ``vx`` over all sections.
+        wind_inplane: $\mu$, m/s (skewed flow).
+        options: :class:`GDWOptions`.
+        bem_options: the corrections of the BEMT solves it needs (the swirl ``"bem"`` and
+            the fallback).
+
+    Returns:
+        The :class:`GDWLoads`.
     """
     del rotor_speed
     opt = options
@@ -675,16 +859,35 @@ def initial_states(
     bem_options: BEMOptions = BEMOptions(),
 ) -> Float[Array, " S"]:
     r"""Fig. 2.5's start: the states in equilibrium with the steady BEMT loads at these
-    sections (the thesis runs BEMT first and hands its loads to GDW), m/s, (S,).
+    sections (the thesis runs BEMT first and hands its loads to GDW).
 
-    :func:`equilibrium_states` (no apparent mass), except, when ``rotor_speed`` (rad/s)
-    is given, for the harmonics ``m = k B`` (B blades, k >= 1): B equal blades force them
-    at the frequency ``omega = m Omega`` (``g^c + i g^s = G e^{i omega t}``), where the
+    :func:`equilibrium_states` (no apparent mass), except, when ``rotor_speed`` is given,
+    for the harmonics $m = k B$ ($B$ blades, $k \ge 1$): $B$ equal blades force them at
+    the frequency $\omega = m \Omega$ ($g^c + i g^s = G e^{i \omega t}$), where the
     apparent mass matters (for WindPACT at 12 m/s the quasi-steady (3,4) state is 2.8
     times the periodic one). Those get the periodic solution of their (cosine, sine) pair,
-    ``(i omega R M + [V][L]^-1) Z = (g^c + i g^s) / 2``, ``a = Re Z``, ``b = Im Z`` (with
-    the blocks of L at the current X, and the cosine/sine blocks taken equal, exact for
-    axial flow where L^c = L^s on m > 0).
+
+    $$\left(i \omega R M + [V][L]^{-1}\right) Z = \frac{g^c + i g^s}{2}, \qquad
+    a = \operatorname{Re} Z, \quad b = \operatorname{Im} Z$$
+
+    (with the blocks of $L$ at the current $X$, and the cosine/sine blocks taken equal,
+    exact for axial flow where $L^c = L^s$ on $m > 0$).
+
+    Args:
+        turbine: the turbine.
+        vx: axial relative inflow at the sections without induction, m/s, shape (B, n).
+        vy: in-plane relative inflow at the sections, m/s, shape (B, n).
+        pitch: blade pitch, rad, scalar or shape (B,).
+        azimuth: blade azimuths, rad, shape (B,).
+        rotor_speed: $\Omega$, rad/s, or None for the equilibrium of every harmonic.
+        wind_normal: rotor-averaged wind normal to the rotor, m/s; default: the mean of
+            ``vx``.
+        wind_inplane: $\mu$, m/s.
+        options: :class:`GDWOptions` (its state set).
+        bem_options: the corrections of the BEMT solve.
+
+    Returns:
+        The states, m/s, shape (S,).
     """
     sec = solve_sections(turbine, vx, vy, pitch, options=bem_options)
     radius = section_radius(turbine)
