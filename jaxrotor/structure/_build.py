@@ -1,7 +1,13 @@
 """The rotor model of a turbine: element properties, the faults applied, the FEM operators
 of every blade and the Rayleigh damping fitted to the blade's first flap and edge modes
 (:func:`build_rotor_model`); the first natural frequencies of a turbine's blade
-(:func:`blade_modes_summary`)."""
+(:func:`blade_modes_summary`).
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+"""
 
 from __future__ import annotations
 
@@ -20,26 +26,38 @@ from ._operators import RotorModel, StructureOptions, fem_operators, rayleigh_co
 def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions = StructureOptions(),
                       faults=(), sampling: str = "mean", damping="elastodyn",
                       hub_inertia=None, crack_smoothing: float = 0.0) -> RotorModel:
-    """The full FEM rotor model of a :class:`jaxrotor.Turbine` (thesis Eq. 3.35).
+    r"""The full FEM rotor model of a :class:`jaxrotor.Turbine` (thesis Eq. 3.35).
 
     Args:
         turbine: the turbine (``structural_blade``, ``rotor``, ``environment`` are used).
-        n_elements: elements per blade (static; thesis 15). options: switches.
-        faults: a sequence of fault objects from :mod:`jaxrotor.structure.faults`.
-        sampling: element property sampling, see :mod:`jaxrotor.structure.elements`.
-        damping: ``"elastodyn"``: Rayleigh alpha, beta matching the blade's first flap and first
-            edge damping ratios (``flap_damping[0]``, ``edge_damping[0]``) at the blade's own
-            non-rotating first flap and edge frequencies; or ``(alpha, beta)``; or ``None``.
+        n_elements: elements per blade (static; thesis 15).
+        options: the switches (:class:`StructureOptions`).
+        faults: a sequence of fault objects (:class:`jaxrotor.structure.IceAccretion`,
+            :class:`~jaxrotor.structure.StiffnessLoss`,
+            :class:`~jaxrotor.structure.BilinearCrack`).
+        sampling: element property sampling, one of ``"mean"``, ``"midpoint"``,
+            ``"linear"``; see :mod:`jaxrotor.structure.elements`.
+        damping: ``"elastodyn"``: Rayleigh $\alpha$, $\beta$ matching the blade's first
+            flap and first edge damping ratios (``flap_damping[0]``, ``edge_damping[0]``)
+            at the blade's own non-rotating first flap and edge frequencies; or
+            ``(alpha, beta)`` (1/s, s); or ``None``.
         hub_inertia: kg m^2; default ``rotor.hub_inertia``.
         crack_smoothing: see :class:`RotorModel`.
+
+    Returns:
+        The :class:`RotorModel`.
+
+    Raises:
+        InputError: the turbine has no structural blade, ``n_elements`` is not an integer
+            >= 1, ``sampling`` or ``damping`` is not one of the choices, or a fault names a
+            blade or element that does not exist.
     """
     sb = turbine.structural_blade
     if sb is None:
         raise check.InputError(f"Turbine({turbine.name!r}).structural_blade: required, got None")
     if not isinstance(n_elements, (int, np.integer)) or n_elements < 1:
         raise check.InputError(f"build_rotor_model.n_elements: must be an integer >= 1, got {n_elements!r}")
-    if sampling not in el.SAMPLINGS:
-        raise check.InputError(f"build_rotor_model.sampling: must be one of {el.SAMPLINGS}, got {sampling!r}")
+    check.one_of("build_rotor_model.sampling", sampling, el.SAMPLINGS)
     if not (damping is None or (isinstance(damping, str) and damping == "elastodyn")
             or (isinstance(damping, (tuple, list)) and len(damping) == 2)):
         raise check.InputError(f"build_rotor_model.damping: 'elastodyn', None or (alpha, beta), got {damping!r}")
@@ -90,9 +108,22 @@ def _summary_modes(model, rotor_speed, pitch, n_modes):
 
 def blade_modes_summary(turbine, rpm, pitch=0.0, n_modes: int = 3, n_elements: int = 15,
                         options: StructureOptions = StructureOptions(), sampling: str = "mean") -> dict:
-    """First flap and edge natural frequencies of the turbine's blade at ``rpm`` and ``pitch``
-    (rad), gravity off, for the CLI: ``{"rpm", "pitch_deg", "flap_hz", "edge_hz",
-    "n_elements"}`` (plain Python floats)."""
+    """First flap and edge natural frequencies of the turbine's blade, gravity off, for the
+    CLI.
+
+    Args:
+        turbine: the turbine.
+        rpm: rotor speed, rpm.
+        pitch: rad.
+        n_modes: flap and edge modes each.
+        n_elements: elements per blade.
+        options: the switches.
+        sampling: element property sampling (:func:`build_rotor_model`).
+
+    Returns:
+        ``{"rpm", "pitch_deg", "n_elements", "flap_hz", "edge_hz"}`` (plain Python floats
+        and lists of floats, Hz).
+    """
     model = build_rotor_model(turbine, n_elements, options, sampling=sampling, damping=None)
     f, e = _summary_modes(model, jnp.asarray(float(rpm) * np.pi / 30.0), jnp.asarray(pitch, float), n_modes)
     return {

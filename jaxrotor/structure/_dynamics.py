@@ -1,15 +1,26 @@
-"""Blade and rotor assembly: mass, damping, stiffness, nonlinear and generalized-force terms
+r"""Blade and rotor assembly: mass, damping, stiffness, nonlinear and generalized-force terms
 of the rotor/blade system (thesis Eqs. 3.12-3.35), as pure functions of the state.
 
-Frames, signs, the energies and their operators: ``_operators.py``.
+Frames, signs, the energies and their operators: :class:`jaxrotor.structure.BladeOperators`
+(the symbols are those of its module, :mod:`jaxrotor.structure`).
 
-Equations of motion (Lagrange, Eq. 3.4), ``D = M_yy - Kc`` (each term behind its switch):
+Equations of motion (Lagrange, Eq. 3.4), $D = M_{yy} - K_c$ (each term behind its
+switch), $\psi$ the rotor azimuth, $\phi_j$ the azimuth of blade $j$:
 
-    [M_rr   b_j^T] [azimuth_dd]   [ tau + sum_j(-2 Omega q_j^T D qd_j + g sin(phi_j)(S1 - q_j^T Km q_j / 2)
-    [b_j    M    ] [q_j_dd    ] = [                    + g cos(phi_j) e_y^T q_j)                      ]
-                                  [ F_j + g sin(phi_j) e_y - C qd_j - (K - Omega^2 D - g cos(phi_j) Km) q_j ]
+$$\begin{bmatrix} M_{rr} & b_j^T \\ b_j & M \end{bmatrix}
+\begin{bmatrix} \ddot\psi \\ \ddot q_j \end{bmatrix} =
+\begin{bmatrix}
+\tau + \sum_j \left(-2 \Omega\, q_j^T D \dot q_j + g \sin\phi_j \left(S_1 - \tfrac12 q_j^T K_m q_j\right)
++ g \cos\phi_j\, e_y^T q_j\right) \\
+F_j + g \sin\phi_j\, e_y - C \dot q_j - \left(K - \Omega^2 D - g \cos\phi_j K_m\right) q_j
+\end{bmatrix}$$
 
-    M_rr = J_h + sum_j (A + q_j^T D q_j),   C = alpha M + beta K (Rayleigh, Eq. 3.35).
+$$M_{rr} = J_h + \sum_j \left(A + q_j^T D q_j\right), \qquad C = \alpha M + \beta K \quad \text{(Rayleigh, Eq. 3.35)}.$$
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
 """
 
 from __future__ import annotations
@@ -21,7 +32,15 @@ from ._operators import BladeOperators, RotorModel, effective_stiffness, per_bla
 
 
 def blade_azimuths(azimuth, n_blades: int):
-    """Azimuth of each blade, ``azimuth + 2 pi j / B``, rad, (B,)."""
+    r"""Azimuth of each blade, $\phi_j = \psi + 2 \pi j / B$.
+
+    Args:
+        azimuth: rotor azimuth $\psi$, rad (blade 0 up at 0).
+        n_blades: $B$.
+
+    Returns:
+        $\phi_j$, rad, shape (B,).
+    """
     return azimuth + 2 * jnp.pi * jnp.arange(n_blades) / n_blades
 
 
@@ -68,20 +87,23 @@ def _all_blade_terms(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, bl
 
 def rotor_dynamics(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch,
                    blade_forces=None, rotor_torque=0.0):
-    """Mass matrix and right-hand side of the rotor/blade equations (thesis Eq. 3.35).
+    r"""Mass matrix and right-hand side of the rotor/blade equations (thesis Eq. 3.35).
 
     Args:
         model: :class:`RotorModel` (full FEM or reduced).
-        q, qdot: blade coordinates and rates, (B, k).
-        azimuth: rotor azimuth, rad (blade 0 up at 0). rotor_speed: d(azimuth)/dt, rad/s.
-        pitch: rad, scalar or (B,).
-        blade_forces: generalized blade forces (B, k), e.g. from :func:`project_distributed_loads`.
-        rotor_torque: external torque about the rotor axis, N m (aero torque ``T_a`` minus the
-            generator torque on the low-speed shaft).
+        q: blade coordinates, shape (B, k).
+        qdot: blade coordinate rates, shape (B, k).
+        azimuth: rotor azimuth $\psi$, rad (blade 0 up at 0).
+        rotor_speed: $\Omega = d\psi/dt$, rad/s.
+        pitch: rad, scalar or shape (B,).
+        blade_forces: generalized blade forces $F_j$, shape (B, k), e.g. from
+            :func:`project_distributed_loads` (None: 0).
+        rotor_torque: external torque $\tau$ about the rotor axis, N m (aero torque
+            $T_a$ minus the generator torque on the low-speed shaft).
 
     Returns:
-        ``(M, rhs)`` with ``M (1 + B k, 1 + B k)`` symmetric and ``rhs (1 + B k,)``; the unknown
-        vector is ``[azimuth_dd, q_0_dd, ..., q_{B-1}_dd]``.
+        ``(M, rhs)`` with ``M`` symmetric, shape (1 + B k, 1 + B k), and ``rhs``, shape
+        (1 + B k,); the unknown vector is $[\ddot\psi, \ddot q_0, \dots, \ddot q_{B-1}]$.
     """
     nb = model.n_blades
     rot_m, rot_rhs, b, rhs_q = _all_blade_terms(model, q, qdot, azimuth, rotor_speed, pitch, blade_forces)
@@ -95,12 +117,28 @@ def rotor_dynamics(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch,
 
 def accelerations(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, blade_forces=None,
                   rotor_torque=0.0, mass_inverse=None):
-    """Rotor angular acceleration (rad/s^2) and blade accelerations (B, k) from Eq. 3.35.
+    """Rotor angular acceleration and blade accelerations from Eq. 3.35.
 
     The blade mass blocks are inverted blade by blade through a Schur complement on the
-    single rotor DOF (``B`` small solves instead of one ``1 + B k`` solve). The blade mass
-    matrices are constant: pass their inverses ``mass_inverse`` (B, k, k) (precomputed once,
-    e.g. by :func:`jaxrotor.system.make_system`) to replace the solves by products.
+    single rotor DOF ($B$ small solves instead of one $1 + B k$ solve). The blade mass
+    matrices are constant: pass their inverses ``mass_inverse`` (precomputed once, e.g. by
+    :func:`jaxrotor.system.prepare`) to replace the solves by products.
+
+    Args:
+        model: :class:`RotorModel` (full FEM or reduced).
+        q: blade coordinates, shape (B, k).
+        qdot: blade coordinate rates, shape (B, k).
+        azimuth: rotor azimuth, rad (blade 0 up at 0).
+        rotor_speed: rad/s.
+        pitch: rad, scalar or shape (B,).
+        blade_forces: generalized blade forces, shape (B, k) (None: 0).
+        rotor_torque: external torque about the rotor axis, N m.
+        mass_inverse: the inverse of each blade's mass matrix, shape (B, k, k) (None:
+            Cholesky solves).
+
+    Returns:
+        ``(acc_r, qdd)``: the rotor angular acceleration, rad/s^2, and the blade
+        accelerations, shape (B, k).
     """
     rot_m, rot_rhs, b, rhs_q = _all_blade_terms(model, q, qdot, azimuth, rotor_speed, pitch, blade_forces)
     if mass_inverse is None:
@@ -119,15 +157,29 @@ def accelerations(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch, blade
 
 
 def energies(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch):
-    """Energies of the rotor/blade system (J), as dict, consistent with :func:`rotor_dynamics`:
+    r"""Energies of the rotor/blade system, consistent with :func:`rotor_dynamics`.
 
-    * ``kinetic``: total T (hub, rigid rotation, deflection rates, coupling, Omega^2 terms),
-    * ``strain``: ``sum 1/2 q^T K q`` (Eq. 3.27; the crack is not included),
-    * ``centrifugal``: ``1/2 Omega^2 sum q^T (Kc - M_yy) q``, the part of ``-T`` that acts as the
-      thesis' centrifugal potential (Eq. 3.28; already inside ``kinetic`` with a minus sign),
-    * ``gravity``: ``sum g cos(phi_j)(S1 - 1/2 q^T Km q) - g sin(phi_j) e_y^T q`` (Eq. 3.29),
-    * ``total``: ``kinetic + strain + gravity``, conserved without damping and external loads
-      (when all coupling terms are on).
+    Args:
+        model: :class:`RotorModel`.
+        q: blade coordinates, shape (B, k).
+        qdot: blade coordinate rates, shape (B, k).
+        azimuth: rotor azimuth, rad.
+        rotor_speed: rad/s.
+        pitch: rad, scalar or shape (B,).
+
+    Returns:
+        A dict of energies, J:
+
+        * ``kinetic``: total $T$ (hub, rigid rotation, deflection rates, coupling,
+          $\Omega^2$ terms),
+        * ``strain``: $\sum \frac12 q^T K q$ (Eq. 3.27; the crack is not included),
+        * ``centrifugal``: $\frac12 \Omega^2 \sum q^T (K_c - M_{yy}) q$, the part of $-T$
+          that acts as the thesis' centrifugal potential (Eq. 3.28; already inside
+          ``kinetic`` with a minus sign),
+        * ``gravity``: $\sum g \cos\phi_j (S_1 - \frac12 q^T K_m q) - g \sin\phi_j\, e_y^T q$
+          (Eq. 3.29),
+        * ``total``: ``kinetic + strain + gravity``, conserved without damping and external
+          loads (when all coupling terms are on).
     """
     opt = model.options
     nb = model.n_blades

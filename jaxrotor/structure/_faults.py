@@ -1,20 +1,26 @@
-"""Blade faults as parameter changes on chosen elements of a chosen blade (thesis 4.5.2, 4.6.2).
+r"""Blade faults as parameter changes on chosen elements of a chosen blade (thesis 4.5.2, 4.6.2).
 
 Blade and element indices are 0-based: the thesis' "element 6 of blade 3" is
 ``blade=2, elements=(5,)``. Magnitudes are array leaves, so results are differentiable in
 them (e.g. for gradient-based fault identification); indices are static.
 
-* :class:`IceAccretion`: ``rho -> rho * mass_factor + added_mass_density`` (thesis: density
-  doubled, ``mass_factor=2``).
-* :class:`StiffnessLoss`: ``EI -> EI (1 - fraction)`` in flap and/or edge.
+* :class:`IceAccretion`: $\rho \to \rho \cdot$ ``mass_factor`` $+$ ``added_mass_density``
+  (thesis: density doubled, ``mass_factor=2``).
+* :class:`StiffnessLoss`: $EI \to EI\, (1 - \text{fraction})$ in flap and/or edge.
 * :class:`BilinearCrack`: a breathing crack; the element's principal flap stiffness drops by
   ``fraction`` while the element is in tension on the cracked side (mean curvature of the
-  element ``side * kappa > 0``; ``side=+1``: crack on the upwind surface, which is in tension
-  when the blade bends downwind). Implemented as a state-dependent stiffness
-  ``K + H(kappa(q)) dK`` (force-based, the usual bilinear-oscillator model; the restoring
-  force is continuous in q only at ``kappa = 0`` for the element's own curvature, so the
-  energy is not exactly conserved through switches). ``RotorModel.crack_smoothing > 0``
-  replaces the step ``H`` with a logistic function for smooth gradients. One crack per blade.
+  element $\text{side} \cdot \kappa > 0$; ``side=+1``: crack on the upwind surface, which is
+  in tension when the blade bends downwind). Implemented as a state-dependent stiffness
+  $K + H(\kappa(q))\, \Delta K$ (force-based, the usual bilinear-oscillator model; the
+  restoring force is continuous in $q$ only at $\kappa = 0$ for the element's own
+  curvature, so the energy is not exactly conserved through switches).
+  ``RotorModel.crack_smoothing > 0`` replaces the step $H$ with a logistic function for
+  smooth gradients. One crack per blade.
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
 """
 
 from __future__ import annotations
@@ -37,7 +43,15 @@ def _idx(owner, elements, m):
 
 
 class IceAccretion(eqx.Module):
-    """Added mass on ``elements`` of ``blade``: ``rho * mass_factor + added_mass_density``."""
+    r"""Added mass on some elements of one blade: $\rho \to \rho \cdot$ ``mass_factor`` $+$
+    ``added_mass_density``.
+
+    Attributes:
+        blade: the blade, 0-based (static).
+        elements: the elements, 0-based, a tuple (static; an int is taken as one element).
+        mass_factor: factor on the mass density, >= 0 (thesis: 2).
+        added_mass_density: added mass per unit length, kg/m, >= 0.
+    """
 
     blade: int = eqx.field(static=True)
     elements: tuple = eqx.field(static=True)
@@ -55,13 +69,31 @@ class IceAccretion(eqx.Module):
         check.nonnegative("IceAccretion", "added_mass_density", self.added_mass_density)
 
     def apply(self, p: ElementProperties) -> ElementProperties:
+        """The element properties with the ice added.
+
+        Args:
+            p: the blade's element properties.
+
+        Returns:
+            The changed :class:`~jaxrotor.structure.ElementProperties`.
+
+        Raises:
+            InputError: an element index outside the blade.
+        """
         els = jnp.asarray(_idx("IceAccretion", self.elements, p.n_elements))
         rho = p.mass_density.at[els].set(p.mass_density[els] * self.mass_factor + self.added_mass_density)
         return eqx.tree_at(lambda q: q.mass_density, p, rho)
 
 
 class StiffnessLoss(eqx.Module):
-    """Reduced bending stiffness on ``elements`` of ``blade``: ``EI (1 - fraction)``."""
+    r"""Reduced bending stiffness on some elements of one blade: $EI\, (1 - \text{fraction})$.
+
+    Attributes:
+        blade: the blade, 0-based (static).
+        elements: the elements, 0-based, a tuple (static; an int is taken as one element).
+        flap_fraction: flapwise stiffness lost, in [0, 0.999999].
+        edge_fraction: edgewise stiffness lost, in [0, 0.999999].
+    """
 
     blade: int = eqx.field(static=True)
     elements: tuple = eqx.field(static=True)
@@ -79,6 +111,17 @@ class StiffnessLoss(eqx.Module):
         check.in_range("StiffnessLoss", "edge_fraction", self.edge_fraction, 0.0, 0.999999)
 
     def apply(self, p: ElementProperties) -> ElementProperties:
+        """The element properties with the stiffness reduced.
+
+        Args:
+            p: the blade's element properties.
+
+        Returns:
+            The changed :class:`~jaxrotor.structure.ElementProperties`.
+
+        Raises:
+            InputError: an element index outside the blade.
+        """
         els = jnp.asarray(_idx("StiffnessLoss", self.elements, p.n_elements))
         ef = p.flap_stiffness.at[els].set(p.flap_stiffness[els] * (1.0 - self.flap_fraction))
         ee = p.edge_stiffness.at[els].set(p.edge_stiffness[els] * (1.0 - self.edge_fraction))
@@ -86,7 +129,18 @@ class StiffnessLoss(eqx.Module):
 
 
 class BilinearCrack(eqx.Module):
-    """Breathing crack on ``element`` of ``blade`` (module docstring)."""
+    """Breathing crack on one element of one blade (module docstring).
+
+    Attributes:
+        blade: the blade, 0-based (static).
+        element: the element, 0-based (static).
+        fraction: principal flap stiffness lost while the crack is open, in [0, 0.999999].
+        side: +1 (crack on the upwind surface: open when the blade bends downwind) or -1
+            (static).
+
+    Raises:
+        InputError: ``fraction`` out of range or ``side`` not one of 1, -1.
+    """
 
     blade: int = eqx.field(static=True)
     element: int = eqx.field(static=True)
@@ -101,13 +155,25 @@ class BilinearCrack(eqx.Module):
 
     def __check_init__(self):
         check.in_range("BilinearCrack", "fraction", self.fraction, 0.0, 0.999999)
-        if self.side not in (1, -1):
-            raise check.InputError(f"BilinearCrack.side: must be +1 or -1, got {self.side!r}")
+        check.one_of("BilinearCrack.side", self.side, (1, -1))
 
 
 def apply_faults(base: ElementProperties, n_blades: int, faults=()):
-    """Per-blade element properties (leading axis B) and the cracks ``{blade: (element,
-    fraction, side)}``."""
+    """Apply faults to the blades.
+
+    Args:
+        base: the intact blade's element properties.
+        n_blades: B.
+        faults: the fault objects.
+
+    Returns:
+        ``(props, cracks)``: the per-blade element properties (leading axis B) and the
+        cracks ``{blade: (element, fraction, side)}``.
+
+    Raises:
+        InputError: a fault names a blade or element that does not exist, or a blade has
+            two cracks.
+    """
     per = [base] * n_blades
     cracks = {}
     for f in faults:

@@ -1,6 +1,12 @@
 """Loads and outputs of the structural model: the shape functions at blade positions, the
 projection of distributed loads onto the generalized coordinates (thesis Eq. 3.31) and the
-tip deflections."""
+tip deflections.
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+"""
 
 from __future__ import annotations
 
@@ -14,8 +20,16 @@ from ._operators import RotorModel, per_blade
 
 
 def element_shape_at(props: el.ElementProperties, x):
-    """Hermite shape functions at blade positions ``x`` (m from the root, shape (P,)) as rows
-    of the clamped one-direction FEM vector: (P, 2 m)."""
+    """Hermite shape functions at blade positions, as rows of the clamped one-direction FEM
+    vector.
+
+    Args:
+        props: the element properties.
+        x: positions along the blade from the root, m, shape (P,).
+
+    Returns:
+        The shape functions, shape (P, 2 m).
+    """
     m = props.n_elements
     l = props.element_length
     e = jnp.clip(jnp.floor(x / l).astype(int), 0, m - 1)
@@ -35,21 +49,31 @@ def _load_quadrature(props: el.ElementProperties):
 
 
 def project_distributed_loads(model: RotorModel, radii, out_of_plane, in_plane, pitch):
-    """Generalized blade forces and blade torques from distributed loads (thesis Eq. 3.31).
+    r"""Generalized blade forces and blade torques from distributed loads (thesis Eq. 3.31).
 
-    ``F = int N^T (dU_x/dq p_x + dU_y/dq p_y) dx`` by Gauss quadrature on every element, with
-    the loads interpolated linearly between the given radii (constant beyond the first and
-    last one) and zero outside the blade.
+    $$F = \int N^T \left(\frac{\partial U_x}{\partial q} p_x + \frac{\partial U_y}{\partial q} p_y\right) dx$$
+
+    by Gauss quadrature on every element, with the loads interpolated linearly between the
+    given radii (constant beyond the first and last one) and zero outside the blade.
 
     Args:
-        radii: radii from the rotor apex where the loads are given, m, (P,), increasing.
-        out_of_plane: load per unit length along the rotor axis (downwind), N/m, (P,) or (B, P).
-        in_plane: load per unit length in the direction of rotation, N/m, (P,) or (B, P).
-        pitch: rad, scalar or (B,).
+        model: the :class:`RotorModel`.
+        radii: radii from the rotor apex where the loads are given, m, shape (P,),
+            strictly increasing.
+        out_of_plane: load per unit length along the rotor axis (downwind) $p_x$, N/m,
+            shape (P,) or (B, P).
+        in_plane: load per unit length in the direction of rotation $p_y$, N/m, shape (P,)
+            or (B, P).
+        pitch: rad, scalar or shape (B,).
 
     Returns:
-        ``(forces (B, k), torque (B,))``: generalized forces in the model's coordinates and the
-        aerodynamic torque of each blade about the rotor axis, ``int p_y r dr`` (N m).
+        ``(forces, torque)``: the generalized forces in the model's coordinates, shape
+        (B, k), and the aerodynamic torque of each blade about the rotor axis,
+        $\int p_y r\, dr$, N m, shape (B,).
+
+    Raises:
+        InputError: concrete ``radii`` not strictly increasing (equinox's runtime error for
+            traced ones).
     """
     nb = model.n_blades
     radii = jnp.asarray(radii, float)
@@ -78,8 +102,17 @@ def project_distributed_loads(model: RotorModel, radii, out_of_plane, in_plane, 
 
 
 def tip_deflection(model: RotorModel, q, pitch):
-    """Tip deflections out of plane (downwind, OpenFAST ``OoPDefl``) and in plane (direction of
-    rotation; OpenFAST ``IPDefl`` is positive the other way), m, each (B,)."""
+    """Tip deflections out of plane and in plane.
+
+    Args:
+        model: the :class:`RotorModel`.
+        q: blade coordinates, shape (B, k).
+        pitch: rad, scalar or shape (B,).
+
+    Returns:
+        ``(out_of_plane, in_plane)``, m, each shape (B,): downwind (OpenFAST ``OoPDefl``)
+        and in the direction of rotation (OpenFAST ``IPDefl`` is positive the other way).
+    """
     th = per_blade(pitch, model.n_blades)
     uf = jnp.sum(model.blades.tip_f * q, -1)
     ue = jnp.sum(model.blades.tip_e * q, -1)

@@ -1,67 +1,80 @@
-"""Structural operators of the rotor/blade system (thesis Eqs. 3.12-3.32): the mass, stiffness,
+r"""Structural operators of the rotor/blade system (thesis Eqs. 3.12-3.32): the mass, stiffness,
 geometric-stiffness, coupling and weight terms of one blade assembled from the element
 matrices, Rayleigh damping, and the rotor model that stacks them per blade.
 
 Frames and signs (all SI, angles in rad)
 ----------------------------------------
-Rotating hub frame per blade: ``x`` along the rotor axis, downwind (out of plane); ``y`` in
-the rotor plane, in the direction the blade moves (rotor speed ``Omega > 0``); ``z`` radial
-along the undeformed blade. Azimuth ``phi_j = azimuth + 2 pi j / B`` of blade ``j`` (0-based)
-is 0 with the blade pointing up (OpenFAST convention; the thesis measures it from the
-horizontal, so its ``sin phi``/``cos phi`` are swapped with ours). Gravity in the hub frame:
-``g_z = -g cos(phi_j)``, ``g_y = +g sin(phi_j)``, no out-of-plane part (no tilt, as in the
-thesis; the OpenFAST deck's -5 deg tilt is ignored).
+Rotating hub frame per blade: $x$ along the rotor axis, downwind (out of plane); $y$ in
+the rotor plane, in the direction the blade moves (rotor speed $\Omega > 0$); $z$ radial
+along the undeformed blade. Azimuth $\phi_j = \text{azimuth} + 2 \pi j / B$ of blade $j$
+(0-based) is 0 with the blade pointing up (OpenFAST convention; the thesis measures it
+from the horizontal, so its $\sin\phi$/$\cos\phi$ are swapped with ours). Gravity in the
+hub frame: $g_z = -g \cos\phi_j$, $g_y = +g \sin\phi_j$, no out-of-plane part (no tilt, as
+in the thesis; the OpenFAST deck's -5 deg tilt is ignored).
 
 For a rotor turning clockwise seen from upwind (OpenFAST), this frame is the mirror image of
 OpenFAST's right-handed hub frame: OpenFAST's ``IPDefl`` is minus our in-plane deflection.
 Only physical directions enter the equations, so nothing else changes.
 
-Blade DOFs ``q = [q_f, q_e]`` are nodal (displacement, slope) pairs of the flapwise and
-edgewise deflections in the *pitched, untwisted* blade frame (thesis ``u^g``, frame b): at
-pitch ``theta`` (positive towards feather) the flap direction is ``cos(theta) x + sin(theta) y``
-and the edge direction (towards the leading edge) ``-sin(theta) x + cos(theta) y``; so
+Blade DOFs $q = [q_f, q_e]$ are nodal (displacement, slope) pairs of the flapwise and
+edgewise deflections in the *pitched, untwisted* blade frame (thesis $u^g$, frame b): at
+pitch $\theta$ (positive towards feather) the flap direction is
+$\cos\theta\, x + \sin\theta\, y$ and the edge direction (towards the leading edge)
+$-\sin\theta\, x + \cos\theta\, y$; so
 
-    u_x = cos(theta) u_f - sin(theta) u_e,     u_y = sin(theta) u_f + cos(theta) u_e.
+$$u_x = \cos\theta\, u_f - \sin\theta\, u_e, \qquad u_y = \sin\theta\, u_f + \cos\theta\, u_e.$$
 
-Structural twist ``theta_t`` (positive towards feather, adds to pitch as in ElastoDyn) turns
-the principal axes away from frame b and couples flap and edge stiffness (Eq. 3.15):
-``EI_ff = EIf c^2 + EIe s^2, EI_ee = EIf s^2 + EIe c^2, EI_fe = (EIf - EIe) s c``.
+Structural twist $\theta_t$ (positive towards feather, adds to pitch as in ElastoDyn) turns
+the principal axes away from frame b and couples flap and edge stiffness (Eq. 3.15; $c$,
+$s$ the cosine and sine of $\theta_t$):
+$EI_{ff} = EI_f c^2 + EI_e s^2$, $EI_{ee} = EI_f s^2 + EI_e c^2$,
+$EI_{fe} = (EI_f - EI_e)\, s c$.
 
-Energies (to second order in the deflection), per blade, with ``r = r_h + x`` and the
-axial foreshortening ``w(x) = 1/2 int_0^x (u_f'^2 + u_e'^2)`` (Eq. 3.18; the sum is invariant
-under the twist rotation, so the twist terms of Eq. 3.18 cancel):
+Energies (to second order in the deflection), per blade, with $r = r_h + x$ and the
+axial foreshortening $w(x) = \frac12 \int_0^x (u_f'^2 + u_e'^2)$ (Eq. 3.18; the sum is
+invariant under the twist rotation, so the twist terms of Eq. 3.18 cancel):
 
-    T_j = 1/2 qd^T M qd + 1/2 Omega^2 (A - q^T Kc q + q^T M_yy(theta) q) + Omega b(theta)^T qd
-    V_j = 1/2 q^T K q + g cos(phi_j) (S1 - 1/2 q^T Km q) - g sin(phi_j) e_y(theta)^T q
-    T_hub = 1/2 J_h Omega^2                                                   (Eq. 3.14)
+$$T_j = \tfrac12 \dot q^T M \dot q + \tfrac12 \Omega^2 \left(A - q^T K_c q + q^T M_{yy}(\theta) q\right) + \Omega\, b(\theta)^T \dot q$$
 
-with ``M = int rho N^T N`` (Eq. 3.26), ``K`` the twist-coupled bending stiffness (Eq. 3.27),
-``Kc = int F_c N'^T N'``, ``F_c(x) = int_x^L rho r ds`` (centrifugal axial force per Omega^2,
-Eqs. 3.16-3.17, 3.19, 3.28), ``Km = int m_out N'^T N'`` with ``m_out = int_x^L rho ds``
-(gravity axial force per g, Eqs. 3.20, 3.29), ``M_yy = int rho (dU_y/dq)^T (dU_y/dq)`` the
-in-plane mass, ``b = int rho r dU_y/dq`` (thesis ``E``, rotor-elastic mass coupling, Eqs.
-3.12-3.13, 3.30), ``e_y = int rho dU_y/dq`` the in-plane weight vector, ``A = int rho r^2``,
-``S1 = int rho r``.
+$$V_j = \tfrac12 q^T K q + g \cos\phi_j \left(S_1 - \tfrac12 q^T K_m q\right) - g \sin\phi_j\, e_y(\theta)^T q$$
+
+$$T_{hub} = \tfrac12 J_h \Omega^2 \qquad \text{(Eq. 3.14)}$$
+
+with $M = \int \rho N^T N$ (Eq. 3.26), $K$ the twist-coupled bending stiffness (Eq. 3.27),
+$K_c = \int F_c N'^T N'$, $F_c(x) = \int_x^L \rho r\, ds$ (centrifugal axial force per
+$\Omega^2$, Eqs. 3.16-3.17, 3.19, 3.28), $K_m = \int m_{out} N'^T N'$ with
+$m_{out} = \int_x^L \rho\, ds$ (gravity axial force per $g$, Eqs. 3.20, 3.29),
+$M_{yy} = \int \rho\, (\partial U_y/\partial q)^T (\partial U_y/\partial q)$ the in-plane
+mass, $b = \int \rho r\, \partial U_y/\partial q$ (thesis $E$, rotor-elastic mass coupling,
+Eqs. 3.12-3.13, 3.30), $e_y = \int \rho\, \partial U_y/\partial q$ the in-plane weight
+vector, $A = \int \rho r^2$, $S_1 = \int \rho r$.
 
 Deviations from the extracted thesis text, checked against the standard rotating-beam
-kinematics ``v = d(u)/dt + omega x R``:
+kinematics $v = \dot u + \omega \times R$:
 
-* the thesis velocity (Eq. 3.12) omits ``omega x u``; its square adds ``1/2 Omega^2 int rho u_y^2``
-  to T: the in-plane (lead-lag) centrifugal softening ``-Omega^2 M_yy`` (switch
-  ``inplane_softening``; ``False`` reproduces the thesis, whose edge terms equal the flap
-  terms);
+* the thesis velocity (Eq. 3.12) omits $\omega \times u$; its square adds
+  $\frac12 \Omega^2 \int \rho u_y^2$ to $T$: the in-plane (lead-lag) centrifugal softening
+  $-\Omega^2 M_{yy}$ (switch ``inplane_softening``; ``False`` reproduces the thesis, whose
+  edge terms equal the flap terms);
 * the thesis puts the twist angle into the rotor-coupling and gravity factors
-  (``sin(theta) cos(theta_t) - cos(theta) sin(theta_t)``, Eqs. 3.26, 3.29) while its stiffness
-  (Eq. 3.15) treats the DOFs as frame-b deflections; with DOFs in frame b, consistent
-  kinematics give pitch only (default). ``StructureOptions.coupling_twist_sign = -1``
-  reproduces the thesis' factors;
-* the centrifugal term is kinetic (it depends on Omega = d(azimuth)/dt), which is what makes
-  the thesis' ``M_rr = J_h + A - q^T B q`` and ``N_r = -2 Omega q^T B qd`` (Eq. 3.30); we derive
-  both from T, so the equations conserve ``T + V`` exactly;
+  ($\sin\theta \cos\theta_t - \cos\theta \sin\theta_t$, Eqs. 3.26, 3.29) while its
+  stiffness (Eq. 3.15) treats the DOFs as frame-b deflections; with DOFs in frame b,
+  consistent kinematics give pitch only (default).
+  ``StructureOptions.coupling_twist_sign = -1`` reproduces the thesis' factors;
+* the centrifugal term is kinetic (it depends on $\Omega = d(\text{azimuth})/dt$), which
+  is what makes the thesis' $M_{rr} = J_h + A - q^T B q$ and
+  $N_r = -2 \Omega\, q^T B \dot q$ (Eq. 3.30); we derive both from $T$, so the equations
+  conserve $T + V$ exactly;
 * pitch is a prescribed parameter: pitch-rate terms are not included.
 
 The generic :class:`BladeOperators` holds these matrices in any generalized coordinates:
-the FEM nodal DOFs, or the modal coordinates of a reduced model (``reduced.py``).
+the FEM nodal DOFs, or the modal coordinates of a reduced model
+(:func:`jaxrotor.structure.modal_reduction`, :func:`jaxrotor.structure.assumed_mode_model`).
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
 """
 
 from __future__ import annotations
@@ -76,23 +89,25 @@ from . import elements as el
 
 
 class StructureOptions(eqx.Module):
-    """Switches for every term of the thesis energy expressions (all static).
+    r"""Switches for every term of the thesis energy expressions (all static).
 
     Attributes:
         twist_coupling: flap-edge stiffness coupling by structural twist (Eq. 3.15).
         centrifugal_stiffening: axial centrifugal force geometric stiffness (Eqs. 3.16-3.19).
-        inplane_softening: the ``-Omega^2 M_yy`` in-plane term that the thesis omits.
+        inplane_softening: the $-\Omega^2 M_{yy}$ in-plane term that the thesis omits.
         gravity: gravity loads (in-plane weight, rotor torque) (Eq. 3.20).
         gravity_stiffness: geometric stiffness of the gravity axial force (Eq. 3.20).
-        rotor_coupling: rotor-elastic coupling: the mass coupling ``b``, the deflection-dependent
-            rotor inertia and the nonlinear terms of Eq. 3.30 (thesis: off for FAST comparisons).
+        rotor_coupling: rotor-elastic coupling: the mass coupling $b$, the
+            deflection-dependent rotor inertia and the nonlinear terms of Eq. 3.30 (thesis:
+            off for FAST comparisons).
         damping: Rayleigh damping (Eq. 3.35).
         coupling_twist_sign: 0 (default): the in-plane projection of the DOFs in the rotor
             coupling and gravity-load vectors uses the pitch only (consistent kinematics for
             DOFs in the pitched frame). -1: the thesis' Eqs. 3.26/3.29 as extracted, angle
-            ``pitch - twist`` (``sin(theta) cos(theta_t) - cos(theta) sin(theta_t)``); +1: angle
-            ``pitch + twist``. ``M_yy`` always uses the pitch only. Any choice keeps the
-            equations Lagrangian (energy-consistent).
+            pitch - twist ($\sin\theta \cos\theta_t - \cos\theta \sin\theta_t$); +1: angle
+            pitch + twist. $M_{yy}$ always uses the pitch only. Any choice keeps the
+            equations Lagrangian (energy-consistent). Checked (one of -1, 0, 1) when the
+            operators are built (:func:`fem_operators`).
     """
 
     twist_coupling: bool = eqx.field(static=True, default=True)
@@ -107,34 +122,53 @@ class StructureOptions(eqx.Module):
     @classmethod
     def thesis(cls, **kw):
         """The thesis' model: no in-plane softening (its Eq. 3.12) and the twist in the
-        coupling and gravity projections (its Eqs. 3.26, 3.29)."""
+        coupling and gravity projections (its Eqs. 3.26, 3.29).
+
+        Args:
+            **kw: other switches (they override these two as well).
+
+        Returns:
+            The :class:`StructureOptions`.
+        """
         kw = {"inplane_softening": False, "coupling_twist_sign": -1, **kw}
         return cls(**kw)
 
 
 class BladeOperators(eqx.Module):
-    """Structural operators of one blade in generalized coordinates ``q`` (size k).
+    r"""Structural operators of one blade in generalized coordinates $q$ (size k).
 
-    For the FEM, ``q = [q_f, q_e]`` (k = 4 m, nodal DOFs, root clamped); for a reduced model,
-    modal coordinates with ``q_fem = basis @ q``. Units: kg, N/m, kg m (per unit of q).
+    For the FEM, $q = [q_f, q_e]$ (k = 4 m, nodal DOFs, root clamped); for a reduced model,
+    modal coordinates with $q_{fem}$ = ``basis @ q``. Units: kg, N/m, kg m (per unit of
+    $q$). The symbols are those of the module docstring.
 
     Attributes:
-        mass: M (k, k). mass_ff, mass_ee, mass_fe: the parts of M from flap x flap, edge x edge,
-            flap x edge DOFs (``M = mass_ff + mass_ee + mass_fe + mass_fe^T``).
-        stiffness: elastic K (k, k) (twist-coupled when the switch is on).
-        centrifugal: Kc (k, k), per (rad/s)^2. gravity_geometric: Km (k, k), per m/s^2.
-        damping: Rayleigh C (k, k).
-        coupling_f, coupling_e: the ``sin(pitch)`` and ``cos(pitch)`` parts of the coupling
-            vector ``b`` (k,), kg m; with ``coupling_twist_sign = 0``, ``int rho r N`` on the flap
-            and on the edge DOFs.
-        weight_f, weight_e: the same for the in-plane weight vector ``e_y`` (``int rho N``), kg.
-        tip_f, tip_e: tip flap / edge displacement per unit q (k,).
-        crack_stiffness: stiffness change of an open crack (k, k); crack_curvature: the map
-            from q to the cracked element's mean principal flap curvature (k,), 1/m.
-        basis: (4 m, k) map to FEM DOFs (identity for the FEM).
-        blade_mass, first_moment, inertia: ``int rho``, ``int rho r``, ``int rho r^2`` (kg, kg m,
-            kg m^2), about the rotor apex.
-        alpha, beta: Rayleigh coefficients (1/s, s).
+        mass: $M$, shape (k, k).
+        mass_ff: the part of $M$ from flap x flap DOFs, shape (k, k).
+        mass_ee: the part of $M$ from edge x edge DOFs, shape (k, k).
+        mass_fe: the part of $M$ from flap x edge DOFs, shape (k, k)
+            ($M$ = ``mass_ff + mass_ee + mass_fe + mass_fe^T``).
+        stiffness: elastic $K$, shape (k, k) (twist-coupled when the switch is on).
+        centrifugal: $K_c$, per (rad/s)^2, shape (k, k).
+        gravity_geometric: $K_m$, per m/s^2, shape (k, k).
+        damping: Rayleigh $C$, shape (k, k).
+        coupling_f: the $\sin(\text{pitch})$ part of the coupling vector $b$, kg m, shape
+            (k,); with ``coupling_twist_sign = 0``, $\int \rho r N$ on the flap DOFs.
+        coupling_e: the $\cos(\text{pitch})$ part of $b$, kg m, shape (k,); with
+            ``coupling_twist_sign = 0``, $\int \rho r N$ on the edge DOFs.
+        weight_f: the $\sin(\text{pitch})$ part of the in-plane weight vector $e_y$
+            ($\int \rho N$), kg, shape (k,).
+        weight_e: the $\cos(\text{pitch})$ part of $e_y$, kg, shape (k,).
+        tip_f: tip flap displacement per unit $q$, shape (k,).
+        tip_e: tip edge displacement per unit $q$, shape (k,).
+        crack_stiffness: stiffness change of an open crack, shape (k, k).
+        crack_curvature: the map from $q$ to the cracked element's mean principal flap
+            curvature, 1/m, shape (k,).
+        basis: map to FEM DOFs (identity for the FEM), shape (4 m, k).
+        blade_mass: $\int \rho$ over the blade, kg.
+        first_moment: $\int \rho r$ about the rotor apex, kg m.
+        inertia: $\int \rho r^2$ about the rotor apex, kg m^2.
+        alpha: Rayleigh mass coefficient, 1/s.
+        beta: Rayleigh stiffness coefficient, s.
     """
 
     mass: Float[Array, "k k"]
@@ -161,7 +195,15 @@ class BladeOperators(eqx.Module):
     beta: Float[Array, ""]
 
     def project(self, phi):
-        """The operators in the coordinates ``q = phi @ p`` (Ritz projection); phi (k, k')."""
+        r"""The operators in the coordinates $q = \Phi p$ (Ritz projection).
+
+        Args:
+            phi: $\Phi$, shape (k, k').
+
+        Returns:
+            The projected :class:`BladeOperators` (size k'); the integrals and Rayleigh
+            coefficients are kept.
+        """
         mat = lambda a: phi.T @ a @ phi
         vec = lambda v: phi.T @ v
         return BladeOperators(
@@ -178,16 +220,37 @@ class BladeOperators(eqx.Module):
 
     # -- pitch-dependent combinations ------------------------------------------------------
     def inplane_mass(self, pitch):
-        """``M_yy(theta) = int rho (dU_y/dq)^T (dU_y/dq)``, (k, k)."""
+        r"""The in-plane mass $M_{yy}(\theta) = \int \rho\, (\partial U_y/\partial q)^T (\partial U_y/\partial q)$.
+
+        Args:
+            pitch: $\theta$, rad.
+
+        Returns:
+            $M_{yy}$, kg, shape (k, k).
+        """
         s, c = jnp.sin(pitch), jnp.cos(pitch)
         return s**2 * self.mass_ff + c**2 * self.mass_ee + s * c * (self.mass_fe + self.mass_fe.T)
 
     def inplane_coupling(self, pitch):
-        """``b(theta) = int rho r dU_y/dq`` (thesis ``M_rq``), (k,)."""
+        r"""The rotor-elastic coupling $b(\theta) = \int \rho r\, \partial U_y/\partial q$ (thesis $M_{rq}$).
+
+        Args:
+            pitch: $\theta$, rad.
+
+        Returns:
+            $b$, kg m, shape (k,).
+        """
         return jnp.sin(pitch) * self.coupling_f + jnp.cos(pitch) * self.coupling_e
 
     def inplane_weight(self, pitch):
-        """``e_y(theta) = int rho dU_y/dq``, (k,)."""
+        r"""The in-plane weight vector $e_y(\theta) = \int \rho\, \partial U_y/\partial q$.
+
+        Args:
+            pitch: $\theta$, rad.
+
+        Returns:
+            $e_y$, kg, shape (k,).
+        """
         return jnp.sin(pitch) * self.weight_f + jnp.cos(pitch) * self.weight_e
 
 
@@ -200,11 +263,28 @@ def _crack_factor(kappa, smoothing):
 def effective_stiffness(ops: BladeOperators, options: StructureOptions, rotor_speed, pitch,
                         azimuth=0.0, gravity=9.80665, q=None, crack_smoothing: float = 0.0,
                         crack_open=None):
-    """Linearised stiffness of one blade at fixed rotor speed (rad/s), pitch and azimuth (rad):
-    ``K + Omega^2 (Kc - M_yy) - g cos(phi) Km [+ crack]``, (k, k).
+    r"""Linearised stiffness of one blade at fixed rotor speed, pitch and azimuth.
 
-    The crack term is added when its element is in tension: with ``q`` given, from the
-    curvature sign (bilinear stiffness); else when ``crack_open`` is True.
+    $$K_{eff} = K + \Omega^2 (K_c - M_{yy}) - g \cos\phi\, K_m \;[+\, K_{crack}]$$
+
+    (each term behind its switch). The crack term is added when its element is in tension:
+    with ``q`` given, from the curvature sign (bilinear stiffness); else when ``crack_open``
+    is True.
+
+    Args:
+        ops: the blade's operators.
+        options: the switches.
+        rotor_speed: $\Omega$, rad/s.
+        pitch: rad.
+        azimuth: $\phi$, rad (0: blade up).
+        gravity: $g$, m/s^2.
+        q: the blade coordinates, shape (k,), for the crack's state (None: see
+            ``crack_open``).
+        crack_smoothing: curvature scale of the smoothed crack switch, 1/m (0: sharp).
+        crack_open: with ``q`` None, ``True`` adds the open-crack stiffness.
+
+    Returns:
+        $K_{eff}$, shape (k, k).
     """
     k = ops.stiffness
     if options.centrifugal_stiffening:
@@ -226,14 +306,15 @@ class RotorModel(eqx.Module):
 
     Attributes:
         blades: :class:`BladeOperators` with leading axis B on every array.
-        elements: :class:`elements.ElementProperties` per blade (leading axis B), for the load
-            projection and shape functions.
+        elements: :class:`~jaxrotor.structure.ElementProperties` per blade (leading axis
+            B), for the load projection and shape functions.
         hub_inertia: kg m^2 (rotor-side; add the generator inertia referred to the low-speed
             shaft for a rigid drivetrain).
-        gravity: m/s^2.
+        gravity: gravitational acceleration, m/s^2.
         options: :class:`StructureOptions` (static).
-        n_blades: B (static). crack_smoothing: curvature scale of the smoothed bilinear
-            crack switch, 1/m (0: sharp), static.
+        n_blades: B (static).
+        crack_smoothing: curvature scale of the smoothed bilinear crack switch, 1/m (0:
+            sharp), static.
     """
 
     blades: BladeOperators
@@ -250,19 +331,42 @@ class RotorModel(eqx.Module):
         return self.blades.mass.shape[-1]
 
     def with_options(self, options: StructureOptions) -> "RotorModel":
-        """The same operators with other switches (twist coupling is built into the stiffness:
-        rebuild the model to change it)."""
+        """The same operators with other switches.
+
+        Twist coupling is built into the stiffness: rebuild the model to change it.
+
+        Args:
+            options: the new switches.
+
+        Returns:
+            The :class:`RotorModel`.
+        """
         import dataclasses
 
         return dataclasses.replace(self, options=options)
 
     def blade(self, j: int) -> BladeOperators:
-        """The operators of blade ``j`` (0-based)."""
+        """The operators of one blade.
+
+        Args:
+            j: the blade, 0-based.
+
+        Returns:
+            Its :class:`BladeOperators`.
+        """
         return jax.tree_util.tree_map(lambda a: a[j], self.blades)
 
 
 def per_blade(x, nb):
-    """Broadcast ``x`` (a scalar or (B,), e.g. the pitch) to one value per blade, (B,)."""
+    """One value per blade.
+
+    Args:
+        x: a scalar or shape (B,), e.g. the pitch.
+        nb: the number of blades B.
+
+    Returns:
+        ``x`` broadcast to shape (B,).
+    """
     return jnp.broadcast_to(jnp.asarray(x, float), (nb,))
 
 
@@ -281,13 +385,20 @@ def fem_operators(props: el.ElementProperties, options: StructureOptions = Struc
                   crack=None) -> BladeOperators:
     """FEM operators of one blade (Eqs. 3.26-3.29 assembled, Eq. 3.32), k = 4 m.
 
+    Rayleigh coefficients are left at zero; see :func:`with_rayleigh_damping`.
+
     Args:
-        props: element properties. options: switches (twist coupling is applied here).
+        props: element properties.
+        options: switches (twist coupling is applied here).
         crack: ``None`` or ``(element, fraction, side)``: the open crack lowers the element's
             principal flap stiffness by ``fraction``; ``side = +1`` opens under positive
-            (downwind-bending) curvature. See ``faults.py``.
+            (downwind-bending) curvature. See :class:`jaxrotor.structure.BilinearCrack`.
 
-    Rayleigh coefficients are left at zero; see :func:`with_rayleigh_damping`.
+    Returns:
+        The :class:`BladeOperators` in the FEM nodal DOFs.
+
+    Raises:
+        InputError: ``options.coupling_twist_sign`` is not one of -1, 0, 1.
     """
     m = props.n_elements
     n = 2 * m
@@ -309,8 +420,7 @@ def fem_operators(props: el.ElementProperties, options: StructureOptions = Struc
     km1 = asm(el.element_geometric(props, el.outboard_integral(props, 0)))
     z = jnp.zeros((n,))
     sgn = options.coupling_twist_sign
-    if sgn not in (-1, 0, 1):
-        raise check.InputError(f"StructureOptions.coupling_twist_sign: must be -1, 0 or 1, got {sgn!r}")
+    check.one_of("StructureOptions.coupling_twist_sign", sgn, (-1, 0, 1))
     if sgn == 0:
         vecs = {p: (jnp.concatenate([asm(el.element_weighted_shape(props, p)), z]),
                     jnp.concatenate([z, asm(el.element_weighted_shape(props, p))])) for p in (0, 1)}
@@ -370,14 +480,35 @@ def fem_operators(props: el.ElementProperties, options: StructureOptions = Struc
 
 
 def rayleigh_coefficients(omega_1, zeta_1, omega_2, zeta_2):
-    """Rayleigh ``(alpha, beta)`` with ``zeta(omega) = alpha / (2 omega) + beta omega / 2`` equal
-    to ``zeta_1`` at ``omega_1`` and ``zeta_2`` at ``omega_2`` (rad/s). Differentiable."""
+    r"""Rayleigh coefficients matching two damping ratios.
+
+    $\zeta(\omega) = \alpha / (2 \omega) + \beta \omega / 2$ equals $\zeta_1$ at $\omega_1$
+    and $\zeta_2$ at $\omega_2$. Differentiable.
+
+    Args:
+        omega_1: first natural frequency, rad/s.
+        zeta_1: damping ratio at ``omega_1``.
+        omega_2: second natural frequency, rad/s.
+        zeta_2: damping ratio at ``omega_2``.
+
+    Returns:
+        ``(alpha, beta)``, 1/s and s.
+    """
     a = jnp.array([[0.5 / omega_1, 0.5 * omega_1], [0.5 / omega_2, 0.5 * omega_2]])
     return tuple(jnp.linalg.solve(a, jnp.array([zeta_1, zeta_2])))
 
 
 def with_rayleigh_damping(ops: BladeOperators, alpha, beta) -> BladeOperators:
-    """``C = alpha M + beta K`` (thesis Eq. 3.35)."""
+    r"""Rayleigh damping $C = \alpha M + \beta K$ (thesis Eq. 3.35).
+
+    Args:
+        ops: the blade's operators.
+        alpha: mass coefficient, 1/s.
+        beta: stiffness coefficient, s.
+
+    Returns:
+        The operators with ``damping``, ``alpha`` and ``beta`` set.
+    """
     alpha, beta = jnp.asarray(alpha, float), jnp.asarray(beta, float)
     c = alpha * ops.mass + beta * ops.stiffness
     return eqx.tree_at(lambda o: (o.damping, o.alpha, o.beta), ops, (c, alpha, beta))
@@ -386,7 +517,20 @@ def with_rayleigh_damping(ops: BladeOperators, alpha, beta) -> BladeOperators:
 @eqx.filter_jit
 def blade_fem_operators(blade, hub_radius, tip_radius, n_elements: int = 15,
                         options: StructureOptions = StructureOptions(), sampling: str = "mean"):
-    """FEM operators of one intact blade straight from its stations (jit-compiled;
-    ``n_elements``, ``options`` and ``sampling`` static). No damping."""
+    """FEM operators of one intact blade straight from its stations. No damping.
+
+    Jit-compiled; ``n_elements``, ``options`` and ``sampling`` are static.
+
+    Args:
+        blade: :class:`jaxrotor.StructuralBlade`.
+        hub_radius: m.
+        tip_radius: m.
+        n_elements: number of equal elements.
+        options: the switches.
+        sampling: element property sampling (:func:`jaxrotor.structure.element_properties`).
+
+    Returns:
+        The :class:`BladeOperators` (:func:`fem_operators`).
+    """
     return fem_operators(el.element_properties(blade, hub_radius, tip_radius, n_elements, sampling),
                          options)

@@ -1,13 +1,21 @@
-"""Reduced structural models: modal (Ritz) reduction of the FEM and the thesis' two-mode
+r"""Reduced structural models: modal (Ritz) reduction of the FEM and the thesis' two-mode
 assumed-mode model (Eqs. 3.36-3.37).
 
-Ritz reduction: ``q_fem = Phi p`` with ``Phi`` (4 m, n) the first modes of each blade at a
-reference rotor speed and pitch. Every operator of :class:`assembly.BladeOperators` is
-projected separately (``Phi^T M Phi``, ``Phi^T K Phi``, ``Phi^T Kc Phi``, ``Phi^T Km Phi``,
-the flap/edge mass parts, coupling and weight vectors), so ``K(Omega, theta) = K0 +
-Omega^2 (Kc - M_yy(theta))`` stays exact in the reduced space and the reduced model runs
-through the same :func:`assembly.rotor_dynamics`. With the highest element modes (kHz) gone
-an explicit solver can take large steps.
+Ritz reduction: $q_{fem} = \Phi p$ with $\Phi$ (4 m, n) the first modes of each blade at a
+reference rotor speed and pitch. Every operator of
+:class:`jaxrotor.structure.BladeOperators` is projected separately ($\Phi^T M \Phi$,
+$\Phi^T K \Phi$, $\Phi^T K_c \Phi$, $\Phi^T K_m \Phi$, the flap/edge mass parts, coupling
+and weight vectors), so $K(\Omega, \theta) = K_0 + \Omega^2 (K_c - M_{yy}(\theta))$ stays
+exact in the reduced space and the reduced model runs through the same
+:func:`jaxrotor.structure.rotor_dynamics`. With the highest element modes (kHz) gone an
+explicit solver can take large steps.
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+    - J. M. Jonkman, "Modeling of the UAE Wind Turbine for Refinement of FAST_AD",
+      NREL/TP-500-34755, 2003 (ch. 4: ElastoDyn's twisted mode shapes).
 """
 
 from __future__ import annotations
@@ -30,8 +38,19 @@ def _reduce(model: RotorModel, bases):
 
 def modal_basis(model: RotorModel, blade: int = 0, n_flap: int = 4, n_edge: int = 4,
                 rotor_speed=0.0, pitch=0.0):
-    """Mass-normalised mode shapes (k, n_flap + n_edge) of one blade: its first ``n_flap``
-    flap and ``n_edge`` edge modes at ``rotor_speed`` (rad/s) and ``pitch`` (rad)."""
+    """Mass-normalised mode shapes of one blade: its first flap and edge modes.
+
+    Args:
+        model: the :class:`RotorModel`.
+        blade: the blade, 0-based.
+        n_flap: flap modes (static).
+        n_edge: edge modes (static).
+        rotor_speed: rad/s.
+        pitch: rad.
+
+    Returns:
+        The modes as columns, ascending frequency, shape (k, n_flap + n_edge).
+    """
     res = blade_modes(model.blade(blade), model.options, rotor_speed, pitch)
     idx = res.mode_indices(n_flap, n_edge)
     return res.shapes[:, idx]
@@ -39,12 +58,27 @@ def modal_basis(model: RotorModel, blade: int = 0, n_flap: int = 4, n_edge: int 
 
 def modal_reduction(model: RotorModel, n_flap: int = 4, n_edge: int = 4, cutoff_hz=None,
                     rotor_speed=0.0, pitch=0.0) -> RotorModel:
-    """Ritz-reduced :class:`RotorModel` keeping each blade's first ``n_flap`` flap and ``n_edge``
-    edge modes (computed for each blade, so faults are kept), or, with ``cutoff_hz``, all
-    modes below that frequency (needs concrete values; not under jit).
+    """A Ritz-reduced :class:`RotorModel` (module docstring).
 
-    The basis is computed at ``rotor_speed`` (rad/s) and ``pitch`` (rad); the full
-    rotor-speed and pitch dependence is kept in the projected operators.
+    Keeps each blade's first ``n_flap`` flap and ``n_edge`` edge modes (computed for each
+    blade, so faults are kept), or, with ``cutoff_hz``, all modes below that frequency
+    (needs concrete values; not under jit). The basis is computed at ``rotor_speed`` and
+    ``pitch``; the full rotor-speed and pitch dependence is kept in the projected
+    operators.
+
+    Args:
+        model: the full FEM :class:`RotorModel`.
+        n_flap: flap modes per blade.
+        n_edge: edge modes per blade.
+        cutoff_hz: keep every mode below it, Hz (None: use ``n_flap``, ``n_edge``).
+        rotor_speed: rad/s.
+        pitch: rad.
+
+    Returns:
+        The reduced :class:`RotorModel`.
+
+    Raises:
+        InputError: no mode lies below ``cutoff_hz``.
     """
     nb = model.n_blades
     if cutoff_hz is not None:
@@ -71,7 +105,18 @@ def _modal_reduction_jit(model, n_flap, n_edge, rotor_speed, pitch):
 
 
 def static_deflection(model: RotorModel, forces, rotor_speed=0.0, pitch=0.0, blade: int = 0):
-    """Static blade coordinates ``K(Omega, theta)^-1 F`` of one blade (gravity off), (k,)."""
+    r"""Static blade coordinates $K(\Omega, \theta)^{-1} F$ of one blade (gravity off).
+
+    Args:
+        model: the :class:`RotorModel`.
+        forces: generalized forces $F$, shape (k,).
+        rotor_speed: $\Omega$, rad/s.
+        pitch: $\theta$, rad.
+        blade: the blade, 0-based.
+
+    Returns:
+        The coordinates, shape (k,).
+    """
     ops = model.blade(blade)
     opt = model.options
     k = effective_stiffness(ops, with_gravity(opt, False), rotor_speed, pitch, 0.0, 0.0)
@@ -84,11 +129,20 @@ def compare_reduction(model: RotorModel, n_modes_list=(1, 2, 4, 6, 8), rotor_spe
 
     For each ``n`` in ``n_modes_list`` (n flap + n edge modes): the first ``n_compare`` flap and
     edge frequencies at ``rotor_speed`` and the static out-of-plane tip deflection under a
-    uniform out-of-plane load (N/m), gravity off.
+    uniform out-of-plane load, gravity off.
 
-    Returns a dict: ``full`` (``flap_hz``, ``edge_hz``, ``tip``) and ``reduced``: a list of dicts
-    with ``n``, ``flap_hz``, ``edge_hz``, ``tip``, ``flap_err``, ``edge_err`` (relative, NaN where
-    the reduced model has fewer modes) and ``tip_err`` (relative).
+    Args:
+        model: the full FEM :class:`RotorModel`.
+        n_modes_list: the numbers of modes per direction to try.
+        rotor_speed: rad/s.
+        pitch: rad.
+        uniform_load: the out-of-plane load, N/m.
+        n_compare: frequencies compared per direction.
+
+    Returns:
+        A dict: ``full`` (``flap_hz``, ``edge_hz``, ``tip``) and ``reduced``: a list of dicts
+        with ``n``, ``flap_hz``, ``edge_hz``, ``tip``, ``flap_err``, ``edge_err`` (relative,
+        NaN where the reduced model has fewer modes) and ``tip_err`` (relative); Hz and m.
     """
     def summary(mdl):
         f, e, isf, tip = _summary(mdl, rotor_speed, pitch, float(uniform_load), n_compare)
@@ -133,8 +187,8 @@ def _poly_mode(coeffs, x, length):
 
 
 def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1"), twisted: bool = False) -> RotorModel:
-    """The thesis' assumed-mode model (Eqs. 3.36-3.37): ``u(x, t) = sum_i phi_i(x) q_i(t)`` with
-    the ElastoDyn polynomial mode shapes of ``blade_data`` (:class:`jaxrotor.StructuralBlade`,
+    r"""The thesis' assumed-mode model (Eqs. 3.36-3.37): $u(x, t) = \sum_i \phi_i(x)\, q_i(t)$
+    with the ElastoDyn polynomial mode shapes of ``blade_data`` (:class:`jaxrotor.StructuralBlade`,
     ``flap_mode_1``, ``flap_mode_2``, ``edge_mode_1``; unit tip deflection).
 
     The mode shapes are Hermite-interpolated onto the FEM nodes (displacement and slope) and
@@ -145,15 +199,34 @@ def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1"), 
 
     ``twisted=False`` (the thesis): each polynomial is the deflection along the flap (or
     edge) direction of the pitched, untwisted blade. ``twisted=True`` (ElastoDyn's
-    ``TwistedSF``, Jonkman 2003 ch. 4): the polynomial's *curvature* ``phi''(x)`` lies along
-    the local principal axis, turned by the structural twist ``theta_t(x)``, and the
+    ``TwistedSF``, Jonkman 2003 ch. 4): the polynomial's *curvature* $\phi''(x)$ lies along
+    the local principal axis, turned by the structural twist $\theta_t(x)$, and the
     deflections are its double integral from the clamped root:
 
-        flap: (u_f'', u_e'') = phi''(x) (cos theta_t, sin theta_t)
-        edge: (u_f'', u_e'') = phi''(x) (-sin theta_t, cos theta_t)
+    $$\text{flap: } (u_f'', u_e'') = \phi''(x)\, (\cos\theta_t, \sin\theta_t), \qquad
+    \text{edge: } (u_f'', u_e'') = \phi''(x)\, (-\sin\theta_t, \cos\theta_t),$$
 
     so a flap mode of a twisted blade also moves in plane. With ``modes=("flap1", "flap2",
     "edge1")`` this is the blade model of OpenFAST's ElastoDyn.
+
+    Args:
+        model: the full FEM :class:`RotorModel` (its operators are projected).
+        blade_data: the :class:`jaxrotor.StructuralBlade` with the mode-shape polynomials.
+        modes: the modes kept, from ``"flap1"``, ``"flap2"``, ``"edge1"``.
+        twisted: use ElastoDyn's twisted shape functions.
+
+    Returns:
+        The assumed-mode :class:`RotorModel`, one coordinate per mode and blade.
+
+    Raises:
+        InputError: an unknown mode name.
+
+    ??? cite "References"
+
+        - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications",
+          PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+        - J. M. Jonkman, "Modeling of the UAE Wind Turbine for Refinement of FAST_AD",
+          NREL/TP-500-34755, 2003.
     """
     modes = tuple(modes)
     for m in modes:

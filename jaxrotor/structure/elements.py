@@ -1,38 +1,47 @@
-"""Euler-Bernoulli Hermite-cubic beam elements (thesis Sec. 3.3.1, Eqs. 3.6-3.11, 3.23-3.29).
+r"""Euler-Bernoulli Hermite-cubic beam elements (thesis Sec. 3.3.1, Eqs. 3.6-3.11, 3.23-3.29).
 
-Each blade is cut into ``m`` elements of equal length ``l = L / m`` along the blade axis
-(``x`` from the root, 0..L, ``L = tip_radius - hub_radius``). Within an element the transverse
-deflection in one bending direction is
+Each blade is cut into $m$ elements of equal length $l = L / m$ along the blade axis
+($x$ from the root, $0..L$, $L$ = ``tip_radius - hub_radius``). Within an element the
+transverse deflection in one bending direction is
 
-    w(x) = N1 w_1 + N2 theta_1 + N3 w_2 + N4 theta_2,        xi = x / l in [0, 1]
+$$w(x) = N_1 w_1 + N_2 \theta_1 + N_3 w_2 + N_4 \theta_2, \qquad \xi = x / l \in [0, 1],$$
 
-    N1 = 1 - 3 xi^2 + 2 xi^3            (Eq. 3.8)
-    N2 = l (xi - 2 xi^2 + xi^3)         (Eq. 3.9)
-    N3 = 3 xi^2 - 2 xi^3                (Eq. 3.10, with the minus sign the PDF lost; MODEL_NOTES)
-    N4 = l (xi^3 - xi^2)                (Eq. 3.11)
+$$\begin{aligned}
+N_1 &= 1 - 3 \xi^2 + 2 \xi^3 && \text{(Eq. 3.8)} \\
+N_2 &= l\, (\xi - 2 \xi^2 + \xi^3) && \text{(Eq. 3.9)} \\
+N_3 &= 3 \xi^2 - 2 \xi^3 && \text{(Eq. 3.10, with the minus sign the extracted text lost)} \\
+N_4 &= l\, (\xi^3 - \xi^2) && \text{(Eq. 3.11)}
+\end{aligned}$$
 
-Deviation noted: Eq. 3.7 as extracted multiplies N2 and N4 by ``l`` once more (``N2 l theta``);
-with N2, N4 as written (they already carry a length) that would be dimensionally wrong, so
-the nodal DOFs here are the standard (displacement m, slope rad).
+Deviation noted: Eq. 3.7 as extracted multiplies $N_2$ and $N_4$ by $l$ once more
+($N_2\, l\, \theta$); with $N_2$, $N_4$ as written (they already carry a length) that would
+be dimensionally wrong, so the nodal DOFs here are the standard (displacement m, slope rad).
 
 Element integrals are evaluated with 6-point Gauss-Legendre quadrature, exact for every
-integrand used (polynomials of degree <= 11): mass ``int rho N^T N``, bending
-``int EI N''^T N''``, geometric (axial-force) stiffness ``int F(x) N'^T N'`` and the load
-vectors ``int rho N``, ``int rho r N``.
+integrand used (polynomials of degree $\le 11$): mass $\int \rho N^T N$, bending
+$\int EI\, N''^T N''$, geometric (axial-force) stiffness $\int F(x)\, N'^T N'$ and the load
+vectors $\int \rho N$, $\int \rho r N$.
 
-Element properties are linear within an element: ``value(xi) = a + (b - a) xi``; the
-``sampling`` switch of :func:`element_properties` decides ``a`` and ``b`` from the stations:
+Element properties are linear within an element: $\text{value}(\xi) = a + (b - a) \xi$;
+the ``sampling`` switch of :func:`element_properties` decides $a$ and $b$ from the
+stations:
 
 * ``"mean"`` (default): constant per element, the element mean of the piecewise-linear
   station interpolation (computed exactly). The thesis assumes constant properties per
   element (Sec. 3.3.2); the mean conserves the blade mass of the station data exactly
   (the trapezoid integral), which a midpoint sample does not (the heavy root station).
 * ``"midpoint"``: constant per element, the station interpolation at the element midpoint;
-  this reproduces the MODEL_NOTES probe (WindPACT, 15 elements, non-rotating, no twist: flap
-  1.213/3.593/7.833 Hz, edge 1.833/6.195/14.30 Hz) but loses 10 % of the WindPACT blade mass
-  (3913 kg vs 4356 kg) and its frequencies sit 1.4-3 % below the converged values (the
-  ``"mean"`` 15-element model is within +0.3 % (flap) and +1.6 % (edge) of them).
+  this reproduces the reference frequencies of ``tests/structure/test_modal.py``
+  (WindPACT, 15 elements, non-rotating, no twist: flap 1.213/3.593/7.833 Hz, edge
+  1.833/6.195/14.30 Hz) but loses 10 % of the WindPACT blade mass (3913 kg vs 4356 kg) and
+  its frequencies sit 1.4-3 % below the converged values (the ``"mean"`` 15-element model
+  is within +0.3 % (flap) and +1.6 % (edge) of them).
 * ``"linear"``: the station interpolation at both element ends, linear in between.
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
 """
 
 from __future__ import annotations
@@ -46,20 +55,25 @@ from .. import _validate as check
 
 _GX, _GW = np.polynomial.legendre.leggauss(6)
 GAUSS_XI = jnp.asarray(0.5 * (_GX + 1.0))  # points on [0, 1]
+"""The 6 Gauss-Legendre points on $[0, 1]$, shape (6,)."""
 GAUSS_W = jnp.asarray(0.5 * _GW)  # weights on [0, 1] (sum 1)
+"""The 6 Gauss-Legendre weights on $[0, 1]$ (sum 1), shape (6,)."""
 
 SAMPLINGS = ("mean", "midpoint", "linear")
+"""The ``sampling`` choices of :func:`element_properties` (module docstring)."""
 
 
 def hermite(xi, l):
-    """Hermite cubic shape functions and their x-derivatives at ``xi = x / l``.
+    r"""Hermite cubic shape functions and their $x$-derivatives at $\xi = x / l$
+    (module docstring).
 
     Args:
-        xi: local coordinate(s), any shape ``S``. l: element length, m (broadcasts with xi).
+        xi: local coordinate(s) $\xi$, any shape ``S``.
+        l: element length, m (broadcasts with ``xi``).
 
     Returns:
-        ``(N, dN, ddN)``, each of shape ``S + (4,)``: N (-, m, -, m), dN/dx (1/m, -, 1/m, -),
-        d2N/dx2 (1/m^2, 1/m, 1/m^2, 1/m).
+        ``(N, dN, ddN)``, each of shape ``S + (4,)``: $N$ (-, m, -, m), $dN/dx$ (1/m, -,
+        1/m, -), $d^2N/dx^2$ (1/m^2, 1/m, 1/m^2, 1/m).
     """
     xi = jnp.asarray(xi)
     l = jnp.asarray(l)
@@ -77,9 +91,11 @@ class ElementProperties(eqx.Module):
 
     Attributes:
         hub_radius: rotor apex to blade root, m.
-        length: blade length L, m (elements are uniform, ``l = L / m``).
-        mass_density: kg/m, shape (m, 2): values at the element start and end.
-        flap_stiffness, edge_stiffness: principal bending stiffness, N m^2, shape (m, 2).
+        length: blade length $L$, m (elements are uniform, $l = L / m$).
+        mass_density: mass per unit length, kg/m, shape (m, 2): values at the element start
+            and end.
+        flap_stiffness: principal flapwise bending stiffness, N m^2, shape (m, 2).
+        edge_stiffness: principal edgewise bending stiffness, N m^2, shape (m, 2).
         twist: structural twist, rad, shape (m, 2) (positive towards feather, like pitch).
     """
 
@@ -92,10 +108,12 @@ class ElementProperties(eqx.Module):
 
     @property
     def n_elements(self) -> int:
+        """Number of elements $m$."""
         return self.mass_density.shape[-2]
 
     @property
     def element_length(self):
+        """Element length $l = L / m$, m."""
         return self.length / self.n_elements
 
     @property
@@ -104,7 +122,15 @@ class ElementProperties(eqx.Module):
         return jnp.linspace(0.0, 1.0, self.n_elements + 1) * self.length
 
     def at(self, field: str, xi):
-        """A property at local coordinates ``xi`` (shape (K,)) of every element: (m, K)."""
+        """A property at local coordinates of every element (linear within the element).
+
+        Args:
+            field: the attribute name (``"mass_density"``, ``"flap_stiffness"``, ...).
+            xi: local coordinates, shape (K,).
+
+        Returns:
+            The values, shape (m, K).
+        """
         v = getattr(self, field)
         return v[:, :1] + (v[:, 1:] - v[:, :1]) * xi[None, :]
 
@@ -119,21 +145,27 @@ def _cumint(xs, ys, s):
 
 
 def element_properties(blade, hub_radius, tip_radius, n_elements: int = 15, sampling: str = "mean"):
-    """Element properties of one blade from the structural stations.
+    r"""Element properties of one blade from the structural stations.
 
     Args:
-        blade: :class:`jaxrotor.StructuralBlade` (stations at ``span_fraction * L``).
-        hub_radius, tip_radius: m (``L = tip_radius - hub_radius``).
+        blade: :class:`jaxrotor.StructuralBlade` (stations at ``span_fraction`` $\times L$).
+        hub_radius: rotor apex to blade root, m.
+        tip_radius: rotor apex to blade tip, m ($L$ = ``tip_radius - hub_radius``).
         n_elements: number of equal elements (thesis: 15). Static.
-        sampling: ``"mean"``, ``"midpoint"`` or ``"linear"`` (module docstring).
+        sampling: one of :data:`SAMPLINGS`: ``"mean"``, ``"midpoint"`` or ``"linear"``
+            (module docstring).
 
     Returns:
         :class:`ElementProperties`.
+
+    Raises:
+        InputError: ``n_elements`` is not an integer >= 1, or ``sampling`` is not one of
+            :data:`SAMPLINGS`.
     """
     if not isinstance(n_elements, (int, np.integer)) or n_elements < 1:
         raise check.InputError(f"element_properties.n_elements: must be an integer >= 1, got {n_elements!r}")
     if sampling not in SAMPLINGS:
-        raise check.InputError(f"element_properties.sampling: must be one of {SAMPLINGS}, got {sampling!r}")
+        check.one_of("element_properties.sampling", sampling, SAMPLINGS)
     hub_radius = jnp.asarray(hub_radius, float)
     length = jnp.asarray(tip_radius, float) - hub_radius
     s = blade.span_fraction
@@ -171,30 +203,65 @@ def _shape_at_gauss(props: ElementProperties):
 
 
 def element_mass(props: ElementProperties):
-    """Consistent mass ``int_0^l rho N^T N dx`` (Eq. 3.26, the ``q_dot int N^2 q_dot`` terms), kg."""
+    r"""Consistent element mass matrices $\int_0^l \rho N^T N\, dx$ (Eq. 3.26, the
+    $\dot q^T \int N^2\, \dot q$ terms).
+
+    Args:
+        props: the element properties.
+
+    Returns:
+        The matrices, kg (on the displacement DOFs), shape (m, 4, 4).
+    """
     (n, _, _), l = _shape_at_gauss(props)
     rho = props.at("mass_density", GAUSS_XI)  # (m, K)
     return l * jnp.einsum("k,mk,ki,kj->mij", GAUSS_W, rho, n, n)
 
 
 def element_bending(props: ElementProperties, stiffness):
-    """Bending stiffness ``int_0^l EI N''^T N'' dx`` (Eq. 3.27) for EI values at the Gauss
-    points, ``stiffness`` shape (m, K), N/m."""
+    r"""Element bending stiffness matrices $\int_0^l EI\, N''^T N''\, dx$ (Eq. 3.27).
+
+    Args:
+        props: the element properties.
+        stiffness: $EI$ at the Gauss points (:data:`GAUSS_XI`), N m^2, shape (m, K).
+
+    Returns:
+        The matrices, N/m (on the displacement DOFs), shape (m, 4, 4).
+    """
     (_, _, ddn), l = _shape_at_gauss(props)
     return l * jnp.einsum("k,mk,ki,kj->mij", GAUSS_W, stiffness, ddn, ddn)
 
 
 def element_geometric(props: ElementProperties, axial_force):
-    """Geometric stiffness ``int_0^l F(x) N'^T N' dx`` for an axial (tension-positive) force
-    at the Gauss points, ``axial_force`` shape (m, K), N/m (Eqs. 3.16-3.19, 3.28)."""
+    r"""Element geometric stiffness matrices $\int_0^l F(x)\, N'^T N'\, dx$ (Eqs.
+    3.16-3.19, 3.28).
+
+    Args:
+        props: the element properties.
+        axial_force: the axial force $F$ (tension positive) at the Gauss points, N (or per
+            unit of its scale, e.g. per (rad/s)^2), shape (m, K).
+
+    Returns:
+        The matrices, N/m (on the displacement DOFs) per unit of ``axial_force``'s scale,
+        shape (m, 4, 4).
+    """
     (_, dn, _), l = _shape_at_gauss(props)
     return l * jnp.einsum("k,mk,ki,kj->mij", GAUSS_W, axial_force, dn, dn)
 
 
 def element_weighted_shape(props: ElementProperties, weight_power: int = 0, weight=None):
-    """``int_0^l rho(x) r(x)^p w(x) N(x) dx`` with ``r = hub_radius + x`` the distance from the
-    rotor apex, p = 0 (weight vector, Eq. 3.29) or 1 (thesis ``E``, rotor coupling, Eq. 3.30),
-    and an optional extra weight ``w`` at the Gauss points (m, K); (m, 4)."""
+    r"""Element load vectors $\int_0^l \rho(x)\, r(x)^p\, w(x)\, N(x)\, dx$.
+
+    $r$ = ``hub_radius`` $+ x$ is the distance from the rotor apex; $p = 0$ gives the weight
+    vector (Eq. 3.29), $p = 1$ the thesis' $E$ (rotor coupling, Eq. 3.30).
+
+    Args:
+        props: the element properties.
+        weight_power: $p$.
+        weight: an optional extra weight $w$ at the Gauss points, shape (m, K) (None: 1).
+
+    Returns:
+        The vectors, kg m^p (on the displacement DOFs), shape (m, 4).
+    """
     (n, _, _), l = _shape_at_gauss(props)
     rho = props.at("mass_density", GAUSS_XI)
     if weight is not None:
@@ -204,7 +271,16 @@ def element_weighted_shape(props: ElementProperties, weight_power: int = 0, weig
 
 
 def element_integral(props: ElementProperties, power: int):
-    """``int_0^l rho r^p dx`` per element (mass, first and second moment about the apex), (m,)."""
+    r"""$\int_0^l \rho\, r^p\, dx$ per element: the mass ($p = 0$), first ($p = 1$) and second
+    ($p = 2$) moment about the rotor apex.
+
+    Args:
+        props: the element properties.
+        power: $p$.
+
+    Returns:
+        The integrals, kg m^p, shape (m,).
+    """
     l = props.element_length
     rho = props.at("mass_density", GAUSS_XI)
     r = props.hub_radius + (jnp.arange(props.n_elements)[:, None] + GAUSS_XI[None, :]) * l
@@ -212,10 +288,17 @@ def element_integral(props: ElementProperties, power: int):
 
 
 def outboard_integral(props: ElementProperties, power: int):
-    """``int_x^L rho(s) r(s)^p ds`` at the Gauss points of every element, (m, K).
+    r"""$\int_x^L \rho(s)\, r(s)^p\, ds$ at the Gauss points of every element.
 
-    p = 1 gives the centrifugal axial force per unit Omega^2 (Eq. 3.16: N / (rad/s)^2),
-    p = 0 the outboard mass (gravity axial force per unit g, kg).
+    $p = 1$ gives the centrifugal axial force per unit $\Omega^2$ (Eq. 3.16: N / (rad/s)^2),
+    $p = 0$ the outboard mass (gravity axial force per unit $g$, kg).
+
+    Args:
+        props: the element properties.
+        power: $p$.
+
+    Returns:
+        The integrals, kg m^p, shape (m, K).
     """
     m = props.n_elements
     l = props.element_length
@@ -233,8 +316,18 @@ def outboard_integral(props: ElementProperties, power: int):
 
 
 def assemble(element_mats, n_elements: int):
-    """Assemble (m, 4, 4) element matrices (or (m, 4) vectors) of one bending direction into
-    the clamped-root global matrix (2m, 2m) (or vector (2m,)); DOFs (w_i, theta_i), i=1..m."""
+    r"""Assemble the element matrices (or vectors) of one bending direction.
+
+    The root node is clamped (its two DOFs dropped).
+
+    Args:
+        element_mats: element matrices, shape (m, 4, 4), or vectors, shape (m, 4).
+        n_elements: $m$ (static).
+
+    Returns:
+        The global matrix, shape (2m, 2m), or vector, shape (2m,); DOFs
+        $(w_i, \theta_i)$, $i = 1..m$.
+    """
     idx = 2 * jnp.arange(n_elements)[:, None] + jnp.arange(4)[None, :]  # (m, 4)
     n = 2 * (n_elements + 1)
     if element_mats.ndim == 2:
