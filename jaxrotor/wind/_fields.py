@@ -1,8 +1,8 @@
-"""Wind fields: the longitudinal wind speed ``u(t, y, z)`` seen in the rotor plane.
+r"""Wind fields: the longitudinal wind speed $u(t, y, z)$ seen in the rotor plane.
 
-Coordinates (SI), as OpenFAST InflowWind: ``t`` time (s); ``y`` lateral position (m,
-positive to the left looking downwind, 0 on the tower axis); ``z`` height above ground
-(m). ``x`` (m, downwind) only enters :class:`TurbulentField` through frozen-turbulence
+Coordinates (SI), as OpenFAST InflowWind: $t$ time (s); $y$ lateral position (m,
+positive to the left looking downwind, 0 on the tower axis); $z$ height above ground
+(m). $x$ (m, downwind) only enters :class:`TurbulentField` through frozen-turbulence
 advection. Every field is an ``equinox.Module`` pytree and every method is a pure
 function of its arguments: it works under ``jit``, ``vmap`` and ``grad`` and broadcasts
 ``t``, ``y``, ``z`` against each other (NumPy rules), returning arrays of the broadcast
@@ -10,19 +10,18 @@ shape.
 
 Fields:
 
-- :class:`SteadyWind`: ``u = U``.
+- :class:`SteadyWind`: $u = U$.
 - :class:`WindTimeSeries`: hub-height uniform wind, linear interpolation in time
   (InflowWind ``WindType = 2`` without direction, shear or gust columns), with ``step``
   and ``ramp`` constructors.
 - :class:`PowerLawShear`: a vertical power-law profile on top of another field
-  (thesis Eq. 4.1, ch. 4.7): ``u(z) = u_hub (z / z_hub)^alpha``.
-- :class:`TurbulentField`: a full field on a ``y``-``z`` grid over time, frozen
+  (thesis Eq. 4.1, ch. 4.7): $u(z) = u_{hub} (z / z_{hub})^\alpha$.
+- :class:`TurbulentField`: a full field on a $y$-$z$ grid over time, frozen
   turbulence advected at the mean speed (InflowWind grid fields, ``WindType = 3``).
 
-Bad input raises :class:`jaxrotor._validate.InputError` naming the field and the value
-when a field is built from concrete numbers; a field rebuilt from tracers (inside
-``jit``/``vmap``) is guarded with ``equinox.error_if`` where a bad value would otherwise
-give NaN.
+Bad input raises :class:`jaxrotor.InputError` naming the field and the value when a field
+is built from concrete numbers; a field rebuilt from tracers (inside ``jit``/``vmap``) is
+guarded with ``equinox.error_if`` where a bad value would otherwise give NaN.
 """
 
 from __future__ import annotations
@@ -60,15 +59,32 @@ class AbstractWindField(eqx.Module):
 
     @abc.abstractmethod
     def velocity(self, t: ArrayLike, y: ArrayLike, z: ArrayLike) -> Float[Array, "..."]:
-        """Longitudinal wind speed ``u`` (m/s) at time ``t`` (s) and rotor-plane point
-        (``y`` lateral, ``z`` height above ground; m). ``t``, ``y``, ``z`` broadcast; the
-        result has the broadcast shape."""
+        """Longitudinal wind speed at a time and rotor-plane point.
+
+        Args:
+            t: time, s.
+            y: lateral position, m.
+            z: height above ground, m (``t``, ``y``, ``z`` broadcast).
+
+        Returns:
+            $u$, m/s, the broadcast shape.
+        """
 
     def velocity_uvw(
         self, t: ArrayLike, y: ArrayLike, z: ArrayLike
     ) -> tuple[Float[Array, "..."], Float[Array, "..."], Float[Array, "..."]]:
-        """Wind velocity components ``(u, v, w)`` (m/s): longitudinal (downwind),
-        lateral, vertical. The default is ``(velocity(t, y, z), 0, 0)``."""
+        """Wind velocity components: longitudinal (downwind), lateral, vertical.
+
+        The default is ``(velocity(t, y, z), 0, 0)``.
+
+        Args:
+            t: time, s.
+            y: lateral position, m.
+            z: height above ground, m (``t``, ``y``, ``z`` broadcast).
+
+        Returns:
+            ``(u, v, w)``, m/s, each the broadcast shape.
+        """
         u = self.velocity(t, y, z)
         zero = jnp.zeros_like(u)
         return u, zero, zero
@@ -79,7 +95,7 @@ class AbstractWindField(eqx.Module):
 
 
 class SteadyWind(AbstractWindField):
-    """Steady uniform wind, ``u(t, y, z) = speed``.
+    """Steady uniform wind, $u(t, y, z)$ = ``speed``.
 
     Attributes:
         speed: wind speed, m/s, scalar, finite and >= 0.
@@ -120,11 +136,12 @@ def _smoothstep(s):
 
 
 class WindTimeSeries(AbstractWindField):
-    """Hub-height uniform wind speed from a time series (the same at every point).
+    r"""Hub-height uniform wind speed from a time series (the same at every point).
 
-    ``u(t) = U_i + (t - t_i) / (t_{i+1} - t_i) (U_{i+1} - U_i)`` for
-    ``t_i <= t < t_{i+1}``; ``u = U_0`` before the first time and ``U_{n-1}`` after the
-    last (InflowWind uniform wind holds the end values the same way).
+    $$u(t) = U_i + \frac{t - t_i}{t_{i+1} - t_i} (U_{i+1} - U_i), \qquad t_i \le t < t_{i+1};$$
+
+    $u = U_0$ before the first time and $U_{n-1}$ after the last (InflowWind uniform wind
+    holds the end values the same way).
 
     A time may appear twice in a row: that is a jump (an exact step), and at the jump
     instant the later value is used (right-continuous). Exact jumps make adaptive ODE
@@ -133,8 +150,9 @@ class WindTimeSeries(AbstractWindField):
     an adaptive controller, or stop the integration at the jump.
 
     Attributes:
-        times: s, shape (n,), n >= 2, non-decreasing, each time at most twice.
-        speeds: m/s, shape (n,), finite and >= 0.
+        times: sample times $t_i$, s, shape (n,), n >= 2, non-decreasing, each time at
+            most twice.
+        speeds: wind speeds $U_i$, m/s, shape (n,), finite and >= 0.
     """
 
     times: Float[Array, " n"]
@@ -184,18 +202,32 @@ class WindTimeSeries(AbstractWindField):
         rise_time: float = 0.0,
         n_nodes: int = 9,
     ) -> "WindTimeSeries":
-        """A step from ``before`` to ``after`` (m/s) at ``t_step`` (s).
+        r"""A wind step.
 
-        ``rise_time = 0`` (default): an exact jump, ``u = before`` for ``t < t_step`` and
-        ``after`` from ``t_step`` on.
+        ``rise_time = 0`` (default): an exact jump, $u$ = ``before`` for $t <$ ``t_step``
+        and ``after`` from ``t_step`` on.
 
-        ``rise_time > 0`` (s, a Python float): the jump is smoothed over
-        ``[t_step - rise_time/2, t_step + rise_time/2]`` by the smoothstep
-        ``u = before + (after - before)(3 s^2 - 2 s^3)``, ``s = (t - t_start)/rise_time``,
-        sampled at ``n_nodes`` nodes and linearly interpolated (so the wind is continuous
-        with small slope kinks instead of a discontinuity: adaptive ODE solvers then
-        resolve the gust with a few short steps instead of failing). The half-way point
-        stays at ``t_step``, so step and smoothed step carry the same momentum.
+        ``rise_time > 0`` (a Python float): the jump is smoothed over
+        $[t_{step} - t_{rise}/2,\ t_{step} + t_{rise}/2]$ by the smoothstep
+        $u = u_b + (u_a - u_b)(3 s^2 - 2 s^3)$, $s = (t - t_{start})/t_{rise}$, sampled at
+        ``n_nodes`` nodes and linearly interpolated (so the wind is continuous with small
+        slope kinks instead of a discontinuity: adaptive ODE solvers then resolve the gust
+        with a few short steps instead of failing). The half-way point stays at
+        ``t_step``, so step and smoothed step carry the same momentum.
+
+        Args:
+            t_step: time of the step (its half-way point), s.
+            before: wind speed $u_b$ before, m/s.
+            after: wind speed $u_a$ after, m/s.
+            rise_time: $t_{rise}$, s, >= 0.
+            n_nodes: nodes of the smoothed step, >= 2.
+
+        Returns:
+            The :class:`WindTimeSeries`.
+
+        Raises:
+            InputError: ``rise_time`` negative or not finite, ``n_nodes`` < 2, or a speed
+                negative.
         """
         if not rise_time >= 0 or not np.isfinite(rise_time):
             raise check.InputError(f"WindTimeSeries.step.rise_time: must be >= 0, got {rise_time!r}")
@@ -210,8 +242,20 @@ class WindTimeSeries(AbstractWindField):
 
     @classmethod
     def ramp(cls, t0: float, t1: float, before: float, after: float) -> "WindTimeSeries":
-        """A linear ramp from ``before`` at ``t0`` to ``after`` at ``t1`` (s, ``t1 > t0``),
-        held constant outside."""
+        """A linear ramp, held constant outside.
+
+        Args:
+            t0: start of the ramp, s.
+            t1: end of the ramp, s, > ``t0``.
+            before: wind speed until ``t0``, m/s.
+            after: wind speed from ``t1``, m/s.
+
+        Returns:
+            The :class:`WindTimeSeries`.
+
+        Raises:
+            InputError: ``t1 <= t0``, or a speed negative.
+        """
         if check.is_concrete((t0, t1)) and not float(t1) > float(t0):
             raise check.InputError(
                 f"WindTimeSeries.ramp.t1: must be > t0 = {float(t0)!r}, got {float(t1)!r}"
@@ -224,25 +268,33 @@ class WindTimeSeries(AbstractWindField):
 
 
 class PowerLawShear(AbstractWindField):
-    """Vertical power-law wind shear on top of a base field (thesis Eq. 4.1, ch. 4.7;
-    IEC 61400-1 normal wind profile with ``alpha = 0.2``):
+    r"""Vertical power-law wind shear on top of a base field (thesis Eq. 4.1, ch. 4.7;
+    IEC 61400-1 normal wind profile with $\alpha = 0.2$):
 
-        u(t, y, z) = u_base(t, y, z_hub) (z / z_hub)^alpha,     z > 0,
+    $$u(t, y, z) = u_{base}(t, y, z_{hub}) \left(\frac{z}{z_{hub}}\right)^\alpha, \qquad z > 0,$$
 
-    where ``u_base(t, y, z_hub)`` is the base field evaluated at hub height (the base's
+    where $u_{base}(t, y, z_{hub})$ is the base field evaluated at hub height (the base's
     own height dependence, if any, is replaced by the profile). The lateral component
-    ``v`` of the base is scaled the same way (the power law applies to the horizontal
-    wind, as in InflowWind); ``w`` is taken unscaled at hub height.
+    $v$ of the base is scaled the same way (the power law applies to the horizontal
+    wind, as in InflowWind); $w$ is taken unscaled at hub height.
 
-    Ground: at and below ``z = 0`` the profile is undefined (``log z``); the velocity is
+    Ground: at and below $z = 0$ the profile is undefined ($\log z$); the velocity is
     set to 0 there, as InflowWind does for points at or below the ground. The branch is
-    gradient-safe: ``d u / d alpha`` and ``d u / d z`` are finite (0) below ground and
-    ``(z/z_hub)^alpha log(z/z_hub) u_hub`` above it.
+    gradient-safe: $\partial u / \partial \alpha$ and $\partial u / \partial z$ are finite
+    (0) below ground and $\partial u / \partial \alpha = (z/z_{hub})^\alpha \log(z/z_{hub})\, u_{hub}$
+    above it.
 
     Attributes:
         base: the field giving the hub-height wind.
-        hub_height: reference height ``z_hub``, m, > 0.
-        exponent: shear exponent ``alpha``, in [0, 1] (0: uniform).
+        hub_height: reference height $z_{hub}$, m, > 0.
+        exponent: shear exponent $\alpha$, in [0, 1] (0: uniform).
+
+    ??? cite "References"
+
+        - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications",
+          PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+        - IEC 61400-1, "Wind turbines - Part 1: Design requirements", 3rd ed.,
+          International Electrotechnical Commission, 2005 (the normal wind profile).
     """
 
     base: AbstractWindField
@@ -266,7 +318,14 @@ class PowerLawShear(AbstractWindField):
         check.in_range(owner, "exponent", self.exponent, 0.0, 1.0)
 
     def profile(self, z: ArrayLike) -> Float[Array, "..."]:
-        """The shear factor ``(z / z_hub)^alpha`` for ``z > 0``, 0 for ``z <= 0``."""
+        r"""The shear factor.
+
+        Args:
+            z: height above ground, m, any shape.
+
+        Returns:
+            $(z / z_{hub})^\alpha$ for $z > 0$, 0 for $z \le 0$; shape of ``z``.
+        """
         z = _f(z)
         zh = eqx.error_if(
             self.hub_height, ~(self.hub_height > 0), "PowerLawShear.hub_height: must be > 0"
@@ -316,25 +375,24 @@ def _locate(s, n: int, periodic: bool):
 
 
 class TurbulentField(AbstractWindField):
-    """A full wind field on a regular ``y``-``z`` grid over time (TurbSim full field,
+    r"""A full wind field on a regular ``y``-``z`` grid over time (TurbSim full field,
     InflowWind grid field) with Taylor's frozen-turbulence advection.
 
-    The grid holds the total velocity (mean profile + turbulence) at ``y_j = y0 + j dy``
-    (``j < ny``), ``z_k = z0 + k dz`` (``k < nz``) and file time ``tau_i = i dt``
-    (``i < nt``). As in InflowWind, a point at downwind position ``x`` at simulation time
-    ``t`` sees the plane that passed ``x = x_start`` a time ``(x - x_start)/U`` earlier:
+    The grid holds the total velocity (mean profile + turbulence) at $y_j = y_0 + j\,dy$
+    ($j <$ ``ny``), $z_k = z_0 + k\,dz$ ($k <$ ``nz``) and file time $\tau_i = i\,dt$
+    ($i <$ ``nt``). As in InflowWind, a point at downwind position $x$ at simulation time
+    $t$ sees the plane that passed $x = x_{start}$ a time $(x - x_{start})/U$ earlier:
 
-        tau = t + (x_start - x) / U,        U = mean_speed (advection speed),
+    $$\tau = t + \frac{x_{start} - x}{U}, \qquad U = \text{mean\_speed (advection speed)},$$
 
-    and the velocity is trilinear: bilinear in ``(y, z)`` on the grid cell, linear in
-    ``tau`` between the two time slices.
+    and the velocity is trilinear: bilinear in $(y, z)$ on the grid cell, linear in
+    $\tau$ between the two time slices.
 
-    Time:
-        ``periodic = True``: ``tau`` is wrapped modulo the period ``nt dt`` and the last
-        slice interpolates back to the first (TurbSim periodic files, ID 8; fields made by
-        :func:`jaxrotor.wind.generate_turbulence`, periodic by construction).
-        ``periodic = False``: ``tau`` outside ``[0, (nt - 1) dt]`` holds the first or last
-        slice (``outside = "clamp"``) or raises (``outside = "error"``).
+    Time: ``periodic = True``: $\tau$ is wrapped modulo the period $n_t\, dt$ and the last
+    slice interpolates back to the first (TurbSim periodic files, ID 8; fields made by
+    :func:`jaxrotor.wind.generate_turbulence`, periodic by construction).
+    ``periodic = False``: $\tau$ outside $[0, (n_t - 1)\, dt]$ holds the first or last
+    slice (``outside = "clamp"``) or raises (``outside = "error"``).
 
     Space: points outside the grid rectangle take the value at the nearest grid edge
     (``outside = "clamp"``, default: constant extrapolation of the edge row/column), or
@@ -350,17 +408,23 @@ class TurbulentField(AbstractWindField):
         data: velocity, m/s, shape (c, nt, ny, nz) with c = 1 (``u`` only) or 3
             (``u, v, w``), finite; nt, ny, nz >= 2.
         dt: time step of the slices, s, > 0.
-        y0, dy: first lateral grid coordinate and spacing, m (dy > 0).
-        z0, dz: bottom grid height and spacing, m (dz > 0).
-        mean_speed: advection speed ``U``, m/s, > 0 (TurbSim's ``uhub``).
+        y0: first lateral grid coordinate $y_0$, m.
+        dy: lateral grid spacing, m, > 0.
+        z0: bottom grid height $z_0$, m.
+        dz: vertical grid spacing, m, > 0.
+        mean_speed: advection speed $U$, m/s, > 0 (TurbSim's ``uhub``).
         reference_height: hub (reference) height of the field, m (TurbSim ``zhub``);
             informative, written to ``.bts`` files.
-        x_start: ``x`` at which slice ``tau = t`` is seen at time ``t``, m. Default
+        x_start: $x$ at which slice $\tau = t$ is seen at time $t$, m. Default
             (``None``): InflowWind's convention for TurbSim files, 0 for a periodic field
             and half the grid width (``(ny-1) dy / 2``) for a non-periodic one (the field
             starts half a grid width ahead of the turbine).
         periodic: static; see above.
         outside: static, ``"clamp"`` or ``"error"``; see above.
+
+    Raises:
+        InputError: a field of the wrong shape or value (``outside`` not one of its
+            choices, a spacing or speed not positive, non-finite data).
     """
 
     data: Float[Array, "c nt ny nz"]
@@ -410,8 +474,7 @@ class TurbulentField(AbstractWindField):
 
     def __check_init__(self):
         owner = "TurbulentField"
-        if self.outside not in _OUTSIDE:
-            raise check.InputError(f"{owner}.outside: must be one of {_OUTSIDE}, got {self.outside!r}")
+        check.one_of(f"{owner}.outside", self.outside, _OUTSIDE)
         if self.data.ndim != 4 or self.data.shape[0] not in (1, 3):
             raise check.InputError(
                 f"{owner}.data: must have shape (c, nt, ny, nz) with c = 1 or 3, got shape "
@@ -436,18 +499,22 @@ class TurbulentField(AbstractWindField):
     # -- grid description -----------------------------------------------------------
     @property
     def n_components(self) -> int:
+        """Velocity components held: 1 (``u``) or 3 (``u, v, w``)."""
         return self.data.shape[-4]
 
     @property
     def n_steps(self) -> int:
+        """Number of time slices ``nt``."""
         return self.data.shape[-3]
 
     @property
     def ny(self) -> int:
+        """Number of lateral grid points."""
         return self.data.shape[-2]
 
     @property
     def nz(self) -> int:
+        """Number of vertical grid points."""
         return self.data.shape[-1]
 
     @property
@@ -467,7 +534,7 @@ class TurbulentField(AbstractWindField):
 
     @property
     def period(self) -> Float[Array, ""]:
-        """Length of the record, s: ``nt dt`` when periodic, ``(nt - 1) dt`` otherwise
+        r"""Length of the record, s: $n_t\, dt$ when periodic, $(n_t - 1)\, dt$ otherwise
         (InflowWind's ``TotalTime``)."""
         return self.dt * (self.n_steps if self.periodic else self.n_steps - 1)
 
@@ -519,12 +586,40 @@ class TurbulentField(AbstractWindField):
         return vel
 
     def velocity(self, t, y, z, *, x: ArrayLike = 0.0):
-        """Longitudinal velocity ``u`` (m/s); ``x`` (m, downwind, default 0: the rotor
-        plane) enters through the advection ``tau = t + (x_start - x)/U``."""
+        r"""Longitudinal velocity at a time and point.
+
+        Args:
+            t: time, s.
+            y: lateral position, m.
+            z: height above ground, m.
+            x: downwind position, m (default 0: the rotor plane); enters through the
+                advection $\tau = t + (x_{start} - x)/U$.
+
+        Returns:
+            $u$, m/s, the broadcast shape.
+
+        Raises:
+            RuntimeError: with ``outside = "error"``, a point outside the grid or record
+                (equinox's runtime error).
+        """
         return self._interpolate(t, y, z, x)[0]
 
     def velocity_uvw(self, t, y, z, *, x: ArrayLike = 0.0):
-        """``(u, v, w)`` (m/s); ``v = w = 0`` when the field holds ``u`` only."""
+        """Velocity components at a time and point.
+
+        Args:
+            t: time, s.
+            y: lateral position, m.
+            z: height above ground, m.
+            x: downwind position, m (default 0: the rotor plane).
+
+        Returns:
+            ``(u, v, w)``, m/s, each the broadcast shape; $v = w = 0$ when the field holds
+            $u$ only.
+
+        Raises:
+            RuntimeError: as :meth:`velocity`.
+        """
         vel = self._interpolate(t, y, z, x)
         if self.n_components == 1:
             zero = jnp.zeros_like(vel[0])

@@ -1,4 +1,4 @@
-"""Read and write TurbSim full-field binary files (``.bts``, InflowWind ``WindType = 3``).
+r"""Read and write TurbSim full-field binary files (``.bts``, InflowWind ``WindType = 3``).
 
 Layout (little-endian; TurbSim User's Guide v2, Annex D; OpenFAST InflowWind
 ``IfW_TSFFWind.f90`` / ``InflowWind_IO.f90``)::
@@ -17,9 +17,9 @@ Layout (little-endian; TurbSim User's Guide v2, Annex D; OpenFAST InflowWind
     int16    data: for it < nt: { for iz < nz: for iy < ny: (u, v, w) ;
                                   for itwr < ntwr: (u, v, w) }
 
-Velocity ``= (int16 - Voffset) / Vslope`` (m/s). Header size ``70 + nchar`` bytes, data
-``2 * 3 * (nz ny + ntwr) * nt`` bytes. Grid: ``y_j = -(ny - 1) dy / 2 + j dy``,
-``z_k = zbottom + k dz``. Tower points are checked for size and skipped (not used by
+Velocity = (int16 - ``Voffset``) / ``Vslope`` (m/s). Header size 70 + ``nchar`` bytes,
+data $2 \cdot 3 \cdot (n_z n_y + n_{twr})\, n_t$ bytes. Grid:
+$y_j = -(n_y - 1)\, dy / 2 + j\, dy$, $z_k = z_{bottom} + k\, dz$. Tower points are checked for size and skipped (not used by
 :class:`TurbulentField`). Header reals are float32; they are read as the shortest decimal
 that rounds to the stored value (``dt = 0.05`` reads back as 0.05).
 
@@ -46,7 +46,25 @@ _INT16_RANGE = 65535
 
 
 class BtsHeader(NamedTuple):
-    """Header of a ``.bts`` file (SI units)."""
+    """Header of a ``.bts`` file (SI units; the module docstring has the layout).
+
+    Attributes:
+        id: the file ID, 7 (not periodic) or 8 (periodic).
+        periodic: ``id == 8``.
+        nz: grid points vertically.
+        ny: grid points laterally.
+        n_tower: tower points below the grid (``ntwr``).
+        nt: time steps.
+        dz: vertical grid spacing, m.
+        dy: lateral grid spacing, m.
+        dt: time step, s.
+        hub_speed: mean hub-height wind speed ``uhub``, m/s.
+        hub_height: hub (reference) height ``zhub``, m.
+        z_bottom: height of the lowest grid row, m.
+        slopes: ``(Vslope_u, Vslope_v, Vslope_w)``.
+        offsets: ``(Voffset_u, Voffset_v, Voffset_w)``.
+        description: the file's description text.
+    """
 
     id: int
     periodic: bool
@@ -66,10 +84,12 @@ class BtsHeader(NamedTuple):
 
     @property
     def header_bytes(self) -> int:
+        """Size of the header, bytes: 70 + ``nchar``."""
         return _HEAD.size + len(self.description.encode("latin-1"))
 
     @property
     def data_bytes(self) -> int:
+        """Size of the velocity data, bytes."""
         return 2 * 3 * (self.nz * self.ny + self.n_tower) * self.nt
 
 
@@ -132,6 +152,12 @@ def _parse_header(path, raw: bytes) -> BtsHeader:
 def read_bts_header(path: str | os.PathLike) -> BtsHeader:
     """Read and check only the header of a TurbSim ``.bts`` file.
 
+    Args:
+        path: the file.
+
+    Returns:
+        The :class:`BtsHeader`.
+
     Raises:
         InputError: the header is truncated or holds an invalid value (message names the
             file and the field); FileNotFoundError when the file does not exist.
@@ -148,13 +174,16 @@ def read_bts_header(path: str | os.PathLike) -> BtsHeader:
 def read_bts(path: str | os.PathLike, *, outside: str = "clamp") -> TurbulentField:
     """Read a TurbSim full-field ``.bts`` file as a :class:`TurbulentField`.
 
-    The field holds ``(u, v, w)`` (``c = 3``) on the ``ny x nz`` grid,
+    The field holds ``(u, v, w)`` (``c = 3``) on the ``ny`` x ``nz`` grid,
     ``mean_speed = uhub``, ``reference_height = zhub``, ``periodic = (ID == 8)`` and
     InflowWind's start position (``x_start`` 0 if periodic, half the grid width if not).
 
     Args:
         path: the file.
         outside: out-of-grid behaviour passed to :class:`TurbulentField`.
+
+    Returns:
+        The :class:`TurbulentField`.
 
     Raises:
         InputError: a missing file, truncated file (expected vs actual bytes), trailing
@@ -203,15 +232,25 @@ def write_bts(
     *,
     description: str = "Written by jaxrotor.wind.write_bts",
 ) -> None:
-    """Write a :class:`TurbulentField` as a TurbSim ``.bts`` file (no tower points).
+    r"""Write a :class:`TurbulentField` as a TurbSim ``.bts`` file (no tower points).
 
     Each component is quantised to int16 over its own range, as TurbSim does:
-    ``Vslope = 65535 / (max - min)``, ``Voffset = -32768 - Vslope min``; a constant
-    component gets ``Vslope = 1``. The round-trip error is at most ``(max - min)/131070``
-    per component, plus float32 rounding of the header values. A ``u``-only field is
-    written with ``v = w = 0``. ID is 8 for a periodic field, 7 otherwise; ``uhub`` is
-    ``field.mean_speed`` and ``zhub`` ``field.reference_height``. The grid must be
-    centred laterally (``y0 = -(ny - 1) dy / 2``), as the format implies.
+    ``Vslope`` $= 65535 / (\max - \min)$, ``Voffset`` $= -32768 -$ ``Vslope`` $\min$; a
+    constant component gets ``Vslope = 1``. The round-trip error is at most
+    $(\max - \min)/131070$ per component, plus float32 rounding of the header values. A
+    ``u``-only field is written with $v = w = 0$. ID is 8 for a periodic field, 7
+    otherwise; ``uhub`` is ``field.mean_speed`` and ``zhub`` ``field.reference_height``.
+    The grid must be centred laterally ($y_0 = -(n_y - 1)\, dy / 2$), as the format
+    implies.
+
+    Args:
+        path: the file to write.
+        field: the field (concrete values, one field, not a batch).
+        description: the description text (latin-1).
+
+    Raises:
+        InputError: the field holds tracers or a batch, or its grid is not centred
+            laterally.
     """
     if not check.is_concrete(field):
         raise check.InputError("write_bts.field: must hold concrete values (call outside jit)")

@@ -1,49 +1,58 @@
-"""Seeded turbulent wind fields: IEC 61400-1 Ed. 3 Kaimal spectra and exponential
+r"""Seeded turbulent wind fields: IEC 61400-1 Ed. 3 Kaimal spectra and exponential
 coherence, synthesised with Veers' method.
 
 Model (IEC 61400-1 Ed. 3, Annex B, normal turbulence model NTM):
 
-- Longitudinal standard deviation ``sigma_1 = I_ref (0.75 V_hub + 5.6)`` with
-  ``I_ref = 0.18 / 0.16 / 0.14 / 0.12`` for classes A+ (Ed. 4) / A / B / C, or
-  ``sigma_1 = I V_hub`` for a given turbulence intensity ``I``. ``sigma_v = 0.8 sigma_1``,
-  ``sigma_w = 0.5 sigma_1``.
-- Turbulence scale parameter ``Lambda_1 = 0.7 min(z_hub, 60 m)``; Kaimal integral scales
-  ``L_u = 8.1 Lambda_1``, ``L_v = 2.7 Lambda_1``, ``L_w = 0.66 Lambda_1``.
-- Kaimal one-sided spectrum (variance per Hz, ``int_0^inf S_k df = sigma_k^2``):
+- Longitudinal standard deviation $\sigma_1 = I_{ref} (0.75 V_{hub} + 5.6)$ with
+  $I_{ref}$ = 0.18 / 0.16 / 0.14 / 0.12 for classes A+ (Ed. 4) / A / B / C, or
+  $\sigma_1 = I V_{hub}$ for a given turbulence intensity $I$. $\sigma_v = 0.8 \sigma_1$,
+  $\sigma_w = 0.5 \sigma_1$.
+- Turbulence scale parameter $\Lambda_1 = 0.7 \min(z_{hub}, 60\ \text{m})$; Kaimal
+  integral scales $L_u = 8.1 \Lambda_1$, $L_v = 2.7 \Lambda_1$, $L_w = 0.66 \Lambda_1$.
+- Kaimal one-sided spectrum (variance per Hz, $\int_0^\infty S_k\, df = \sigma_k^2$):
 
-      S_k(f) = 4 sigma_k^2 (L_k / V_hub) / (1 + 6 f L_k / V_hub)^(5/3).
+  $$S_k(f) = \frac{4 \sigma_k^2 L_k / V_{hub}}{(1 + 6 f L_k / V_{hub})^{5/3}}.$$
 
-- Coherence of ``u`` between two points a distance ``r`` apart in the rotor plane:
+- Coherence of $u$ between two points a distance $r$ apart in the rotor plane:
 
-      Coh(r, f) = exp(-12 sqrt((f r / V_hub)^2 + (0.12 r / L_c)^2)),   L_c = 8.1 Lambda_1.
+  $$\mathrm{Coh}(r, f) = \exp\left(-12 \sqrt{(f r / V_{hub})^2 + (0.12\, r / L_c)^2}\right),
+  \qquad L_c = 8.1 \Lambda_1.$$
 
-  IEC specifies coherence for ``u`` only; when ``v`` and ``w`` are generated they reuse
+  IEC specifies coherence for $u$ only; when $v$ and $w$ are generated they reuse
   this coherence (an assumption of this module, not of the standard).
-- Mean profile: power law ``U(z) = V_hub (z / z_hub)^alpha`` (NTM: ``alpha = 0.2``).
+- Mean profile: power law $U(z) = V_{hub} (z / z_{hub})^\alpha$ (NTM: $\alpha = 0.2$).
 
-Synthesis (Veers 1988, "Three-dimensional wind simulation", SAND88-0152; as TurbSim):
-at each Fourier frequency ``f_k = k / (nt dt)``, ``k = 1 .. K`` (``K = (nt - 1) // 2``;
-the mean and, for even ``nt``, the Nyquist bin carry no turbulence), with
-``C(f_k) = L L^T`` the Cholesky factorisation of the coherence matrix over the
-``N = ny nz`` grid points, the complex amplitude at point ``j`` is
+Synthesis (Veers 1988; as TurbSim): at each Fourier frequency $f_k = k / (n_t\, dt)$,
+$k = 1 .. K$ ($K = \lfloor (n_t - 1)/2 \rfloor$; the mean and, for even $n_t$, the
+Nyquist bin carry no turbulence), with $C(f_k) = L L^T$ the Cholesky factorisation of the
+coherence matrix over the $N = n_y n_z$ grid points, the complex amplitude at point $j$ is
 
-    c_jk = sqrt(2 S(f_k) df) sum_m L_jm(f_k) exp(i theta_mk),   theta_mk ~ U[0, 2 pi),
+$$c_{jk} = \sqrt{2 S(f_k)\, df} \sum_m L_{jm}(f_k)\, e^{i \theta_{mk}}, \qquad
+\theta_{mk} \sim U[0, 2\pi),$$
 
 independent phases per frequency, point and component, and the fluctuation is
-``u'_j(t_n) = Re sum_k c_jk exp(2 pi i k n / nt)`` (an inverse real FFT). The expected
-cross-spectrum of points ``j``, ``l`` is ``S(f) Coh(r_jl, f)`` and the expected variance
-``sum_k S(f_k) df``: a little below ``sigma^2``, since the record resolves neither
-periods longer than ``nt dt`` nor frequencies above Nyquist (the standard deviation is
-about 5 % below ``sigma_1`` for 10 min at 12 m/s, dt 0.1 s, hub height 84 m).
-``variance_correction = True`` rescales the discrete spectrum so that the expected
-variance is exactly ``sigma_k^2`` (TurbSim's ``ScaleIEC`` serves the same purpose, but
-scales each realisation instead). The field is periodic with period
-``nt dt``.
+$u'_j(t_n) = \operatorname{Re} \sum_k c_{jk}\, e^{2 \pi i k n / n_t}$ (an inverse real
+FFT). The expected cross-spectrum of points $j$, $l$ is $S(f)\, \mathrm{Coh}(r_{jl}, f)$
+and the expected variance $\sum_k S(f_k)\, df$: a little below $\sigma^2$, since the
+record resolves neither periods longer than $n_t\, dt$ nor frequencies above Nyquist (the
+standard deviation is about 5 % below $\sigma_1$ for 10 min at 12 m/s, dt 0.1 s, hub
+height 84 m). ``variance_correction = True`` rescales the discrete spectrum so that the
+expected variance is exactly $\sigma_k^2$ (TurbSim's ``ScaleIEC`` serves the same
+purpose, but scales each realisation instead). The field is periodic with period
+$n_t\, dt$.
 
 Everything is a pure JAX function of ``(params, key)``: ``jax.jit(generate_turbulence)``
 and ``jax.vmap(generate_turbulence, in_axes=(None, 0))(params, keys)`` (many seeds in one
 call; the Cholesky factors do not depend on the key and are computed once) both work,
 and the field is differentiable with respect to the float parameters.
+
+??? cite "References"
+
+    - IEC 61400-1, "Wind turbines - Part 1: Design requirements", 3rd ed., International
+      Electrotechnical Commission, 2005 (Annex B: the Kaimal spectra and coherence; class
+      A+ from the 4th ed., 2019).
+    - P. S. Veers, "Three-dimensional wind simulation", Sandia National Laboratories,
+      SAND88-0152, 1988.
 """
 
 from __future__ import annotations
@@ -59,12 +68,13 @@ from jaxtyping import Array, ArrayLike, Float, PRNGKeyArray
 from .. import _validate as check
 from ._fields import TurbulentField
 
-#: IEC 61400-1 reference turbulence intensities I_ref (Ed. 3 Table 1; A+ from Ed. 4).
 IEC_REFERENCE_INTENSITY = {"A+": 0.18, "A": 0.16, "B": 0.14, "C": 0.12}
-#: sigma_k / sigma_1 for (u, v, w), IEC 61400-1 Ed. 3 Table B.1.
+"""IEC 61400-1 reference turbulence intensities $I_{ref}$ by class (Ed. 3 Table 1; A+ from
+Ed. 4)."""
 SIGMA_RATIO = (1.0, 0.8, 0.5)
-#: Kaimal integral scale L_k / Lambda_1 for (u, v, w), IEC 61400-1 Ed. 3 Table B.1.
+r"""$\sigma_k / \sigma_1$ for $(u, v, w)$, IEC 61400-1 Ed. 3 Table B.1."""
 LENGTH_RATIO = (8.1, 2.7, 0.66)
+r"""Kaimal integral scale $L_k / \Lambda_1$ for $(u, v, w)$, IEC 61400-1 Ed. 3 Table B.1."""
 
 
 def _f(x):
@@ -74,9 +84,21 @@ def _f(x):
 def kaimal_spectrum(
     f: ArrayLike, sigma: ArrayLike, length: ArrayLike, mean_speed: ArrayLike
 ) -> Float[Array, "..."]:
-    """One-sided Kaimal spectrum ``S(f) = 4 sigma^2 (L/V) / (1 + 6 f L / V)^(5/3)``,
-    (m/s)^2/Hz, for frequency ``f`` (Hz), standard deviation ``sigma`` (m/s), integral
-    scale ``L`` (m) and mean speed ``V`` (m/s) (IEC 61400-1 Ed. 3 Annex B). Broadcasts."""
+    r"""One-sided Kaimal spectrum (IEC 61400-1 Ed. 3 Annex B).
+
+    $$S(f) = \frac{4 \sigma^2 L / V}{(1 + 6 f L / V)^{5/3}}$$
+
+    All arguments broadcast.
+
+    Args:
+        f: frequency $f$, Hz.
+        sigma: standard deviation $\sigma$, m/s.
+        length: integral scale $L$, m.
+        mean_speed: mean speed $V$, m/s.
+
+    Returns:
+        $S(f)$, (m/s)^2/Hz, the broadcast shape.
+    """
     tau = _f(length) / _f(mean_speed)
     return 4.0 * _f(sigma) ** 2 * tau / (1.0 + 6.0 * _f(f) * tau) ** (5.0 / 3.0)
 
@@ -84,9 +106,21 @@ def kaimal_spectrum(
 def iec_coherence(
     f: ArrayLike, r: ArrayLike, mean_speed: ArrayLike, coherence_length: ArrayLike
 ) -> Float[Array, "..."]:
-    """IEC exponential coherence ``exp(-12 sqrt((f r / V)^2 + (0.12 r / L_c)^2))``
-    (IEC 61400-1 Ed. 3 Annex B) for frequency ``f`` (Hz), separation ``r`` (m), mean
-    speed ``V`` (m/s) and coherence scale ``L_c`` (m). Broadcasts; 1 at ``r = 0``."""
+    r"""IEC exponential coherence (IEC 61400-1 Ed. 3 Annex B).
+
+    $$\mathrm{Coh}(r, f) = \exp\left(-12 \sqrt{(f r / V)^2 + (0.12\, r / L_c)^2}\right)$$
+
+    All arguments broadcast; 1 at $r = 0$ (with a finite gradient).
+
+    Args:
+        f: frequency $f$, Hz.
+        r: separation $r$, m.
+        mean_speed: mean speed $V$, m/s.
+        coherence_length: coherence scale $L_c$, m.
+
+    Returns:
+        The coherence, the broadcast shape.
+    """
     r = _f(r)
     a = _f(f) * r / _f(mean_speed)
     b = 0.12 * r / _f(coherence_length)
@@ -97,32 +131,39 @@ def iec_coherence(
 
 
 class TurbulenceParams(eqx.Module):
-    """Parameters of an IEC Kaimal turbulent field on a rotor-plane grid (SI units).
+    r"""Parameters of an IEC Kaimal turbulent field on a rotor-plane grid (SI units).
 
-    The grid has ``ny x nz`` points spanning ``width x height``, centred laterally on the
-    tower (``y = 0``) and vertically on the hub height; an odd ``ny`` and ``nz`` put a
+    The grid has ``ny`` x ``nz`` points spanning ``width`` x ``height``, centred laterally on
+    the tower ($y = 0$) and vertically on the hub height; an odd ``ny`` and ``nz`` put a
     point at the hub. Time step ``dt`` and record ``duration`` give
-    ``nt = round(duration / dt)`` slices.
+    $n_t$ = ``round(duration / dt)`` slices.
 
     Attributes:
-        mean_speed: hub-height mean wind speed ``V_hub``, m/s, > 0.
-        hub_height: m, > 0.
-        width, height: grid extent, m, > 0; the grid bottom ``hub_height - height/2``
+        mean_speed: hub-height mean wind speed $V_{hub}$, m/s, > 0.
+        hub_height: $z_{hub}$, m, > 0.
+        width: lateral grid extent, m, > 0.
+        height: vertical grid extent, m, > 0; the grid bottom ``hub_height - height/2``
             must be above the ground.
-        shear_exponent: power-law exponent ``alpha`` of the mean profile, in [0, 1].
-        turbulence_intensity: ``sigma_1 / V_hub``, in (0, 1]; ``None`` (default): from
+        shear_exponent: power-law exponent $\alpha$ of the mean profile, in [0, 1].
+        turbulence_intensity: $\sigma_1 / V_{hub}$, in (0, 1]; ``None`` (default): from
             ``turbulence_class``.
         turbulence_class: static, IEC class ``"A+"``, ``"A"``, ``"B"`` or ``"C"`` (NTM),
             used when ``turbulence_intensity`` is ``None``.
-        ny, nz: static, grid points laterally and vertically, >= 2.
+        ny: static, grid points laterally, >= 2.
+        nz: static, grid points vertically, >= 2.
         dt: static, time step, s, > 0.
-        duration: static, record length, s; ``nt = round(duration/dt) >= 4``.
+        duration: static, record length, s; $n_t$ = ``round(duration/dt)`` >= 4.
         components: static, 1 (``u``) or 3 (``u, v, w``).
         variance_correction: static; scale the discrete spectrum so the expected variance
-            equals ``sigma_k^2`` exactly (see the module docstring).
+            equals $\sigma_k^2$ exactly (see the module docstring).
         frequency_batch: static, frequencies per batch of Cholesky factorisations
-            (bounds memory at ``frequency_batch * N^2`` numbers). Default: all at once
-            (no loop) when ``nf * N^2 <= 2^24`` (128 MiB), else batches of 256.
+            (bounds memory at ``frequency_batch`` $\times N^2$ numbers). Default: all at
+            once (no loop) when $n_f N^2 \le 2^{24}$ (128 MiB), else batches of 256.
+
+    Raises:
+        InputError: a parameter out of range (``turbulence_class`` or ``components`` not
+            one of its choices, a non-scalar, a grid below the ground, fewer than 4 time
+            steps, ...).
     """
 
     mean_speed: Float[Array, ""]
@@ -191,11 +232,7 @@ class TurbulenceParams(eqx.Module):
         check.positive(owner, "height", self.height)
         check.in_range(owner, "shear_exponent", self.shear_exponent, 0.0, 1.0)
         if self.turbulence_intensity is None:
-            if self.turbulence_class not in IEC_REFERENCE_INTENSITY:
-                raise check.InputError(
-                    f"{owner}.turbulence_class: must be one of {tuple(IEC_REFERENCE_INTENSITY)}, "
-                    f"got {self.turbulence_class!r}"
-                )
+            check.one_of(f"{owner}.turbulence_class", self.turbulence_class, tuple(IEC_REFERENCE_INTENSITY))
         else:
             if np.ndim(self.turbulence_intensity) != 0:
                 raise check.InputError(f"{owner}.turbulence_intensity: must be a scalar")
@@ -205,8 +242,7 @@ class TurbulenceParams(eqx.Module):
             n = getattr(self, name)
             if not isinstance(n, (int, np.integer)) or n < 2:
                 raise check.InputError(f"{owner}.{name}: must be an integer >= 2, got {n!r}")
-        if self.components not in (1, 3):
-            raise check.InputError(f"{owner}.components: must be 1 or 3, got {self.components!r}")
+        check.one_of(f"{owner}.components", self.components, (1, 3))
         if not isinstance(self.frequency_batch, (int, np.integer)) or self.frequency_batch < 1:
             raise check.InputError(f"{owner}.frequency_batch: must be an integer >= 1, got {self.frequency_batch!r}")
         if not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0):
@@ -230,47 +266,47 @@ class TurbulenceParams(eqx.Module):
     # -- derived quantities ---------------------------------------------------------
     @property
     def n_steps(self) -> int:
-        """Number of time slices ``nt = round(duration / dt)``."""
+        """Number of time slices $n_t$ = ``round(duration / dt)``."""
         return int(round(self.duration / self.dt))
 
     def sigma1(self) -> Float[Array, ""]:
-        """Longitudinal standard deviation ``sigma_1``, m/s (IEC NTM or ``I V_hub``)."""
+        r"""Longitudinal standard deviation $\sigma_1$, m/s (IEC NTM or $I V_{hub}$)."""
         if self.turbulence_intensity is not None:
             return self.turbulence_intensity * self.mean_speed
         iref = IEC_REFERENCE_INTENSITY[self.turbulence_class]
         return iref * (0.75 * self.mean_speed + 5.6)
 
     def scale_parameter(self) -> Float[Array, ""]:
-        """IEC turbulence scale parameter ``Lambda_1 = 0.7 min(z_hub, 60)``, m."""
+        r"""IEC turbulence scale parameter $\Lambda_1 = 0.7 \min(z_{hub}, 60)$, m."""
         return 0.7 * jnp.minimum(self.hub_height, 60.0)
 
     def sigmas(self) -> Float[Array, " c"]:
-        """Standard deviations of the generated components, m/s."""
+        """Standard deviations of the generated components, m/s, shape (c,)."""
         return self.sigma1() * jnp.asarray(SIGMA_RATIO[: self.components])
 
     def length_scales(self) -> Float[Array, " c"]:
-        """Kaimal integral scales of the generated components, m."""
+        """Kaimal integral scales of the generated components, m, shape (c,)."""
         return self.scale_parameter() * jnp.asarray(LENGTH_RATIO[: self.components])
 
     def coherence_length(self) -> Float[Array, ""]:
-        """IEC coherence scale ``L_c = 8.1 Lambda_1``, m."""
+        r"""IEC coherence scale $L_c = 8.1 \Lambda_1$, m."""
         return 8.1 * self.scale_parameter()
 
     def grid(self) -> tuple[Float[Array, " ny"], Float[Array, " nz"]]:
-        """Grid coordinates ``(y, z)``, m."""
+        """Grid coordinates ``(y, z)``, m, shapes (ny,) and (nz,)."""
         y = self.width * (jnp.arange(self.ny) / (self.ny - 1) - 0.5)
         z = self.hub_height + self.height * (jnp.arange(self.nz) / (self.nz - 1) - 0.5)
         return y, z
 
     def frequencies(self) -> Float[Array, " K"]:
-        """The Fourier frequencies carrying turbulence, ``f_k = k / (nt dt)``,
-        ``k = 1 .. (nt - 1) // 2``, Hz."""
+        r"""The Fourier frequencies carrying turbulence, $f_k = k / (n_t\, dt)$,
+        $k = 1 .. \lfloor (n_t - 1)/2 \rfloor$, Hz, shape (K,)."""
         nt = self.n_steps
         return jnp.arange(1, (nt - 1) // 2 + 1) / (nt * self.dt)
 
     def discrete_spectra(self) -> Float[Array, "c K"]:
-        """One-sided spectra ``S_k(f)`` used for synthesis at :meth:`frequencies`,
-        (m/s)^2/Hz, rescaled when ``variance_correction``."""
+        """One-sided spectra $S_k(f)$ used for synthesis at :meth:`frequencies`,
+        (m/s)^2/Hz, shape (c, K), rescaled when ``variance_correction``."""
         f = self.frequencies()
         s = kaimal_spectrum(f[None, :], self.sigmas()[:, None], self.length_scales()[:, None], self.mean_speed)
         if self.variance_correction:
@@ -282,6 +318,9 @@ class TurbulenceParams(eqx.Module):
 def generate_turbulence(params: TurbulenceParams, key: PRNGKeyArray) -> TurbulentField:
     """A seeded IEC Kaimal turbulent field (Veers' method; see the module docstring).
 
+    Jit-able; ``jax.vmap(generate_turbulence, in_axes=(None, 0))`` over a batch of keys
+    gives a batch of fields in one call.
+
     Args:
         params: the field parameters.
         key: a JAX PRNG key (``jax.random.key(seed)`` or ``jax.random.PRNGKey(seed)``);
@@ -292,8 +331,16 @@ def generate_turbulence(params: TurbulenceParams, key: PRNGKeyArray) -> Turbulen
         shape ``(nt, ny, nz)`` each: the mean power-law profile plus turbulence on ``u``,
         turbulence only on ``v``, ``w``; advected at ``mean_speed``; ``x_start = 0``.
 
-    Jit-able; ``jax.vmap(generate_turbulence, in_axes=(None, 0))`` over a batch of keys
-    gives a batch of fields in one call.
+    Raises:
+        RuntimeError: equinox's runtime error for a non-positive mean speed, a grid below
+            the ground (traced parameters) or a non-finite field.
+
+    ??? cite "References"
+
+        - P. S. Veers, "Three-dimensional wind simulation", Sandia National
+          Laboratories, SAND88-0152, 1988.
+        - IEC 61400-1, "Wind turbines - Part 1: Design requirements", 3rd ed.,
+          International Electrotechnical Commission, 2005.
     """
     nt, ny, nz, nc = params.n_steps, params.ny, params.nz, params.components
     npts = ny * nz
