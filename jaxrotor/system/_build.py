@@ -14,6 +14,7 @@ from ..wind import AbstractWindField, SteadyWind
 from ._rotor_system import CouplingOptions, RotorSystem
 
 STRUCTURAL_MODELS = ("reduced", "fem", "elastodyn")
+"""The choices of ``build_system``'s ``structural_model`` (:func:`build_system`)."""
 
 
 def build_system(
@@ -44,26 +45,34 @@ def build_system(
             ``n_flap`` flap and ``n_edge`` edge modes of each blade (2 + 1 by default, the
             mode count of OpenFAST's ElastoDyn; see ``benchmarks/bench_simulate.py`` for the
             accuracy against the full FEM as the count grows); ``"fem"``: all
-            ``4 n_elements`` nodal DOFs per blade (stiff: integrated by default with the
+            4 ``n_elements`` nodal DOFs per blade (stiff: integrated by default with the
             Rosenbrock-W method); ``"elastodyn"``: OpenFAST ElastoDyn's blade model, the
             blade file's 2 flap + 1 edge polynomial mode shapes with their curvature along
             the twisted principal axes (:func:`jaxrotor.structure.assumed_mode_model`,
             ``twisted=True``), Ritz-projected on the FEM with ElastoDyn's midpoint sampling
             of the blade properties.
         n_elements: FEM elements per blade (thesis: 15).
+        n_flap: flap modes per blade of the ``"reduced"`` model, >= 0.
+        n_edge: edge modes per blade of the ``"reduced"`` model, >= 0 (with ``n_flap``
+            at least one).
         structure_options: the structural switches (gravity, centrifugal stiffening,
-            rotor-elastic coupling, ...). coupling: FSI, aerodynamics, generator switches.
-        bem_options: BEM corrections. faults: blade faults (:mod:`jaxrotor.structure.faults`).
+            rotor-elastic coupling, ...).
+        coupling: FSI, aerodynamics, generator switches (:class:`CouplingOptions`).
+        bem_options: BEM corrections.
+        faults: blade faults (:class:`jaxrotor.structure.IceAccretion`,
+            :class:`~jaxrotor.structure.StiffnessLoss`,
+            :class:`~jaxrotor.structure.BilinearCrack`).
         basis_rotor_speed: rotor speed (rad/s) at which the reduction's mode shapes are
             computed; default the rated rotor speed. The rotor-speed dependence itself is
             kept exactly in the reduced operators.
         inflow_model: ``"bemt"`` (default) or ``"gdw"`` (generalized dynamic wake, thesis
-            ch. 2.2). gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions`.
+            ch. 2.2).
+        gdw_options: the GDW switches (:class:`jaxrotor.aero.GDWOptions`).
         bem_solver: the induction solver (:class:`jaxrotor.InflowAngleBracket`, default, or
             :class:`jaxrotor.FixedPointInduction`).
 
     Returns:
-        a :class:`RotorSystem` (primary inputs only: the derived arrays are computed when it
+        A :class:`RotorSystem` (primary inputs only: the derived arrays are computed when it
         is integrated, :func:`jaxrotor.system.prepare`).
 
     Raises:

@@ -53,20 +53,27 @@ from ._rotor_system import CouplingOptions
 from ._structural_jacobian import StructuralJacobian
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
+"""The choices of ``Case.ode_solver``."""
 INFLOW_MODELS = ("bemt", "gdw")
+"""The choices of ``Case.inflow_model``."""
 POLARS = ("linear", "ccblade")
+"""The choices of ``Case.polars``."""
 
 
 @dataclasses.dataclass
 class FaultSetting:
-    """One blade fault as a user writes it (1-based numbers), converted to the model's fault
-    (0-based, :mod:`jaxrotor.structure.faults`) by :func:`system_from_case`.
+    """One blade fault as a user writes it (1-based numbers).
+
+    Converted to the model's fault (0-based, :class:`jaxrotor.structure.IceAccretion` or
+    :class:`jaxrotor.structure.StiffnessLoss`) by :func:`model_faults`.
 
     Attributes:
         kind: ``"ice"`` (mass density times ``factor``, thesis 4.5.2) or ``"stiffness"``
             (bending stiffness times ``1 - fraction`` in flap and edge).
-        blade: blade number, 1-based. element: element number, 1-based from the root.
-        factor: ice mass factor. fraction: stiffness lost.
+        blade: blade number, 1-based.
+        element: element number, 1-based from the root.
+        factor: ice mass factor, in [0, 100].
+        fraction: stiffness lost, in [0, 0.999999].
         source: where it was given (``--ice 3:6:2``, ``case.toml:12: [[faults]] 1``).
     """
 
@@ -83,7 +90,14 @@ class FaultSetting:
     KEYS = {"ice": ("blade", "element", "factor"), "stiffness": ("blade", "element", "fraction")}
 
     def validate(self) -> FaultSetting:
-        """Check every field (``InputError`` naming the source and the key)."""
+        """Check every field.
+
+        Returns:
+            ``self``, its fields in their canonical types.
+
+        Raises:
+            InputError: a field out of range (the message names the source and the key).
+        """
         for s in settings_of(FaultSetting):
             setattr(self, s.name, s.check(getattr(self, s.name), f"{self.source}: {s.name}"))
         return self
@@ -99,7 +113,19 @@ FAULT_FLAGS = {
 
 
 def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
-    """A fault from its CLI form ``BLADE:ELEMENT:MAGNITUDE`` (1-based numbers)."""
+    """A fault from its CLI form ``BLADE:ELEMENT:MAGNITUDE`` (1-based numbers).
+
+    Args:
+        kind: ``"ice"`` or ``"stiffness"`` (:data:`FAULT_FLAGS`).
+        text: the flag's value, e.g. ``"3:6:2"``.
+        flag: the flag typed, for messages.
+
+    Returns:
+        The checked :class:`FaultSetting`.
+
+    Raises:
+        InputError: the text is not two integers and a number, or a value is out of range.
+    """
     parts = text.split(":")
     _, metavar, magnitude, _ = FAULT_FLAGS[kind]
     source = f"{flag} {text}"
@@ -115,8 +141,18 @@ def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
 
 @dataclasses.dataclass
 class Case:
-    """Settings of one simulation (module docstring). ``sources`` records where each value
-    came from (flag, file and key); validation messages name it."""
+    """Settings of one simulation (module docstring).
+
+    Every field but ``faults`` and ``sources`` is a setting declared with
+    :func:`jaxrotor._settings.setting`: its unit, valid values, default and meaning are
+    in the settings table (``jaxrotor simulate --help``, :func:`case_settings`).
+
+    Attributes:
+        faults: the blade faults, a tuple of :class:`FaultSetting` (or of mappings, checked
+            by :meth:`validate`).
+        sources: where each value came from, setting name -> the flag, ``file:line: key``
+            or Python field; validation messages name it.
+    """
 
     wind_speed: float = setting(float, "steady wind speed at hub height (the mean of a turbulent field)", "m/s",
                                 15.0, minimum=0.0, maximum=100.0, flag_aliases=("--wind",),
@@ -181,13 +217,29 @@ class Case:
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
     def source(self, name: str) -> str:
-        """Where the value of field ``name`` came from (the flag, file and key, or
-        ``Case.<name>``)."""
+        """Where the value of a field came from.
+
+        Args:
+            name: the field.
+
+        Returns:
+            The flag, file and key, or ``Case.<name>``.
+        """
         return self.sources.get(name, f"Case.{name}")
 
     def validate(self) -> Case:
-        """Check every setting and their combination (``InputError`` naming what the user
-        typed); returns self. A setting that would be silently ignored is an error."""
+        """Check every setting and their combination.
+
+        A setting that would be silently ignored is an error.
+
+        Returns:
+            ``self``, its fields in their canonical types.
+
+        Raises:
+            InputError: a setting out of range, two wind inputs, a setting that is not
+                used, or an inconsistent combination (the message names what the user
+                typed).
+        """
         for s in settings_of(Case):
             setattr(self, s.name, s.check(getattr(self, s.name), self.source(s.name)))
         self.faults = tuple(f if isinstance(f, FaultSetting) else _fault_from_mapping(f, "Case.faults").validate()
@@ -221,7 +273,11 @@ class Case:
 
 
 def case_settings() -> tuple[Setting, ...]:
-    """The declarations of every :class:`Case` setting."""
+    """The declarations of every :class:`Case` setting.
+
+    Returns:
+        One ``Setting`` per field, in field order.
+    """
     return settings_of(Case)
 
 
@@ -229,8 +285,7 @@ def _fault_from_mapping(raw, source: str) -> FaultSetting:
     if not isinstance(raw, dict):
         raise check.InputError(f"{source}: a fault must be a table, got {raw!r}")
     kind = raw.get("kind")
-    if kind not in FaultSetting.KEYS:
-        raise check.InputError(f"{source}: kind must be one of {tuple(FaultSetting.KEYS)}, got {kind!r}")
+    check.one_of(f"{source}: kind", kind, tuple(FaultSetting.KEYS))
     allowed = FaultSetting.KEYS[kind]
     for key in raw:
         if key != "kind" and key not in allowed:
@@ -242,9 +297,23 @@ def _fault_from_mapping(raw, source: str) -> FaultSetting:
 
 
 def read_case(path: str | os.PathLike) -> Case:
-    """Read a TOML case file strictly: every key must be a declared setting (or one of its
-    older names), of the right TOML type; errors name the file, the line and the key.
-    Paths (``bts``, ``fst``) are relative to the file."""
+    """Read a TOML case file strictly.
+
+    Every key must be a declared setting (or one of its older names), of the right TOML
+    type, at the top level or in a ``[case]`` table; paths (``bts``, ``fst``) are relative
+    to the file.
+
+    Args:
+        path: the TOML file.
+
+    Returns:
+        The validated :class:`Case`.
+
+    Raises:
+        InputError: a missing or invalid file, an unknown key, a wrong type, a value out
+            of range or a key given twice; the message names the file, the line and the
+            key.
+    """
     path = Path(path)
     try:
         text = path.read_text()
@@ -313,8 +382,20 @@ def _solver(name: str):
 
 
 def model_faults(case: Case, turbine) -> tuple:
-    """The case's faults as model faults (0-based), after checking that each blade and
-    element exists on this turbine and mesh (messages in the user's 1-based numbers)."""
+    """The case's faults as model faults (0-based).
+
+    Args:
+        case: the case.
+        turbine: the turbine it runs on.
+
+    Returns:
+        A tuple of :class:`jaxrotor.structure.IceAccretion` and
+        :class:`jaxrotor.structure.StiffnessLoss`.
+
+    Raises:
+        InputError: a blade or element that does not exist on this turbine and mesh
+            (messages in the user's 1-based numbers).
+    """
     out = []
     nb = turbine.rotor.n_blades
     for f in case.faults:
@@ -331,7 +412,20 @@ def model_faults(case: Case, turbine) -> tuple:
 
 
 def system_from_case(case: Case, turbine):
-    """``(system, initial_state, solver)`` for a :class:`Case` on ``turbine``."""
+    """The system, initial state and ODE solver of a case.
+
+    Args:
+        case: the case (validated here).
+        turbine: the turbine it runs on.
+
+    Returns:
+        ``(system, y0, solver)``: the :class:`jaxrotor.system.RotorSystem`, its initial
+        :class:`jaxrotor.system.SystemState` and the ``diffrax`` solver (None for
+        ``"auto"``: :func:`jaxrotor.system.default_solver` decides).
+
+    Raises:
+        InputError: the case is invalid or does not fit the turbine.
+    """
     case.validate()
     hub = float(turbine.rotor.hub_height)
     if case.wind_step is not None:

@@ -22,7 +22,7 @@ Failure. A run that cannot go on stops at once and reports a :class:`RunStatus`:
 * a non-finite derivative makes every step fail its error test (diffrax turns a NaN error
   estimate into inf), so the step size collapses; the PID controller's floor
   :data:`DT_MIN` ends the solve within about ten rejected steps instead of after
-  ``max_steps`` (the issue measured 400,000 steps, 94 s, for a NaN pitch);
+  ``max_steps`` (400,000 steps and 94 s were measured for a NaN pitch without it);
 * ``max_steps`` ends a run that is merely too long.
 
 The controller records the last accepted time, state and step size, so that
@@ -60,7 +60,17 @@ DT_MIN = 1e-9
 
 
 class RunStatus(enum.IntEnum):
-    """How a run ended (``Simulation.status`` holds the code; ``RunStatus(code).message``)."""
+    """How a run ended (``Simulation.status`` holds the code; ``RunStatus(code).message``
+    says it in a sentence).
+
+    Attributes:
+        successful: reached the final time.
+        non_finite_state: the state became non-finite (NaN or inf).
+        non_finite_derivative: the time derivative of the state is not finite.
+        step_size_collapse: the step size collapsed below :data:`DT_MIN` with a finite
+            derivative (a discontinuity, or a stiff system under an explicit solver).
+        max_steps: the solver used up ``max_steps``.
+    """
 
     successful = 0
     non_finite_state = 1
@@ -89,7 +99,7 @@ class Simulation(eqx.Module):
     """A finished run: the saved states and the loads at those times.
 
     Attributes:
-        ts: output times, s, (n,).
+        ts: output times, s, shape (n,).
         states: :class:`SystemState` with a leading time axis (inf after ``t_end`` if the
             run failed, as diffrax fills unreached save times).
         loads: :class:`Loads` with a leading time axis.
@@ -117,7 +127,11 @@ class Simulation(eqx.Module):
         return self.status == RunStatus.successful
 
     def messages(self) -> list[str]:
-        """One line per run (a single run gives a list of one): status, time reached, steps."""
+        """A summary of each run: status, time reached, steps.
+
+        Returns:
+            One line per run (a single run gives a list of one).
+        """
         status = np.atleast_1d(np.asarray(self.status))
         t_end, dt = np.atleast_1d(np.asarray(self.t_end)), np.atleast_1d(np.asarray(self.last_step))
         steps = np.atleast_1d(np.asarray(self.stats["num_steps"]))
@@ -153,12 +167,14 @@ class _RecordingPID(diffrax.PIDController):
 
 
 class SolveSettings(eqx.Module):
-    """How to integrate (the solver and its controls; tolerances and ``dt0`` are traced, so
-    new values do not recompile).
+    """How to integrate: the solver and its controls.
+
+    The tolerances and ``dt0`` are traced, so new values do not recompile.
 
     Attributes:
         solver: a diffrax solver.
-        rtol, atol: PID controller tolerances.
+        rtol: relative tolerance of the PID controller.
+        atol: absolute tolerance of the PID controller.
         dt0: first step (or the constant step with ``fixed_step``), s.
         max_steps: step limit (static).
         fixed_step: constant steps of ``dt0`` instead of the PID controller (static).
@@ -184,9 +200,16 @@ STIFF_FREQUENCY_HZ = 50.0
 
 
 def highest_frequency_hz(system: RotorSystem) -> float | None:
-    """The highest natural frequency (Hz) of the blades' generalized coordinates at rest
-    (``max sqrt(eig(M^-1 K)) / 2 pi`` over the blades), or None when the structure is not
-    concrete (traced)."""
+    r"""The highest natural frequency of the blades' generalized coordinates at rest.
+
+    $\max \sqrt{\operatorname{eig}(M^{-1} K)} / 2\pi$ over the blades.
+
+    Args:
+        system: the system.
+
+    Returns:
+        The frequency, Hz, or None when the structure is not concrete (traced).
+    """
     blades = system.structure.blades
     if not check.is_concrete((blades.mass, blades.stiffness)):
         return None
@@ -196,19 +219,38 @@ def highest_frequency_hz(system: RotorSystem) -> float | None:
 
 
 def default_solver(system: RotorSystem):
-    """The solver for the structure's stiffness: ``diffrax.Tsit5`` when every blade mode is
-    below :data:`STIFF_FREQUENCY_HZ` (modal models), else the Rosenbrock-W method ROS34PW2
-    with the structural Jacobian (the full FEM, or any model with stiff modes; module
-    docstring). A traced structure counts as stiff above 12 coordinates per blade."""
+    """The solver for the structure's stiffness (module docstring).
+
+    ``diffrax.Tsit5`` when every blade mode is below :data:`STIFF_FREQUENCY_HZ` (modal
+    models), else the Rosenbrock-W method ROS34PW2 with the structural Jacobian (the full
+    FEM, or any model with stiff modes). A traced structure counts as stiff above 12
+    coordinates per blade.
+
+    Args:
+        system: the system.
+
+    Returns:
+        The diffrax solver.
+    """
     f = highest_frequency_hz(system)
     stiff = system.n_dof > 12 if f is None else f > STIFF_FREQUENCY_HZ
     return RosenbrockW(jacobian=StructuralJacobian()) if stiff else diffrax.Tsit5()
 
 
 def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
-    """Undeflected blades at rest relative to the rotor, turning at ``rotor_speed`` (rad/s)
-    (OpenFAST's default initial condition). With ``system.inflow_model == "gdw"`` the wake
-    states start at the equilibrium of the steady BEMT loads at t = 0 (thesis Fig. 2.5).
+    """The initial state: undeflected blades at rest relative to the rotor.
+
+    OpenFAST's default initial condition. With ``system.inflow_model == "gdw"`` the wake
+    states start at the equilibrium of the steady BEMT loads at $t = 0$ (thesis Fig. 2.5,
+    :func:`jaxrotor.aero.gdw.initial_states`).
+
+    Args:
+        system: the system.
+        rotor_speed: rad/s.
+        azimuth: rad.
+
+    Returns:
+        The :class:`SystemState`.
 
     Raises:
         InputError: a non-finite rotor speed or azimuth.
@@ -227,7 +269,16 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
 
 
 def loads_at(system: RotorSystem | PreparedSystem, ts, states: SystemState) -> Loads:
-    """The :class:`Loads` at every saved time (one vmapped evaluation)."""
+    """The :class:`Loads` at every saved time (one vmapped evaluation).
+
+    Args:
+        system: the system.
+        ts: the times, s, shape (n,).
+        states: the :class:`SystemState` at those times (leading axis n).
+
+    Returns:
+        The :class:`Loads` with a leading time axis.
+    """
     prepared = prepare(system)
     return jax.vmap(lambda t, y: evaluate(prepared, t, y)[1])(ts, states)
 
@@ -251,10 +302,11 @@ class Run(eqx.Module):
         ys: :class:`SystemState` at the save times, with a leading time axis (inf after
             ``t_end`` if the run failed).
         y_end: the last accepted state.
-        t_end: the last time the run reached, s. last_step: the size of the last step
-            tried, s.
-        status: :class:`RunStatus` code. stats: diffrax statistics. result: diffrax
-            result code.
+        t_end: the last time the run reached, s.
+        last_step: the size of the last step tried, s.
+        status: :class:`RunStatus` code.
+        stats: diffrax statistics.
+        result: diffrax result code.
     """
 
     ys: SystemState
@@ -267,8 +319,24 @@ class Run(eqx.Module):
 
 
 def solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSettings) -> Run:
-    """One diffrax solve from ``t0`` to ``t1`` saving at ``ts``, with the status of the end.
-    The system is prepared here, inside the traced computation (:func:`prepare`)."""
+    """One diffrax solve, with the status of the end.
+
+    The system is prepared here, inside the traced computation (:func:`prepare`). An
+    IMEX solver (``diffrax.KenCarp3/4/5``) gets the loads as its explicit term and the
+    structure as its implicit term.
+
+    Args:
+        system: the system.
+        y0: the initial :class:`SystemState`.
+        t0: start time, s.
+        t1: end time, s.
+        ts: save times, s, shape (n,).
+        settings: the :class:`SolveSettings`.
+
+    Returns:
+        The :class:`Run` (a step-size collapse not yet told apart from a non-finite
+        derivative: :func:`refine_status`).
+    """
     prepared = prepare(system)
     if isinstance(settings.solver, IMEX_SOLVERS):
         # explicit: the loads (BEM); implicit: the stiff structure (its Jacobian is cheap)
@@ -318,10 +386,22 @@ def solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSetti
 
 
 def refine_status(system: RotorSystem | PreparedSystem, status, t_end, last_step, y_end):
-    """A run's status with a step-size collapse told apart from a non-finite derivative:
-    the failing steps evaluated the field within the step last tried, so the derivative is
+    """A run's status with a step-size collapse told apart from a non-finite derivative.
+
+    The failing steps evaluated the field within the step last tried, so the derivative is
     checked at ``t_end``, half a step and a step beyond (Python, on the failure path only;
-    one compiled evaluation)."""
+    one compiled evaluation).
+
+    Args:
+        system: the system.
+        status: the :class:`RunStatus` code from :func:`solve` (concrete).
+        t_end: the last time reached, s.
+        last_step: the last step tried, s.
+        y_end: the last accepted state.
+
+    Returns:
+        The status, ``non_finite_derivative`` where the collapse came from one.
+    """
     if int(status) != RunStatus.step_size_collapse:
         return status
     field = eqx.filter_jit(lambda tt, y: _all_finite(vector_field(tt, y, prepare(system))))
@@ -331,12 +411,28 @@ def refine_status(system: RotorSystem | PreparedSystem, status, t_end, last_step
 
 
 def save_times(t0, t_final, dt_save, dt0=1e-3, max_steps=1, owner="simulate") -> np.ndarray:
-    """The output times ``t0, t0 + dt_save, ...`` up to ``t_final`` (s), after checking the
-    time arguments (``InputError`` naming the argument and value).
+    """The output times ``t0, t0 + dt_save, ...`` up to ``t_final``, after checking the
+    time arguments.
 
     The last time never exceeds ``t_final``: ``t0 + k dt_save`` can round past it (0.05 x 6
     = 0.30000000000000004 > 0.3), and diffrax rejects save times beyond the end; such a last
-    time is set to ``t_final`` itself."""
+    time is set to ``t_final`` itself.
+
+    Args:
+        t0: start time, s.
+        t_final: end time, s, > ``t0``.
+        dt_save: output interval, s, > 0.
+        dt0: first step, s, > 0 (checked only).
+        max_steps: step limit, a positive integer (checked only).
+        owner: the function named in messages.
+
+    Returns:
+        The times, s.
+
+    Raises:
+        InputError: a time argument not finite or out of range (the message names the
+            argument and the value).
+    """
     for name, v in (("t_final", t_final), ("dt_save", dt_save), ("dt0", dt0)):
         if check.is_concrete(v) and not np.isfinite(float(v)):
             raise check.InputError(f"{owner}.{name}: must be finite, got {v!r}")
@@ -354,9 +450,19 @@ def save_times(t0, t_final, dt_save, dt0=1e-3, max_steps=1, owner="simulate") ->
 
 
 def check_inputs(system: RotorSystem, y0: SystemState, owner: str = "simulate") -> None:
-    """Every array of the system and of the initial state is finite (checked in Python,
-    before anything is compiled); ``InputError`` names the first offending entry by its
-    path (e.g. ``system.pitch.pitch[0]``)."""
+    """Check that every array of the system and of the initial state is finite.
+
+    Checked in Python, before anything is compiled.
+
+    Args:
+        system: the system.
+        y0: the initial state.
+        owner: the function named in messages.
+
+    Raises:
+        InputError: a non-finite entry (the message names the first by its path, e.g.
+            ``system.pitch.pitch[0]``).
+    """
     for name, tree in (("system", system), ("y0", y0)):
         bad = check.first_non_finite(tree)
         if bad is not None:
@@ -381,7 +487,7 @@ def simulate(
     check_result: bool = True,
     fixed_step: float | None = None,
 ) -> Simulation:
-    """Integrate the system from ``t0`` to ``t_final`` (s), saving every ``dt_save`` (s).
+    """Integrate the system from ``t0`` to ``t_final``, saving every ``dt_save``.
 
     Pure and differentiable (``jax.grad`` through ``adjoint``); works under ``vmap`` over any
     array in ``system`` or ``y0`` when ``check_result=False`` (the outcome is then in
@@ -392,10 +498,18 @@ def simulate(
     (for gradient checks against finite differences, and for real-time-like runs).
 
     Args:
-        system: the :class:`RotorSystem`. t_final: s. y0: initial :class:`SystemState`.
-        t0: start time, s. dt_save: output interval, s. solver: a diffrax solver (default
-            :func:`default_solver`). rtol, atol: tolerances. dt0: first step, s.
-        max_steps: step limit. progress: tqdm progress bar. adjoint: diffrax adjoint.
+        system: the :class:`RotorSystem`.
+        t_final: end time, s.
+        y0: initial :class:`SystemState` (e.g. :func:`initial_state`).
+        t0: start time, s.
+        dt_save: output interval, s.
+        solver: a diffrax solver (default :func:`default_solver`).
+        rtol: relative tolerance of the step control.
+        atol: absolute tolerance of the step control.
+        dt0: first step, s.
+        max_steps: step limit.
+        progress: show a tqdm progress bar.
+        adjoint: diffrax adjoint.
         check_result: raise on failure (else report it in ``status``).
         fixed_step: constant step size, s (None: adaptive).
 
@@ -463,7 +577,17 @@ def explain_failure(system: RotorSystem, sim: Simulation, *, solver_name: str = 
     The causes are checked in the order the right-hand side computes them, at the last
     time reached and just beyond it (where the failing steps looked): the pitch schedule,
     the wind at the blade sections, the aerodynamic loads, the generator torque, the state
-    itself, and a run-away rotor (against its rated speed)."""
+    itself, and a run-away rotor (against its rated speed).
+
+    Args:
+        system: the system that was integrated.
+        sim: its :class:`Simulation` (a failed one).
+        solver_name: the solver's name, for the message.
+        max_steps: the step limit used, for the message.
+
+    Returns:
+        The message, one line.
+    """
     status = RunStatus(int(sim.status))
     y_end = sim.y_end
     t, dt = float(sim.t_end), float(sim.last_step)

@@ -1,7 +1,7 @@
 """Simulation outputs: channels with OpenFAST names and units, as an ``xarray.Dataset``;
 netCDF files; the energy balance (thesis ch. 4.2.1); summary statistics.
 
-Channels (OpenFAST names where OpenFAST has the channel, ``../shared/design/MODEL_NOTES.md``):
+Channels (OpenFAST names where OpenFAST has the channel):
 ``Time`` [s], ``Azimuth`` [deg], ``RotSpeed`` [rpm], ``BldPitch1..3`` [deg],
 ``OoPDefl1..3`` / ``IPDefl1..3`` [m] (blade tip deflection out of plane, downwind, and in
 plane; ``IPDefl`` is positive *against* the rotation, as ElastoDyn's ``yc`` axis),
@@ -29,25 +29,36 @@ from ._rotor_system import RotorSystem, prepare
 
 _RPM = 30.0 / np.pi
 
-#: Validity limits of the model (module :func:`validity`): tip deflection over blade length
-#: (linear beams on the undeflected geometry: the neglected geometric nonlinearity, of
-#: relative size (w/L)^2, and the unmodelled shortening and load follower effects grow
-#: past ~10 %), tip Mach number (the polars are incompressible data: compressibility
-#: corrections exceed ~5 % above Mach 0.3, Prandtl-Glauert), and rotor speed over rated
-#: (overspeed; IEC 61400-1 protection systems typically trip at 1.1-1.25 x rated).
 VALIDITY_LIMITS = {"tip_deflection_ratio": 0.10, "tip_mach": 0.3, "rotor_speed_ratio": 1.25}
+r"""Validity limits of the model (:func:`validity`).
+
+Tip deflection over blade length (linear beams on the undeflected geometry: the neglected
+geometric nonlinearity, of relative size $(w/L)^2$, and the unmodelled shortening and load
+follower effects grow past ~10 %), tip Mach number (the polars are incompressible data:
+compressibility corrections exceed ~5 % above Mach 0.3, Prandtl-Glauert), and rotor speed
+over rated (overspeed; IEC 61400-1 protection systems typically trip at 1.1-1.25 x rated).
+"""
 
 
 def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray]:
-    """Energy bookkeeping along the run (J), each (n,):
+    r"""Energy bookkeeping along the run.
 
-    ``mechanical`` = kinetic + strain + gravitational energy of rotor, drivetrain and blades
-    (:func:`jaxrotor.structure.energies`), ``work`` = work of the aerodynamic and generator
-    loads since t0, ``dissipated`` = energy dissipated by structural damping since t0, and
-    ``residual = mechanical - mechanical(t0) - work + dissipated``, which is zero for an exact
-    solution (the conservation check of thesis Fig. 4.3). With the rotor-elastic coupling off
-    (the thesis' comparisons with FAST) the equations are not derived from one Lagrangian
-    and the residual measures that modelling inconsistency as well as integration error.
+    The residual $E - E(t_0) - W + D$ ($E$ the mechanical energy, $W$ the work of the loads,
+    $D$ the dissipated energy) is zero for an exact solution (the conservation check of
+    thesis Fig. 4.3). With the rotor-elastic coupling off (the thesis' comparisons with
+    FAST) the equations are not derived from one Lagrangian and the residual measures that
+    modelling inconsistency as well as integration error.
+
+    Args:
+        system: the system that was integrated.
+        sim: its :class:`Simulation`.
+
+    Returns:
+        A dict of arrays, J, each shape (n,): ``mechanical`` = kinetic + strain +
+        gravitational energy of rotor, drivetrain and blades
+        (:func:`jaxrotor.structure.energies`), ``work`` = work of the aerodynamic and
+        generator loads since $t_0$, ``dissipated`` = energy dissipated by structural
+        damping since $t_0$, and ``residual``.
     """
     st = sim.states
     structure = prepare(system).structure  # with the drivetrain inertia
@@ -61,9 +72,22 @@ def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray
 
 
 def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
-    """The run as an ``xarray.Dataset`` on dimension ``Time`` (module docstring), with the
-    run's status and its :func:`validity` monitors as attributes (``validity_*``); each
-    exceeded validity limit also emits a :class:`jaxrotor.errors.ValidityWarning`."""
+    """The run as an ``xarray.Dataset`` on dimension ``Time`` (the channels of the module
+    docstring).
+
+    Args:
+        system: the system that was integrated.
+        sim: its :class:`Simulation`.
+        attrs: extra dataset attributes (non-scalar values are stored as text).
+
+    Returns:
+        The dataset, with the run's status and its :func:`validity` monitors as attributes
+        (``validity_*``).
+
+    Warns:
+        ValidityWarning: each exceeded validity limit
+            (:class:`jaxrotor.errors.ValidityWarning`).
+    """
     import xarray as xr
 
     ld, st = sim.loads, sim.states
@@ -129,7 +153,15 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
 
 
 def write_netcdf(ds, path: str | os.PathLike) -> Path:
-    """Write the dataset (netCDF3 through scipy: no HDF5 library needed)."""
+    """Write a dataset as netCDF3 (through scipy: no HDF5 library needed).
+
+    Args:
+        ds: the dataset (:func:`to_dataset`); list attributes are stored as text.
+        path: the file; missing folders are created.
+
+    Returns:
+        The path.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     attrs = dict(ds.attrs)
@@ -140,7 +172,14 @@ def write_netcdf(ds, path: str | os.PathLike) -> Path:
 
 
 def read_netcdf(path: str | os.PathLike):
-    """Read a dataset written by :func:`write_netcdf` (loaded into memory)."""
+    """Read a dataset written by :func:`write_netcdf` (loaded into memory).
+
+    Args:
+        path: the file.
+
+    Returns:
+        The ``xarray.Dataset``.
+    """
     import xarray as xr
 
     with xr.open_dataset(path, engine="scipy") as ds:
@@ -148,13 +187,22 @@ def read_netcdf(path: str | os.PathLike):
 
 
 def validity(system: RotorSystem, sim: Simulation) -> dict:
-    """Cheap validity monitors of a run, over the whole run (max over time and blades):
+    r"""Cheap validity monitors of a run, over the whole run (max over time and blades).
 
-    ``tip_deflection_ratio`` = |(OoP, IP)| tip deflection / blade length, ``tip_mach`` =
-    |(Omega R, U_hub)| / speed of sound, ``rotor_speed_ratio`` = |Omega| / rated rotor speed
-    (rated generator speed / gearbox ratio; NaN without a controller), and ``warnings``:
-    one sentence per limit of :data:`VALIDITY_LIMITS` exceeded, naming the value, the limit
-    and the time it was first exceeded. Times after a failed run's end are ignored."""
+    Times after a failed run's end are ignored.
+
+    Args:
+        system: the system that was integrated.
+        sim: its :class:`Simulation`.
+
+    Returns:
+        A dict: ``tip_deflection_ratio`` = $|(\text{OoP}, \text{IP})|$ tip deflection /
+        blade length, ``tip_mach`` = $|(\Omega R, U_{hub})|$ / speed of sound,
+        ``rotor_speed_ratio`` = $|\Omega|$ / rated rotor speed (rated generator speed /
+        gearbox ratio; NaN without a controller), and ``warnings``: one sentence per limit
+        of :data:`VALIDITY_LIMITS` exceeded, naming the value, the limit and the time it
+        was first exceeded.
+    """
     t = np.asarray(sim.ts)
     ok = t <= float(np.asarray(sim.t_end)) + 1e-12
     rotor = system.turbine.rotor
@@ -183,9 +231,17 @@ def validity(system: RotorSystem, sim: Simulation) -> dict:
 
 
 def summary(ds, window_s: float = 30.0) -> dict[str, float]:
-    """Statistics over the last ``window_s`` seconds of the run (blade 1 deflections), in
-    the units of the key names; ``window_s`` in the result is the window actually used,
-    ``[t_start, t_end]`` (s), and ``validity_warnings`` the dataset's validity notes."""
+    """Statistics over the end of a run (blade 1 deflections).
+
+    Args:
+        ds: the run's dataset (:func:`to_dataset`).
+        window_s: the length of the window at the end, s.
+
+    Returns:
+        A dict in the units of the key names (means and peak-to-peak values);
+        ``window_s`` is the window actually used, ``[t_start, t_end]`` (s), and
+        ``validity_warnings`` the dataset's validity notes.
+    """
     t = ds["Time"].values
     sel = ds.sel(Time=slice(t[-1] - window_s, None))
     p2p = lambda v: float(np.ptp(sel[v].values))  # noqa: E731

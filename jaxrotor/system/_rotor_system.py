@@ -1,27 +1,34 @@
 r"""The coupled aeroelastic rotor-blade system (thesis ch. 3.3.4 and 4.1) and its
 right-hand side.
 
-At every evaluation, for the state (azimuth ``psi``, rotor speed ``Omega``, blade
-coordinates ``q``, ``qdot``) at time ``t``:
+At every evaluation, for the state (azimuth $\psi$, rotor speed $\Omega$, blade
+coordinates $q$, $\dot q$) at time $t$:
 
-1. wind at every blade section's rotating position: blade ``j`` at azimuth
-   ``psi_j = psi + 2 pi j / B`` puts the section at radius ``r`` at ``y = -r sin(psi_j)``,
-   ``z = z_hub + r cos(psi_j)`` (OpenFAST: azimuth 0 with blade 1 up, the rotor turning
-   clockwise seen from upwind, InflowWind's ``y`` to the left looking downwind);
-2. blade elastic velocities at the sections, out of plane ``xdot`` (downwind) and in plane
-   ``ydot`` (direction of rotation), from the shape functions (fluid-structure interaction,
-   thesis Eq. 2.26): relative inflow ``vx = U - xdot``, ``vy = Omega r + ydot``;
-3. steady BEMT per blade (:func:`jaxrotor.aero.solve_sections`) -> normal and tangential
-   loads per unit length, projected to generalized forces and rotor torque by the shape
-   functions (thesis Eq. 3.31, :func:`jaxrotor.structure.project_distributed_loads`,
-   precomputed as matrices by :func:`load_matrices`);
+1. wind at every blade section's rotating position: blade $j$ at azimuth
+   $\psi_j = \psi + 2 \pi j / B$ puts the section at radius $r$ at $y = -r \sin\psi_j$,
+   $z = z_{hub} + r \cos\psi_j$ (OpenFAST: azimuth 0 with blade 1 up, the rotor turning
+   clockwise seen from upwind, InflowWind's $y$ to the left looking downwind);
+2. blade elastic velocities at the sections, out of plane $\dot x$ (downwind) and in plane
+   $\dot y$ (direction of rotation), from the shape functions (fluid-structure
+   interaction, thesis Eq. 2.26): relative inflow $v_x = U - \dot x$,
+   $v_y = \Omega r + \dot y$;
+3. steady BEMT per blade (:func:`jaxrotor.aero.solve_sections`) or the generalized dynamic
+   wake (:func:`jaxrotor.aero.gdw_section_loads`) -> normal and tangential loads per unit
+   length, projected to generalized forces and rotor torque by the shape functions (thesis
+   Eq. 3.31, :func:`jaxrotor.structure.project_distributed_loads`, precomputed as matrices
+   by :func:`prepare`);
 4. generator torque (ServoDyn simple variable-speed law) on the high-speed shaft, referred
-   to the rotor through the gearbox ratio ``N``: ``T_lss = N T_gen``; the generator inertia
-   enters the rotor inertia as ``N^2 J_gen`` (rigid drivetrain, as in the thesis);
+   to the rotor through the gearbox ratio $N$: $T_{lss} = N T_{gen}$; the generator
+   inertia enters the rotor inertia as $N^2 J_{gen}$ (rigid drivetrain, as in the thesis);
 5. the rotor/blade equations of motion (thesis Eq. 3.35,
    :func:`jaxrotor.structure.accelerations`).
 
 The blade deflection does not move the sections in the wind field (small deflections).
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
 """
 
 from __future__ import annotations
@@ -42,12 +49,14 @@ from ..wind import AbstractWindField
 from ._state import SystemState
 
 INFLOW_MODELS = ("bemt", "gdw")
+"""The choices of ``RotorSystem.inflow_model``."""
 
 
 class CouplingOptions(eqx.Module):
-    """Switches of the aeroelastic coupling (static). The structural switches (gravity,
-    centrifugal stiffening, rotor-elastic coupling, ...) are in
-    :class:`jaxrotor.structure.StructureOptions`.
+    """Switches of the aeroelastic coupling (static).
+
+    The structural switches (gravity, centrifugal stiffening, rotor-elastic coupling, ...)
+    are in :class:`jaxrotor.structure.StructureOptions`.
 
     Attributes:
         fsi: blade elastic velocities in the BEM inflow (thesis Eq. 2.26).
@@ -61,8 +70,15 @@ class CouplingOptions(eqx.Module):
 
 
 class RotorSystem(eqx.Module):
-    """The coupled rotor-blade system, as its primary inputs only; a pytree (differentiable
-    in every array, ``vmap``-able over any of them).
+    r"""The coupled rotor-blade system, as its primary inputs only.
+
+    A pytree: differentiable in every array, ``vmap``-able over any of them. Its
+    right-hand side (:func:`evaluate`, :func:`vector_field`) is the coupled model of the
+    module docstring: BEMT or GDW aerodynamics on the elastic blades, the generator torque
+    law and the rotor/blade equations of motion (thesis Eq. 3.35); the state is a
+    :class:`SystemState`. Build one from a turbine with
+    :func:`jaxrotor.system.build_system` and integrate it with
+    :func:`jaxrotor.system.simulate`.
 
     Nothing here is derived from anything else: the arrays the right-hand side needs that
     follow from these inputs (section radii, shape and load-projection matrices, the mass
@@ -73,7 +89,7 @@ class RotorSystem(eqx.Module):
 
     Attributes:
         turbine: aerodynamic data, drivetrain and controller (the drivetrain's generator
-            inertia enters the rotor inertia as ``N^2 J_gen``, in :func:`prepare`).
+            inertia enters the rotor inertia as $N^2 J_{gen}$, in :func:`prepare`).
         structure: the structural model (full FEM or reduced); its ``hub_inertia`` is the
             hub's alone.
         wind: the wind field.
@@ -83,8 +99,8 @@ class RotorSystem(eqx.Module):
         bem_solver: the induction solver.
         inflow_model: ``"bemt"`` (steady BEMT at every evaluation) or ``"gdw"`` (Peters-He
             generalized dynamic wake, thesis ch. 2.2: the state carries the wake states,
-            :mod:`jaxrotor.aero.gdw`).
-        gdw_options: :class:`jaxrotor.aero.gdw.GDWOptions`.
+            :mod:`jaxrotor.aero.gdw`); one of :data:`INFLOW_MODELS`.
+        gdw_options: the GDW switches (:class:`jaxrotor.aero.GDWOptions`).
         structural_model: a label of how ``structure`` was built (``"reduced"``, ``"fem"``,
             ``"elastodyn"``, ``"custom"``), for the outputs only: the default ODE solver
             follows the structure's stiffness (:func:`jaxrotor.system.default_solver`).
@@ -93,6 +109,11 @@ class RotorSystem(eqx.Module):
         InputError: (at construction) no drivetrain, no controller with the generator on,
             an unknown inflow model, the GDW with AeroDyn's end nodes, or a structure with
             another number of blades than the turbine.
+
+    ??? cite "References"
+
+        - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications",
+          PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
     """
 
     turbine: Turbine
@@ -132,28 +153,41 @@ class RotorSystem(eqx.Module):
 
     @property
     def radius(self) -> Float[Array, " P"]:
-        """BEM section radii, m, (P,) (:func:`jaxrotor.aero.section_radius`)."""
+        """BEM section radii, m, shape (P,) (:func:`jaxrotor.aero.section_radius`)."""
         return section_radius(self.turbine, self.bem_options)
 
 
 class PreparedSystem(eqx.Module):
-    """A :class:`RotorSystem` with the arrays its right-hand side derives from it
-    (:func:`prepare`); what the vector field, the step controller's Jacobian
-    (:class:`jaxrotor.system.StructuralJacobian`) and the outputs receive.
+    r"""A :class:`RotorSystem` with the arrays its right-hand side derives from it.
+
+    Made by :func:`prepare`; what the vector field, the step controller's Jacobian
+    (:class:`jaxrotor.system.StructuralJacobian`) and the outputs receive. The primary
+    inputs (``turbine``, ``wind``, ``pitch``, ``coupling``, ...) read through to
+    ``system``.
+
+    The load projection of thesis Eq. 3.31 is linear in the loads, so it is held as
+    matrices: for loads $p_x$ (out of plane), $p_y$ (in plane) given at the P2 radii of
+    :func:`jaxrotor.aero.load_radii`, the generalized forces are
+
+    $$F = L_f\, (c\, p_x + s\, p_y) + L_e\, (-s\, p_x + c\, p_y)$$
+
+    ($c$, $s$ the cosine and sine of the pitch; $L_f$ = ``load_flap``, $L_e$ =
+    ``load_edge``) and the blade torque is ``load_torque`` $\cdot\, p_y$.
 
     Attributes:
         system: the primary inputs.
         structure: ``system.structure`` with the drivetrain-equivalent inertia
-            ``N^2 J_gen`` added to the hub's (rigid drivetrain, as in the thesis).
-        radius: BEM section radii, m, (P,).
-        shape_flap, shape_edge: flap / edge displacement at each section per unit of the
-            blade coordinates, (B, P, k).
-        load_flap, load_edge, load_torque: the load projection of thesis Eq. 3.31 as
-            matrices (it is linear in the loads): generalized forces
-            ``F = load_flap (c p_x + s p_y) + load_edge (-s p_x + c p_y)`` (``c, s`` of the
-            pitch) and blade torque ``load_torque p_y``, for loads given at the P2 radii of
-            :func:`jaxrotor.aero.bem.load_radii`, (B, k, P2) and (B, P2).
-        mass_inverse: inverse of each blade's (constant) mass matrix, (B, k, k).
+            $N^2 J_{gen}$ added to the hub's (rigid drivetrain, as in the thesis).
+        radius: BEM section radii, m, shape (P,).
+        shape_flap: flap displacement at each section per unit of the blade coordinates,
+            shape (B, P, k).
+        shape_edge: edge displacement at each section per unit of the blade coordinates,
+            shape (B, P, k).
+        load_flap: $L_f$, m, shape (B, k, P2).
+        load_edge: $L_e$, m, shape (B, k, P2).
+        load_torque: the blade torque per unit in-plane load at each load radius, m^2,
+            shape (B, P2).
+        mass_inverse: inverse of each blade's (constant) mass matrix, shape (B, k, k).
     """
 
     system: RotorSystem
@@ -180,10 +214,17 @@ class PreparedSystem(eqx.Module):
 
 
 def prepare(system: RotorSystem | PreparedSystem) -> PreparedSystem:
-    """The arrays the right-hand side derives from the primary inputs (a
-    :class:`PreparedSystem`; a prepared system is returned as it is). Pure and cheap:
-    :func:`jaxrotor.system.simulate` calls it once per solve, inside the traced
-    computation, so gradients flow through it."""
+    """The arrays the right-hand side derives from the primary inputs.
+
+    Pure and cheap: :func:`jaxrotor.system.simulate` calls it once per solve, inside the
+    traced computation, so gradients flow through it.
+
+    Args:
+        system: the system; a :class:`PreparedSystem` is returned as it is.
+
+    Returns:
+        The :class:`PreparedSystem`.
+    """
     if isinstance(system, PreparedSystem):
         return system
     dt = system.turbine.drivetrain
@@ -198,8 +239,15 @@ def prepare(system: RotorSystem | PreparedSystem) -> PreparedSystem:
 
 
 def section_shapes(structure: RotorModel, radius: Float[Array, " P"]):
-    """Flap and edge displacement at radii ``radius`` (m from the apex) per unit of each
-    blade's coordinates: two arrays (B, P, k)."""
+    """Flap and edge displacement at some radii per unit of each blade's coordinates.
+
+    Args:
+        structure: the :class:`jaxrotor.structure.RotorModel`.
+        radius: radii from the rotor apex, m, shape (P,).
+
+    Returns:
+        ``(flap, edge)``, each shape (B, P, k).
+    """
 
     def one(props, ops):
         rows = element_shape_at(props, radius - props.hub_radius)  # (P, 2m)
@@ -211,8 +259,18 @@ def section_shapes(structure: RotorModel, radius: Float[Array, " P"]):
 
 def load_matrices(structure: RotorModel, radii: Float[Array, " P"]):
     """:func:`jaxrotor.structure.project_distributed_loads` at zero pitch as matrices (it is
-    linear in the loads): ``(load_flap (B, k, P), load_edge (B, k, P), load_torque (B, P))``
-    with ``F = load_flap p_x + load_edge p_y`` at zero pitch (see :class:`PreparedSystem`)."""
+    linear in the loads).
+
+    At zero pitch $F$ = ``load_flap`` $p_x$ + ``load_edge`` $p_y$ (see
+    :class:`PreparedSystem`).
+
+    Args:
+        structure: the :class:`jaxrotor.structure.RotorModel`.
+        radii: the radii where the loads are given, m, shape (P,).
+
+    Returns:
+        ``(load_flap, load_edge, load_torque)``, shapes (B, k, P), (B, k, P), (B, P).
+    """
     nb, p = structure.n_blades, radii.shape[0]
     zero = jnp.zeros((nb, p))
 
@@ -229,17 +287,24 @@ class Loads(eqx.Module):
     """What one evaluation of the system computes besides the derivative (all SI).
 
     Attributes:
-        pitch: rad. wind: free wind at the sections, m/s, (B, P).
-        inflow_angle, angle_of_attack, axial_induction, tangential_induction: (B, P).
-        normal_load, tangential_load: N/m, (B, P).
-        blade_torque, blade_thrust: aerodynamic torque about the rotor axis (N m) and thrust
-            (N) of each blade, (B,).
-        generator_speed: rad/s. generator_torque: high-speed shaft, N m.
+        pitch: collective pitch, rad.
+        wind: free wind at the sections, m/s, shape (B, P).
+        inflow_angle: inflow angle, rad, shape (B, P).
+        angle_of_attack: angle of attack, rad, shape (B, P).
+        axial_induction: axial induction factor, shape (B, P).
+        tangential_induction: tangential induction factor, shape (B, P).
+        normal_load: load per unit span normal to the rotor plane, N/m, shape (B, P).
+        tangential_load: load per unit span in the rotor plane, N/m, shape (B, P).
+        blade_torque: aerodynamic torque of each blade about the rotor axis, N m, shape
+            (B,).
+        blade_thrust: aerodynamic thrust of each blade, N, shape (B,).
+        generator_speed: high-speed shaft speed, rad/s.
+        generator_torque: generator torque on the high-speed shaft, N m.
         aero_power: rate of work of the aerodynamic loads (rotor and blade motion), W.
         generator_power_shaft: mechanical power taken by the generator, W.
         damping_power: dissipated by structural damping, W.
-        tip_oop, tip_ip: tip deflection out of plane (downwind) and in plane (direction of
-            rotation), m, (B,).
+        tip_oop: tip deflection out of plane (downwind), m, shape (B,).
+        tip_ip: tip deflection in plane (direction of rotation), m, shape (B,).
     """
 
     pitch: Float[Array, ""]
@@ -262,11 +327,22 @@ class Loads(eqx.Module):
 
 
 def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
-    """Blade azimuths ``psi_j`` (B,) and the free wind at every section's rotating
-    position (B, P), m/s: ``y = -r sin(psi_j)``, ``z = z_hub + r cos(psi_j)`` (module
-    docstring). A non-finite wind is not raised here (it would end a whole batch): it makes
-    the derivative non-finite, which ends that run with its cause
-    (:func:`jaxrotor.system.integrate.explain_failure`)."""
+    r"""The free wind at every section's rotating position.
+
+    $y = -r \sin\psi_j$, $z = z_{hub} + r \cos\psi_j$ (module docstring). A non-finite
+    wind is not raised here (it would end a whole batch): it makes the derivative
+    non-finite, which ends that run with its cause
+    (:func:`jaxrotor.system.explain_failure`).
+
+    Args:
+        system: the system.
+        t: time, s.
+        azimuth: rotor azimuth $\psi$, rad.
+
+    Returns:
+        ``(psi, wind)``: the blade azimuths $\psi_j$, rad, shape (B,), and the wind,
+        m/s, shape (B, P).
+    """
     r = system.radius
     psi = blade_azimuths(azimuth, system.n_blades)
     y = -r[None, :] * jnp.sin(psi)[:, None]
@@ -283,18 +359,31 @@ def _damping_power(system: PreparedSystem, qdot):
 
 def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
              state: SystemState) -> tuple[SystemState, Loads]:
-    """Time derivative of the state and the loads at ``(t, state)``: the steps 1-5 of the
-    module docstring (thesis Eqs. 2.26, 2.33-2.34, 3.31, 3.35).
+    r"""Time derivative of the state and the loads at one time.
+
+    The steps 1-5 of the module docstring (thesis Eqs. 2.26, 2.33-2.34, 3.31, 3.35):
+    wind at the rotating sections, the blades' elastic velocities in the inflow (with
+    ``coupling.fsi``), the BEMT or GDW section loads (with ``coupling.aerodynamics``),
+    their projection on the blade coordinates, the generator torque (with
+    ``coupling.generator``) and the accelerations. The energy integrals' rates are the
+    power of the aerodynamic loads minus the generator's and the power
+    dissipated by damping, $\dot q^T C \dot q$ summed over the blades.
 
     Args:
         system: the system (prepared once here if it is a :class:`RotorSystem`: prepare it
             yourself to evaluate it many times).
-        t: time, s. state: the :class:`SystemState` at ``t``.
+        t: time, s.
+        state: the :class:`SystemState` at ``t``.
 
     Returns:
-        ``(derivative, loads)``: d(state)/dt as a :class:`SystemState` (rad/s, rad/s^2, the
-        blade coordinates' rates and accelerations, W for the two energy integrals, m/s^2
-        for the wake states) and the :class:`Loads` at ``t``.
+        ``(derivative, loads)``: $d(\text{state})/dt$ as a :class:`SystemState` (rad/s,
+        rad/s^2, the blade coordinates' rates and accelerations, W for the two energy
+        integrals, m/s^2 for the wake states) and the :class:`Loads` at ``t``.
+
+    ??? cite "References"
+
+        - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications",
+          PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
     """
     s = prepare(system)
     nb, p = s.n_blades, s.radius.shape[0]
@@ -374,14 +463,34 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
 
 
 def vector_field(t, state: SystemState, system: PreparedSystem) -> SystemState:
-    """diffrax vector field: ``d state / dt`` (``args`` is the :class:`PreparedSystem`)."""
+    r"""The diffrax vector field: the state's time derivative (:func:`evaluate`).
+
+    Args:
+        t: time, s.
+        state: the :class:`SystemState`.
+        system: the :class:`PreparedSystem` (diffrax's ``args``).
+
+    Returns:
+        $d(\text{state})/dt$ as a :class:`SystemState`.
+    """
     return evaluate(system, t, state)[0]
 
 
 def structural_field(t, state: SystemState, system: PreparedSystem) -> SystemState:
-    """The structural part of the vector field: the rotor/blade equations with no
-    aerodynamic or generator load (inertia, stiffness, damping, gravity, coupling). Cheap
-    and stiff (the FEM's element modes): the implicit part of an IMEX split."""
+    """The structural part of the vector field.
+
+    The rotor/blade equations with no aerodynamic or generator load (inertia, stiffness,
+    damping, gravity, coupling). Cheap and stiff (the FEM's element modes): the implicit
+    part of an IMEX split.
+
+    Args:
+        t: time, s.
+        state: the :class:`SystemState`.
+        system: the :class:`PreparedSystem`.
+
+    Returns:
+        The structural part of the state's time derivative.
+    """
     s = prepare(system)
     theta = s.pitch(t)
     acc_r, qdd = accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta,
@@ -392,9 +501,19 @@ def structural_field(t, state: SystemState, system: PreparedSystem) -> SystemSta
 
 
 def load_field(t, state: SystemState, system: PreparedSystem) -> SystemState:
-    """The load part of the vector field, ``vector_field - structural_field``: the
-    accelerations caused by the aerodynamic and generator loads (affine in the loads, so
-    the split is exact) and the rate of their work. Expensive (the BEM) and non-stiff: the
-    explicit part of an IMEX split."""
+    """The load part of the vector field, ``vector_field - structural_field``.
+
+    The accelerations caused by the aerodynamic and generator loads (affine in the loads,
+    so the split is exact) and the rate of their work. Expensive (the BEM) and non-stiff:
+    the explicit part of an IMEX split.
+
+    Args:
+        t: time, s.
+        state: the :class:`SystemState`.
+        system: the :class:`PreparedSystem`.
+
+    Returns:
+        The load part of the state's time derivative.
+    """
     full = evaluate(system, t, state)[0]
     return jax.tree_util.tree_map(lambda a, b: a - b, full, structural_field(t, state, system))

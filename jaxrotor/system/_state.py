@@ -10,17 +10,19 @@ from jaxtyping import Array, Float
 class SystemState(eqx.Module):
     """State of the rotor-blade system.
 
+    The two energy integrals ``work`` and ``dissipation`` are carried along only for the
+    energy balance (thesis ch. 4.2.1); they do not feed back.
+
     Attributes:
         azimuth: rotor azimuth, rad (blade 1 pointing up at 0, increasing with rotation).
-        rotor_speed: rad/s.
-        q, qdot: blade generalized coordinates and their rates, (B, k) (FEM nodal DOFs or
-            modal coordinates of a reduced model).
+        rotor_speed: rotor speed, rad/s.
+        q: blade generalized coordinates, shape (B, k) (FEM nodal DOFs or modal
+            coordinates of a reduced model).
+        qdot: their rates, shape (B, k).
         work: accumulated work of the aerodynamic and generator loads on the system, J.
         dissipation: accumulated energy dissipated by structural damping, J.
-        inflow: generalized dynamic wake states, m/s, (S,) (:mod:`jaxrotor.aero.gdw`), or
-            None with the steady BEMT inflow.
-        These two integrals are carried along only for the energy balance (thesis ch.
-        4.2.1); they do not feed back.
+        inflow: generalized dynamic wake states, m/s, shape (S,) (:mod:`jaxrotor.aero.gdw`),
+            or None with the steady BEMT inflow.
     """
 
     azimuth: Float[Array, ""]
@@ -33,8 +35,18 @@ class SystemState(eqx.Module):
 
     @classmethod
     def at_rest(cls, n_blades: int, n_dof: int, rotor_speed=0.0, azimuth=0.0, inflow=None) -> SystemState:
-        """Undeflected blades, rotor at ``rotor_speed`` (rad/s) and ``azimuth`` (rad);
-        ``inflow``: initial GDW states (m/s, (S,)) or None (steady BEMT)."""
+        """A state with undeflected blades at rest relative to the rotor.
+
+        Args:
+            n_blades: B.
+            n_dof: coordinates per blade k.
+            rotor_speed: rad/s.
+            azimuth: rad.
+            inflow: initial GDW states, m/s, shape (S,), or None (steady BEMT).
+
+        Returns:
+            The :class:`SystemState`, zero work and dissipation.
+        """
         z = jnp.zeros((n_blades, n_dof))
         return cls(
             azimuth=jnp.asarray(azimuth, float),

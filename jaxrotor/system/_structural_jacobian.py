@@ -1,21 +1,22 @@
 r"""The structural Jacobian approximation that makes the full FEM cheap to integrate with
-a Rosenbrock-W method (:mod:`jaxrotor.numerics.rosenbrock`).
+a Rosenbrock-W method (:class:`jaxrotor.numerics.RosenbrockW`).
 
 The stiffness of the full FEM is all in the blades' linear structural operators: element
-modes of 1-3 kHz from ``M^-1 K``. The W-method needs ``J`` only where the system is
-stiff, so ``J`` is, blade by blade, the Jacobian of the free structural equations
-``M qdd + C qd + K(Omega, theta, psi_j) q = 0`` (thesis Eq. 3.35 without loads):
+modes of 1-3 kHz from $M^{-1} K$. The W-method needs $J$ only where the system is
+stiff, so $J$ is, blade by blade, the Jacobian of the free structural equations
+$M \ddot q + C \dot q + K(\Omega, \theta, \psi_j)\, q = 0$ (thesis Eq. 3.35 without
+loads):
 
-    J = [[0, I], [-M^-1 K, -M^-1 C]]    on (q_j, qdot_j),       0 elsewhere,
+$$J = \begin{bmatrix} 0 & I \\ -M^{-1} K & -M^{-1} C \end{bmatrix} \quad \text{on } (q_j, \dot q_j), \qquad 0 \text{ elsewhere},$$
 
-with ``K`` the effective stiffness at the step's rotor speed, pitch and blade azimuth
+with $K$ the effective stiffness at the step's rotor speed, pitch and blade azimuth
 (:func:`jaxrotor.structure.effective_stiffness`: elastic + centrifugal - in-plane
-softening - gravity). Everything non-stiff is left explicit (``J = 0``): the aerodynamic
+softening - gravity). Everything non-stiff is left explicit ($J = 0$): the aerodynamic
 loads and their dependence on the blade motion, the generator, the rotor-speed DOF and its
-coupling to the blades, the wake states. ``W = I - gh J`` then reduces to one (k, k)
-matrix per blade: with ``W (x, v) = (a, b)``,
+coupling to the blades, the wake states. $W = I - \gamma h J$ then reduces to one
+(k, k) matrix per blade: with $W (x, v) = (a, b)$,
 
-    (M + gh C + gh^2 K) v = M b - gh K a,        x = a + gh v,
+$$(M + \gamma h\, C + (\gamma h)^2 K)\, v = M b - \gamma h\, K a, \qquad x = a + \gamma h\, v,$$
 
 so each step factors B small matrices (k = 60 for 15 elements) and never differentiates
 the BEM.
@@ -56,8 +57,13 @@ class _StructuralW(AbstractWOperator):
 
 
 class StructuralJacobian(AbstractWJacobian):
-    """``J`` = the blades' linear structural equations (module docstring); for a
-    :class:`jaxrotor.system.PreparedSystem` passed as the ``diffrax`` ``args``."""
+    """$J$ = the blades' linear structural equations (module docstring).
+
+    For :class:`jaxrotor.numerics.RosenbrockW` with a
+    :class:`jaxrotor.system.PreparedSystem` passed as the ``diffrax`` ``args``: its
+    :meth:`linearise` factors the B blade matrices of the module docstring at the step's
+    state.
+    """
 
     def linearise(self, vector_field, t, y: SystemState, args, gamma_h) -> _StructuralW:
         del vector_field

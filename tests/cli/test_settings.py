@@ -97,7 +97,7 @@ def test_unknown_keys_and_tables_are_rejected_by_name(tmp_path):
                         ("[nosuch]\na = 1\n", r"case.toml:2: \[nosuch\] a: unknown key \(no table \[nosuch\]\)"),
                         ('[[faults]]\nkind = "ice"\nblade = 1\nelement = 2\nmass_factor = 3.0\n',
                          r"case.toml:1: \[\[faults\]\] number 1: unknown key 'mass_factor' for kind = 'ice'"),
-                        ('[[faults]]\nkind = "snow"\nblade = 1\nelement = 2\n', r"kind must be one of"),
+                        ('[[faults]]\nkind = "snow"\nblade = 1\nelement = 2\n', r"kind: must be one of"),
                         ('[switches]\ngravity = "false"\n',
                          r"case.toml:2: \[switches\] gravity: must be true or false, got the string 'false'"),
                         ("wind = 12.0\nwind_speed = 13.0\n", r"wind_speed is given twice")]:
