@@ -21,7 +21,16 @@ def _pyplot():
 
 
 def plot_cp_surface(surface, path: str | os.PathLike, title: str = "") -> Path:
-    """Filled contours of Cp over (TSR, pitch deg), with the optimum marked."""
+    """Filled contours of Cp over (TSR, pitch in deg), with the optimum marked.
+
+    Args:
+        surface: a :class:`jaxrotor.aero.CpSurface`.
+        path: the PNG file.
+        title: the plot title (default "Power coefficient (steady BEM)").
+
+    Returns:
+        The path.
+    """
     plt = _pyplot()
     tsr = np.asarray(surface.tsr)
     pitch = np.degrees(np.asarray(surface.pitch))
@@ -45,8 +54,18 @@ def plot_cp_surface(surface, path: str | os.PathLike, title: str = "") -> Path:
 
 
 def amplitude_spectrum(t, x):
-    """Single-sided amplitude spectrum of ``x`` sampled uniformly at times ``t`` (mean
-    removed, Hann window with amplitude correction): ``(frequency Hz, amplitude)``."""
+    """Single-sided amplitude spectrum of a uniformly sampled signal.
+
+    The mean is removed and a Hann window applied, with its amplitude correction.
+
+    Args:
+        t: sample times, s, shape (n,), uniform.
+        x: the signal, shape (n,).
+
+    Returns:
+        ``(frequency, amplitude)``: Hz, and the amplitude in the units of ``x``, each
+        shape (n // 2 + 1,).
+    """
     t = np.asarray(t)
     x = np.asarray(x, float) - np.mean(x)
     n = x.size
@@ -57,9 +76,21 @@ def amplitude_spectrum(t, x):
 
 
 def plot_simulation(ds, path: str | os.PathLike, title: str = "", spectrum_from: float | None = None) -> Path:
-    """Time series (left) and amplitude spectra (right, over the second half of the run
-    unless ``spectrum_from`` s) of rotor speed, tip deflections, rotor torque and thrust,
-    with the 1P and 3P lines."""
+    """Time series and amplitude spectra of a run.
+
+    Time series (left) and amplitude spectra (right) of rotor speed, tip deflections,
+    rotor torque and thrust, with the 1P and 3P lines.
+
+    Args:
+        ds: the run's dataset (:func:`jaxrotor.system.to_dataset`).
+        path: the PNG file; missing folders are created.
+        title: the plot title (default "jaxrotor simulation").
+        spectrum_from: the spectra use the samples from this time on, s (default: the
+            second half of the run).
+
+    Returns:
+        The path.
+    """
     plt = _pyplot()
     rows = [("RotSpeed", ["RotSpeed"], "rpm"), ("OoPDefl", ["OoPDefl1", "OoPDefl2", "OoPDefl3"], "m"),
             ("IPDefl", ["IPDefl1", "IPDefl2", "IPDefl3"], "m"), ("RotTorq", ["RotTorq"], "kN m"),

@@ -27,6 +27,7 @@ from .system import (RotorSystem, RunStatus, Simulation, SolveSettings, SystemSt
                      refine_status, save_times, solve)
 
 METHODS = ("map", "vmap", "loop")
+"""The choices of :func:`sweep`'s ``method`` (module docstring)."""
 
 __all__ = ["METHODS", "sweep"]
 
@@ -47,15 +48,17 @@ def sweep(
     dt0: float = 1e-3,
     max_steps: int = 400_000,
 ) -> Simulation:
-    """Simulate once per entry of ``values`` (leading axis): either ``where(system)``
-    replaced by the entry, or the system ``build(value)``.
+    """Simulate once per entry of ``values`` (leading axis).
+
+    Each member is either ``system`` with ``where(system)`` replaced by the entry, or the
+    system ``build(value)``.
 
     Args:
         system: the system (with ``build``: the one whose solver and compiled shape the
             members share; ``build(values[0])`` is a good choice).
         y0: initial state of every member.
         values: one entry per member (leading axis).
-        t_final: s.
+        t_final: end time, s.
         where: a path into the system's primary inputs (``lambda s: s.wind.speed``,
             ``lambda s: s.turbine.aero_blade.chord``, ``lambda s: s.structure.hub_inertia``):
             whatever the right-hand side derives from them is derived per member
@@ -65,12 +68,19 @@ def sweep(
         build: ``value -> RotorSystem``, traced once (e.g. a fault magnitude through
             :func:`jaxrotor.system.build_system`); every member must have the structure of
             ``system``.
-        method: ``"map"``, ``"vmap"`` or ``"loop"`` (module docstring).
-        dt_save, solver, rtol, atol, dt0, max_steps: as :func:`jaxrotor.system.simulate`;
-            the tolerances are traced (a new tolerance does not recompile).
+        method: one of :data:`METHODS`: ``"map"``, ``"vmap"`` or ``"loop"`` (module
+            docstring).
+        dt_save: output interval, s (as :func:`jaxrotor.system.simulate`).
+        solver: a diffrax solver (default :func:`jaxrotor.system.default_solver` of
+            ``system``).
+        rtol: relative tolerance of the step control (traced: a new tolerance does not
+            recompile).
+        atol: absolute tolerance of the step control (traced).
+        dt0: first step, s.
+        max_steps: step limit.
 
     Returns:
-        a :class:`Simulation` whose arrays have a leading batch axis. The batch never
+        A :class:`jaxrotor.system.Simulation` whose arrays have a leading batch axis. The batch never
         raises for a bad member: each member's outcome is in ``status``
         (:class:`jaxrotor.system.RunStatus`), ``t_end`` and ``messages()``; the other
         members are unaffected.

@@ -19,8 +19,16 @@ from ..aero import CpSurface
 
 
 def surface_to_dataset(surface: CpSurface, turbine_name: str = ""):
-    """The surface as an ``xarray.Dataset`` with coordinates ``tsr`` (-) and
-    ``pitch`` (deg) and variables ``cp``, ``ct``, ``cq``, ``converged``."""
+    """A Cp surface as an ``xarray.Dataset``.
+
+    Args:
+        surface: the :class:`jaxrotor.aero.CpSurface`.
+        turbine_name: stored as the ``turbine`` attribute.
+
+    Returns:
+        The dataset, with coordinates ``tsr`` (-) and ``pitch`` (deg) and variables
+        ``cp``, ``ct``, ``cq``, ``converged`` (0/1).
+    """
     import xarray as xr
 
     coords = {
@@ -42,7 +50,17 @@ def surface_to_dataset(surface: CpSurface, turbine_name: str = ""):
 
 
 def write_surface_csv(surface: CpSurface, path: str | os.PathLike) -> Path:
-    """Long-format CSV: one row per (TSR, pitch) with ``tsr, pitch_deg, cp, ct, cq, converged``."""
+    """Write a Cp surface as a long-format CSV.
+
+    One row per (TSR, pitch) with ``tsr, pitch_deg, cp, ct, cq, converged``.
+
+    Args:
+        surface: the :class:`jaxrotor.aero.CpSurface`.
+        path: the file.
+
+    Returns:
+        The path.
+    """
     path = Path(path)
     tsr, pitch = np.meshgrid(np.asarray(surface.tsr), np.degrees(np.asarray(surface.pitch)), indexing="ij")
     table = np.column_stack(
@@ -59,7 +77,16 @@ def _row(values) -> str:
 
 
 def write_rosco_performance(surface: CpSurface, path: str | os.PathLike, turbine_name: str = "jaxrotor") -> Path:
-    """Write ROSCO's ``Cp_Ct_Cq.txt`` rotor-performance file (see module docstring)."""
+    """Write ROSCO's ``Cp_Ct_Cq.txt`` rotor-performance file (module docstring).
+
+    Args:
+        surface: the :class:`jaxrotor.aero.CpSurface`.
+        path: the file.
+        turbine_name: named in the header.
+
+    Returns:
+        The path.
+    """
     path = Path(path)
     date = datetime.date.today().strftime("%b-%d-%y")
     with path.open("w") as f:
@@ -82,8 +109,19 @@ def write_rosco_performance(surface: CpSurface, path: str | os.PathLike, turbine
 
 
 def read_rosco_performance(path: str | os.PathLike) -> dict[str, np.ndarray]:
-    """Read a ROSCO ``Cp_Ct_Cq.txt`` file: ``pitch_deg``, ``tsr``, ``wind_speed``, ``cp``,
-    ``ct``, ``cq`` (matrices with TSR rows, pitch columns). Errors name the file and line."""
+    """Read a ROSCO ``Cp_Ct_Cq.txt`` file.
+
+    Args:
+        path: the file.
+
+    Returns:
+        A dict: ``pitch_deg``, ``tsr``, ``wind_speed`` (vectors) and ``cp``, ``ct``,
+        ``cq`` (matrices with TSR rows, pitch columns).
+
+    Raises:
+        InputError: a row that is not numbers, a table of the wrong shape or before the
+            vectors, or a missing table (the message names the file and line).
+    """
     path = Path(path)
     lines = path.read_text().splitlines()
     out: dict[str, np.ndarray] = {}
