@@ -23,13 +23,27 @@ BEM_SETTINGS = (INDUCTION_SOLVER, DRAG_IN_INDUCTION, END_NODES)
 
 
 def add_all(parser: argparse.ArgumentParser, settings) -> None:
-    """Add the flags of ``settings`` to ``parser``."""
+    """Add the flags of some settings to a parser.
+
+    Args:
+        parser: the command's parser.
+        settings: the declarations.
+    """
     for s in settings:
         add_argument(parser, s)
 
 
 def turbine(args: argparse.Namespace, fst: str | None = None, polars: str | None = None):
-    """The turbine of the command: the ``--fst`` deck or the bundled WindPACT 1.5 MW."""
+    """The turbine of the command: the ``--fst`` deck or the bundled WindPACT 1.5 MW.
+
+    Args:
+        args: the parsed arguments.
+        fst: the deck (default: ``--fst``).
+        polars: the polar smoothing (default: ``--polars``).
+
+    Returns:
+        The :class:`jaxrotor.Turbine`.
+    """
     from ..turbine import load_openfast, windpact15
 
     fst = value(args, FST) if fst is None else fst
@@ -40,7 +54,14 @@ def turbine(args: argparse.Namespace, fst: str | None = None, polars: str | None
 
 
 def bem_options(args: argparse.Namespace):
-    """``(BEMOptions, induction solver)`` from the BEM flags."""
+    """The BEM options and induction solver from the BEM flags.
+
+    Args:
+        args: the parsed arguments.
+
+    Returns:
+        ``(BEMOptions, induction solver)``.
+    """
     from ..aero import BEMOptions, FixedPointInduction, InflowAngleBracket
 
     options = BEMOptions(drag_in_induction=value(args, DRAG_IN_INDUCTION), end_nodes=value(args, END_NODES))

@@ -14,7 +14,11 @@ COMMANDS = {"simulate": simulate, "bem": bem, "cp-surface": cp_surface, "modes":
 
 
 def build_parser() -> OneLineParser:
-    """The argument parser of every command (flags from the setting declarations)."""
+    """The argument parser of every command (flags from the setting declarations).
+
+    Returns:
+        The parser, one sub-parser per command of :data:`COMMANDS`.
+    """
     parser = OneLineParser(prog="jaxrotor", description="Differentiable aeroelastic rotor-blade solver (JAX)")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     for name, module in COMMANDS.items():
@@ -25,8 +29,13 @@ def build_parser() -> OneLineParser:
 
 
 def settings_markdown() -> str:
-    """The settings table of every command, as in the README (generated: the test suite
-    checks that the README holds exactly this)."""
+    """The settings table of every command, as in the README.
+
+    Generated: the test suite checks that the README holds exactly this.
+
+    Returns:
+        The Markdown text, one table per command.
+    """
     parts = []
     for name, module in COMMANDS.items():
         table = markdown_table(module.SETTINGS, toml=getattr(module, "READS_TOML", False))
@@ -36,8 +45,16 @@ def settings_markdown() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point: parse, run the command; a project error prints one line and returns 2
-    (bad input) or 1 (a failed run)."""
+    """Entry point: parse the arguments and run the command.
+
+    A project error prints one line on stderr.
+
+    Args:
+        argv: the arguments (default: ``sys.argv[1:]``).
+
+    Returns:
+        The exit status: 0 on success, 2 for bad input, 1 for a failed run.
+    """
     args, unknown = build_parser().parse_known_args(argv)
     if unknown:  # reported by the command, whose flags they are not
         print(f"jaxrotor {args.command}: error: unrecognized arguments: {' '.join(unknown)} "

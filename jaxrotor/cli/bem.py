@@ -20,12 +20,23 @@ SETTINGS = (WIND_SPEED, RPM, PITCH, *c.TURBINE_SETTINGS, *c.BEM_SETTINGS, SECTIO
 
 
 def add_arguments(parser) -> None:
-    """The flags of ``jaxrotor bem``."""
+    """Add the flags of ``jaxrotor bem``.
+
+    Args:
+        parser: the command's parser.
+    """
     c.add_all(parser, SETTINGS)
 
 
 def run(args) -> int:
-    """Solve the BEM at the operating point and print the rotor loads (and sections)."""
+    """Solve the BEM at the operating point and print the rotor loads (and sections).
+
+    Args:
+        args: the parsed arguments.
+
+    Returns:
+        The exit status, 0.
+    """
     import warnings
 
     import jax

@@ -27,7 +27,11 @@ SETTINGS = (TSR_GRID, PITCH_GRID, WIND_SPEED, *c.TURBINE_SETTINGS, *c.BEM_SETTIN
 
 
 def add_arguments(parser) -> None:
-    """The flags of ``jaxrotor cp-surface``."""
+    """Add the flags of ``jaxrotor cp-surface``.
+
+    Args:
+        parser: the command's parser.
+    """
     c.add_all(parser, SETTINGS)
 
 
@@ -39,7 +43,14 @@ def _grid(args, setting: Setting) -> np.ndarray:
 
 
 def run(args) -> int:
-    """Compute the surface, write the table, the plot and (``--rosco``) ROSCO's file."""
+    """Compute the surface, write the table, the plot and (``--rosco``) ROSCO's file.
+
+    Args:
+        args: the parsed arguments.
+
+    Returns:
+        The exit status, 0.
+    """
     import jax
 
     from ..aero import cp_surface, optimum_cp

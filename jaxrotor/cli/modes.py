@@ -25,12 +25,23 @@ SETTINGS = (RPM, PITCH, N_MODES, N_ELEMENTS, *c.TURBINE_SETTINGS, THESIS, CAMPBE
 
 
 def add_arguments(parser) -> None:
-    """The flags of ``jaxrotor modes``."""
+    """Add the flags of ``jaxrotor modes``.
+
+    Args:
+        parser: the command's parser.
+    """
     c.add_all(parser, SETTINGS)
 
 
 def run(args) -> int:
-    """Eigen-analysis of the rotating blade; the Campbell diagram on request."""
+    """Eigen-analysis of the rotating blade; the Campbell diagram on request.
+
+    Args:
+        args: the parsed arguments.
+
+    Returns:
+        The exit status, 0.
+    """
     from ..structure import StructureOptions, blade_modes_summary
 
     turbine = c.turbine(args)

@@ -26,7 +26,11 @@ SETTINGS = (CASE_FILE, *c.CASE.values(), PLOT, PROGRESS, c.JSON)
 
 
 def add_arguments(parser) -> None:
-    """The flags of ``jaxrotor simulate``: the case settings, the fault flags, the outputs."""
+    """Add the flags of ``jaxrotor simulate``: the case settings, the fault flags, the outputs.
+
+    Args:
+        parser: the command's parser.
+    """
     from ..system import FAULT_FLAGS
 
     for s in SETTINGS:
@@ -36,7 +40,11 @@ def add_arguments(parser) -> None:
 
 
 def extra_markdown_rows() -> list[str]:
-    """The fault flags' rows of the settings table (faults are ``[[faults]]`` tables in TOML)."""
+    """The fault flags' rows of the settings table (faults are ``[[faults]]`` tables in TOML).
+
+    Returns:
+        One Markdown table row per fault flag.
+    """
     from ..system import FAULT_FLAGS
 
     return [f"| `{flag} {metavar}` | `[[faults]] kind = \"{kind}\"` | - | 1-based blade and element | - | "
@@ -44,8 +52,20 @@ def extra_markdown_rows() -> list[str]:
 
 
 def case_from_args(args):
-    """The :class:`Case`: the TOML file (``--case``) if given, overridden by the flags, with
-    the source of each value recorded for the messages."""
+    """The :class:`jaxrotor.system.Case` of the command line.
+
+    The TOML file (``--case``) if given, overridden by the flags, with the source of each
+    value recorded for the messages.
+
+    Args:
+        args: the parsed arguments.
+
+    Returns:
+        The validated case.
+
+    Raises:
+        InputError: an invalid case file or setting.
+    """
     from ..system import FAULT_FLAGS, Case, fault_from_text, read_case
 
     case = read_case(value(args, CASE_FILE)) if given(args, "case") else Case()
@@ -62,7 +82,14 @@ def case_from_args(args):
 
 
 def run(args) -> int:
-    """Build the case's system, integrate it, write the files and print the summary."""
+    """Build the case's system, integrate it, write the files and print the summary.
+
+    Args:
+        args: the parsed arguments.
+
+    Returns:
+        The exit status, 0.
+    """
     import jax
 
     from ..errors import ValidityWarning
