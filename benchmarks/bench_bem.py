@@ -1,15 +1,15 @@
 """Steady BEM benchmark on the WindPACT 1.5 MW rotor.
 
-Cases (issue 2): the 50 x 50 Cp surface (TSR 2-14, pitch -2..30 deg), one operating
+Cases: the 50 x 50 Cp surface (TSR 2-14, pitch -2..30 deg), one operating
 point, and the gradient of the surface w.r.t. all 17 chords and 17 twists (reverse mode
 for a scalar of the surface; forward mode for its full 2500 x 34 Jacobian). Each is timed
 with compile (first call of a freshly jitted function) and warm (median of 5).
 
-The reference column is CCBlade (wisdem 4.2.9) on this project's 2-core machine, from
-``../shared/validation/ccblade_windpact.md``: 4.33 s for the surface, 1.61 ms per point,
-3.63 ms per point with analytic derivatives (x 2500 for the surface Jacobian). CCBlade is
-not installed here (wisdem pulls a Fortran build and OpenMDAO), so those are the stored
-figures, measured on the same kind of machine, not in the same run.
+The reference column is CCBlade (wisdem 4.2.9) measured on this project's 2-core machine:
+4.33 s for the surface, 1.61 ms per point, 3.63 ms per point with analytic derivatives
+(x 2500 for the surface Jacobian). CCBlade is not installed here (wisdem pulls a Fortran
+build and OpenMDAO), so those are stored figures, measured on the same kind of machine,
+not in the same run.
 
 Run: ``python benchmarks/bench_bem.py``.
 """

@@ -1,4 +1,4 @@
-"""Coupled-simulation benchmark (issue 4).
+"""Coupled-simulation benchmark.
 
 Cases: the default job (150 s at 15 m/s, pitch 15 deg, from 10 rpm, reduced structure,
 Tsit5) warm and with compile; the full FEM over 150 s with its default solver (the
@@ -7,8 +7,8 @@ Rosenbrock-W method ROS34PW2 with the structural Jacobian) and, over ``--fem-sec
 seeds with ``lax.map``, ``vmap`` and a loop; the gradient of a run's mean rotor speed and
 tip deflection w.r.t. all blade mass and stiffness station scalings.
 
-OpenFAST v5 takes 38-44 s wall for the 150 s case on this machine (reference file); the
-ratio column uses 41 s.
+OpenFAST v5 takes 38-44 s wall for the 150 s case on this machine (a stored measurement,
+not run here); the ratio column uses 41 s.
 
 Run: ``python benchmarks/bench_simulate.py [--fem-seconds 1] [--batch 64] [--batch-seconds 20]``.
 """
