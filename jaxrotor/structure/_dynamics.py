@@ -97,7 +97,7 @@ def rotor_dynamics(model: RotorModel, q, qdot, azimuth, rotor_speed, pitch,
         rotor_speed: $\Omega = d\psi/dt$, rad/s.
         pitch: rad, scalar or shape (B,).
         blade_forces: generalized blade forces $F_j$, shape (B, k), e.g. from
-            :func:`project_distributed_loads` (None: 0).
+            :func:`jaxrotor.structure.project_distributed_loads` (None: 0).
         rotor_torque: external torque $\tau$ about the rotor axis, N m (aero torque
             $T_a$ minus the generator torque on the low-speed shaft).
 

@@ -220,7 +220,8 @@ class BladeOperators(eqx.Module):
 
     # -- pitch-dependent combinations ------------------------------------------------------
     def inplane_mass(self, pitch):
-        r"""The in-plane mass $M_{yy}(\theta) = \int \rho\, (\partial U_y/\partial q)^T (\partial U_y/\partial q)$.
+        r"""The in-plane mass,
+        $M_{yy}(\theta) = \int \rho\, (\partial U_y/\partial q)^T (\partial U_y/\partial q)$.
 
         Args:
             pitch: $\theta$, rad.

@@ -230,8 +230,7 @@ def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1"), 
     """
     modes = tuple(modes)
     for m in modes:
-        if m not in ("flap1", "flap2", "edge1"):
-            raise check.InputError(f"assumed_mode_model.modes: unknown mode {m!r}, use ('flap1', 'flap2', 'edge1')")
+        check.one_of("assumed_mode_model.modes", m, ("flap1", "flap2", "edge1"))
     return _assumed_mode_jit(model, blade_data, modes, bool(twisted))
 
 

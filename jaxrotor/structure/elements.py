@@ -164,8 +164,7 @@ def element_properties(blade, hub_radius, tip_radius, n_elements: int = 15, samp
     """
     if not isinstance(n_elements, (int, np.integer)) or n_elements < 1:
         raise check.InputError(f"element_properties.n_elements: must be an integer >= 1, got {n_elements!r}")
-    if sampling not in SAMPLINGS:
-        check.one_of("element_properties.sampling", sampling, SAMPLINGS)
+    check.one_of("element_properties.sampling", sampling, SAMPLINGS)
     hub_radius = jnp.asarray(hub_radius, float)
     length = jnp.asarray(tip_radius, float) - hub_radius
     s = blade.span_fraction
