@@ -40,7 +40,7 @@ def build_system(
     Args:
         turbine: the turbine (structural blade, drivetrain and controller required).
         wind: a wind field, or a steady uniform speed (m/s). Default 15 m/s.
-        pitch: a :class:`PitchSchedule` or a fixed pitch (rad). Default 15 deg.
+        pitch: a :class:`jaxrotor.control.PitchSchedule` or a fixed pitch (rad). Default 15 deg.
         structural_model: ``"reduced"`` (default): Ritz reduction of the FEM to the first
             ``n_flap`` flap and ``n_edge`` edge modes of each blade (2 + 1 by default, the
             mode count of OpenFAST's ElastoDyn; see ``benchmarks/bench_simulate.py`` for the

@@ -99,7 +99,7 @@ class RotorSystem(eqx.Module):
         bem_solver: the induction solver.
         inflow_model: ``"bemt"`` (steady BEMT at every evaluation) or ``"gdw"`` (Peters-He
             generalized dynamic wake, thesis ch. 2.2: the state carries the wake states,
-            :mod:`jaxrotor.aero.gdw`); one of :data:`INFLOW_MODELS`.
+            :mod:`jaxrotor.aero.gdw`).
         gdw_options: the GDW switches (:class:`jaxrotor.aero.GDWOptions`).
         structural_model: a label of how ``structure`` was built (``"reduced"``, ``"fem"``,
             ``"elastodyn"``, ``"custom"``), for the outputs only: the default ODE solver

@@ -9,7 +9,7 @@ torque law).
 OpenFAST files are "value  Label  - description" lines with tables in between. The reader
 indexes every ``Label`` with its value and line number, so fields are found by name
 whatever the input-format generation (the bundled WindPACT deck mixes three), and a missing
-or malformed field raises :class:`InputError` naming the file, the line and the field.
+or malformed field raises :class:`jaxrotor.InputError` naming the file, the line and the field.
 We do not use ``openfast-io`` here: its readers walk the files by fixed line positions for
 one format version, raise bare ``IndexError``/``ValueError`` without the file or line, and
 pull in pandas, deepdiff and ruamel.yaml for what is a small parsing job.
@@ -19,7 +19,7 @@ an editor counts it), the deck field (``HubRad``, ``BMassDen (row 3)``) and the 
 is written there. Besides the rules OpenFAST itself enforces (counts that match their
 tables, a field given once, mode shapes that sum to 1, ...), the values are checked against
 the physical bounds of :mod:`jaxrotor.turbine.plausibility`: an impossible value raises
-:class:`InputError`, an unusual one warns with :class:`~jaxrotor.errors.PlausibilityWarning`.
+:class:`jaxrotor.InputError`, an unusual one warns with :class:`~jaxrotor.errors.PlausibilityWarning`.
 """
 
 from __future__ import annotations

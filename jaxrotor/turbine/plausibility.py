@@ -11,8 +11,9 @@ Every bound here is one of two kinds:
   :class:`~jaxrotor.errors.PlausibilityWarning` and goes on.
 
 The reader (:func:`jaxrotor.turbine.load_openfast` and the ``read_*`` functions of
-:mod:`jaxrotor.turbine`) applies them to the values as written in the deck and names the file, the line, the deck field and the value in its message; the data
-model's own checks (``__check_init__``) stay as they are, for pytrees built in Python.
+:mod:`jaxrotor.turbine`) applies them to the values as written in the deck and names the
+file, the line, the deck field and the value in its message; the data model's own checks
+(``__check_init__``) stay as they are, for pytrees built in Python.
 
 Bounds and their physical basis
 -------------------------------
@@ -119,12 +120,12 @@ limit at 30 m/s is unusual. ``Gravity`` outside [9.7, 9.9] m/s^2 is unusual unle
 
 Rotor, drivetrain, generator, environment: the ranges ElastoDyn and ServoDyn enforce
 (``NumBl`` >= 1, ``PreCone`` within +-90 deg, ``ShftTilt`` within +-90 deg, efficiencies in
-(0, 100] %, masses, inertias and stiffnesses non-negative), ServoDyn's
-``VS_Rgn2K`` $\times$ ``VS_RtGnSp``$^2 \le$ ``VS_RtTq`` (with ``VSContrl = 1``), and as unusual: ``NumBl`` above
-3 (ElastoDyn's limit; the BEM handles more), ``PreCone`` or ``ShftTilt`` above 15 deg (real
-rotors have 0-6 deg; ElastoDyn's small-angle limit), efficiencies below 80 %, air
-density outside [0.7, 1.6] kg/m^3 (ISA at 5000 m to -50 degC at sea level) and kinematic
-viscosity outside [8e-6, 3e-5] m^2/s (air from -50 to +60 degC, up to 5000 m).
+(0, 100] %, masses, inertias and stiffnesses non-negative), ServoDyn's ``VS_Rgn2K`` $\times$
+``VS_RtGnSp``$^2 \le$ ``VS_RtTq`` (with ``VSContrl = 1``), and as unusual: ``NumBl`` above 3
+(ElastoDyn's limit; the BEM handles more), ``PreCone`` or ``ShftTilt`` above 15 deg (real
+rotors have 0-6 deg; ElastoDyn's small-angle limit), efficiencies below 80 %, air density
+outside [0.7, 1.6] kg/m^3 (ISA at 5000 m to -50 degC at sea level) and kinematic viscosity
+outside [8e-6, 3e-5] m^2/s (air from -50 to +60 degC, up to 5000 m).
 """
 
 from __future__ import annotations

@@ -17,10 +17,10 @@ Layout (little-endian; TurbSim User's Guide v2, Annex D; OpenFAST InflowWind
     int16    data: for it < nt: { for iz < nz: for iy < ny: (u, v, w) ;
                                   for itwr < ntwr: (u, v, w) }
 
-Velocity = (int16 - ``Voffset``) / ``Vslope`` (m/s). Header size 70 + ``nchar`` bytes,
-data $2 \cdot 3 \cdot (n_z n_y + n_{twr})\, n_t$ bytes. Grid:
-$y_j = -(n_y - 1)\, dy / 2 + j\, dy$, $z_k = z_{bottom} + k\, dz$. Tower points are checked for size and skipped (not used by
-:class:`TurbulentField`). Header reals are float32; they are read as the shortest decimal
+Velocity = (int16 - ``Voffset``) / ``Vslope`` (m/s). Header size 70 + ``nchar`` bytes, data
+$2 \cdot 3 \cdot (n_z n_y + n_{twr})\, n_t$ bytes. Grid:
+$y_j = -(n_y - 1)\, dy / 2 + j\, dy$, $z_k = z_{bottom} + k\, dz$. Tower points are checked
+for size and skipped (not used by :class:`TurbulentField`). Header reals are float32; they are read as the shortest decimal
 that rounds to the stored value (``dt = 0.05`` reads back as 0.05).
 
 Note: InflowWind reads ID 7 as non-periodic and 8 as periodic ("the number 7 is used for
