@@ -10,6 +10,12 @@ plane; ``IPDefl`` is positive *against* the rotation, as ElastoDyn's ``yc`` axis
 per blade ``B1AeroTorq`` [kN m], ``B1AeroThrust`` [kN] (no OpenFAST equivalent); per
 element ``AB1N001Alpha`` [deg], ``AB1N001AxInd`` [-], ``AB1N001TnInd`` [-]; energy balance
 ``EnergyMech``, ``WorkExt``, ``EnergyDiss``, ``EnergyResid`` [J].
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945 (ch. 4.2.1: the energy
+      balance).
 """
 
 from __future__ import annotations

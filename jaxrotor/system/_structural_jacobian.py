@@ -20,6 +20,14 @@ $$(M + \gamma h\, C + (\gamma h)^2 K)\, v = M b - \gamma h\, K a, \qquad x = a +
 
 so each step factors B small matrices (k = 60 for 15 elements) and never differentiates
 the BEM.
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+    - J. Rang, L. Angermann, "New Rosenbrock W-methods of order 3 for partial
+      differential algebraic equations of index 1", BIT Numerical Mathematics 45 (2005)
+      761-787.
 """
 
 from __future__ import annotations
