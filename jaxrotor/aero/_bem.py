@@ -54,13 +54,14 @@ through $\Omega = 0$ (parked, start-up and a rotor turning backwards are one reg
 
 Which root. The BEM equations can have several roots. The one taken is the root nearest
 the geometric inflow angle $\phi_0 = \operatorname{atan2}(v_x, v_y)$ (the solution with
-the least induction): the residual is scanned on a grid that has $\phi_0$ as a node, over
-$(0, \phi_0]$ and $[\phi_0, \pi)$ and the propeller-brake interval $[-\pi/4, 0)$, and the
-sign change whose secant estimate of the root lies nearest $\phi_0$ is refined. For a
-turning rotor in wind this is CCBlade's and AeroDyn's root (the search from the low end of
-$(0, \pi/2]$) wherever the root is unique; near $\Omega = 0$ it is the only choice that is
-the same seen from either sense of rotation (the mirror image of the grid about
-$\phi_0 = \pi/2$), hence continuous, and it never picks the far roots next to the poles of
+the least induction): the residual is scanned on a grid common to every section over
+$(0, \pi)$, mirror symmetric about $\pi/2$, with the section's own $\phi_0$ as one more
+node, and on the propeller-brake interval $[-\pi/4, 0)$, and the sign change whose secant
+estimate of the root lies nearest $\phi_0$ is refined. For a turning rotor in wind this is
+CCBlade's and AeroDyn's root (the search from the low end of $(0, \pi/2]$) wherever the
+root is unique; near $\Omega = 0$ it is the only choice that is the same seen from either
+sense of rotation (the grid is its own mirror image about $\phi_0 = \pi/2$), hence
+continuous, and it never picks the far roots next to the poles of
 $a$ and $a'$ (an example: 25 m/s, 0.001 rpm, pitch 84.74 deg, where the far root at
 $\phi = -5.45$ deg has $a = 16.9$, $a' = 7.8 \times 10^6$, $W = 4172$ m/s).
 
@@ -71,8 +72,8 @@ theory with Buhl's correction gives at most $|u| = v_x$ ($a \to 1$) in the windm
 turbulent-wake states; the hover and locked-rotor limits give induced velocities of a few
 to a few tens of per cent of $W_0$; twice $W_0$ admits those and the propeller-brake
 branch up to $a = 2$ and bounds every load by $(1 + 2\sqrt{2})^2 \approx 15$ times its
-no-induction value (in practice the loads stay within 1.5 times it, see
-``tests/aero/test_bem_regimes.py``). A section without a valid root gets the geometric
+no-induction value (measured over the $10^4$-point operating envelope: every section load
+below 0.96 times $\frac{1}{2}\rho W_0^2 c \max|c|$, ``tests/aero/test_bem_regimes.py``). A section without a valid root gets the geometric
 inflow angle, zero induction and a status that says why (:class:`SectionStatus`).
 
 ??? cite "References"
@@ -334,11 +335,14 @@ class AbstractInductionSolver(eqx.Module):
 class InflowAngleBracket(AbstractInductionSolver):
     r"""Bracketed root of Ning's residual in the inflow angle (guaranteed convergence).
 
-    The residual is scanned per section on a grid with the geometric inflow angle
-    $\phi_0 = \operatorname{atan2}(v_x, v_y)$ as a node: ``n_scan`` equal sub-intervals of
-    $(\epsilon, \phi_0]$, ``n_scan`` of $[\phi_0, \pi - \epsilon)$ and the propeller-brake
-    interval $[-\pi/4, -\epsilon]$ (one vectorised evaluation of $2 n_{scan} + 3$ angles;
-    $\epsilon = 10^{-6}$ rad). Of the sub-intervals with a sign change, the one whose
+    The residual is scanned on $2 n_{scan}$ equal sub-intervals of
+    $(\epsilon, \pi - \epsilon)$, the same for every section (30 deg apart by default,
+    mirror symmetric about $\pi/2$; scalar angles, so XLA keeps their sines scalar), the
+    one that holds the section's geometric inflow angle
+    $\phi_0 = \operatorname{atan2}(v_x, v_y)$ split there (which keeps the root of least
+    induction of a fast section, small $\phi_0$, apart from the singular neighbourhood of
+    $\phi = 0$), and the propeller-brake interval $[-\pi/4, -\epsilon]$: $2 n_{scan} + 4$
+    evaluations, $\epsilon = 10^{-6}$ rad. Of the sub-intervals with a sign change, the one whose
     secant estimate of the root lies nearest $\phi_0$ is refined by Chandrupatla's method
     (module docstring: the root of least induction, the same from either sense of
     rotation). A section with no sign change (no solution, e.g. no wind and no rotation)
@@ -348,7 +352,7 @@ class InflowAngleBracket(AbstractInductionSolver):
         rtol: relative tolerance on $\phi$.
         atol: absolute tolerance on $\phi$, rad.
         max_steps: iteration cap of the root finder.
-        n_scan: sub-intervals on each side of $\phi_0$ in the initial scan.
+        n_scan: half the number of common sub-intervals of $(0, \pi)$ in the initial scan.
         residual_rtol: also stop where
             $|R(\phi)| \le \mathrm{residual\_rtol}\,(|v_x| + |v_y|)$ (the residual is a
             velocity of that scale; this is round-off level).
