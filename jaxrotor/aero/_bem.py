@@ -404,6 +404,8 @@ class InflowAngleBracket(AbstractInductionSolver):
         bracketed = jnp.any(change, axis=0)
         cols = jnp.arange(s.vx.shape[0])
         # the unbracketed fallback solves phi - phi_geom = 0 on [phi_geom - 1, phi_geom + 1]
+        # (from 0 for a non-finite input, which then costs no iterations)
+        phi_geom = jnp.where(jnp.isfinite(phi_geom), phi_geom, 0.0)
         lower = jnp.where(bracketed, x_lo[k, cols], phi_geom - 1.0)
         upper = jnp.where(bracketed, x_hi[k, cols], phi_geom + 1.0)
         f_lower = jnp.where(bracketed, f_lo[k, cols], -1.0)
@@ -703,9 +705,9 @@ def solve_sections(
     pitch = jnp.asarray(pitch, float)
     pitch_b = jnp.broadcast_to(pitch[..., None] if pitch.ndim else pitch, shape[:-1] + (1,)) if len(shape) > 1 else pitch
     theta = tile(blade.twist + pitch_b)
-    # a non-finite input is solved as a harmless placeholder and reported (NaN outputs)
+    # a non-finite input propagates into NaN outputs (no bracket holds it; the root finder's
+    # fallback for it starts from a finite angle, so it costs no iterations) and is reported
     finite = jnp.isfinite(vx) & jnp.isfinite(vy) & jnp.isfinite(theta)
-    vx, vy, theta = jnp.where(finite, vx, 1.0), jnp.where(finite, vy, 0.0), jnp.where(finite, theta, 0.0)
     s = _Sections(
         radius=radius,
         chord=chord,
@@ -743,21 +745,20 @@ def solve_sections(
     pn, pt = blade_element_loads(turbine.environment.air_density, chord, w, phi, cl, cd)
     # true-frame induced velocities and factors
     u_true, v_true = s.sx * u, s.sy * v
-    nan = jnp.where(finite, 0.0, jnp.nan)  # NaN outputs where the input was not finite
     out = SectionSolution(
         radius=radius,
-        inflow_angle=phi + nan,
-        angle_of_attack=alpha + nan,
-        axial_induction=jnp.where(s.vx > 0, u / jnp.where(s.vx > 0, s.vx, 1.0), 0.0) + nan,
-        tangential_induction=jnp.where(s.vy > 0, v / jnp.where(s.vy > 0, s.vy, 1.0), 0.0) + nan,
-        axial_induced_velocity=u_true + nan,
-        tangential_induced_velocity=v_true + nan,
-        cl=cl + nan,
-        cd=cd + nan,
-        loss_factor=loss + nan,
-        relative_speed=w + nan,
-        normal_load=pn + nan,
-        tangential_load=pt + nan,
+        inflow_angle=phi,
+        angle_of_attack=alpha,
+        axial_induction=jnp.where(s.vx > 0, u / jnp.where(s.vx > 0, s.vx, 1.0), 0.0),
+        tangential_induction=jnp.where(s.vy > 0, v / jnp.where(s.vy > 0, s.vy, 1.0), 0.0),
+        axial_induced_velocity=u_true,
+        tangential_induced_velocity=v_true,
+        cl=cl,
+        cd=cd,
+        loss_factor=loss,
+        relative_speed=w,
+        normal_load=pn,
+        tangential_load=pt,
         status=jnp.where(finite, status, SectionStatus.non_finite_input),
     )
     return jax.tree_util.tree_map(lambda x: x.reshape(shape), out)

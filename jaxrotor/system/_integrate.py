@@ -530,11 +530,13 @@ def simulate(
                              max_steps=max_steps, fixed_step=fixed_step is not None, progress=progress,
                              adjoint=adjoint)
     # the end times traced: runs with as many save times share one compilation
-    run = _solve_jit(system, y0, jnp.asarray(float(t0)), jnp.asarray(float(t_final)), jnp.asarray(ts), settings)
+    # prepared in a compilation of its own, shared by every solve of a system of this shape
+    prepared = _prepare_jit(system)
+    run = _solve_jit(prepared, y0, jnp.asarray(float(t0)), jnp.asarray(float(t_final)), jnp.asarray(ts), settings)
     status = run.status
     if check.is_concrete(status):
         status = refine_status(system, status, run.t_end, run.last_step, run.y_end)
-    sim = Simulation(ts=jnp.asarray(ts), states=run.ys, loads=_loads_jit(system, jnp.asarray(ts), run.ys),
+    sim = Simulation(ts=jnp.asarray(ts), states=run.ys, loads=_loads_jit(prepared, jnp.asarray(ts), run.ys),
                      stats=run.stats, result=run.result, status=status, t_end=run.t_end,
                      last_step=run.last_step, y_end=run.y_end)
     if check_result and check.is_concrete(run.status) and int(run.status) != RunStatus.successful:
@@ -639,5 +641,6 @@ def explain_failure(system: RotorSystem, sim: Simulation, *, solver_name: str = 
     return head + ". Likely cause: " + "; ".join(causes or ["unknown"]) + "."
 
 
+_prepare_jit = eqx.filter_jit(prepare)
 _solve_jit = eqx.filter_jit(solve)
 _loads_jit = eqx.filter_jit(loads_at)

@@ -59,26 +59,30 @@ def test_a_changed_input_is_never_stale(windpact, base):
     assert not np.allclose(d_edit.qdot, d_base.qdot, rtol=1e-6)  # the radii do matter
 
 
+def _GENERATOR_INERTIA(s):
+    return s.turbine.drivetrain.generator_inertia
+
+
 def test_sweeping_the_generator_inertia_changes_the_spin_up(base):
     """At t = 0 from rest relative to the rotor the rotor acceleration is the net torque over
     the total inertia: doubling J_gen lowers it by exactly that ratio."""
     y0 = sy.initial_state(base, 1.0)
     dt = base.turbine.drivetrain
     j_gen = float(dt.generator_inertia)
-    batch = sweep(base, y0, [j_gen, 2 * j_gen], 0.5, where=lambda s: s.turbine.drivetrain.generator_inertia,
-                  dt_save=0.25)
+    batch = sweep(base, y0, [j_gen, 2 * j_gen], 0.5, where=_GENERATOR_INERTIA, dt_save=0.25)
     assert np.all(np.asarray(batch.status) == sy.RunStatus.successful)
     w = np.asarray(batch.states.rotor_speed)[:, -1] - 1.0
     assert w[1] < w[0]
 
+    @jax.jit
     def acc(j):
-        s = eqx.tree_at(lambda s: s.turbine.drivetrain.generator_inertia, base, jnp.asarray(j))
-        return float(sy.evaluate(s, 0.0, y0)[0].rotor_speed)
+        s = eqx.tree_at(lambda s: s.turbine.drivetrain.generator_inertia, base, j)
+        return sy.evaluate(s, 0.0, y0)[0].rotor_speed
 
     j_rotor = float(sy.prepare(base).structure.hub_inertia) - float(dt.gearbox_ratio) ** 2 * j_gen \
         + float(jnp.sum(base.structure.blades.inertia))
     n2 = float(dt.gearbox_ratio) ** 2
-    assert acc(2 * j_gen) / acc(j_gen) == pytest.approx((j_rotor + n2 * j_gen) / (j_rotor + 2 * n2 * j_gen), rel=1e-9)
+    assert float(acc(2 * j_gen)) / float(acc(j_gen)) == pytest.approx((j_rotor + n2 * j_gen) / (j_rotor + 2 * n2 * j_gen), rel=1e-9)
 
 
 def test_a_sweep_into_the_structural_blade_is_refused(base):
@@ -106,11 +110,12 @@ def test_sweep_with_a_build_function_matches_single_runs(windpact, base):
 
 
 def test_sweep_tolerances_do_not_recompile(base):
-    y0 = sy.initial_state(base, 1.8)
-    where = lambda s: s.wind.speed  # noqa: E731
-    sweep(base, y0, [11.0, 12.0], 0.5, where=where, dt_save=0.25, rtol=1e-3)
+    """(The set-up of the generator-inertia sweep above: its compilation is reused.)"""
+    y0 = sy.initial_state(base, 1.0)
+    j_gen = float(base.turbine.drivetrain.generator_inertia)
+    sweep(base, y0, [j_gen, 2 * j_gen], 0.5, where=_GENERATOR_INERTIA, dt_save=0.25, rtol=1e-3)
     before = _map_jit._cached._cache_size()
-    sweep(base, y0, [11.0, 12.0], 0.5, where=where, dt_save=0.25, rtol=1e-4, atol=1e-6)
+    sweep(base, y0, [j_gen, 2 * j_gen], 0.5, where=_GENERATOR_INERTIA, dt_save=0.25, rtol=1e-4, atol=1e-6)
     assert _map_jit._cached._cache_size() == before
 
 
