@@ -318,8 +318,10 @@ class AbstractInductionSolver(eqx.Module):
     """
 
     @abc.abstractmethod
-    def inflow_angle(self, s: _Sections) -> tuple[Float[Array, " n"], Int[Array, " n"]]:
-        r"""Solve for the inflow angle of every section.
+    def inflow_angle(self, s: _Sections) -> tuple:
+        r"""Solve for the inflow angle of every section: ``(phi, status)``, or
+        ``(phi, status, at_geometric)`` where the solver has evaluated the residual's terms
+        at the geometric inflow angle anyway (what a section without a solution gets).
 
         Args:
             s: the sections' inputs in the mirrored frame ($v_x, v_y \ge 0$; module
@@ -328,7 +330,9 @@ class AbstractInductionSolver(eqx.Module):
         Returns:
             ``(phi, status)``: the mirrored-frame inflow angle, rad, shape (n,), and a
             :class:`SectionStatus` code per section (``successful`` where a root of the
-            residual was found; physical validity is judged afterwards).
+            residual was found; physical validity is judged afterwards); optionally a third
+            entry, the residual's terms at the geometric inflow angle (saves
+            :func:`solve_sections` that evaluation).
         """
 
 
@@ -383,7 +387,8 @@ class InflowAngleBracket(AbstractInductionSolver):
         common = jnp.array([eps] + [k * jnp.pi / m for k in range(1, m)] + [jnp.pi - eps])
         f_common = jax.vmap(lambda p: _evaluate(jnp.full_like(s.vx, p), s).residual)(common)  # (m + 1, n)
         node = jnp.clip(phi_geom, eps, jnp.pi - eps)
-        f_node = _evaluate(node, s).residual
+        at_node = _evaluate(node, s)
+        f_node = at_node.residual
         # the common interval holding the node ends at the node; one more interval from the
         # node to that interval's upper end
         holds = (common[:-1, None] < node[None]) & (node[None] <= common[1:, None])  # (m, n)
@@ -430,7 +435,8 @@ class InflowAngleBracket(AbstractInductionSolver):
         status = jnp.where(
             ~bracketed, SectionStatus.no_solution,
             jnp.where(sol.result == optx.RESULTS.successful, SectionStatus.successful, SectionStatus.max_steps))
-        return sol.value, status
+        # the node is the geometric angle (but for phi_0 < eps): the fallback's evaluation
+        return sol.value, status, at_node
 
 
 class FixedPointInduction(AbstractInductionSolver):
@@ -724,13 +730,18 @@ def solve_sections(
         n_blades=rotor.n_blades,
         options=options,
     )
-    phi_m, status = solver.inflow_angle(s)
+    solved = solver.inflow_angle(s)
+    phi_m, status = solved[0], solved[1]
     ind = _evaluate(phi_m, s)
     u, v, w, status = _induced_velocities(s, phi_m, ind, status)
     ok = status == SectionStatus.successful
     # no physical solution: the geometric inflow angle, no induction (evaluated only when a
     # section needs it)
-    ind = jax.lax.cond(jnp.all(ok), lambda: ind, lambda: _evaluate(jnp.where(ok, phi_m, jnp.arctan2(s.vx, s.vy)), s))
+    if len(solved) > 2:  # the solver evaluated the geometric angle already
+        ind = jax.tree_util.tree_map(lambda a, b: jnp.where(ok, a, b), ind, solved[2])
+    else:
+        ind = jax.lax.cond(jnp.all(ok), lambda: ind,
+                           lambda: _evaluate(jnp.where(ok, phi_m, jnp.arctan2(s.vx, s.vy)), s))
     phi, alpha, cl, cd, loss = ind.phi, ind.alpha, ind.cl, ind.cd, ind.loss
     if options.end_nodes == "aerodyn":
         # AeroDyn's fixed inductions a = 1, a' = 0: phi = atan2(0, vy), i.e. the mirrored
