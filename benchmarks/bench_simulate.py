@@ -61,7 +61,8 @@ def main():
     tight, _ = timed(lambda: sy.simulate(system, 150.0, y0, rtol=1e-7, atol=1e-8).states.rotor_speed)
     ds_default = sy.to_dataset(system, sy.simulate(system, 150.0, y0))
     ds_tight = sy.to_dataset(system, sy.simulate(system, 150.0, y0, rtol=1e-7, atol=1e-8))
-    acc = {k: abs(a / b - 1) for (k, a), b in zip(sy.summary(ds_default).items(), sy.summary(ds_tight).values())}
+    acc = {k: abs(a / b - 1) for (k, a), b in zip(sy.summary(ds_default).items(), sy.summary(ds_tight).values())
+           if isinstance(a, float)}
     rows.append(("150 s, reduced, rtol 1e-7 (accuracy reference)", tight, tight, OPENFAST_S))
 
     gdw = sy.build_system(turbine, wind=15.0, pitch=np.radians(15.0), structure_options=opts, inflow_model="gdw")
