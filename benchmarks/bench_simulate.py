@@ -132,7 +132,7 @@ def main():
     print(f"\n{'case':<62} {'with compile (s)':>16} {'warm (s)':>10} {'OpenFAST (s)':>13} {'ratio':>7}")
     for name, c, w, ref in rows:
         ratio = f"{ref / w:.1f}x" if ref else "-"
-        print(f"{name:<62} {c:>16.2f} {w:>10.3f} {ref if ref else '-':>13} {ratio:>7}")
+        print(f"{name:<62} {c:>16.2f} {w:>10.3f} {(f'{ref:.1f}' if ref else '-'):>13} {ratio:>7}")
 
 
 if __name__ == "__main__":
