@@ -87,7 +87,8 @@ def sweep(
 
     Raises:
         InputError: an unknown method, bad times, neither or both of ``where`` and
-            ``build``, or a ``where`` into ``turbine.structural_blade``.
+            ``build``, a ``where`` into ``turbine.structural_blade``, or a system with a
+            blade break.
     """
     check.one_of("sweep.method", method, METHODS)
     if (where is None) == (build is None):
@@ -95,6 +96,9 @@ def sweep(
                                "(value -> RotorSystem)")
     if where is not None:
         _check_where(system, where)
+    if system.blade_break is not None or (build is not None and build(values[0]).blade_break is not None):
+        raise check.InputError("sweep: a blade break (BrokenBlade) is not supported in a sweep yet: run its members "
+                               "with simulate")
     values = jnp.asarray(values, float)
     ts = jnp.asarray(save_times(0.0, t_final, dt_save, dt0, max_steps, owner="sweep"))
     solver = default_solver(system) if solver is None else solver

@@ -774,6 +774,7 @@ def gdw_section_loads(
     wind_inplane=0.0,
     options: GDWOptions = GDWOptions(),
     bem_options: BEMOptions = BEMOptions(),
+    section_mask=None,
 ) -> GDWLoads:
     r"""Element loads with the GDW induced velocity and the state derivative (Fig. 2.5).
 
@@ -798,6 +799,9 @@ def gdw_section_loads(
         wind_normal: rotor-averaged wind normal to the rotor, m/s; default: the mean of
             ``vx`` over all sections.
         wind_inplane: $\mu$, m/s (skewed flow).
+        section_mask: 1 where a section exists, 0 where it does not (beyond a broken
+            blade's tip), shape (B, n), or None: the missing sections' loads are zero and
+            do not force the wake.
         options: :class:`GDWOptions`.
         bem_options: the corrections of the BEMT solves it needs (the swirl ``"bem"`` and
             the fallback).
@@ -839,6 +843,9 @@ def gdw_section_loads(
     if opt.fallback == "aerodyn":
         use_bem = (u_n < opt.min_wind_speed) | (jnp.mean(bem.axial_induction) > opt.max_mean_induction)
         sections = jax.tree_util.tree_map(lambda b, g: jnp.where(use_bem, b, g), bem, sections)
+    if section_mask is not None:
+        sections = eqx.tree_at(lambda sc: (sc.normal_load, sc.tangential_load), sections,
+                               (sections.normal_load * section_mask, sections.tangential_load * section_mask))
     forcing = load_forcing(sections.normal_load, radius, widths, azimuth,
                            turbine.environment.air_density, rr, opt.states)
     deriv = state_derivative(states_vec, forcing, u_n, rr, wind_inplane, opt.states)

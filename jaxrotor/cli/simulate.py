@@ -35,7 +35,7 @@ def add_arguments(parser) -> None:
 
     for s in SETTINGS:
         add_argument(parser, s)
-    for kind, (flag, metavar, _, text) in FAULT_FLAGS.items():
+    for kind, (flag, metavar, text) in FAULT_FLAGS.items():
         parser.add_argument(flag, dest=f"fault_{kind}", action="append", metavar=metavar, help=f"{text}; repeatable")
 
 
@@ -45,10 +45,10 @@ def extra_markdown_rows() -> list[str]:
     Returns:
         One Markdown table row per fault flag.
     """
-    from ..system import FAULT_FLAGS
+    from ..system import FAULT_FLAGS, FaultSetting
 
-    return [f"| `{flag} {metavar}` | `[[faults]] kind = \"{kind}\"` | - | 1-based blade and element | - | "
-            f"{text}; repeatable |" for kind, (flag, metavar, _, text) in FAULT_FLAGS.items()]
+    return [f"| `{flag} {metavar}` | `[[faults]] kind = \"{kind}\"` (keys {', '.join(FaultSetting.KEYS[kind])}) | - "
+            f"| 1-based blade | - | {text}; repeatable |" for kind, (flag, metavar, text) in FAULT_FLAGS.items()]
 
 
 def case_from_args(args):

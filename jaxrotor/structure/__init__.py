@@ -7,11 +7,13 @@ matrices; a public namespace) -> ``_operators`` (options, blade operators, rotor
 assembly, Rayleigh damping) -> ``_dynamics`` (equations of motion, energies) and ``_loads``
 (load projection, tip deflection) -> ``_modal`` (eigen-analysis, Campbell) -> ``_build``
 (the rotor model of a turbine: faults applied, damping fitted to the first modes) ->
-``_reduced`` (Ritz and assumed-mode models); ``_faults`` changes element properties. The
+``_reduced`` (Ritz and assumed-mode models); ``_faults`` changes element properties; ``_break`` (after ``_modal``) makes the model of a
+broken blade. The
 public API is what this package exports.
 """
 
 from . import elements
+from ._break import BrokenBlade, break_blade, break_radius, broken_fem_blade
 from ._build import blade_modes_summary, build_rotor_model
 from ._dynamics import accelerations, blade_azimuths, energies, rotor_dynamics
 from ._faults import BilinearCrack, IceAccretion, StiffnessLoss
@@ -40,7 +42,7 @@ from ._reduced import assumed_mode_model, compare_reduction, modal_basis, modal_
 from .elements import ElementProperties, element_properties, hermite
 
 __all__ = [
-    "BilinearCrack", "BladeOperators", "CampbellData", "ElementProperties", "IceAccretion",
+    "BilinearCrack", "BladeOperators", "BrokenBlade", "break_blade", "break_radius", "broken_fem_blade", "CampbellData", "ElementProperties", "IceAccretion",
     "ModalResult", "RotorModel", "StiffnessLoss", "StructureOptions", "accelerations",
     "assumed_mode_model", "blade_azimuths", "blade_fem_operators", "blade_modes", "blade_modes_summary",
     "build_rotor_model", "campbell", "compare_reduction", "effective_stiffness", "element_shape_at",

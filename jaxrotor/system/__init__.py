@@ -5,11 +5,11 @@ from ._build import STRUCTURAL_MODELS, build_system
 from ._case import (FAULT_FLAGS, Case, FaultSetting, case_settings, fault_from_text, model_faults, read_case,
                     system_from_case)
 from ._integrate import (DT_MIN, STIFF_FREQUENCY_HZ, Run, RunStatus, Simulation, SolveSettings, default_solver,
-                         explain_failure, highest_frequency_hz, initial_state, loads_at, refine_status, save_times,
+                         break_state, explain_failure, highest_frequency_hz, initial_state, loads_at, refine_status, save_times,
                          simulate, solve)
 from ._outputs import VALIDITY_LIMITS, energy_balance, read_netcdf, summary, to_dataset, validity, write_netcdf
-from ._rotor_system import (CouplingOptions, Loads, PreparedSystem, RotorSystem, evaluate, prepare, section_shapes,
-                            vector_field)
+from ._rotor_system import (BladeBreak, CouplingOptions, Loads, PreparedSystem, RotorSystem, after_break, before_break,
+                            evaluate, prepare, section_shapes, vector_field)
 from ._state import SystemState
 from ._structural_jacobian import StructuralJacobian
 
@@ -20,6 +20,7 @@ __all__ = [
     "default_solver", "evaluate", "initial_state", "loads_at", "PreparedSystem", "prepare", "section_shapes",
     "simulate", "vector_field",
     "Run", "refine_status", "save_times", "solve",
+    "BladeBreak", "after_break", "before_break", "break_state",
     "Case", "FAULT_FLAGS", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
     "system_from_case",
 ]

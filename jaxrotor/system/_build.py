@@ -8,10 +8,11 @@ import numpy as np
 from .. import _validate as check
 from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
 from ..control import PitchSchedule
-from ..structure import StructureOptions, assumed_mode_model, build_rotor_model, modal_reduction
+from ..structure import (BrokenBlade, StructureOptions, assumed_mode_model, break_blade, break_radius, build_rotor_model,
+                         modal_reduction)
 from ..turbine import Turbine
 from ..wind import AbstractWindField, SteadyWind
-from ._rotor_system import CouplingOptions, RotorSystem
+from ._rotor_system import BladeBreak, CouplingOptions, RotorSystem
 
 STRUCTURAL_MODELS = ("reduced", "fem", "elastodyn")
 """The choices of ``build_system``'s ``structural_model`` (:func:`build_system`)."""
@@ -61,7 +62,10 @@ def build_system(
         bem_options: BEM corrections.
         faults: blade faults (:class:`jaxrotor.structure.IceAccretion`,
             :class:`~jaxrotor.structure.StiffnessLoss`,
-            :class:`~jaxrotor.structure.BilinearCrack`).
+            :class:`~jaxrotor.structure.BilinearCrack`, and at most one
+            :class:`~jaxrotor.structure.BrokenBlade`, which happens during the run: the
+            other faults are present from the start and stay on the broken blade's kept
+            part).
         basis_rotor_speed: rotor speed (rad/s) at which the reduction's mode shapes are
             computed; default the rated rotor speed. The rotor-speed dependence itself is
             kept exactly in the reduced operators.
@@ -87,7 +91,12 @@ def build_system(
     # ElastoDyn samples the blade properties at its element midpoints (its blade mass,
     # 3912.59 kg, is exactly that of the midpoint-sampled elements)
     sampling = "midpoint" if structural_model == "elastodyn" else "mean"
+    breaks = [f for f in faults if isinstance(f, BrokenBlade)]
+    if len(breaks) > 1:
+        raise check.InputError(f"build_system.faults: one blade break per run, got {len(breaks)}")
+    faults = tuple(f for f in faults if not isinstance(f, BrokenBlade))
     model = build_rotor_model(turbine, n_elements, structure_options, faults=faults, sampling=sampling)
+    fem = model
     if structural_model == "elastodyn":
         model = assumed_mode_model(model, turbine.structural_blade, ("flap1", "flap2", "edge1"), twisted=True)
     if structural_model == "reduced":
@@ -104,6 +113,16 @@ def build_system(
             )
         model = modal_reduction(model, n_flap=n_flap, n_edge=n_edge, rotor_speed=jnp.asarray(basis_rotor_speed),
                                 pitch=pitch(0.0))
+    blade_break = None
+    if breaks:
+        brk = breaks[0]
+        # the broken blade's modes: the reduced model's count (ElastoDyn's 2 flap + 1 edge);
+        # the full FEM keeps its nodal DOFs
+        counts = {"reduced": (n_flap, n_edge), "elastodyn": (2, 1)}.get(structural_model, (None, None))
+        speed = basis_rotor_speed if basis_rotor_speed is not None else 0.0
+        after, state_map = break_blade(fem, model, brk, *counts, rotor_speed=jnp.asarray(float(speed)),
+                                       pitch=pitch(brk.time))
+        blade_break = BladeBreak(fault=brk, structure=after, state_map=state_map, tip_radius=break_radius(fem, brk))
     bad = check.first_non_finite(model)
     if bad is not None:
         sb = turbine.structural_blade
@@ -112,4 +131,5 @@ def build_system(
         raise check.InputError(f"build_system: the structural model is not finite ({bad[0]} = {bad[1]!r}): the "
                                f"blade data overflow in float64 ({largest})")
     return RotorSystem(turbine, model, wind, pitch, coupling=coupling, bem_options=bem_options, bem_solver=bem_solver,
-                       inflow_model=inflow_model, gdw_options=gdw_options, structural_model=structural_model)
+                       inflow_model=inflow_model, gdw_options=gdw_options, structural_model=structural_model,
+                       blade_break=blade_break)

@@ -23,7 +23,7 @@ numbered from 1 (the thesis' "element 6 of blade 3"). Example::
     gravity = true         # a TOML boolean: the string "false" is an error
     rotor_coupling = true
     [[faults]]
-    kind = "ice"           # "ice" (factor), "stiffness" (fraction)
+    kind = "ice"           # "ice" (factor), "stiffness" (fraction), "break" (node, time)
     blade = 3              # 1-based
     element = 6            # 1-based, from the root
     factor = 2.0
@@ -45,7 +45,7 @@ from .._settings import Setting, key_line, setting, settings_of, toml_value
 from ..aero import END_NODES, BEMOptions
 from ..control import PitchSchedule
 from ..numerics import RosenbrockW
-from ..structure import IceAccretion, StiffnessLoss, StructureOptions
+from ..structure import BrokenBlade, IceAccretion, StiffnessLoss, StructureOptions
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
 from ._build import STRUCTURAL_MODELS, build_system
 from ._integrate import initial_state
@@ -64,30 +64,40 @@ POLARS = ("linear", "ccblade")
 class FaultSetting:
     """One blade fault as a user writes it (1-based numbers).
 
-    Converted to the model's fault (0-based, :class:`jaxrotor.structure.IceAccretion` or
-    :class:`jaxrotor.structure.StiffnessLoss`) by :func:`model_faults`.
+    Converted to the model's fault (0-based: :class:`jaxrotor.structure.IceAccretion`,
+    :class:`jaxrotor.structure.StiffnessLoss`, :class:`jaxrotor.structure.BrokenBlade`)
+    by :func:`model_faults`.
 
     Attributes:
-        kind: ``"ice"`` (mass density times ``factor``, thesis 4.5.2) or ``"stiffness"``
-            (bending stiffness times ``1 - fraction`` in flap and edge).
+        kind: ``"ice"`` (mass density times ``factor``, thesis 4.5.2), ``"stiffness"``
+            (bending stiffness times ``1 - fraction`` in flap and edge) or ``"break"`` (the
+            blade beyond ``node`` lost at ``time``, thesis 6.4).
         blade: blade number, 1-based.
-        element: element number, 1-based from the root.
+        element: element number, 1-based from the root (ice, stiffness).
         factor: ice mass factor, in [0, 100].
         fraction: stiffness lost, in [0, 0.999999].
+        node: break node, from the root node 0: the blade keeps elements 1..node.
+        time: break time, s.
         source: where it was given (``--ice 3:6:2``, ``case.toml:12: [[faults]] 1``).
     """
 
-    kind: str = setting(str, "fault kind", default="ice", choices=("ice", "stiffness"))
+    kind: str = setting(str, "fault kind", default="ice", choices=("ice", "stiffness", "break"))
     blade: int = setting(int, "blade number, 1-based", default=1, minimum=1)
     element: int = setting(int, "element number, 1-based from the root", default=1, minimum=1)
     factor: float = setting(float, "ice: the element's mass density is multiplied by this", default=2.0,
                             minimum=0.0, maximum=100.0)
     fraction: float = setting(float, "stiffness: the fraction of the bending stiffness lost", default=0.5,
                               minimum=0.0, maximum=0.999999)
+    node: int = setting(int, "break: the node where the blade breaks (root node 0; it keeps elements 1..node)",
+                        default=1, minimum=1)
+    time: float = setting(float, "break: when the blade breaks", unit="s", default=0.0, minimum=0.0)
     source: str = dataclasses.field(default="Case.faults", compare=False)
 
-    #: the keys each kind takes (besides ``kind``)
-    KEYS = {"ice": ("blade", "element", "factor"), "stiffness": ("blade", "element", "fraction")}
+    #: the keys each kind takes (besides ``kind``), in their command-line order
+    KEYS = {"ice": ("blade", "element", "factor"), "stiffness": ("blade", "element", "fraction"),
+            "break": ("blade", "node", "time")}
+    #: the keys a TOML ``[[faults]]`` table must give
+    REQUIRED = {"ice": ("blade", "element"), "stiffness": ("blade", "element"), "break": ("blade", "node", "time")}
 
     def validate(self) -> FaultSetting:
         """Check every field.
@@ -103,20 +113,22 @@ class FaultSetting:
         return self
 
 
-#: kind -> (CLI flag, its metavar, the magnitude's key, help)
+#: kind -> (CLI flag, its metavar, help); the metavar's fields are ``FaultSetting.KEYS[kind]``
 FAULT_FLAGS = {
-    "ice": ("--ice", "BLADE:ELEMENT:FACTOR", "factor",
+    "ice": ("--ice", "BLADE:ELEMENT:FACTOR",
             "ice on one element (1-based blade, element from the root): its mass density times FACTOR"),
-    "stiffness": ("--stiffness-loss", "BLADE:ELEMENT:FRACTION", "fraction",
+    "stiffness": ("--stiffness-loss", "BLADE:ELEMENT:FRACTION",
                   "a stiffness loss on one element (1-based): its bending stiffness times 1 - FRACTION"),
+    "break": ("--break", "BLADE:NODE:TIME",
+              "the blade (1-based) breaks at NODE (root = node 0: it keeps elements 1..NODE) at TIME s; one per run"),
 }
 
 
 def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
-    """A fault from its CLI form ``BLADE:ELEMENT:MAGNITUDE`` (1-based numbers).
+    """A fault from its CLI form, e.g. ``BLADE:ELEMENT:MAGNITUDE`` (1-based numbers).
 
     Args:
-        kind: ``"ice"`` or ``"stiffness"`` (:data:`FAULT_FLAGS`).
+        kind: a key of :data:`FAULT_FLAGS`.
         text: the flag's value, e.g. ``"3:6:2"``.
         flag: the flag typed, for messages.
 
@@ -124,19 +136,21 @@ def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
         The checked :class:`FaultSetting`.
 
     Raises:
-        InputError: the text is not two integers and a number, or a value is out of range.
+        InputError: the text does not have the flag's fields, or a value is out of range.
     """
     parts = text.split(":")
-    _, metavar, magnitude, _ = FAULT_FLAGS[kind]
+    _, metavar, _ = FAULT_FLAGS[kind]
+    keys = FaultSetting.KEYS[kind]
+    declared = {s.name: s for s in settings_of(FaultSetting)}
     source = f"{flag} {text}"
+    kinds = " and ".join(f"{'an integer' if declared[k].type is int else 'a number'}" for k in keys)
     try:
-        if len(parts) != 3:
+        if len(parts) != len(keys):
             raise ValueError
-        blade, element, value = int(parts[0]), int(parts[1]), float(parts[2])
+        values = {k: declared[k].type(v) for k, v in zip(keys, parts)}
     except ValueError:
-        raise check.InputError(f"{source}: must be {metavar} (two integers and a number, 1-based), "
-                               f"got {text!r}") from None
-    return FaultSetting(kind, blade, element, source=source, **{magnitude: value}).validate()
+        raise check.InputError(f"{source}: must be {metavar} ({kinds}, 1-based), got {text!r}") from None
+    return FaultSetting(kind, source=source, **values).validate()
 
 
 @dataclasses.dataclass
@@ -290,7 +304,7 @@ def _fault_from_mapping(raw, source: str) -> FaultSetting:
     for key in raw:
         if key != "kind" and key not in allowed:
             raise check.InputError(f"{source}: unknown key {key!r} for kind = {kind!r} (known: {', '.join(allowed)})")
-    for key in ("blade", "element"):
+    for key in FaultSetting.REQUIRED[kind]:
         if key not in raw:
             raise check.InputError(f"{source}: missing key {key!r}")
     return FaultSetting(kind=kind, source=source, **{k: raw[k] for k in allowed if k in raw})
@@ -389,8 +403,8 @@ def model_faults(case: Case, turbine) -> tuple:
         turbine: the turbine it runs on.
 
     Returns:
-        A tuple of :class:`jaxrotor.structure.IceAccretion` and
-        :class:`jaxrotor.structure.StiffnessLoss`.
+        A tuple of :class:`jaxrotor.structure.IceAccretion`,
+        :class:`jaxrotor.structure.StiffnessLoss` and :class:`jaxrotor.structure.BrokenBlade`.
 
     Raises:
         InputError: a blade or element that does not exist on this turbine and mesh
@@ -401,6 +415,16 @@ def model_faults(case: Case, turbine) -> tuple:
     for f in case.faults:
         if f.blade > nb:
             raise check.InputError(f"{f.source}: blade {f.blade} does not exist (blades 1..{nb})")
+        if f.kind == "break":
+            if f.node >= case.n_elements:
+                raise check.InputError(f"{f.source}: node {f.node} is not inside the blade (break nodes 1.."
+                                       f"{case.n_elements - 1}; node {case.n_elements} is the tip, "
+                                       f"{case.source('n_elements')} = {case.n_elements})")
+            if f.time >= case.t_final:
+                raise check.InputError(f"{f.source}: the break time {f.time:g} s is not before the end of the run "
+                                       f"({case.source('t_final')} = {case.t_final:g} s)")
+            out.append(BrokenBlade(f.blade - 1, f.node, f.time))
+            continue
         if f.element > case.n_elements:
             raise check.InputError(f"{f.source}: element {f.element} does not exist (elements 1..{case.n_elements} "
                                    f"from the root; {case.source('n_elements')} = {case.n_elements})")

@@ -46,8 +46,8 @@ from .. import _validate as check
 from ..aero import gdw
 from ..errors import SimulationError
 from ..numerics import RosenbrockW
-from ._rotor_system import (Loads, PreparedSystem, RotorSystem, evaluate, load_field, prepare, section_wind,
-                           structural_field, vector_field)
+from ._rotor_system import (Loads, PreparedSystem, RotorSystem, after_break, before_break, evaluate, load_field,
+                           prepare, section_wind, structural_field, vector_field)
 from ._state import SystemState
 from ._structural_jacobian import StructuralJacobian
 
@@ -109,6 +109,9 @@ class Simulation(eqx.Module):
         t_end: the last time the run reached, s (``ts[-1]`` if successful).
         last_step: the size of the last step tried, s (how far the step size had shrunk).
         y_end: the last accepted state (at ``t_end``).
+        y_break: with a blade break during the run, the state just before it (at the
+            break time; the energy the lost part takes away is computed from it), else
+            None.
     """
 
     ts: Float[Array, " n"]
@@ -120,6 +123,7 @@ class Simulation(eqx.Module):
     t_end: Float[Array, ""]
     last_step: Float[Array, ""]
     y_end: SystemState
+    y_break: SystemState | None = None
 
     @property
     def successful(self):
@@ -524,25 +528,91 @@ def simulate(
     """
     ts = save_times(t0, t_final, dt_save, dt0 if fixed_step is None else fixed_step, max_steps)
     check_inputs(system, y0)
-    solver = default_solver(system) if solver is None else solver
-    settings = SolveSettings(solver=solver, rtol=jnp.asarray(rtol, float), atol=jnp.asarray(atol, float),
-                             dt0=jnp.asarray(dt0 if fixed_step is None else fixed_step, float),
-                             max_steps=max_steps, fixed_step=fixed_step is not None, progress=progress,
-                             adjoint=adjoint)
-    # the end times traced: runs with as many save times share one compilation
-    # prepared in a compilation of its own, shared by every solve of a system of this shape
-    prepared = _prepare_jit(system)
-    run = _solve_jit(prepared, y0, jnp.asarray(float(t0)), jnp.asarray(float(t_final)), jnp.asarray(ts), settings)
-    status = run.status
-    if check.is_concrete(status):
-        status = refine_status(system, status, run.t_end, run.last_step, run.y_end)
-    sim = Simulation(ts=jnp.asarray(ts), states=run.ys, loads=_loads_jit(prepared, jnp.asarray(ts), run.ys),
-                     stats=run.stats, result=run.result, status=status, t_end=run.t_end,
-                     last_step=run.last_step, y_end=run.y_end)
-    if check_result and check.is_concrete(run.status) and int(run.status) != RunStatus.successful:
-        raise SimulationError(explain_failure(system, sim, solver_name=type(solver).__name__,
+    settings = dict(rtol=jnp.asarray(rtol, float), atol=jnp.asarray(atol, float),
+                    dt0=jnp.asarray(dt0 if fixed_step is None else fixed_step, float), max_steps=max_steps,
+                    fixed_step=fixed_step is not None, progress=progress, adjoint=adjoint)
+    runs, y_start, y_break = [], y0, None
+    for seg, s0, s1, seg_ts in _segments(system, float(t0), float(t_final), ts):
+        seg_solver = default_solver(seg) if solver is None else solver
+        if runs and y_break is None:  # just after the break: the broken blade's coordinates mapped
+            y_break, y_start = y_start, break_state(system, y_start)
+        if runs and check.is_concrete(runs[-1][1].status) and int(runs[-1][1].status) != RunStatus.successful:
+            runs.append((seg, None, seg_ts, seg_solver))  # not reached
+            continue
+        # the end times traced: runs with as many save times share one compilation;
+        # prepared in a compilation of its own, shared by every solve of a system of this shape
+        prepared = _prepare_jit(seg)
+        run = _solve_jit(prepared, y_start, jnp.asarray(s0), jnp.asarray(s1), jnp.asarray(seg_ts),
+                         SolveSettings(solver=seg_solver, **settings))
+        status = run.status
+        if check.is_concrete(status):
+            status = refine_status(seg, status, run.t_end, run.last_step, run.y_end)
+        run = eqx.tree_at(lambda r: r.status, run, status)
+        runs.append((seg, run, seg_ts, seg_solver, prepared))
+        y_start = run.y_end
+    sim = _join(runs, y_break)
+    if check_result and check.is_concrete(sim.status) and int(sim.status) != RunStatus.successful:
+        seg, _, _, seg_solver, *_ = [r for r in runs if r[1] is not None][-1]
+        raise SimulationError(explain_failure(seg, sim, solver_name=type(seg_solver).__name__,
                                               max_steps=max_steps))
     return sim
+
+
+def _segments(system: RotorSystem, t0: float, t_final: float, ts: np.ndarray):
+    """The pieces of a run: ``(system, t_start, t_end, save_times)``; two around a blade
+    break (the save time at the break, if any, before it)."""
+    brk = system.blade_break
+    if brk is None:
+        return [(system, t0, t_final, ts)]
+    tb = brk.fault.time
+    if tb <= t0:  # broken from the start: y0 is a state of the broken system
+        return [(after_break(system), t0, t_final, ts)]
+    if tb >= t_final:
+        return [(before_break(system), t0, t_final, ts)]
+    return [(before_break(system), t0, tb, ts[ts <= tb]), (after_break(system), tb, t_final, ts[ts > tb])]
+
+
+def break_state(system: RotorSystem, state: SystemState) -> SystemState:
+    r"""The state just after the system's blade break from the state just before it.
+
+    The broken blade's coordinates and rates are mapped by the break's $T$
+    (:mod:`jaxrotor.structure` ``BrokenBlade``: the kept part's displacements and
+    velocities are continuous); everything else is unchanged.
+
+    Args:
+        system: a system with a ``blade_break``.
+        state: the :class:`SystemState` just before the break.
+
+    Returns:
+        The :class:`SystemState` just after it.
+    """
+    brk = system.blade_break
+    b, t_map = brk.fault.blade, brk.state_map
+    return eqx.tree_at(lambda y: (y.q, y.qdot), state,
+                       (state.q.at[b].set(t_map @ state.q[b]), state.qdot.at[b].set(t_map @ state.qdot[b])))
+
+
+def _join(runs, y_break) -> Simulation:
+    """One :class:`Simulation` from the runs of the segments (unreached ones filled with inf,
+    as diffrax fills unreached save times)."""
+    done = [r for r in runs if r[1] is not None]
+    ys, loads = [], []
+    for seg, run, seg_ts, *rest in runs:
+        if run is None:
+            last = done[-1][1]
+            states = jax.tree_util.tree_map(lambda a: jnp.full((len(seg_ts),) + a.shape, jnp.inf), last.y_end)
+            prepared = _prepare_jit(seg)
+        else:
+            states, prepared = run.ys, rest[1]
+        ys.append(states)
+        loads.append(_loads_jit(prepared, jnp.asarray(seg_ts), states))
+    cat = lambda *a: jnp.concatenate(a) if len(a) > 1 else a[0]
+    last = done[-1][1]
+    stats = {k: sum(r[1].stats[k] for r in done) if k.startswith("num_") else last.stats[k] for k in last.stats}
+    status = last.status
+    return Simulation(ts=jnp.asarray(np.concatenate([r[2] for r in runs])), states=jax.tree_util.tree_map(cat, *ys),
+                      loads=jax.tree_util.tree_map(cat, *loads), stats=stats, result=last.result, status=status,
+                      t_end=last.t_end, last_step=last.last_step, y_end=last.y_end, y_break=y_break)
 
 
 def _component_names(state: SystemState, bad: SystemState) -> list[str]:

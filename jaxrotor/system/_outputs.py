@@ -30,8 +30,8 @@ import numpy as np
 
 from ..errors import ValidityWarning
 from ..structure import energies
-from ._integrate import Simulation
-from ._rotor_system import RotorSystem, prepare
+from ._integrate import Simulation, break_state
+from ._rotor_system import RotorSystem, after_break, before_break, prepare
 
 _RPM = 30.0 / np.pi
 
@@ -51,7 +51,8 @@ def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray
 
     The residual $E - E(t_0) - W + D$ ($E$ the mechanical energy, $W$ the work of the loads,
     $D$ the dissipated energy) is zero for an exact solution (the conservation check of
-    thesis Fig. 4.3). With the rotor-elastic coupling off (the thesis' comparisons with
+    thesis Fig. 4.3). After a blade break the lost part's energy $E_{lost}$ (kinetic,
+    strain and gravitational, at the break) is added back: $E - E(t_0) - W + D + E_{lost}$. With the rotor-elastic coupling off (the thesis' comparisons with
     FAST) the equations are not derived from one Lagrangian and the residual measures that
     modelling inconsistency as well as integration error.
 
@@ -64,17 +65,40 @@ def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray
         gravitational energy of rotor, drivetrain and blades
         (:func:`jaxrotor.structure.energies`), ``work`` = work of the aerodynamic and
         generator loads since $t_0$, ``dissipated`` = energy dissipated by structural
-        damping since $t_0$, and ``residual``.
+        damping since $t_0$, ``lost`` = the mechanical energy a broken blade's lost part
+        took away at the break (zero before it and without a break), and ``residual``
+        (with ``lost`` added back).
     """
     st = sim.states
-    structure = prepare(system).structure  # with the drivetrain inertia
-    e = jax.vmap(lambda q, qd, az, w, th: energies(structure, q, qd, az, w, th)["total"])(
-        st.q, st.qdot, st.azimuth, st.rotor_speed, sim.loads.pitch
-    )
-    e = np.asarray(e)
+
+    def mechanical(sys_, q, qd, az, w, th):
+        structure = prepare(sys_).structure  # with the drivetrain inertia
+        return jax.vmap(lambda *a: energies(structure, *a)["total"])(q, qd, az, w, th)
+
+    args = (st.q, st.qdot, st.azimuth, st.rotor_speed, sim.loads.pitch)
     work = np.asarray(st.work)
     diss = np.asarray(st.dissipation)
-    return dict(mechanical=e, work=work, dissipated=diss, residual=e - e[0] - work + diss)
+    brk = system.blade_break
+    if brk is None or sim.y_break is None:  # no break during the run
+        seg = system if brk is None else (after_break(system) if brk.fault.time <= float(sim.ts[0])
+                                          else before_break(system))
+        e = np.asarray(mechanical(seg, *args))
+        return dict(mechanical=e, work=work, dissipated=diss, residual=e - e[0] - work + diss,
+                    lost=np.zeros_like(e))
+    # a blade break: the energy of the lost part leaves the system at the break
+    after = np.asarray(sim.ts) > brk.fault.time
+    e = np.where(after, np.asarray(mechanical(after_break(system), *args)),
+                 np.asarray(mechanical(before_break(system), *args)))
+    yb = sim.y_break
+    one = lambda a: jnp.asarray(a)[None]
+    pitch_b = system.pitch(jnp.asarray(brk.fault.time))
+    e_before = mechanical(before_break(system), one(yb.q), one(yb.qdot), one(yb.azimuth), one(yb.rotor_speed),
+                          one(pitch_b))[0]
+    ya = break_state(system, yb)
+    e_after = mechanical(after_break(system), one(ya.q), one(ya.qdot), one(ya.azimuth), one(ya.rotor_speed),
+                         one(pitch_b))[0]
+    lost = np.where(after, float(e_before - e_after), 0.0)
+    return dict(mechanical=e, work=work, dissipated=diss, residual=e - e[0] - work + diss + lost, lost=lost)
 
 
 def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
@@ -102,7 +126,7 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
     data: dict[str, tuple] = {}
 
     def add(name, values, units, long_name):
-        data[name] = ("Time", np.asarray(values, float), {"units": units, "long_name": long_name})
+        data[name] = ("Time", np.array(values, float), {"units": units, "long_name": long_name})
 
     add("Azimuth", np.mod(np.degrees(np.asarray(st.azimuth)), 360.0), "deg", "rotor azimuth (blade 1 up at 0)")
     add("RotSpeed", np.asarray(st.rotor_speed) * _RPM, "rpm", "rotor speed")
@@ -137,6 +161,13 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
     add("WorkExt", eb["work"], "J", "work of aerodynamic and generator loads since start")
     add("EnergyDiss", eb["dissipated"], "J", "energy dissipated by structural damping since start")
     add("EnergyResid", eb["residual"], "J", "energy balance residual")
+    brk = system.blade_break
+    if brk is not None:  # the sections beyond the broken tip do not exist after the break
+        mask = np.asarray(prepare(after_break(system)).section_mask)
+        after = t > brk.fault.time
+        for j, i in zip(*np.nonzero(mask == 0)):
+            for kind in ("Alpha", "AxInd", "TnInd"):
+                data[f"AB{j + 1}N{i + 1:03d}{kind}"][1][after] = np.nan
     ds = xr.Dataset(data, coords={"Time": ("Time", t, {"units": "s"})})
     ds.attrs.update({
         "source": "jaxrotor",
@@ -153,6 +184,10 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
     })
     for note in checks["warnings"]:
         warnings.warn(f"{system.turbine.name}: {note}", ValidityWarning, stacklevel=2)
+    if brk is not None:
+        ds.attrs.update({"break_blade": brk.fault.blade + 1, "break_node": brk.fault.node,
+                         "break_time_s": brk.fault.time, "break_tip_radius_m": float(brk.tip_radius),
+                         "energy_lost_at_break_J": float(eb["lost"][-1])})
     if attrs:
         ds.attrs.update({k: (v if isinstance(v, (int, float, str)) else str(v)) for k, v in attrs.items()})
     return ds

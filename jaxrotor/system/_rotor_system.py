@@ -42,8 +42,8 @@ from .. import _validate as check
 from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket, gdw_section_loads, load_radii,
                     loads_at_load_radii, section_radius, solve_sections)
 from ..control import PitchSchedule, generator_torque
-from ..structure import (RotorModel, accelerations, blade_azimuths, element_shape_at, project_distributed_loads,
-                         tip_deflection)
+from ..structure import (BrokenBlade, RotorModel, accelerations, blade_azimuths, element_shape_at,
+                         project_distributed_loads, tip_deflection)
 from ..turbine import Turbine
 from ..wind import AbstractWindField
 from ._state import SystemState
@@ -67,6 +67,30 @@ class CouplingOptions(eqx.Module):
     fsi: bool = eqx.field(static=True, default=True)
     aerodynamics: bool = eqx.field(static=True, default=True)
     generator: bool = eqx.field(static=True, default=True)
+
+
+class BladeBreak(eqx.Module):
+    r"""A blade break during a run (thesis 6.4): what the system becomes at ``fault.time``.
+
+    Made by :func:`jaxrotor.system.build_system` from a
+    :class:`jaxrotor.structure.BrokenBlade` fault (its module states the node numbering,
+    the structural model after the break and the state map).
+    :func:`jaxrotor.system.simulate` integrates up to the break, maps the state and goes on
+    with :func:`after_break`.
+
+    Attributes:
+        fault: the :class:`jaxrotor.structure.BrokenBlade` (blade, node, time; static).
+        structure: the structural model after the break (same shapes as before).
+        state_map: $T$: the broken blade's coordinates after the break are $T q$, shape
+            (k, k).
+        tip_radius: the broken blade's new tip radius $r_b$, m: its sections beyond it
+            carry no load.
+    """
+
+    fault: BrokenBlade = eqx.field(static=True)
+    structure: RotorModel
+    state_map: Float[Array, "k k"]
+    tip_radius: Float[Array, ""]
 
 
 class RotorSystem(eqx.Module):
@@ -104,6 +128,11 @@ class RotorSystem(eqx.Module):
         structural_model: a label of how ``structure`` was built (``"reduced"``, ``"fem"``,
             ``"elastodyn"``, ``"custom"``), for the outputs only: the default ODE solver
             follows the structure's stiffness (:func:`jaxrotor.system.default_solver`).
+        blade_tip_radius: the radius beyond which each blade carries no aerodynamic load,
+            m, shape (B,) (a broken blade), or None (every section loaded).
+        blade_break: a :class:`BladeBreak` during the run, or None. It is built with the
+            structure (:func:`jaxrotor.system.build_system`): rebuild the system after
+            changing the structure.
 
     Raises:
         InputError: (at construction) no drivetrain, no controller with the generator on,
@@ -126,6 +155,8 @@ class RotorSystem(eqx.Module):
     inflow_model: str = eqx.field(static=True, default="bemt")
     gdw_options: GDWOptions = eqx.field(static=True, default=GDWOptions())
     structural_model: str = eqx.field(static=True, default="custom")
+    blade_tip_radius: Float[Array, " B"] | None = None
+    blade_break: BladeBreak | None = None
 
     def __check_init__(self):
         check.one_of("RotorSystem.inflow_model", self.inflow_model, INFLOW_MODELS)
@@ -140,6 +171,9 @@ class RotorSystem(eqx.Module):
         if self.structure.n_blades != self.turbine.rotor.n_blades:
             raise check.InputError(f"RotorSystem.structure: {self.structure.n_blades} blades for a turbine with "
                                    f"{self.turbine.rotor.n_blades}")
+        if self.blade_break is not None and self.blade_break.structure.n_dof != self.structure.n_dof:
+            raise check.InputError(f"RotorSystem.blade_break.structure: {self.blade_break.structure.n_dof} "
+                                   f"coordinates per blade, the structure has {self.structure.n_dof}: rebuild it")
 
     @property
     def n_blades(self) -> int:
@@ -188,6 +222,8 @@ class PreparedSystem(eqx.Module):
         load_torque: the blade torque per unit in-plane load at each load radius, m^2,
             shape (B, P2).
         mass_inverse: inverse of each blade's (constant) mass matrix, shape (B, k, k).
+        section_mask: 1 where a section carries load, 0 beyond a broken blade's tip, shape
+            (B, P), or None (all loaded).
     """
 
     system: RotorSystem
@@ -199,6 +235,7 @@ class PreparedSystem(eqx.Module):
     load_edge: Float[Array, "B k P2"]
     load_torque: Float[Array, "B P2"]
     mass_inverse: Float[Array, "B k k"]
+    section_mask: Float[Array, "B P"] | None = None
 
     # the primary inputs, read through
     turbine = property(lambda self: self.system.turbine)
@@ -233,9 +270,46 @@ def prepare(system: RotorSystem | PreparedSystem) -> PreparedSystem:
     radius = section_radius(system.turbine, system.bem_options)
     flap, edge = section_shapes(structure, radius)
     lf, le, lt = load_matrices(structure, load_radii(system.turbine, system.bem_options))
+    mask = None
+    if system.blade_tip_radius is not None:
+        # a section at the broken tip itself (to round-off) keeps its load
+        mask = (radius[None, :] <= system.blade_tip_radius[:, None] * (1.0 + 1e-12)).astype(radius.dtype)
     return PreparedSystem(system=system, structure=structure, radius=radius, shape_flap=flap, shape_edge=edge,
                           load_flap=lf, load_edge=le, load_torque=lt,
-                          mass_inverse=jnp.linalg.inv(structure.blades.mass))
+                          mass_inverse=jnp.linalg.inv(structure.blades.mass), section_mask=mask)
+
+
+def after_break(system: RotorSystem) -> RotorSystem:
+    """The system after its blade break: the broken structure, the lost sections unloaded.
+
+    Args:
+        system: a system with a ``blade_break``.
+
+    Returns:
+        The :class:`RotorSystem` after the break (``blade_break`` None).
+    """
+    import dataclasses
+
+    brk = system.blade_break
+    tip = jnp.broadcast_to(system.turbine.rotor.tip_radius, (system.n_blades,)).astype(float)
+    if system.blade_tip_radius is not None:
+        tip = system.blade_tip_radius
+    tip = tip.at[brk.fault.blade].set(brk.tip_radius)
+    return dataclasses.replace(system, structure=brk.structure, blade_tip_radius=tip, blade_break=None)
+
+
+def before_break(system: RotorSystem) -> RotorSystem:
+    """The system before its blade break (``blade_break`` None).
+
+    Args:
+        system: the system.
+
+    Returns:
+        The :class:`RotorSystem` without the break event.
+    """
+    import dataclasses
+
+    return dataclasses.replace(system, blade_break=None)
 
 
 def section_shapes(structure: RotorModel, radius: Float[Array, " P"]):
@@ -408,12 +482,14 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     inflow_rate = None if state.inflow is None else jnp.zeros_like(state.inflow)
     if s.coupling.aerodynamics and s.inflow_model == "gdw":
         out = gdw_section_loads(turbine, state.inflow, vx, vy, theta, psi, omega, wind_normal=jnp.mean(u),
-                                options=s.gdw_options, bem_options=s.bem_options)
+                                options=s.gdw_options, bem_options=s.bem_options, section_mask=s.section_mask)
         sec, inflow_rate = out.sections, out.derivative
     elif s.coupling.aerodynamics:
         sec = solve_sections(turbine, vx, vy, theta, options=s.bem_options, solver=s.bem_solver)
     if s.coupling.aerodynamics:
         pn, pt = sec.normal_load, sec.tangential_load
+        if s.section_mask is not None:  # a broken blade: no load beyond its tip
+            pn, pt = pn * s.section_mask, pt * s.section_mask
         phi, alpha, a_ax, a_tan = sec.inflow_angle, sec.angle_of_attack, sec.axial_induction, sec.tangential_induction
     else:
         pn = pt = phi = alpha = a_ax = a_tan = jnp.zeros((nb, p))
