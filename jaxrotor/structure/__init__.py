@@ -14,7 +14,7 @@ public API is what this package exports.
 from . import elements
 from ._build import blade_modes_summary, build_rotor_model
 from ._dynamics import accelerations, blade_azimuths, energies, rotor_dynamics
-from ._faults import BilinearCrack, IceAccretion, StiffnessLoss
+from ._faults import BilinearCrack, IceAccretion, PointMass, StiffnessLoss
 from ._loads import element_shape_at, project_distributed_loads, tip_deflection
 from ._modal import (
     CampbellData,
@@ -33,6 +33,7 @@ from ._operators import (
     blade_fem_operators,
     effective_stiffness,
     fem_operators,
+    point_mass_operators,
     rayleigh_coefficients,
     with_rayleigh_damping,
 )
@@ -41,11 +42,11 @@ from .elements import ElementProperties, element_properties, hermite
 
 __all__ = [
     "BilinearCrack", "BladeOperators", "CampbellData", "ElementProperties", "IceAccretion",
-    "ModalResult", "RotorModel", "StiffnessLoss", "StructureOptions", "accelerations",
+    "ModalResult", "PointMass", "RotorModel", "StiffnessLoss", "StructureOptions", "accelerations",
     "assumed_mode_model", "blade_azimuths", "blade_fem_operators", "blade_modes", "blade_modes_summary",
     "build_rotor_model", "campbell", "compare_reduction", "effective_stiffness", "element_shape_at",
     "element_properties", "elements", "energies", "fem_operators", "generalized_eigh", "hermite",
-    "modal_basis", "modal_damping_ratios", "modal_reduction", "plot_campbell", "project_distributed_loads",
+    "modal_basis", "modal_damping_ratios", "modal_reduction", "plot_campbell", "point_mass_operators", "project_distributed_loads",
     "rayleigh_coefficients", "rotor_blade_modes", "rotor_dynamics", "static_deflection",
     "tip_deflection", "with_rayleigh_damping",
 ]

@@ -18,9 +18,10 @@ import numpy as np
 
 from .. import _validate as check
 from . import elements as el
-from ._faults import apply_faults
+from ._faults import PointMass, apply_faults, point_masses
 from ._modal import blade_modes, rotor_blade_modes
-from ._operators import RotorModel, StructureOptions, fem_operators, rayleigh_coefficients, with_rayleigh_damping
+from ._operators import (RotorModel, StructureOptions, fem_operators, point_mass_operators, rayleigh_coefficients,
+                         with_rayleigh_damping)
 
 
 def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions = StructureOptions(),
@@ -34,7 +35,8 @@ def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions =
         options: the switches (:class:`StructureOptions`).
         faults: a sequence of fault objects (:class:`jaxrotor.structure.IceAccretion`,
             :class:`~jaxrotor.structure.StiffnessLoss`,
-            :class:`~jaxrotor.structure.BilinearCrack`).
+            :class:`~jaxrotor.structure.BilinearCrack`,
+            :class:`~jaxrotor.structure.PointMass`).
         sampling: element property sampling, one of ``"mean"``, ``"midpoint"``,
             ``"linear"``; see :mod:`jaxrotor.structure.elements`.
         damping: ``"elastodyn"``: Rayleigh $\alpha$, $\beta$ matching the blade's first
@@ -50,7 +52,7 @@ def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions =
     Raises:
         InputError: the turbine has no structural blade, ``n_elements`` is not an integer
             >= 1, ``sampling`` or ``damping`` is not one of the choices, or a fault names a
-            blade or element that does not exist.
+            blade or element that does not exist, or a point mass off the blade.
     """
     sb = turbine.structural_blade
     if sb is None:
@@ -63,6 +65,9 @@ def build_rotor_model(turbine, n_elements: int = 15, options: StructureOptions =
         raise check.InputError(f"build_rotor_model.damping: 'elastodyn', None or (alpha, beta), got {damping!r}")
     if isinstance(damping, list):
         damping = tuple(damping)
+    for f in faults:
+        if isinstance(f, PointMass):
+            f.check_radius(turbine.rotor.hub_radius, turbine.rotor.tip_radius)
     return _build_jit(sb, turbine.rotor, turbine.environment.gravity, int(n_elements), options,
                       tuple(faults), sampling, damping, hub_inertia, float(crack_smoothing))
 
@@ -80,6 +85,15 @@ def _build(sb, rotor, gravity, n_elements, options, faults, sampling, damping, h
         blades = jax.vmap(lambda p, e, f, s: fem_operators(p, options, (e, f, s)))(props, e_idx, frac, side)
     else:
         blades = jax.vmap(lambda p: fem_operators(p, options))(props)
+    masses = point_masses(faults, nb, rotor.hub_radius)
+    if masses is not None:  # before the damping: C = alpha M + beta K uses the new M
+
+        def add(ops, p, ms, rs):
+            for i in range(ms.shape[0]):
+                ops = point_mass_operators(ops, p, ms[i], rs[i], options)
+            return ops
+
+        blades = jax.vmap(add)(blades, props, *masses)
     if damping == "elastodyn":
         intact = fem_operators(base, options)
         res = blade_modes(intact, options, 0.0, 0.0, gravity=False)

@@ -16,6 +16,14 @@ them (e.g. for gradient-based fault identification); indices are static.
   curvature, so the energy is not exactly conserved through switches).
   ``RotorModel.crack_smoothing > 0`` replaces the step $H$ with a logistic function for
   smooth gradients. One crack per blade.
+* :class:`PointMass`: a concentrated mass $m$ at a radius $r_m$ (a mass imbalance: a lost
+  balance weight, a water or debris pocket): the exact point-mass terms of every energy
+  integral (:func:`jaxrotor.structure.point_mass_operators`), differentiable in $m$ and
+  in the (continuous) radius. ``blade=None`` puts one on every blade, with ``mass`` and
+  ``radius`` of shape (B,) (zero mass: intact), for fitting all blades at once.
+
+A pitch misalignment of one blade (an aerodynamic imbalance) is not a structural change:
+it is :class:`jaxrotor.control.PitchOffset` / ``PitchSchedule.blade_offset``.
 
 ??? cite "References"
 
@@ -158,6 +166,90 @@ class BilinearCrack(eqx.Module):
         check.one_of("BilinearCrack.side", self.side, (1, -1))
 
 
+class PointMass(eqx.Module):
+    r"""A concentrated mass on one blade (or one per blade) at a radius (module docstring).
+
+    Attributes:
+        blade: the blade, 0-based (static); ``None``: one mass on every blade, ``mass`` and
+            ``radius`` of shape (B,).
+        radius: $r_m$, m from the rotor apex (not from the blade root), in
+            [hub radius, tip radius] (checked against the rotor when the model is built);
+            scalar, or shape (B,) with ``blade=None``.
+        mass: $m$, kg, >= 0; scalar, or shape (B,) with ``blade=None``.
+
+    Raises:
+        InputError: a negative or non-finite mass, a non-finite radius, or (with
+            ``blade=None``) ``mass`` and ``radius`` of different shapes or not 1-D.
+    """
+
+    blade: int | None = eqx.field(static=True)
+    radius: Float[Array, "..."]
+    mass: Float[Array, "..."]
+
+    def __init__(self, blade, radius, mass):
+        self.blade = None if blade is None else int(blade)
+        self.radius = jnp.asarray(radius, float)
+        self.mass = jnp.asarray(mass, float)
+
+    def __check_init__(self):
+        check.nonnegative("PointMass", "mass", self.mass)
+        check.finite("PointMass", "radius", self.radius)
+        if self.blade is None:
+            if self.mass.ndim != 1 or self.radius.shape != self.mass.shape:
+                raise check.InputError(f"PointMass: with blade=None, mass and radius have shape (B,), got "
+                                       f"{self.mass.shape} and {self.radius.shape}")
+        elif self.mass.ndim or self.radius.ndim:
+            raise check.InputError(f"PointMass: mass and radius of one blade are scalars, got shapes "
+                                   f"{self.mass.shape} and {self.radius.shape}")
+
+    def check_radius(self, hub_radius, tip_radius) -> None:
+        """Check (concrete values only) that the mass lies on the blade.
+
+        Args:
+            hub_radius: m.
+            tip_radius: m.
+
+        Raises:
+            InputError: a radius outside [hub_radius, tip_radius].
+        """
+        if check.is_concrete(self.radius) and check.is_concrete(hub_radius) and check.is_concrete(tip_radius):
+            check.in_range("PointMass", "radius", self.radius, float(hub_radius), float(tip_radius))
+
+
+def point_masses(faults, n_blades: int, hub_radius):
+    """The point masses of some faults as per-blade arrays.
+
+    Args:
+        faults: the fault objects (only the :class:`PointMass` ones are used).
+        n_blades: B.
+        hub_radius: m (the radius given to the blades without that mass).
+
+    Returns:
+        ``None`` without a point mass, else ``(mass, radius)``, each shape (B, n) for the
+        n point-mass faults (zero mass on the blades a fault does not touch).
+
+    Raises:
+        InputError: a point mass on a blade that does not exist, or ``blade=None`` with
+            another number of values than blades.
+    """
+    cols = []
+    for f in faults:
+        if not isinstance(f, PointMass):
+            continue
+        if f.blade is None:
+            if f.mass.shape != (n_blades,):
+                raise check.InputError(f"PointMass.mass: one value per blade, shape ({n_blades},), got {f.mass.shape}")
+            cols.append((f.mass, f.radius))
+        else:
+            if not 0 <= f.blade < n_blades:
+                raise check.InputError(f"PointMass.blade: blade index {f.blade} outside 0..{n_blades - 1}")
+            sel = jnp.arange(n_blades) == f.blade
+            cols.append((jnp.where(sel, f.mass, 0.0), jnp.where(sel, f.radius, jnp.asarray(hub_radius, float))))
+    if not cols:
+        return None
+    return jnp.stack([c[0] for c in cols], -1), jnp.stack([c[1] for c in cols], -1)
+
+
 def apply_faults(base: ElementProperties, n_blades: int, faults=()):
     """Apply faults to the blades.
 
@@ -168,7 +260,8 @@ def apply_faults(base: ElementProperties, n_blades: int, faults=()):
 
     Returns:
         ``(props, cracks)``: the per-blade element properties (leading axis B) and the
-        cracks ``{blade: (element, fraction, side)}``.
+        cracks ``{blade: (element, fraction, side)}``. :class:`PointMass` faults are
+        skipped (:func:`point_masses`).
 
     Raises:
         InputError: a fault names a blade or element that does not exist, or a blade has
@@ -177,6 +270,8 @@ def apply_faults(base: ElementProperties, n_blades: int, faults=()):
     per = [base] * n_blades
     cracks = {}
     for f in faults:
+        if isinstance(f, PointMass):  # an operator change, not an element property: point_masses
+            continue
         if not 0 <= f.blade < n_blades:
             raise check.InputError(f"{type(f).__name__}.blade: blade index {f.blade} outside 0..{n_blades - 1}")
         if isinstance(f, BilinearCrack):

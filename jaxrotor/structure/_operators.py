@@ -535,3 +535,76 @@ def blade_fem_operators(blade, hub_radius, tip_radius, n_elements: int = 15,
     """
     return fem_operators(el.element_properties(blade, hub_radius, tip_radius, n_elements, sampling),
                          options)
+
+
+def point_mass_operators(ops: BladeOperators, props: el.ElementProperties, mass, radius,
+                         options: StructureOptions = StructureOptions()) -> BladeOperators:
+    r"""The FEM operators of one blade with a concentrated mass added at a radius.
+
+    A point mass $m$ at $r_m$ (from the rotor apex; $x_m = r_m - r_h$ along the blade)
+    adds, with $n = N(x_m)$ the Hermite row of one bending direction at $x_m$
+    (:func:`jaxrotor.structure.element_shape_at`) and $G(x_m) = \int_0^{x_m} N'^T N'\, dx$,
+    exactly the terms that a density $m\, \delta(x - x_m)$ gives in every energy integral
+    of the module docstring:
+
+    $$\Delta M = m\, n^T n \text{ (flap and edge)}, \quad \Delta K_c = m\, r_m\, G(x_m), \quad
+    \Delta K_m = m\, G(x_m), \quad \Delta b = m\, r_m\, \partial U_y/\partial q\,(x_m), \quad
+    \Delta e_y = m\, \partial U_y/\partial q\,(x_m),$$
+
+    $\Delta A = m r_m^2$, $\Delta S_1 = m r_m$ and the blade mass $+m$: the centrifugal
+    ($m \Omega^2 r_m$) and gravity ($m g$) axial forces act on every section inboard of the
+    mass. $G$ is integrated exactly (6-point Gauss on the covered part of each element;
+    the integrand is a quartic). Everything is smooth in $m$ and piecewise polynomial and
+    $C^1$ in $r_m$ (the Hermite shapes are $C^1$), so gradients in both are exact.
+
+    Args:
+        ops: the blade's FEM operators (:func:`fem_operators`, nodal DOFs; before the
+            Rayleigh damping is formed).
+        props: the blade's element properties.
+        mass: $m$, kg (0: no change).
+        radius: $r_m$, m from the rotor apex, in [hub radius, tip radius] (not checked
+            here: see :class:`jaxrotor.structure.PointMass`).
+        options: the switches (``coupling_twist_sign``: the twist at $x_m$ enters the
+            coupling and weight vectors as in :func:`fem_operators`).
+
+    Returns:
+        The changed :class:`BladeOperators`.
+    """
+    m_el = props.n_elements
+    l = props.element_length
+    mass = jnp.asarray(mass, float)
+    radius = jnp.asarray(radius, float)
+    x = radius - props.hub_radius
+    # the Hermite row at x (one direction, root DOFs dropped), as element_shape_at does
+    e = jnp.clip(jnp.floor(x / l).astype(int), 0, m_el - 1)
+    xi = x / l - e
+    nloc, _, _ = el.hermite(xi, l)
+    n = jnp.zeros((2 * (m_el + 1),)).at[2 * e + jnp.arange(4)].add(nloc)[2:]
+    # G(x) = int_0^x N'^T N': on element k the covered fraction f_k of its length
+    f = jnp.clip((x - jnp.arange(m_el) * l) / l, 0.0, 1.0)  # (m,)
+    _, dn, _ = el.hermite(f[:, None] * el.GAUSS_XI[None, :], l)  # (m, K, 4)
+    g_el = l * f[:, None, None] * jnp.einsum("k,mki,mkj->mij", el.GAUSS_W, dn, dn)
+    g = el.assemble(g_el, m_el)
+    z = jnp.zeros_like(n)
+    sgn = options.coupling_twist_sign
+    if sgn == 0:
+        dir_f, dir_e = jnp.concatenate([n, z]), jnp.concatenate([z, n])
+    else:
+        tw = props.twist[e, 0] + (props.twist[e, 1] - props.twist[e, 0]) * xi
+        a = sgn * tw
+        dir_f = jnp.concatenate([jnp.cos(a) * n, -jnp.sin(a) * n])
+        dir_e = jnp.concatenate([jnp.sin(a) * n, jnp.cos(a) * n])
+    nn = mass * jnp.outer(n, n)
+    zz = jnp.zeros_like(nn)
+    d_mass = _two_direction(nn, nn)
+    return eqx.tree_at(
+        lambda o: (o.mass, o.mass_ff, o.mass_ee, o.centrifugal, o.gravity_geometric, o.coupling_f,
+                   o.coupling_e, o.weight_f, o.weight_e, o.blade_mass, o.first_moment, o.inertia),
+        ops,
+        (ops.mass + d_mass, ops.mass_ff + _two_direction(nn, zz), ops.mass_ee + _two_direction(zz, nn),
+         ops.centrifugal + _two_direction(mass * radius * g, mass * radius * g),
+         ops.gravity_geometric + _two_direction(mass * g, mass * g),
+         ops.coupling_f + mass * radius * dir_f, ops.coupling_e + mass * radius * dir_e,
+         ops.weight_f + mass * dir_f, ops.weight_e + mass * dir_e,
+         ops.blade_mass + mass, ops.first_moment + mass * radius, ops.inertia + mass * radius**2),
+    )
