@@ -1,4 +1,5 @@
-"""Prescribed collective blade pitch: constant or a piecewise-linear time series."""
+"""Prescribed collective blade pitch: constant or a piecewise-linear time series, with an
+optional fixed offset per blade (a pitch misalignment: an aerodynamic imbalance)."""
 
 from __future__ import annotations
 
@@ -9,23 +10,56 @@ from jaxtyping import Array, Float
 
 from .. import _validate as check
 
+MAX_PITCH_OFFSET_DEG = 30.0
+r"""The largest pitch misalignment of one blade, deg.
+
+Measured misalignments are a few degrees (blade-mounting and encoder errors; IEC
+61400-13 asks for the blades to agree within about 0.3 deg); 30 deg is far beyond any
+misalignment yet keeps each blade within the angles of attack the polars and the steady BEM
+are used for at the collective pitch. A larger offset is a pitch-actuator runaway (90 deg: a
+feathered blade), a different fault this parameter is not meant for.
+"""
+
+
+def _check_offset(owner: str, offset) -> None:
+    check.finite(owner, "blade_offset", offset)
+    if check.is_concrete(offset):
+        deg = np.degrees(np.asarray(offset, float))
+        bad = np.abs(deg) > MAX_PITCH_OFFSET_DEG
+        if bad.any():
+            i = int(np.flatnonzero(np.ravel(bad))[0])
+            raise check.InputError(f"{owner}.blade_offset: must lie in [-{MAX_PITCH_OFFSET_DEG:g}, "
+                                   f"{MAX_PITCH_OFFSET_DEG:g}] deg, got {np.ravel(deg)[i]:g} deg at index {i}")
+
 
 class PitchSchedule(eqx.Module):
     r"""Collective blade pitch as a function of time.
 
     Linear between the samples and held constant before the first and after the last.
+    Blade $j$ is at ``pitch(t) + blade_offset[j]`` (:meth:`blade_pitch`).
 
     Attributes:
         times: sample times, s, shape (n,), strictly increasing ($n \ge 1$).
         pitch: pitch at the samples, rad, shape (n,), positive towards feather.
+        blade_offset: fixed pitch offset of each blade, rad, shape (B,), in
+            $\pm$ :data:`MAX_PITCH_OFFSET_DEG`; ``None`` (default): no offset (the blades
+            share the collective pitch, a scalar, exactly as without this field). An array
+            leaf: results are differentiable in it (zeros: an intact rotor, for fitting
+            every blade's misalignment at once).
+
+    Raises:
+        InputError: non-finite samples, times not increasing, or an offset that is not
+            finite, not 1-D or larger than 30 deg.
     """
 
     times: Float[Array, " n"]
     pitch: Float[Array, " n"]
+    blade_offset: Float[Array, " B"] | None = None
 
-    def __init__(self, times, pitch):
+    def __init__(self, times, pitch, blade_offset=None):
         self.times = jnp.atleast_1d(jnp.asarray(times, float))
         self.pitch = jnp.atleast_1d(jnp.asarray(pitch, float))
+        self.blade_offset = None if blade_offset is None else jnp.asarray(blade_offset, float)
 
     def __check_init__(self):
         check.same_shape("PitchSchedule", times=self.times, pitch=self.pitch)
@@ -33,6 +67,11 @@ class PitchSchedule(eqx.Module):
         check.finite("PitchSchedule", "times", self.times)
         if self.times.shape[0] > 1:
             check.increasing("PitchSchedule", "times", self.times)
+        if self.blade_offset is not None:
+            if self.blade_offset.ndim != 1:
+                raise check.InputError(f"PitchSchedule.blade_offset: one value per blade, shape (B,), got shape "
+                                       f"{self.blade_offset.shape}")
+            _check_offset("PitchSchedule", self.blade_offset)
 
     @classmethod
     def constant(cls, pitch: float) -> PitchSchedule:
@@ -93,3 +132,94 @@ class PitchSchedule(eqx.Module):
         if self.times.shape[0] == 1:
             return self.pitch[0] + 0.0 * t
         return jnp.interp(t, self.times, self.pitch)
+
+    def blade_pitch(self, t: Float[Array, ""]):
+        """The pitch of every blade at a time.
+
+        Args:
+            t: time, s, scalar.
+
+        Returns:
+            The collective pitch, rad, a scalar, without ``blade_offset``; else
+            ``pitch(t) + blade_offset``, rad, shape (B,).
+        """
+        theta = self(t)
+        return theta if self.blade_offset is None else theta + self.blade_offset
+
+    def with_blade_offset(self, blade_offset) -> PitchSchedule:
+        """The same schedule with other blade offsets.
+
+        Args:
+            blade_offset: rad, shape (B,), or ``None``.
+
+        Returns:
+            The :class:`PitchSchedule`.
+        """
+        return PitchSchedule(self.times, self.pitch, blade_offset)
+
+
+class PitchOffset(eqx.Module):
+    r"""A pitch misalignment of one blade (or one per blade), as a fault: blade $j$ at the
+    collective pitch plus ``offset`` (an aerodynamic imbalance).
+
+    Given among the faults of :func:`jaxrotor.system.build_system`, it is added to the
+    system's :attr:`PitchSchedule.blade_offset` (:func:`with_pitch_offsets`).
+
+    Attributes:
+        blade: the blade, 0-based (static); ``None``: every blade, ``offset`` of shape (B,).
+        offset: rad, positive towards feather, in $\pm$ :data:`MAX_PITCH_OFFSET_DEG`;
+            scalar, or shape (B,) with ``blade=None``.
+
+    Raises:
+        InputError: a non-finite offset or one larger than 30 deg; a non-scalar offset for
+            one blade, or a non-1-D one with ``blade=None``.
+    """
+
+    blade: int | None = eqx.field(static=True)
+    offset: Float[Array, "..."]
+
+    def __init__(self, blade, offset):
+        self.blade = None if blade is None else int(blade)
+        self.offset = jnp.asarray(offset, float)
+
+    def __check_init__(self):
+        if (self.blade is None) != (self.offset.ndim == 1) or self.offset.ndim > 1:
+            raise check.InputError(f"PitchOffset.offset: a scalar for one blade, shape (B,) with blade=None, got "
+                                   f"shape {self.offset.shape} for blade={self.blade!r}")
+        _check_offset("PitchOffset", self.offset)
+
+
+def with_pitch_offsets(schedule: PitchSchedule, offsets, n_blades: int) -> PitchSchedule:
+    """A schedule with some pitch offsets added to its blade offsets.
+
+    Args:
+        schedule: the pitch schedule.
+        offsets: :class:`PitchOffset` faults (other objects are ignored).
+        n_blades: B.
+
+    Returns:
+        ``schedule`` itself without a :class:`PitchOffset`, else the schedule with
+        ``blade_offset`` of shape (B,) (the sum of its own and the faults').
+
+    Raises:
+        InputError: an offset on a blade that does not exist, or with ``blade=None`` another
+            number of values than blades.
+    """
+    offsets = [f for f in offsets if isinstance(f, PitchOffset)]
+    if not offsets:
+        return schedule
+    total = jnp.zeros((n_blades,)) if schedule.blade_offset is None else schedule.blade_offset
+    if total.shape != (n_blades,):
+        raise check.InputError(f"PitchSchedule.blade_offset: one value per blade, shape ({n_blades},), got "
+                               f"{total.shape}")
+    for f in offsets:
+        if f.blade is None:
+            if f.offset.shape != (n_blades,):
+                raise check.InputError(f"PitchOffset.offset: one value per blade, shape ({n_blades},), got "
+                                       f"{f.offset.shape}")
+            total = total + f.offset
+        else:
+            if not 0 <= f.blade < n_blades:
+                raise check.InputError(f"PitchOffset.blade: blade index {f.blade} outside 0..{n_blades - 1}")
+            total = total.at[f.blade].add(f.offset)
+    return schedule.with_blade_offset(total)

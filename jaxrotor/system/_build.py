@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import _validate as check
 from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
-from ..control import PitchSchedule
+from ..control import PitchOffset, PitchSchedule, with_pitch_offsets
 from ..structure import StructureOptions, assumed_mode_model, build_rotor_model, modal_reduction
 from ..turbine import Turbine
 from ..wind import AbstractWindField, SteadyWind
@@ -61,7 +61,10 @@ def build_system(
         bem_options: BEM corrections.
         faults: blade faults (:class:`jaxrotor.structure.IceAccretion`,
             :class:`~jaxrotor.structure.StiffnessLoss`,
-            :class:`~jaxrotor.structure.BilinearCrack`).
+            :class:`~jaxrotor.structure.BilinearCrack`,
+            :class:`~jaxrotor.structure.PointMass`: in the structural model;
+            :class:`jaxrotor.control.PitchOffset`: added to the pitch schedule's
+            ``blade_offset``).
         basis_rotor_speed: rotor speed (rad/s) at which the reduction's mode shapes are
             computed; default the rated rotor speed. The rotor-speed dependence itself is
             kept exactly in the reduced operators.
@@ -84,6 +87,9 @@ def build_system(
         wind = SteadyWind(wind)
     if not isinstance(pitch, PitchSchedule):
         pitch = PitchSchedule.constant(pitch)
+    faults = tuple(faults)
+    pitch = with_pitch_offsets(pitch, faults, turbine.rotor.n_blades)
+    faults = tuple(f for f in faults if not isinstance(f, PitchOffset))
     # ElastoDyn samples the blade properties at its element midpoints (its blade mass,
     # 3912.59 kg, is exactly that of the midpoint-sampled elements)
     sampling = "midpoint" if structural_model == "elastodyn" else "mean"

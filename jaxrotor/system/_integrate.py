@@ -263,7 +263,7 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
         psi, u = section_wind(system, jnp.asarray(0.0), jnp.asarray(azimuth, float))
         vy = jnp.asarray(rotor_speed, float) * jnp.broadcast_to(system.radius, u.shape)
         inflow = jax.jit(gdw.initial_states, static_argnames="options")(
-            system.turbine, u, vy, system.pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
+            system.turbine, u, vy, system.pitch.blade_pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
             wind_normal=jnp.mean(u), options=system.gdw_options, bem_options=system.bem_options)
     return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow)
 

@@ -106,8 +106,9 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
 
     add("Azimuth", np.mod(np.degrees(np.asarray(st.azimuth)), 360.0), "deg", "rotor azimuth (blade 1 up at 0)")
     add("RotSpeed", np.asarray(st.rotor_speed) * _RPM, "rpm", "rotor speed")
+    pitch = np.degrees(np.asarray(ld.pitch))  # (n,) collective, or (n, B) with blade offsets
     for j in range(nb):
-        add(f"BldPitch{j + 1}", np.degrees(np.asarray(ld.pitch)), "deg", f"blade {j + 1} pitch")
+        add(f"BldPitch{j + 1}", pitch[:, j] if pitch.ndim == 2 else pitch, "deg", f"blade {j + 1} pitch")
     for j in range(nb):
         add(f"OoPDefl{j + 1}", np.asarray(ld.tip_oop)[:, j], "m", f"blade {j + 1} out-of-plane tip deflection")
         add(f"IPDefl{j + 1}", -np.asarray(ld.tip_ip)[:, j], "m",

@@ -93,7 +93,8 @@ class RotorSystem(eqx.Module):
         structure: the structural model (full FEM or reduced); its ``hub_inertia`` is the
             hub's alone.
         wind: the wind field.
-        pitch: the collective pitch schedule.
+        pitch: the collective pitch schedule, with the blades' pitch offsets
+            (``pitch.blade_offset``, :class:`jaxrotor.control.PitchSchedule`).
         coupling: :class:`CouplingOptions`.
         bem_options: the steady BEMT corrections (also those of the GDW's BEMT parts).
         bem_solver: the induction solver.
@@ -107,8 +108,8 @@ class RotorSystem(eqx.Module):
 
     Raises:
         InputError: (at construction) no drivetrain, no controller with the generator on,
-            an unknown inflow model, the GDW with AeroDyn's end nodes, or a structure with
-            another number of blades than the turbine.
+            an unknown inflow model, the GDW with AeroDyn's end nodes, a structure or pitch
+            offsets with another number of blades than the turbine.
 
     ??? cite "References"
 
@@ -140,6 +141,10 @@ class RotorSystem(eqx.Module):
         if self.structure.n_blades != self.turbine.rotor.n_blades:
             raise check.InputError(f"RotorSystem.structure: {self.structure.n_blades} blades for a turbine with "
                                    f"{self.turbine.rotor.n_blades}")
+        off = self.pitch.blade_offset
+        if off is not None and off.shape != (self.turbine.rotor.n_blades,):
+            raise check.InputError(f"RotorSystem.pitch.blade_offset: shape {off.shape} for a turbine with "
+                                   f"{self.turbine.rotor.n_blades} blades")
 
     @property
     def n_blades(self) -> int:
@@ -171,7 +176,7 @@ class PreparedSystem(eqx.Module):
 
     $$F = L_f\, (c\, p_x + s\, p_y) + L_e\, (-s\, p_x + c\, p_y)$$
 
-    ($c$, $s$ the cosine and sine of the pitch; $L_f$ = ``load_flap``, $L_e$ =
+    ($c$, $s$ the cosine and sine of each blade's pitch; $L_f$ = ``load_flap``, $L_e$ =
     ``load_edge``) and the blade torque is ``load_torque`` $\cdot\, p_y$.
 
     Attributes:
@@ -287,7 +292,8 @@ class Loads(eqx.Module):
     """What one evaluation of the system computes besides the derivative (all SI).
 
     Attributes:
-        pitch: collective pitch, rad.
+        pitch: blade pitch, rad: the collective pitch (scalar), or each blade's, shape (B,),
+            when the schedule has blade offsets (``PitchSchedule.blade_offset``).
         wind: free wind at the sections, m/s, shape (B, P).
         inflow_angle: inflow angle, rad, shape (B, P).
         angle_of_attack: angle of attack, rad, shape (B, P).
@@ -307,7 +313,7 @@ class Loads(eqx.Module):
         tip_ip: tip deflection in plane (direction of rotation), m, shape (B,).
     """
 
-    pitch: Float[Array, ""]
+    pitch: Float[Array, ""] | Float[Array, " B"]
     wind: Float[Array, "B P"]
     inflow_angle: Float[Array, "B P"]
     angle_of_attack: Float[Array, "B P"]
@@ -389,7 +395,8 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     nb, p = s.n_blades, s.radius.shape[0]
     turbine = s.turbine
     r = s.radius
-    theta = s.pitch(t)
+    theta = s.pitch.blade_pitch(t)  # scalar, or (B,) with blade pitch offsets
+    th = theta if theta.ndim == 0 else theta[:, None]  # against (B, P)
     omega = state.rotor_speed
 
     # 1. wind at the rotating sections
@@ -398,7 +405,7 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     # 2. blade elastic velocities at the sections (FSI)
     vx, vy = u, omega * jnp.broadcast_to(r, (nb, p))
     if s.coupling.fsi:
-        sf, se = jnp.sin(theta), jnp.cos(theta)
+        sf, se = jnp.sin(th), jnp.cos(th)
         df = jnp.einsum("bpk,bk->bp", s.shape_flap, state.qdot)
         de = jnp.einsum("bpk,bk->bp", s.shape_edge, state.qdot)
         vx = vx - (se * df - sf * de)
@@ -419,7 +426,7 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         pn = pt = phi = alpha = a_ax = a_tan = jnp.zeros((nb, p))
     r_ends = load_radii(turbine, s.bem_options)
     px, py = loads_at_load_radii(pn, s.bem_options), loads_at_load_radii(pt, s.bem_options)
-    c, sn = jnp.cos(theta), jnp.sin(theta)
+    c, sn = jnp.cos(th), jnp.sin(th)
     forces = jnp.einsum("bkp,bp->bk", s.load_flap, c * px + sn * py) + jnp.einsum(
         "bkp,bp->bk", s.load_edge, -sn * px + c * py
     )
@@ -492,7 +499,7 @@ def structural_field(t, state: SystemState, system: PreparedSystem) -> SystemSta
         The structural part of the state's time derivative.
     """
     s = prepare(system)
-    theta = s.pitch(t)
+    theta = s.pitch.blade_pitch(t)
     acc_r, qdd = accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta,
                                mass_inverse=s.mass_inverse)
     return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,

@@ -80,7 +80,7 @@ class StructuralJacobian(AbstractWJacobian):
         opts = model.options
         nb = model.n_blades
         psi = blade_azimuths(y.azimuth, nb)
-        theta = jnp.broadcast_to(jnp.asarray(system.pitch(t), float), (nb,))
+        theta = jnp.broadcast_to(jnp.asarray(system.pitch.blade_pitch(t), float), (nb,))
         stiffness = jax.vmap(lambda o, p, th: effective_stiffness(o, opts, y.rotor_speed, th, p, model.gravity))(
             model.blades, psi, theta)
         mass = model.blades.mass
