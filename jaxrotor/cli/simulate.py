@@ -45,10 +45,18 @@ def extra_markdown_rows() -> list[str]:
     Returns:
         One Markdown table row per fault flag.
     """
-    from ..system import FAULT_FLAGS
+    from .._settings import settings_of
+    from ..system import FAULT_FLAGS, FaultSetting
 
-    return [f"| `{flag} {metavar}` | `[[faults]] kind = \"{kind}\"` | - | 1-based blade and element | - | "
-            f"{text}; repeatable |" for kind, (flag, metavar, _, text) in FAULT_FLAGS.items()]
+    units = {s.name: s.unit for s in settings_of(FaultSetting)}
+    rows = []
+    for kind, (flag, metavar, _, text) in FAULT_FLAGS.items():
+        keys = FaultSetting.KEYS[kind]
+        unit = ", ".join(units[k] for k in keys if units[k]) or "-"
+        valid = "1-based blade and element" if "element" in keys else "1-based blade"
+        rows.append(f"| `{flag} {metavar}` | `[[faults]] kind = \"{kind}\"` | {unit} | {valid} | - | {text}; "
+                    "repeatable |")
+    return rows
 
 
 def case_from_args(args):

@@ -27,6 +27,15 @@ numbered from 1 (the thesis' "element 6 of blade 3"). Example::
     blade = 3              # 1-based
     element = 6            # 1-based, from the root
     factor = 2.0
+    [[faults]]
+    kind = "pitch_offset"  # blade 2 at the collective pitch + 1.5 deg
+    blade = 2
+    offset = 1.5           # deg, |offset| <= 30
+    [[faults]]
+    kind = "point_mass"    # 20 kg at 30 m from the rotor apex on blade 1
+    blade = 1
+    radius = 30.0          # m from the rotor apex, on the blade (hub radius .. tip radius)
+    mass = 20.0            # kg
 """
 
 from __future__ import annotations
@@ -43,9 +52,9 @@ import numpy as np
 from .. import _validate as check
 from .._settings import Setting, key_line, setting, settings_of, toml_value
 from ..aero import END_NODES, BEMOptions
-from ..control import PitchSchedule
+from ..control import MAX_PITCH_OFFSET_DEG, PitchOffset, PitchSchedule
 from ..numerics import RosenbrockW
-from ..structure import IceAccretion, StiffnessLoss, StructureOptions
+from ..structure import IceAccretion, PointMass, StiffnessLoss, StructureOptions
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
 from ._build import STRUCTURAL_MODELS, build_system
 from ._integrate import initial_state
@@ -64,30 +73,45 @@ POLARS = ("linear", "ccblade")
 class FaultSetting:
     """One blade fault as a user writes it (1-based numbers).
 
-    Converted to the model's fault (0-based, :class:`jaxrotor.structure.IceAccretion` or
-    :class:`jaxrotor.structure.StiffnessLoss`) by :func:`model_faults`.
+    Converted to the model's fault (0-based, :class:`jaxrotor.structure.IceAccretion`,
+    :class:`jaxrotor.structure.StiffnessLoss`, :class:`jaxrotor.control.PitchOffset` or
+    :class:`jaxrotor.structure.PointMass`) by :func:`model_faults`.
 
     Attributes:
-        kind: ``"ice"`` (mass density times ``factor``, thesis 4.5.2) or ``"stiffness"``
-            (bending stiffness times ``1 - fraction`` in flap and edge).
+        kind: ``"ice"`` (mass density times ``factor``, thesis 4.5.2), ``"stiffness"``
+            (bending stiffness times ``1 - fraction`` in flap and edge),
+            ``"pitch_offset"`` (the blade at the collective pitch + ``offset``) or
+            ``"point_mass"`` (``mass`` at ``radius``).
         blade: blade number, 1-based.
-        element: element number, 1-based from the root.
+        element: element number, 1-based from the root (ice, stiffness).
         factor: ice mass factor, in [0, 100].
         fraction: stiffness lost, in [0, 0.999999].
+        offset: pitch offset, deg, in [-30, 30] (:data:`jaxrotor.control.MAX_PITCH_OFFSET_DEG`).
+        radius: point mass radius, m from the rotor apex (checked against the blade by
+            :func:`model_faults`).
+        mass: point mass, kg, >= 0.
         source: where it was given (``--ice 3:6:2``, ``case.toml:12: [[faults]] 1``).
     """
 
-    kind: str = setting(str, "fault kind", default="ice", choices=("ice", "stiffness"))
+    kind: str = setting(str, "fault kind", default="ice", choices=("ice", "stiffness", "pitch_offset", "point_mass"))
     blade: int = setting(int, "blade number, 1-based", default=1, minimum=1)
     element: int = setting(int, "element number, 1-based from the root", default=1, minimum=1)
     factor: float = setting(float, "ice: the element's mass density is multiplied by this", default=2.0,
                             minimum=0.0, maximum=100.0)
     fraction: float = setting(float, "stiffness: the fraction of the bending stiffness lost", default=0.5,
                               minimum=0.0, maximum=0.999999)
+    offset: float = setting(float, "pitch offset: the blade's pitch minus the collective pitch", "deg", 0.0,
+                            minimum=-MAX_PITCH_OFFSET_DEG, maximum=MAX_PITCH_OFFSET_DEG)
+    radius: float = setting(float, "point mass: its distance from the rotor apex", "m", 0.0, minimum=0.0)
+    mass: float = setting(float, "point mass: its mass", "kg", 0.0, minimum=0.0)
     source: str = dataclasses.field(default="Case.faults", compare=False)
 
-    #: the keys each kind takes (besides ``kind``)
-    KEYS = {"ice": ("blade", "element", "factor"), "stiffness": ("blade", "element", "fraction")}
+    #: the keys each kind takes (besides ``kind``), in the order of the CLI form
+    KEYS = {"ice": ("blade", "element", "factor"), "stiffness": ("blade", "element", "fraction"),
+            "pitch_offset": ("blade", "offset"), "point_mass": ("blade", "radius", "mass")}
+    #: the keys a TOML fault table must give
+    REQUIRED = {"ice": ("blade", "element"), "stiffness": ("blade", "element"), "pitch_offset": ("blade", "offset"),
+                "point_mass": ("blade", "radius", "mass")}
 
     def validate(self) -> FaultSetting:
         """Check every field.
@@ -109,14 +133,24 @@ FAULT_FLAGS = {
             "ice on one element (1-based blade, element from the root): its mass density times FACTOR"),
     "stiffness": ("--stiffness-loss", "BLADE:ELEMENT:FRACTION", "fraction",
                   "a stiffness loss on one element (1-based): its bending stiffness times 1 - FRACTION"),
+    "pitch_offset": ("--pitch-offset", "BLADE:DEG", "offset",
+                     "a pitch misalignment (aerodynamic imbalance): the blade (1-based) at the collective pitch + DEG, "
+                     f"|DEG| <= {MAX_PITCH_OFFSET_DEG:g}"),
+    "point_mass": ("--point-mass", "BLADE:RADIUS_M:KG", "mass",
+                   "a mass imbalance: KG kg concentrated on the blade (1-based) at RADIUS_M m from the rotor apex"),
 }
+
+#: kind -> what its CLI form holds, in words
+_FORMS = {"ice": "two integers and a number", "stiffness": "two integers and a number",
+          "pitch_offset": "an integer and a number", "point_mass": "an integer and two numbers"}
 
 
 def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
-    """A fault from its CLI form ``BLADE:ELEMENT:MAGNITUDE`` (1-based numbers).
+    """A fault from its CLI form (``BLADE:ELEMENT:MAGNITUDE``, ``BLADE:DEG``,
+    ``BLADE:RADIUS_M:KG``; 1-based numbers).
 
     Args:
-        kind: ``"ice"`` or ``"stiffness"`` (:data:`FAULT_FLAGS`).
+        kind: a key of :data:`FAULT_FLAGS`.
         text: the flag's value, e.g. ``"3:6:2"``.
         flag: the flag typed, for messages.
 
@@ -124,19 +158,20 @@ def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
         The checked :class:`FaultSetting`.
 
     Raises:
-        InputError: the text is not two integers and a number, or a value is out of range.
+        InputError: the text is not of the flag's form, or a value is out of range.
     """
     parts = text.split(":")
-    _, metavar, magnitude, _ = FAULT_FLAGS[kind]
+    _, metavar, _, _ = FAULT_FLAGS[kind]
+    keys = FaultSetting.KEYS[kind]
     source = f"{flag} {text}"
+    ints = ("blade", "element")
     try:
-        if len(parts) != 3:
+        if len(parts) != len(keys):
             raise ValueError
-        blade, element, value = int(parts[0]), int(parts[1]), float(parts[2])
+        values = {k: (int(v) if k in ints else float(v)) for k, v in zip(keys, parts)}
     except ValueError:
-        raise check.InputError(f"{source}: must be {metavar} (two integers and a number, 1-based), "
-                               f"got {text!r}") from None
-    return FaultSetting(kind, blade, element, source=source, **{magnitude: value}).validate()
+        raise check.InputError(f"{source}: must be {metavar} ({_FORMS[kind]}, 1-based), got {text!r}") from None
+    return FaultSetting(kind, source=source, **values).validate()
 
 
 @dataclasses.dataclass
@@ -290,7 +325,7 @@ def _fault_from_mapping(raw, source: str) -> FaultSetting:
     for key in raw:
         if key != "kind" and key not in allowed:
             raise check.InputError(f"{source}: unknown key {key!r} for kind = {kind!r} (known: {', '.join(allowed)})")
-    for key in ("blade", "element"):
+    for key in FaultSetting.REQUIRED[kind]:
         if key not in raw:
             raise check.InputError(f"{source}: missing key {key!r}")
     return FaultSetting(kind=kind, source=source, **{k: raw[k] for k in allowed if k in raw})
@@ -389,18 +424,29 @@ def model_faults(case: Case, turbine) -> tuple:
         turbine: the turbine it runs on.
 
     Returns:
-        A tuple of :class:`jaxrotor.structure.IceAccretion` and
-        :class:`jaxrotor.structure.StiffnessLoss`.
+        A tuple of :class:`jaxrotor.structure.IceAccretion`,
+        :class:`jaxrotor.structure.StiffnessLoss`, :class:`jaxrotor.control.PitchOffset`
+        (rad) and :class:`jaxrotor.structure.PointMass`.
 
     Raises:
-        InputError: a blade or element that does not exist on this turbine and mesh
-            (messages in the user's 1-based numbers).
+        InputError: a blade or element that does not exist on this turbine and mesh, or a
+            point mass off the blade (messages in the user's 1-based numbers and units).
     """
     out = []
     nb = turbine.rotor.n_blades
     for f in case.faults:
         if f.blade > nb:
             raise check.InputError(f"{f.source}: blade {f.blade} does not exist (blades 1..{nb})")
+        if f.kind == "pitch_offset":
+            out.append(PitchOffset(f.blade - 1, np.radians(f.offset)))
+            continue
+        if f.kind == "point_mass":
+            hub, tip = float(turbine.rotor.hub_radius), float(turbine.rotor.tip_radius)
+            if not hub <= f.radius <= tip:
+                raise check.InputError(f"{f.source}: radius {f.radius:g} m is not on the blade ({hub:g}..{tip:g} m "
+                                       "from the rotor apex)")
+            out.append(PointMass(f.blade - 1, f.radius, f.mass))
+            continue
         if f.element > case.n_elements:
             raise check.InputError(f"{f.source}: element {f.element} does not exist (elements 1..{case.n_elements} "
                                    f"from the root; {case.source('n_elements')} = {case.n_elements})")
