@@ -135,7 +135,7 @@ FAULT_FLAGS = {
                   "a stiffness loss on one element (1-based): its bending stiffness times 1 - FRACTION"),
     "pitch_offset": ("--pitch-offset", "BLADE:DEG", "offset",
                      "a pitch misalignment (aerodynamic imbalance): the blade (1-based) at the collective pitch + DEG, "
-                     f"|DEG| <= {MAX_PITCH_OFFSET_DEG:g}"),
+                     f"DEG in [-{MAX_PITCH_OFFSET_DEG:g}, {MAX_PITCH_OFFSET_DEG:g}]"),
     "point_mass": ("--point-mass", "BLADE:RADIUS_M:KG", "mass",
                    "a mass imbalance: KG kg concentrated on the blade (1-based) at RADIUS_M m from the rotor apex"),
 }
