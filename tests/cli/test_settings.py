@@ -119,6 +119,29 @@ def test_faults_are_one_based_and_checked_against_the_turbine(windpact, tmp_path
         model_faults(read_case(path), windpact)
 
 
+def test_imbalance_faults_from_toml(windpact, tmp_path):
+    """``pitch_offset`` (deg) and ``point_mass`` (m from the rotor apex, kg) tables become the
+    model's 0-based PitchOffset (rad) and PointMass; their keys are required and checked."""
+    from jaxrotor.control import PitchOffset
+    from jaxrotor.structure import PointMass
+    from jaxrotor.system import model_faults
+
+    path = tmp_path / "case.toml"
+    path.write_text('[[faults]]\nkind = "pitch_offset"\nblade = 2\noffset = 1.5\n'
+                    '[[faults]]\nkind = "point_mass"\nblade = 1\nradius = 30.0\nmass = 20.0\n')
+    po, pm = model_faults(read_case(path), windpact)
+    assert isinstance(po, PitchOffset) and po.blade == 1 and float(po.offset) == pytest.approx(math.radians(1.5))
+    assert isinstance(pm, PointMass) and pm.blade == 0 and float(pm.radius) == 30.0 and float(pm.mass) == 20.0
+    for text, match in [('[[faults]]\nkind = "point_mass"\nblade = 1\nmass = 20.0\n', r"missing key 'radius'"),
+                        ('[[faults]]\nkind = "pitch_offset"\nblade = 1\noffset = -45.0\n',
+                         r"case.toml:1: \[\[faults\]\] number 1: offset: must be in \[-30, 30\] deg, got -45 deg"),
+                        ('[[faults]]\nkind = "pitch_offset"\nblade = 1\noffset = 1\nelement = 2\n',
+                         r"unknown key 'element' for kind = 'pitch_offset'")]:
+        path.write_text(text)
+        with pytest.raises(jr.InputError, match=match):
+            read_case(path)
+
+
 def test_every_flag_comes_from_a_declaration():
     """The parser's options are exactly the declared flags (and their aliases, and the
     --no- forms of switches), plus -h and the fault flags."""
@@ -131,7 +154,7 @@ def test_every_flag_comes_from_a_declaration():
             if s.type is bool:
                 declared.add("--no-" + s.cli_flag[2:])
         if name == "simulate":
-            declared |= {"--ice", "--stiffness-loss"}
+            declared |= {"--ice", "--stiffness-loss", "--pitch-offset", "--point-mass"}
         options = {o for a in sub.choices[name]._actions for o in a.option_strings}
         assert options == declared, name
 
@@ -168,6 +191,14 @@ BAD = [
     ("simulate", ["--ice", "1:2"], "--ice 1:2: must be BLADE:ELEMENT:FACTOR"),
     ("simulate", ["--ice", "1:2:-1"], "--ice 1:2:-1: factor: must be in [0, 100], got -1"),
     ("simulate", ["--stiffness-loss", "0:2:0.5"], "--stiffness-loss 0:2:0.5: blade: must be >= 1, got 0"),
+    ("simulate", ["--pitch-offset", "1:90"], "--pitch-offset 1:90: offset: must be in [-30, 30] deg, got 90 deg"),
+    ("simulate", ["--pitch-offset", "4:2"], "--pitch-offset 4:2: blade 4 does not exist (blades 1..3)"),
+    ("simulate", ["--pitch-offset", "1:2:3"], "--pitch-offset 1:2:3: must be BLADE:DEG (an integer and a number"),
+    ("simulate", ["--point-mass", "1:20:-5"], "--point-mass 1:20:-5: mass: must be >= 0 kg, got -5 kg"),
+    ("simulate", ["--point-mass", "1:40:5"],
+     "--point-mass 1:40:5: radius 40 m is not on the blade (1.75..35 m from the rotor apex)"),
+    ("simulate", ["--point-mass", "4:20:5"], "--point-mass 4:20:5: blade 4 does not exist (blades 1..3)"),
+    ("simulate", ["--point-mass", "1:20"], "--point-mass 1:20: must be BLADE:RADIUS_M:KG (an integer and two numbers"),
     ("simulate", ["--tmax", "0"], "--tmax: must be in (0, 1e+06] s, got 0 s"),
     ("simulate", ["--t-final", "-3"], "--t-final: must be in (0, 1e+06] s, got -3 s"),
     ("simulate", ["--dt-save", "0"], "--dt-save: must be > 0 s, got 0 s"),
