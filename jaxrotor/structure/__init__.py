@@ -46,7 +46,7 @@ __all__ = [
     "assumed_mode_model", "blade_azimuths", "blade_fem_operators", "blade_modes", "blade_modes_summary",
     "build_rotor_model", "campbell", "compare_reduction", "effective_stiffness", "element_shape_at",
     "element_properties", "elements", "energies", "fem_operators", "generalized_eigh", "hermite",
-    "modal_basis", "modal_damping_ratios", "modal_reduction", "plot_campbell", "point_mass_operators", "project_distributed_loads",
-    "rayleigh_coefficients", "rotor_blade_modes", "rotor_dynamics", "static_deflection",
+    "modal_basis", "modal_damping_ratios", "modal_reduction", "plot_campbell", "point_mass_operators",
+    "project_distributed_loads", "rayleigh_coefficients", "rotor_blade_modes", "rotor_dynamics", "static_deflection",
     "tip_deflection", "with_rayleigh_damping",
 ]

@@ -62,7 +62,8 @@ def test_point_mass_is_the_limit_of_a_thin_ice_band(windpact):
     def both(p):
         pm = S.point_mass_operators(S.fem_operators(p), p, 100.0, rh + (e + 0.5) * l)
         ice = S.fem_operators(S.IceAccretion(0, (e,), 1.0, 100.0 / l).apply(p))
-        f = [jnp.concatenate(S.blade_modes(o, S.StructureOptions(), 20 * RPM, 0.1).first_flap_edge(2)) for o in (pm, ice)]
+        opt = S.StructureOptions()
+        f = [jnp.concatenate(S.blade_modes(o, opt, 20 * RPM, 0.1).first_flap_edge(2)) for o in (pm, ice)]
         return f, pm.first_moment, ice.first_moment
 
     (f_pm, f_ice), s_pm, s_ice = both(S.element_properties(windpact.structural_blade, rh, rt, 15))
