@@ -126,6 +126,5 @@ def test_bad_offsets_are_named(windpact):
         sy.build_system(windpact, faults=(PitchOffset(3, 0.01),))
     with pytest.raises(jr.InputError, match=r"PitchSchedule.blade_offset: must lie in \[-30, 30\] deg"):
         PitchSchedule.constant(0.1).with_blade_offset(jnp.array([0.0, 0.6, 0.0]))
-    system = sy.build_system(windpact)
     with pytest.raises(jr.InputError, match=r"RotorSystem.pitch.blade_offset: shape \(2,\)"):
-        _with_offset(system, jnp.zeros(2))
+        sy.build_system(windpact, pitch=PitchSchedule([0.0], [0.1], blade_offset=jnp.zeros(2)))
