@@ -13,22 +13,22 @@ from .. import _validate as check
 MAX_PITCH_OFFSET_DEG = 30.0
 r"""The largest pitch misalignment of one blade, deg.
 
-Measured misalignments are a few degrees (blade-mounting and encoder errors; IEC
-61400-13 asks for the blades to agree within about 0.3 deg); 30 deg is far beyond any
-misalignment yet keeps each blade within the angles of attack the polars and the steady BEM
-are used for at the collective pitch. A larger offset is a pitch-actuator runaway (90 deg: a
-feathered blade), a different fault this parameter is not meant for.
+Pitch misalignments of practical interest (blade mounting, encoder calibration) are a few
+degrees; 30 deg is far beyond them yet keeps each blade at angles of attack where the polars
+and the steady BEM are used at ordinary collective pitch. A larger offset is a
+pitch-actuator runaway (90 deg: a feathered blade), a different fault this parameter is not
+meant for.
 """
 
 
-def _check_offset(owner: str, offset) -> None:
-    check.finite(owner, "blade_offset", offset)
+def _check_offset(owner: str, name: str, offset) -> None:
+    check.finite(owner, name, offset)
     if check.is_concrete(offset):
         deg = np.degrees(np.asarray(offset, float))
         bad = np.abs(deg) > MAX_PITCH_OFFSET_DEG
         if bad.any():
             i = int(np.flatnonzero(np.ravel(bad))[0])
-            raise check.InputError(f"{owner}.blade_offset: must lie in [-{MAX_PITCH_OFFSET_DEG:g}, "
+            raise check.InputError(f"{owner}.{name}: must lie in [-{MAX_PITCH_OFFSET_DEG:g}, "
                                    f"{MAX_PITCH_OFFSET_DEG:g}] deg, got {np.ravel(deg)[i]:g} deg at index {i}")
 
 
@@ -71,7 +71,7 @@ class PitchSchedule(eqx.Module):
             if self.blade_offset.ndim != 1:
                 raise check.InputError(f"PitchSchedule.blade_offset: one value per blade, shape (B,), got shape "
                                        f"{self.blade_offset.shape}")
-            _check_offset("PitchSchedule", self.blade_offset)
+            _check_offset("PitchSchedule", "blade_offset", self.blade_offset)
 
     @classmethod
     def constant(cls, pitch: float) -> PitchSchedule:
@@ -186,7 +186,7 @@ class PitchOffset(eqx.Module):
         if (self.blade is None) != (self.offset.ndim == 1) or self.offset.ndim > 1:
             raise check.InputError(f"PitchOffset.offset: a scalar for one blade, shape (B,) with blade=None, got "
                                    f"shape {self.offset.shape} for blade={self.blade!r}")
-        _check_offset("PitchOffset", self.offset)
+        _check_offset("PitchOffset", "offset", self.offset)
 
 
 def with_pitch_offsets(schedule: PitchSchedule, offsets, n_blades: int) -> PitchSchedule:

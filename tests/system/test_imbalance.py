@@ -120,7 +120,7 @@ def test_point_mass_gives_a_1p_rotor_speed_swing_and_pitch_channels(windpact):
 
 
 def test_bad_offsets_are_named(windpact):
-    with pytest.raises(jr.InputError, match=r"PitchOffset.blade_offset: must lie in \[-30, 30\] deg, got 90 deg"):
+    with pytest.raises(jr.InputError, match=r"PitchOffset.offset: must lie in \[-30, 30\] deg, got 90 deg"):
         PitchOffset(0, np.radians(90.0))
     with pytest.raises(jr.InputError, match=r"PitchOffset.blade: blade index 3 outside 0..2"):
         sy.build_system(windpact, faults=(PitchOffset(3, 0.01),))
