@@ -35,8 +35,8 @@ def add_arguments(parser) -> None:
 
     for s in SETTINGS:
         add_argument(parser, s)
-    for kind, (flag, metavar, text) in FAULT_FLAGS.items():
-        parser.add_argument(flag, dest=f"fault_{kind}", action="append", metavar=metavar, help=f"{text}; repeatable")
+    for kind, (flag, metavar, _, text) in FAULT_FLAGS.items():
+        parser.add_argument(flag, dest=f"fault_{kind}", action="append", metavar=metavar, help=_help(kind, text))
 
 
 def extra_markdown_rows() -> list[str]:
@@ -45,10 +45,23 @@ def extra_markdown_rows() -> list[str]:
     Returns:
         One Markdown table row per fault flag.
     """
+    from .._settings import settings_of
     from ..system import FAULT_FLAGS, FaultSetting
 
-    return [f"| `{flag} {metavar}` | `[[faults]] kind = \"{kind}\"` (keys {', '.join(FaultSetting.KEYS[kind])}) | - "
-            f"| 1-based blade | - | {text}; repeatable |" for kind, (flag, metavar, text) in FAULT_FLAGS.items()]
+    units = {s.name: s.unit for s in settings_of(FaultSetting)}
+    rows = []
+    for kind, (flag, metavar, _, text) in FAULT_FLAGS.items():
+        keys = FaultSetting.KEYS[kind]
+        unit = ", ".join(units[k] for k in keys if units[k]) or "-"
+        valid = "1-based blade and element" if "element" in keys else "1-based blade"
+        rows.append(f"| `{flag} {metavar}` | `[[faults]] kind = \"{kind}\"` | {unit} | {valid} | - | "
+                    f"{_help(kind, text)} |")
+    return rows
+
+
+def _help(kind: str, text: str) -> str:
+    """A fault flag's help: every fault flag repeats, but a run has one break."""
+    return text if kind == "break" else f"{text}; repeatable"
 
 
 def case_from_args(args):

@@ -90,7 +90,7 @@ def test_break_settings(windpact):
         case = sy.Case(t_final=10.0, faults=(sy.fault_from_text("break", text, "--break"),))
         with pytest.raises(InputError, match=match):
             sy.model_faults(case.validate(), windpact)
-    with pytest.raises(InputError, match=r"--break 3:x:5: must be BLADE:NODE:TIME \(an integer and an integer and a "):
+    with pytest.raises(InputError, match=r"--break 3:x:5: must be BLADE:NODE:TIME \(two integers and a number, 1-based\)"):
         sy.fault_from_text("break", "3:x:5", "--break")
     with pytest.raises(InputError, match="one blade break per run"):
         sy.build_system(windpact, faults=(BrokenBlade(2, 3, 1.0), BrokenBlade(1, 3, 2.0)))
