@@ -11,6 +11,11 @@ per blade ``B1AeroTorq`` [kN m], ``B1AeroThrust`` [kN] (no OpenFAST equivalent);
 element ``AB1N001Alpha`` [deg], ``AB1N001AxInd`` [-], ``AB1N001TnInd`` [-]; energy balance
 ``EnergyMech``, ``WorkExt``, ``EnergyDiss``, ``EnergyResid`` [J].
 
+After a blade break (:class:`jaxrotor.structure.BrokenBlade`) the broken blade's tip
+deflections are those of its new tip, the per-element channels of the sections it lost are
+NaN (they no longer exist), and the attributes ``break_blade`` (1-based), ``break_node``,
+``break_time_s``, ``break_tip_radius_m`` and ``energy_lost_at_break_J`` describe it.
+
 ??? cite "References"
 
     - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
