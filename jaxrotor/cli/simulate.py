@@ -107,13 +107,16 @@ def run(args) -> int:
 
     from ..errors import ValidityWarning
     from ..plots import plot_simulation
-    from ..system import simulate, summary, system_from_case, to_dataset, write_netcdf
+    from ..system import (add_sensor_noise, channel_names, check_noise_channels, parse_noise, simulate, summary,
+                          system_from_case, to_dataset, write_netcdf)
 
     case = case_from_args(args)
     turbine = c.turbine(args, fst=case.fst, polars=case.polars)
     as_json = value(args, c.JSON)
     t_start = time.perf_counter()
     system, y0, solver = system_from_case(case, turbine)
+    if case.noise is not None:  # before the run: a typo must not cost the run
+        check_noise_channels(parse_noise(case.noise), channel_names(system), owner=case.source("noise"))
     if not as_json:
         print(f"{turbine.name}: {case.t_final:g} s, {case.structural_model} structure "
               f"({system.n_dof} DOF per blade), wind {case.wind_speed:g} m/s, pitch {case.pitch:g} deg")
@@ -124,6 +127,8 @@ def run(args) -> int:
     with warnings.catch_warnings():  # the validity notes are printed with the summary instead
         warnings.simplefilter("ignore", ValidityWarning)
         ds = to_dataset(system, sim, attrs={k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))})
+    if case.noise is not None:  # the written channels are the measurement; the summary is of them too
+        ds = add_sensor_noise(ds, case.noise, case.noise_seed, owner=case.source("noise"))
     out = Path(case.output)
     nc = write_netcdf(ds, out.with_suffix(".nc"))
     png = plot_simulation(ds, out.with_suffix(".png"), title=f"{turbine.name}") if value(args, PLOT) else None

@@ -58,6 +58,7 @@ from ..structure import BrokenBlade, IceAccretion, PointMass, StiffnessLoss, Str
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
 from ._build import STRUCTURAL_MODELS, build_system
 from ._integrate import initial_state
+from ._outputs import parse_noise
 from ._rotor_system import CouplingOptions
 from ._structural_jacobian import StructuralJacobian
 
@@ -260,6 +261,10 @@ class Case:
                           default="linear", choices=POLARS)
     output: str = setting(str, "output path stem (.nc and .png are added)", default="out/simulate", metavar="STEM",
                           flag_aliases=("--out",))
+    noise: str | None = setting(str, "seeded Gaussian sensor noise on written channels: CHANNEL=STD,... in the "
+                                     "channels' units, or 'default' (encoder, strain-derived deflection, power "
+                                     "transducer: jaxrotor.system.SENSOR_NOISE)", metavar="CHANNEL=STD,...")
+    noise_seed: int = setting(int, "seed of the sensor noise", default=0, minimum=0)
     faults: tuple = ()
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
@@ -312,6 +317,9 @@ class Case:
         if self.dt_save > self.t_final:
             raise check.InputError(f"{self.source('dt_save')}: must be <= t_final = {self.t_final:g} s, got "
                                    f"{self.dt_save:g} s")
+        if self.noise is not None:
+            parse_noise(self.noise, self.source("noise"))  # the entries' form; the channels when written
+        self._unused("noise_seed", self.noise is None, f"is not used without {self.source('noise')}")
         return self
 
     def _unused(self, name: str, unused: bool, why: str) -> None:

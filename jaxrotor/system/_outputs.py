@@ -306,3 +306,124 @@ def summary(ds, window_s: float = 30.0) -> dict[str, float]:
         "gen_power_W_mean": float(sel["GenPwr"].mean()) * 1e3,
         "validity_warnings": [w for w in notes.split(" | ") if w] if isinstance(notes, str) else list(notes),
     }
+
+
+#: Typical measurement noise (one standard deviation) of the channels a turbine's sensors
+#: give, in the channels' units, for ``add_sensor_noise(ds, "default")``. Orders of
+#: magnitude, not one datasheet: rotor speed from the generator's incremental encoder
+#: through the gearbox (about 0.1 % of the rated 20.5 rpm); blade tip deflections derived
+#: from root strain gauges or a blade-mounted laser/camera system (about 1-2 cm for a 35 m
+#: blade); electrical power from a class-0.5 power transducer (IEC 60688: 0.5 % of the
+#: rated 1.5 MW); aerodynamic torque and thrust estimated from shaft and tower strain (about
+#: 2 % of rated).
+SENSOR_NOISE = {
+    "RotSpeed": 0.02, "GenSpeed": 0.02 * 87.965, "GenPwr": 7.5, "GenTq": 0.005 * 8.38,
+    "OoPDefl1": 0.02, "OoPDefl2": 0.02, "OoPDefl3": 0.02, "IPDefl1": 0.01, "IPDefl2": 0.01, "IPDefl3": 0.01,
+    "RotTorq": 15.0, "RotThrust": 5.0,
+}
+
+
+def channel_names(system: RotorSystem) -> list[str]:
+    """The channels :func:`to_dataset` writes for a system, without running it.
+
+    Args:
+        system: the system.
+
+    Returns:
+        The channel names, in the dataset's order.
+    """
+    nb, p = system.n_blades, system.radius.shape[0]
+    per = lambda fmt: [fmt.format(j + 1) for j in range(nb)]  # noqa: E731
+    names = ["Azimuth", "RotSpeed", *per("BldPitch{}")]
+    names += [n for j in range(nb) for n in (f"OoPDefl{j + 1}", f"IPDefl{j + 1}")]
+    names += ["RotTorq", "RotThrust"] + [n for j in range(nb) for n in (f"B{j + 1}AeroTorq", f"B{j + 1}AeroThrust")]
+    names += ["GenSpeed", "GenTq", "GenPwr", "Wind1VelX"]
+    names += [f"AB{j + 1}N{i + 1:03d}{k}" for j in range(nb) for i in range(p) for k in ("Alpha", "AxInd", "TnInd")]
+    return names + ["EnergyMech", "WorkExt", "EnergyDiss", "EnergyResid"]
+
+
+def check_noise_channels(noise: dict[str, float], channels, owner: str = "noise") -> None:
+    """Every noisy channel must be one that is written.
+
+    Args:
+        noise: ``{channel: std}``.
+        channels: the channel names there are.
+        owner: the flag or key, for messages.
+
+    Raises:
+        InputError: an unknown channel (the message lists the channels there are).
+    """
+    from ..errors import InputError
+
+    channels = list(channels)
+    missing = [k for k in noise if k not in channels]
+    if missing:
+        raise InputError(f"{owner}: no channel {missing[0]!r} in the output (channels: "
+                         f"{', '.join(k for k in channels if not k.startswith('AB'))}, AB<blade>N<node>...)")
+
+
+def parse_noise(text: str, owner: str = "noise") -> dict[str, float]:
+    """A noise specification ``CHANNEL=STD,...`` (or ``default``: :data:`SENSOR_NOISE`).
+
+    Args:
+        text: e.g. ``"RotSpeed=0.02,OoPDefl1=0.01"``; ``"default"`` may be combined with
+            overrides (``"default,RotSpeed=0.05"``).
+        owner: the flag or key, for messages.
+
+    Returns:
+        ``{channel: std}`` in the channels' units.
+
+    Raises:
+        InputError: a malformed entry, a non-finite or negative standard deviation.
+    """
+    from ..errors import InputError
+
+    out: dict[str, float] = {}
+    for item in (x.strip() for x in str(text).split(",")):
+        if not item:
+            continue
+        if item == "default":
+            out.update(SENSOR_NOISE)
+            continue
+        name, sep, std = item.partition("=")
+        try:
+            value = float(std) if sep else None
+        except ValueError:
+            value = None
+        if not name.strip() or value is None:
+            raise InputError(f"{owner}: each entry must be CHANNEL=STD or 'default', got {item!r}")
+        if not np.isfinite(value) or value < 0:
+            raise InputError(f"{owner}: {name.strip()}: the standard deviation must be finite and >= 0, got {std}")
+        out[name.strip()] = value
+    return out
+
+
+def add_sensor_noise(ds, noise: dict[str, float] | str, seed: int = 0, owner: str = "noise"):
+    """The dataset with seeded Gaussian measurement noise on some channels.
+
+    Args:
+        ds: a dataset of :func:`to_dataset` (or a measurement with its channel names).
+        noise: ``{channel: std}`` in the channels' units, or its text form
+            (:func:`parse_noise`).
+        seed: the seed of the noise (``numpy.random.default_rng``).
+        owner: the flag or key, for messages.
+
+    Returns:
+        A new dataset; each noisy channel's attributes record ``noise_std``, the dataset's
+        ``noise_seed`` and ``noise``.
+
+    Raises:
+        InputError: an unknown channel (the message lists the channels there are).
+    """
+    if isinstance(noise, str):
+        noise = parse_noise(noise, owner)
+    check_noise_channels(noise, ds.data_vars, owner)
+    rng = np.random.default_rng(int(seed))
+    out = ds.copy()
+    for name, std in noise.items():
+        values = np.asarray(out[name].values, float)
+        out[name] = (out[name].dims, values + std * rng.standard_normal(values.shape),
+                     {**out[name].attrs, "noise_std": std})
+    out.attrs.update({"noise_seed": int(seed), "noise": ",".join(f"{k}={v:g}" for k, v in noise.items())})
+    return out
+

@@ -67,6 +67,10 @@ def test_every_toml_key_round_trips(tmp_path, setting):
         extra["turbulence_seed"] = 1
     if setting.name == "dt_save":
         v = 0.5
+    if setting.name == "noise":
+        v = "RotSpeed=0.02"
+    if setting.name == "noise_seed":
+        extra["noise"] = "default"
     for table, key in _names(setting):
         head = "".join(f"{k} = {_toml(x)}\n" for k, x in extra.items())  # top-level keys before any table
         body = f"[{table}]\n{key} = {_toml(v)}\n" if table else f"{key} = {_toml(v)}\n"
@@ -202,6 +206,8 @@ BAD = [
     ("simulate", ["--break", "3:15:5"], "--break 3:15:5: node 15 is not inside the blade (break nodes 1..14"),
     ("simulate", ["--break", "3:3:500"], "--break 3:3:500: the break time 500 s is not before the end of the run"),
     ("simulate", ["--break", "3:3"], "--break 3:3: must be BLADE:NODE:TIME (two integers and a number"),
+    ("simulate", ["--noise", "RotSpeed=-1"], "--noise: RotSpeed: the standard deviation must be finite and >= 0"),
+    ("simulate", ["--noise", "RotSped=0.1"], "--noise: no channel 'RotSped' in the output (channels: Azimuth, "),
     ("simulate", ["--tmax", "0"], "--tmax: must be in (0, 1e+06] s, got 0 s"),
     ("simulate", ["--t-final", "-3"], "--t-final: must be in (0, 1e+06] s, got -3 s"),
     ("simulate", ["--dt-save", "0"], "--dt-save: must be > 0 s, got 0 s"),

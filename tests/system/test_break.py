@@ -53,6 +53,7 @@ def test_loads_and_deflection_after_the_break(runs):
     assert np.all(np.isnan(ds[f"AB3N{lost[0] + 1:03d}AxInd"].values[t > T_BREAK]))
     assert np.all(np.isfinite(ds[f"AB3N{lost[0] + 1:03d}AxInd"].values[t <= T_BREAK]))
     assert ds.attrs["break_blade"] == 3 and ds.attrs["break_node"] == 3
+    assert list(ds.data_vars) == sy.channel_names(broken)  # what --noise checks before a run
 
 
 def test_state_and_energy_across_the_break(runs):
