@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import _validate as check
 from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
-from ..control import PitchSchedule
+from ..control import DCGenerator, PitchSchedule
 from ..structure import StructureOptions, assumed_mode_model, build_rotor_model, modal_reduction
 from ..turbine import Turbine
 from ..wind import AbstractWindField, SteadyWind
@@ -34,6 +34,7 @@ def build_system(
     inflow_model: str = "bemt",
     gdw_options: GDWOptions = GDWOptions(),
     bem_solver: AbstractInductionSolver = InflowAngleBracket(),
+    dc_generator: DCGenerator | None = None,
 ) -> RotorSystem:
     """Build the coupled rotor-blade system.
 
@@ -70,6 +71,8 @@ def build_system(
         gdw_options: the GDW switches (:class:`jaxrotor.aero.GDWOptions`).
         bem_solver: the induction solver (:class:`jaxrotor.InflowAngleBracket`, default, or
             :class:`jaxrotor.FixedPointInduction`).
+        dc_generator: a DC generator model (:class:`jaxrotor.control.DCGenerator`; e.g.
+            ``DCGenerator.rated(turbine.controller)``), or None (the torque law alone).
 
     Returns:
         A :class:`RotorSystem` (primary inputs only: the derived arrays are computed when it
@@ -112,4 +115,5 @@ def build_system(
         raise check.InputError(f"build_system: the structural model is not finite ({bad[0]} = {bad[1]!r}): the "
                                f"blade data overflow in float64 ({largest})")
     return RotorSystem(turbine, model, wind, pitch, coupling=coupling, bem_options=bem_options, bem_solver=bem_solver,
-                       inflow_model=inflow_model, gdw_options=gdw_options, structural_model=structural_model)
+                       inflow_model=inflow_model, gdw_options=gdw_options, structural_model=structural_model,
+                       dc_generator=dc_generator)

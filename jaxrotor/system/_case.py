@@ -43,7 +43,7 @@ import numpy as np
 from .. import _validate as check
 from .._settings import Setting, key_line, setting, settings_of, toml_value
 from ..aero import END_NODES, BEMOptions
-from ..control import PitchSchedule
+from ..control import DCGenerator, PitchSchedule
 from ..numerics import RosenbrockW
 from ..structure import IceAccretion, StiffnessLoss, StructureOptions
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, generate_turbulence, read_bts
@@ -58,6 +58,10 @@ INFLOW_MODELS = ("bemt", "gdw")
 """The choices of ``Case.inflow_model``."""
 POLARS = ("linear", "ccblade")
 """The choices of ``Case.polars``."""
+GENERATOR_MODELS = ("torque", "dc", "dc-output")
+"""The choices of ``Case.generator``: the torque law alone, the two-way DC generator (its
+current a state, its torque on the rotor), the thesis' one-way DC output model
+(:class:`jaxrotor.control.DCGenerator`, sized by :meth:`~jaxrotor.control.DCGenerator.rated`)."""
 
 
 @dataclasses.dataclass
@@ -211,6 +215,10 @@ class Case:
                                    "TOML file)", metavar="FILE", existing_file=True)
     polars: str = setting(str, "polar interpolation: linear (AeroDyn) or CCBlade's smoothing splines",
                           default="linear", choices=POLARS)
+    generator: str = setting(str, "generator: the torque law alone (torque), a DC generator whose current loop "
+                                  "follows the torque law and whose torque acts on the rotor (dc), or the "
+                                  "thesis' one-way DC model, voltage and current as outputs only (dc-output)",
+                             default="torque", choices=GENERATOR_MODELS)
     output: str = setting(str, "output path stem (.nc and .png are added)", default="out/simulate", metavar="STEM",
                           flag_aliases=("--out",))
     faults: tuple = ()
@@ -448,6 +456,9 @@ def system_from_case(case: Case, turbine):
         pitch = PitchSchedule.step(t, np.radians(a), np.radians(b))
     else:
         pitch = PitchSchedule.constant(np.radians(case.pitch))
+    if case.generator != "torque" and turbine.controller is None:
+        raise check.InputError(f"{case.source('generator')} = {case.generator!r}: the turbine {turbine.name!r} has no "
+                               "torque controller to size the DC generator on")
     options = StructureOptions(gravity=case.gravity, centrifugal_stiffening=case.centrifugal_stiffening,
                                rotor_coupling=case.rotor_coupling)
     system = build_system(
@@ -455,6 +466,8 @@ def system_from_case(case: Case, turbine):
         n_flap=case.n_flap, n_edge=case.n_edge, structure_options=options,
         coupling=CouplingOptions(fsi=case.fsi), faults=model_faults(case, turbine), inflow_model=case.inflow_model,
         bem_options=BEMOptions(end_nodes=case.end_nodes, drag_in_induction=case.drag_in_induction),
+        dc_generator=(None if case.generator == "torque" else
+                      DCGenerator.rated(turbine.controller, coupled=case.generator == "dc")),
     )
     y0 = initial_state(system, case.rpm * np.pi / 30.0)
     return system, y0, _solver(case.ode_solver)

@@ -7,6 +7,8 @@ Channels (OpenFAST names where OpenFAST has the channel):
 plane; ``IPDefl`` is positive *against* the rotation, as ElastoDyn's ``yc`` axis),
 ``RotTorq`` [kN m] and ``RotThrust`` [kN] (aerodynamic), ``GenSpeed`` [rpm],
 ``GenTq`` [kN m], ``GenPwr`` [kW] (electrical), ``Wind1VelX`` [m/s] (hub-height wind);
+with a DC generator (:class:`jaxrotor.control.DCGenerator`) ``GenVolt`` [V] and
+``GenCurr`` [A], and ``GenPwr`` is its $V I$ (else the shaft power times ``GenEff``);
 per blade ``B1AeroTorq`` [kN m], ``B1AeroThrust`` [kN] (no OpenFAST equivalent); per
 element ``AB1N001Alpha`` [deg], ``AB1N001AxInd`` [-], ``AB1N001TnInd`` [-]; energy balance
 ``EnergyMech``, ``WorkExt``, ``EnergyDiss``, ``EnergyResid`` [J].
@@ -120,8 +122,14 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
     eff = system.turbine.controller.generator_efficiency if system.turbine.controller is not None else 1.0
     add("GenSpeed", np.asarray(ld.generator_speed) * _RPM, "rpm", "generator speed")
     add("GenTq", np.asarray(ld.generator_torque) / 1e3, "kN m", "generator torque (high-speed shaft)")
-    add("GenPwr", np.asarray(ld.generator_torque * ld.generator_speed) * float(eff) / 1e3, "kW",
-        "electrical generator power")
+    if ld.generator_voltage is None:
+        add("GenPwr", np.asarray(ld.generator_torque * ld.generator_speed) * float(eff) / 1e3, "kW",
+            "electrical generator power")
+    else:
+        volt, curr = np.asarray(ld.generator_voltage), np.asarray(ld.generator_current)
+        add("GenPwr", volt * curr / 1e3, "kW", "electrical generator power (DC generator V I)")
+        add("GenVolt", volt, "V", "DC generator terminal voltage")
+        add("GenCurr", curr, "A", "DC generator armature current")
     hub = jax.vmap(lambda tt: system.wind.velocity(tt, 0.0, system.turbine.rotor.hub_height))(sim.ts)
     add("Wind1VelX", hub, "m/s", "hub-height longitudinal wind")
     alpha, ax, tn = (np.asarray(v) for v in (ld.angle_of_attack, ld.axial_induction, ld.tangential_induction))

@@ -20,6 +20,10 @@ coordinates $q$, $\dot q$) at time $t$:
 4. generator torque (ServoDyn simple variable-speed law) on the high-speed shaft, referred
    to the rotor through the gearbox ratio $N$: $T_{lss} = N T_{gen}$; the generator
    inertia enters the rotor inertia as $N^2 J_{gen}$ (rigid drivetrain, as in the thesis);
+   with a DC generator (:class:`jaxrotor.control.DCGenerator`, thesis Eqs. 6.1-6.2) its
+   current and voltage follow from that torque (one-way), or the current is a state set
+   by a current loop on the torque law's reference and the generator torque is
+   $K_t I + K_f \omega$ (two-way, ``coupled=True``);
 5. the rotor/blade equations of motion (thesis Eq. 3.35,
    :func:`jaxrotor.structure.accelerations`).
 
@@ -41,7 +45,8 @@ from jaxtyping import Array, Float
 from .. import _validate as check
 from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket, gdw_section_loads, load_radii,
                     loads_at_load_radii, section_radius, solve_sections)
-from ..control import PitchSchedule, generator_torque
+from ..control import (DCGenerator, PitchSchedule, current_rate, current_reference, dc_generator_outputs,
+                       dc_generator_torque, generator_torque, terminal_voltage)
 from ..structure import (RotorModel, accelerations, blade_azimuths, element_shape_at, project_distributed_loads,
                          tip_deflection)
 from ..turbine import Turbine
@@ -104,11 +109,17 @@ class RotorSystem(eqx.Module):
         structural_model: a label of how ``structure`` was built (``"reduced"``, ``"fem"``,
             ``"elastodyn"``, ``"custom"``), for the outputs only: the default ODE solver
             follows the structure's stiffness (:func:`jaxrotor.system.default_solver`).
+        dc_generator: a DC generator model (:class:`jaxrotor.control.DCGenerator`): its
+            current and voltage are outputs (``coupled=False``, the thesis' one-way model)
+            or the current is a state and its torque acts on the rotor
+            (``coupled=True``); None (default): the torque law alone. Its inertia is the
+            drivetrain's ``generator_inertia``.
 
     Raises:
         InputError: (at construction) no drivetrain, no controller with the generator on,
-            an unknown inflow model, the GDW with AeroDyn's end nodes, or a structure with
-            another number of blades than the turbine.
+            an unknown inflow model, the GDW with AeroDyn's end nodes, a structure with
+            another number of blades than the turbine, or a DC generator with the
+            generator off.
 
     ??? cite "References"
 
@@ -126,6 +137,7 @@ class RotorSystem(eqx.Module):
     inflow_model: str = eqx.field(static=True, default="bemt")
     gdw_options: GDWOptions = eqx.field(static=True, default=GDWOptions())
     structural_model: str = eqx.field(static=True, default="custom")
+    dc_generator: DCGenerator | None = None
 
     def __check_init__(self):
         check.one_of("RotorSystem.inflow_model", self.inflow_model, INFLOW_MODELS)
@@ -137,6 +149,9 @@ class RotorSystem(eqx.Module):
         if self.inflow_model == "gdw" and self.bem_options.end_nodes != "ccblade":
             raise check.InputError("RotorSystem.bem_options.end_nodes: the GDW inflow supports 'ccblade' only, got "
                                    f"{self.bem_options.end_nodes!r}")
+        if self.dc_generator is not None and not self.coupling.generator:
+            raise check.InputError("RotorSystem.dc_generator: needs the generator on (CouplingOptions.generator), "
+                                   "got the generator off")
         if self.structure.n_blades != self.turbine.rotor.n_blades:
             raise check.InputError(f"RotorSystem.structure: {self.structure.n_blades} blades for a turbine with "
                                    f"{self.turbine.rotor.n_blades}")
@@ -209,6 +224,7 @@ class PreparedSystem(eqx.Module):
     bem_solver = property(lambda self: self.system.bem_solver)
     inflow_model = property(lambda self: self.system.inflow_model)
     gdw_options = property(lambda self: self.system.gdw_options)
+    dc_generator = property(lambda self: self.system.dc_generator)
     n_blades = property(lambda self: self.system.n_blades)
     n_dof = property(lambda self: self.system.n_dof)
 
@@ -305,6 +321,9 @@ class Loads(eqx.Module):
         damping_power: dissipated by structural damping, W.
         tip_oop: tip deflection out of plane (downwind), m, shape (B,).
         tip_ip: tip deflection in plane (direction of rotation), m, shape (B,).
+        generator_current: DC generator current, A (None without a DC generator).
+        generator_voltage: DC generator terminal voltage, V (None without a DC
+            generator).
     """
 
     pitch: Float[Array, ""]
@@ -324,6 +343,8 @@ class Loads(eqx.Module):
     damping_power: Float[Array, ""]
     tip_oop: Float[Array, " B"]
     tip_ip: Float[Array, " B"]
+    generator_current: Float[Array, ""] | None = None
+    generator_voltage: Float[Array, ""] | None = None
 
 
 def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
@@ -426,13 +447,21 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     blade_torque = jnp.sum(s.load_torque * py, axis=-1)
     blade_thrust = jnp.trapezoid(px, r_ends, axis=-1)
 
-    # 4. generator
+    # 4. generator (the DC generator's two-way model: the current loop on the torque law)
     n_gear = turbine.drivetrain.gearbox_ratio
     w_gen = n_gear * omega
+    dc = s.dc_generator
+    if dc is not None and dc.coupled and state.current is None:
+        raise check.InputError("evaluate: the two-way DC generator needs the current in the state "
+                               "(SystemState.current), got None: start from jaxrotor.system.initial_state")
+    current_deriv = None if state.current is None else jnp.zeros_like(state.current)
     if s.coupling.generator:
         t_gen = generator_torque(turbine.controller, w_gen)
     else:
         t_gen = jnp.zeros_like(w_gen)
+    if dc is not None and dc.coupled:
+        current_deriv = current_rate(dc, state.current, current_reference(dc, t_gen, w_gen))
+        t_gen = dc_generator_torque(dc, state.current, w_gen)
     torque_lss = n_gear * t_gen
 
     # 5. equations of motion
@@ -451,13 +480,23 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         work=aero_power - gen_power,
         dissipation=damp,
         inflow=inflow_rate,
+        current=current_deriv,
     )
+    current = voltage = None
+    if dc is not None and dc.coupled:
+        current, voltage = state.current, terminal_voltage(dc, w_gen, state.current, current_deriv)
+    elif dc is not None:  # one-way (thesis ch. 6.3): from the torque law's torque, speed and acceleration
+        acc_gen = n_gear * acc_r
+        _, torque_rate = jax.jvp(lambda w: generator_torque(turbine.controller, w), (w_gen,), (acc_gen,))
+        out = dc_generator_outputs(dc, w_gen, acc_gen, t_gen, torque_rate)
+        current, voltage = out.current, out.voltage
     oop, ip = tip_deflection(s.structure, state.q, theta)
     loads = Loads(
         pitch=theta, wind=u, inflow_angle=phi, angle_of_attack=alpha, axial_induction=a_ax,
         tangential_induction=a_tan, normal_load=pn, tangential_load=pt, blade_torque=blade_torque,
         blade_thrust=blade_thrust, generator_speed=w_gen, generator_torque=t_gen, aero_power=aero_power,
         generator_power_shaft=gen_power, damping_power=damp, tip_oop=oop, tip_ip=ip,
+        generator_current=current, generator_voltage=voltage,
     )
     return deriv, loads
 
@@ -497,7 +536,8 @@ def structural_field(t, state: SystemState, system: PreparedSystem) -> SystemSta
                                mass_inverse=s.mass_inverse)
     return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,
                        work=jnp.zeros(()), dissipation=_damping_power(s, state.qdot),
-                       inflow=None if state.inflow is None else jnp.zeros_like(state.inflow))
+                       inflow=None if state.inflow is None else jnp.zeros_like(state.inflow),
+                       current=None if state.current is None else jnp.zeros_like(state.current))
 
 
 def load_field(t, state: SystemState, system: PreparedSystem) -> SystemState:

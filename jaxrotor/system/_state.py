@@ -23,6 +23,8 @@ class SystemState(eqx.Module):
         dissipation: accumulated energy dissipated by structural damping, J.
         inflow: generalized dynamic wake states, m/s, shape (S,) (:mod:`jaxrotor.aero.gdw`),
             or None with the steady BEMT inflow.
+        current: DC generator armature current, A (:class:`jaxrotor.control.DCGenerator`
+            with ``coupled=True``), or None without the two-way generator model.
     """
 
     azimuth: Float[Array, ""]
@@ -32,9 +34,11 @@ class SystemState(eqx.Module):
     work: Float[Array, ""]
     dissipation: Float[Array, ""]
     inflow: Float[Array, " S"] | None = None
+    current: Float[Array, ""] | None = None
 
     @classmethod
-    def at_rest(cls, n_blades: int, n_dof: int, rotor_speed=0.0, azimuth=0.0, inflow=None) -> SystemState:
+    def at_rest(cls, n_blades: int, n_dof: int, rotor_speed=0.0, azimuth=0.0, inflow=None,
+                current=None) -> SystemState:
         """A state with undeflected blades at rest relative to the rotor.
 
         Args:
@@ -43,6 +47,7 @@ class SystemState(eqx.Module):
             rotor_speed: rad/s.
             azimuth: rad.
             inflow: initial GDW states, m/s, shape (S,), or None (steady BEMT).
+            current: initial DC generator current, A, or None (no two-way generator).
 
         Returns:
             The :class:`SystemState`, zero work and dissipation.
@@ -56,4 +61,5 @@ class SystemState(eqx.Module):
             work=jnp.asarray(0.0),
             dissipation=jnp.asarray(0.0),
             inflow=None if inflow is None else jnp.asarray(inflow, float),
+            current=None if current is None else jnp.asarray(current, float),
         )

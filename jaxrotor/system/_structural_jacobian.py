@@ -12,8 +12,12 @@ $$J = \begin{bmatrix} 0 & I \\ -M^{-1} K & -M^{-1} C \end{bmatrix} \quad \text{o
 with $K$ the effective stiffness at the step's rotor speed, pitch and blade azimuth
 (:func:`jaxrotor.structure.effective_stiffness`: elastic + centrifugal - in-plane
 softening - gravity). Everything non-stiff is left explicit ($J = 0$): the aerodynamic
-loads and their dependence on the blade motion, the generator, the rotor-speed DOF and its
-coupling to the blades, the wake states. $W = I - \gamma h J$ then reduces to one
+loads and their dependence on the blade motion, the generator torque, the rotor-speed DOF
+and its coupling to the blades, the wake states. The one exception is the current of the
+two-way DC generator (:class:`jaxrotor.control.DCGenerator`): its current loop
+$\dot I = (I_{ref} - I)/\tau$ has the fast pole $-1/\tau$, kept in $J$ as that scalar
+(exact, and so L-stable however long the step), its reference's dependence on the speed
+left explicit. $W = I - \gamma h J$ then reduces to one
 (k, k) matrix per blade: with $W (x, v) = (a, b)$,
 
 $$(M + \gamma h\, C + (\gamma h)^2 K)\, v = M b - \gamma h\, K a, \qquad x = a + \gamma h\, v,$$
@@ -48,20 +52,23 @@ class _StructuralW(AbstractWOperator):
     mass: Float[Array, "B k k"]
     mass_inverse: Float[Array, "B k k"]
     gamma_h: Float[Array, ""]
+    current_pole: Float[Array, ""]
 
     def solve(self, rhs: SystemState) -> SystemState:
         gh = self.gamma_h
         b = jnp.einsum("bkl,bl->bk", self.mass, rhs.qdot) - gh * jnp.einsum("bkl,bl->bk", self.stiffness, rhs.q)
         v = jax.vmap(lambda lu, piv, x: jax.scipy.linalg.lu_solve((lu, piv), x))(*self.lu, b)
         return SystemState(azimuth=rhs.azimuth, rotor_speed=rhs.rotor_speed, q=rhs.q + gh * v, qdot=v,
-                           work=rhs.work, dissipation=rhs.dissipation, inflow=rhs.inflow)
+                           work=rhs.work, dissipation=rhs.dissipation, inflow=rhs.inflow,
+                           current=None if rhs.current is None else rhs.current / (1.0 - gh * self.current_pole))
 
     def jacobian_product(self, v: SystemState) -> SystemState:
         force = jnp.einsum("bkl,bl->bk", self.stiffness, v.q) + jnp.einsum("bkl,bl->bk", self.damping, v.qdot)
         zero = jnp.zeros_like(v.azimuth)
         return SystemState(azimuth=zero, rotor_speed=zero, q=v.qdot,
                            qdot=-jnp.einsum("bkl,bl->bk", self.mass_inverse, force), work=zero,
-                           dissipation=zero, inflow=None if v.inflow is None else jnp.zeros_like(v.inflow))
+                           dissipation=zero, inflow=None if v.inflow is None else jnp.zeros_like(v.inflow),
+                           current=None if v.current is None else self.current_pole * v.current)
 
 
 class StructuralJacobian(AbstractWJacobian):
@@ -87,4 +94,6 @@ class StructuralJacobian(AbstractWJacobian):
         damping = model.blades.damping if opts.damping else jnp.zeros_like(mass)
         gh = jnp.asarray(gamma_h, mass.dtype)
         lu = jax.vmap(jax.scipy.linalg.lu_factor)(mass + gh * damping + gh**2 * stiffness)
-        return _StructuralW(lu, stiffness, damping, mass, system.mass_inverse, gh)
+        dc = system.dc_generator
+        pole = -1.0 / dc.current_time_constant if dc is not None and dc.coupled else jnp.zeros(())
+        return _StructuralW(lu, stiffness, damping, mass, system.mass_inverse, gh, jnp.asarray(pole, mass.dtype))
