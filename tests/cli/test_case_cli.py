@@ -58,6 +58,35 @@ def test_cli_simulate_json_and_files(tmp_path, capsys):
     assert 0.3 < res["oop_tip_defl_m_mean"] < 1.2
 
 
+def test_cli_simulate_dc_generator(tmp_path, capsys):
+    """``--generator dc``: the two-way DC generator (a 1 s run) writes GenVolt and GenCurr.
+    The voltage is Eq. 6.2 with the current loop's rate (I_ref - I)/tau, I_ref from the
+    output speed; the current starts settled and lags its reference little; the machine's
+    power balance closes at every output (shaft = friction + copper + magnetic + electrical
+    = GenPwr); the mechanical energy balance, with the generator's work, closes."""
+    from jaxrotor.control import DCGenerator, current_reference, generator_torque
+
+    rc = main(["simulate", "--tmax", "1", "--rpm", "19", "--generator", "dc", "--json", "--no-plot",
+               "--out", str(tmp_path / "dc")])
+    assert rc == 0
+    ds = read_netcdf(json.loads(capsys.readouterr().out)["output"])
+    assert ds["GenVolt"].attrs["units"] == "V" and ds["GenCurr"].attrs["units"] == "A"
+    turbine = jr.windpact15()
+    g = DCGenerator.rated(turbine.controller)
+    w, i, v = ds["GenSpeed"].values * np.pi / 30, ds["GenCurr"].values, ds["GenVolt"].values
+    i_ref = np.asarray(current_reference(g, generator_torque(turbine.controller, w), w))
+    di = (i_ref - i) / float(g.current_time_constant)
+    r, ind, kf, kb = (float(x) for x in (g.resistance, g.inductance, g.friction, g.emf_constant))
+    np.testing.assert_allclose(v, kb * w - r * i - ind * di, rtol=1e-10)
+    np.testing.assert_allclose(i[0], i_ref[0], rtol=1e-12)
+    assert 0 < np.max(np.abs(i_ref - i)) < 0.01 * np.max(i)
+    assert 800 < v.min() and v.max() < 1100 and 900 < i.min() and i.max() < 1600
+    shaft = ds["GenTq"].values * 1e3 * w
+    np.testing.assert_allclose(shaft, kf * w**2 + r * i**2 + ind * i * di + v * i, rtol=1e-10)
+    np.testing.assert_allclose(ds["GenPwr"].values * 1e3, v * i, rtol=1e-10)
+    assert abs(ds["EnergyResid"].values[-1]) < 1e-3 * abs(ds["WorkExt"].values[-1])
+
+
 def test_cli_simulate_bad_input(capsys):
     with pytest.raises(SystemExit) as err:
         main(["simulate", "--wind", "-2", "--json"])

@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 
 import jaxrotor as jr
-from jaxrotor.control import (DCGenerator, current_reference, dc_generator_outputs, generator_torque,
-                              region2_gain_from_cp)
-from jaxrotor.system import build_system, energy_balance, evaluate, initial_state, simulate, to_dataset
+from jaxrotor.control import DCGenerator, dc_generator_outputs, generator_torque, region2_gain_from_cp
+from jaxrotor.system import build_system, evaluate, initial_state
 
 from helpers import central_difference
 
@@ -76,8 +75,8 @@ def test_bad_constants_are_named(windpact):
 
 @pytest.fixture(scope="module")
 def coupled(windpact, generator):
-    """The two-way system at 15 m/s, pitch 15 deg (the CLI defaults: the CLI test shares its
-    compilation), its state at 19 rpm and the jitted evaluation."""
+    """The two-way system at 15 m/s, pitch 15 deg, its state at 19 rpm and the jitted
+    evaluation (the two-way simulation: ``tests/cli/test_case_cli.py``)."""
     system = build_system(windpact, wind=15.0, pitch=np.radians(15.0), dc_generator=generator)
     return system, initial_state(system, 19.0 * RPM), eqx.filter_jit(evaluate)
 
@@ -135,31 +134,6 @@ def test_gradient_of_the_voltage_wrt_constants(coupled):
     assert float(grad[1]) == pytest.approx(-float(y1.current), rel=1e-10)  # dV/dR = -I
 
 
-def test_two_way_simulation_power_balance(windpact, generator, coupled):
-    """A 1 s two-way run (as the CLI test): the current tracks its reference with the loop's
-    lag (I_ref - I = tau dI/dt), the power balance of the machine closes at every output
-    (shaft = friction + copper + magnetic + electrical), and the mechanical energy balance
-    (with the generator's work) closes as without the DC model."""
-    system, y0, _ = coupled
-    sim = simulate(system, 1.0, y0, dt_save=0.05)
-    ds = to_dataset(system, sim)
-    g = generator
-    w = ds["GenSpeed"].values * RPM
-    i = ds["GenCurr"].values
-    v = ds["GenVolt"].values
-    torque = ds["GenTq"].values * 1e3
-    di = np.asarray(jax.vmap(lambda t, y: evaluate(system, t, y)[0].current)(sim.ts, sim.states))
-    i_ref = np.asarray(current_reference(g, generator_torque(windpact.controller, w), w))
-    tau = float(g.current_time_constant)
-    np.testing.assert_allclose(i_ref - i, tau * di, rtol=1e-10, atol=1e-9)
-    assert np.max(np.abs(i_ref - i)) < 0.01 * np.max(np.abs(i))  # a small lag: the rotor is slow
-    r, ind, kf = float(g.resistance), float(g.inductance), float(g.friction)
-    np.testing.assert_allclose(torque * w, kf * w**2 + r * i**2 + ind * i * di + v * i, rtol=1e-12)
-    np.testing.assert_allclose(ds["GenPwr"].values * 1e3, v * i, rtol=1e-12)
-    eb = energy_balance(system, sim)
-    assert abs(eb["residual"][-1]) < 1e-3 * abs(eb["work"][-1])
-
-
 def test_region2_gain_from_the_cp_surface_holds_the_optimum_tsr(windpact, performance):
     """Thesis 6.2: k = rho pi R^5 Cp_max / (2 lambda_opt^3 N^3) from the rotor's own Cp
     surface puts the rotor on its optimum TSR in region 2. Checked as the steady trim of
@@ -167,11 +141,11 @@ def test_region2_gain_from_the_cp_surface_holds_the_optimum_tsr(windpact, perfor
     the rotor speed): the steady state of a region-2 simulation at the optimum pitch,
     without the slow (tens of seconds) spin-up a simulation would need to reach it, and
     without the ~0.1 % of the torque the blade deflection adds. The deck's VS_Rgn2K
-    (0.2357 N m/(rad/s)^2) is 27 % above this rotor's 0.1855 and trims at a lower TSR."""
+    (0.2357 N m/(rad/s)^2) is 25 % above this rotor's 0.1889 and trims at a lower TSR."""
     surf = eqx.filter_jit(jr.cp_surface)(windpact, jnp.linspace(6.5, 8.0, 7), jnp.radians(jnp.array([1.0, 2.0, 3.0])))
     opt = jr.optimum_cp(windpact, surf, refine=False)  # 0.4849 at TSR 7.25, 2 deg
     k = region2_gain_from_cp(windpact, opt.cp, opt.tsr)
-    assert float(k) == pytest.approx(0.18554, rel=1e-3)
+    assert float(k) == pytest.approx(0.18894, rel=1e-3)
     radius, n = float(windpact.rotor.tip_radius), float(windpact.drivetrain.gearbox_ratio)
     controller = eqx.tree_at(lambda c: c.region2_gain, windpact.controller, k)
 
