@@ -79,7 +79,8 @@ def plot_simulation(ds, path: str | os.PathLike, title: str = "", spectrum_from:
     """Time series and amplitude spectra of a run.
 
     Time series (left) and amplitude spectra (right) of rotor speed, tip deflections,
-    rotor torque and thrust, with the 1P and 3P lines.
+    rotor torque and thrust (and the generator voltage with a DC generator), with the 1P and
+    3P lines.
 
     Args:
         ds: the run's dataset (:func:`jaxrotor.system.to_dataset`).
@@ -95,6 +96,8 @@ def plot_simulation(ds, path: str | os.PathLike, title: str = "", spectrum_from:
     rows = [("RotSpeed", ["RotSpeed"], "rpm"), ("OoPDefl", ["OoPDefl1", "OoPDefl2", "OoPDefl3"], "m"),
             ("IPDefl", ["IPDefl1", "IPDefl2", "IPDefl3"], "m"), ("RotTorq", ["RotTorq"], "kN m"),
             ("RotThrust", ["RotThrust"], "kN")]
+    if "GenVolt" in ds:  # a DC generator: its voltage, as thesis Fig. 6.3e-f
+        rows.append(("GenVolt", ["GenVolt"], "V"))
     t = ds["Time"].values
     t_from = t[len(t) // 2] if spectrum_from is None else spectrum_from
     sel = t >= t_from

@@ -44,7 +44,6 @@ from jaxtyping import Array, Float, Int
 
 from .. import _validate as check
 from ..aero import gdw
-from ..control import current_reference, generator_torque
 from ..errors import SimulationError
 from ..numerics import RosenbrockW
 from ._rotor_system import (Loads, PreparedSystem, RotorSystem, evaluate, load_field, prepare, section_wind,
@@ -245,8 +244,8 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
     states start at the equilibrium of the steady BEMT loads at $t = 0$ (thesis Fig. 2.5,
     :func:`jaxrotor.aero.gdw.initial_states`). With the two-way DC generator
     (``system.dc_generator.coupled``) the current starts at its reference
-    $I_{ref}(N \Omega_0)$ (:func:`jaxrotor.control.current_reference`): the current loop
-    settled, the generator torque the torque law's.
+    $I_{ref}(N \Omega_0)$ (:func:`jaxrotor.control.current_reference`; zero lag): the
+    current loop settled, the generator torque the torque law's.
 
     Args:
         system: the system.
@@ -269,12 +268,9 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
         inflow = jax.jit(gdw.initial_states, static_argnames="options")(
             system.turbine, u, vy, system.pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
             wind_normal=jnp.mean(u), options=system.gdw_options, bem_options=system.bem_options)
-    current = None
     dc = system.dc_generator
-    if dc is not None and dc.coupled:
-        w = system.turbine.drivetrain.gearbox_ratio * jnp.asarray(rotor_speed, float)
-        current = current_reference(dc, generator_torque(system.turbine.controller, w), w)
-    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow, current=current)
+    lag = jnp.zeros(()) if dc is not None and dc.coupled else None
+    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow, current_lag=lag)
 
 
 def loads_at(system: RotorSystem | PreparedSystem, ts, states: SystemState) -> Loads:
@@ -572,8 +568,8 @@ def _component_names(state: SystemState, bad: SystemState) -> list[str]:
                              f"of {mask.shape[1]})")
     if state.inflow is not None and bool(np.any(np.asarray(bad.inflow))):
         names.append("wake states")
-    if state.current is not None and bool(np.any(np.asarray(bad.current))):
-        names.append(f"generator current ({float(state.current)!r} A)")
+    if state.current_lag is not None and bool(np.any(np.asarray(bad.current_lag))):
+        names.append(f"generator current lag ({float(state.current_lag)!r} A)")
     if len(names) > 4:
         names = names[:3] + [f"and {len(names) - 3} more"]
     return names

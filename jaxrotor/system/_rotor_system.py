@@ -21,9 +21,9 @@ coordinates $q$, $\dot q$) at time $t$:
    to the rotor through the gearbox ratio $N$: $T_{lss} = N T_{gen}$; the generator
    inertia enters the rotor inertia as $N^2 J_{gen}$ (rigid drivetrain, as in the thesis);
    with a DC generator (:class:`jaxrotor.control.DCGenerator`, thesis Eqs. 6.1-6.2) its
-   current and voltage follow from that torque (one-way), or the current is a state set
-   by a current loop on the torque law's reference and the generator torque is
-   $K_t I + K_f \omega$ (two-way, ``coupled=True``);
+   current and voltage follow from that torque (one-way), or the current follows the
+   torque law's reference through a current loop (its lag behind the reference a state)
+   and the generator torque is $K_t I + K_f \omega$ (two-way, ``coupled=True``);
 5. the rotor/blade equations of motion (thesis Eq. 3.35,
    :func:`jaxrotor.structure.accelerations`).
 
@@ -111,7 +111,8 @@ class RotorSystem(eqx.Module):
             follows the structure's stiffness (:func:`jaxrotor.system.default_solver`).
         dc_generator: a DC generator model (:class:`jaxrotor.control.DCGenerator`): its
             current and voltage are outputs (``coupled=False``, the thesis' one-way model)
-            or the current is a state and its torque acts on the rotor
+            or the current is a state (its lag behind the reference,
+            :class:`SystemState` ``current_lag``) and its torque acts on the rotor
             (``coupled=True``); None (default): the torque law alone. Its inertia is the
             drivetrain's ``generator_inertia``.
 
@@ -451,17 +452,24 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     n_gear = turbine.drivetrain.gearbox_ratio
     w_gen = n_gear * omega
     dc = s.dc_generator
-    if dc is not None and dc.coupled and state.current is None:
-        raise check.InputError("evaluate: the two-way DC generator needs the current in the state "
-                               "(SystemState.current), got None: start from jaxrotor.system.initial_state")
-    current_deriv = None if state.current is None else jnp.zeros_like(state.current)
+    two_way = dc is not None and dc.coupled
+    if two_way and state.current_lag is None:
+        raise check.InputError("evaluate: the two-way DC generator needs its current lag in the state "
+                               "(SystemState.current_lag), got None: start from jaxrotor.system.initial_state")
     if s.coupling.generator:
         t_gen = generator_torque(turbine.controller, w_gen)
     else:
         t_gen = jnp.zeros_like(w_gen)
-    if dc is not None and dc.coupled:
-        current_deriv = current_rate(dc, state.current, current_reference(dc, t_gen, w_gen))
-        t_gen = dc_generator_torque(dc, state.current, w_gen)
+
+    def reference(w):  # the current loop's reference I_ref(w)
+        return current_reference(dc, generator_torque(turbine.controller, w), w)
+
+    current = voltage = lag_rate = None
+    if two_way:
+        i_ref = reference(w_gen)
+        current = i_ref + state.current_lag
+        current_deriv = current_rate(dc, current, i_ref)  # (I_ref - I) / tau
+        t_gen = dc_generator_torque(dc, current, w_gen)
     torque_lss = n_gear * t_gen
 
     # 5. equations of motion
@@ -472,6 +480,12 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     aero_power = jnp.sum(blade_torque) * omega + jnp.sum(forces * state.qdot)
     gen_power = torque_lss * omega
     damp = _damping_power(s, state.qdot)
+    if two_way:  # d(I - I_ref)/dt = dI/dt - I_ref'(w) dw/dt
+        _, ref_rate = jax.jvp(reference, (w_gen,), (n_gear * acc_r,))
+        lag_rate = current_deriv - ref_rate
+        voltage = terminal_voltage(dc, w_gen, current, current_deriv)
+    elif state.current_lag is not None:
+        lag_rate = jnp.zeros_like(state.current_lag)
     deriv = SystemState(
         azimuth=omega,
         rotor_speed=acc_r,
@@ -480,12 +494,9 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         work=aero_power - gen_power,
         dissipation=damp,
         inflow=inflow_rate,
-        current=current_deriv,
+        current_lag=lag_rate,
     )
-    current = voltage = None
-    if dc is not None and dc.coupled:
-        current, voltage = state.current, terminal_voltage(dc, w_gen, state.current, current_deriv)
-    elif dc is not None:  # one-way (thesis ch. 6.3): from the torque law's torque, speed and acceleration
+    if dc is not None and not two_way:  # one-way (thesis ch. 6.3): from the torque, speed and acceleration
         acc_gen = n_gear * acc_r
         _, torque_rate = jax.jvp(lambda w: generator_torque(turbine.controller, w), (w_gen,), (acc_gen,))
         out = dc_generator_outputs(dc, w_gen, acc_gen, t_gen, torque_rate)
@@ -537,7 +548,7 @@ def structural_field(t, state: SystemState, system: PreparedSystem) -> SystemSta
     return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,
                        work=jnp.zeros(()), dissipation=_damping_power(s, state.qdot),
                        inflow=None if state.inflow is None else jnp.zeros_like(state.inflow),
-                       current=None if state.current is None else jnp.zeros_like(state.current))
+                       current_lag=None if state.current_lag is None else jnp.zeros_like(state.current_lag))
 
 
 def load_field(t, state: SystemState, system: PreparedSystem) -> SystemState:

@@ -8,7 +8,7 @@ from jaxtyping import Array, Float
 
 
 class SystemState(eqx.Module):
-    """State of the rotor-blade system.
+    r"""State of the rotor-blade system.
 
     The two energy integrals ``work`` and ``dissipation`` are carried along only for the
     energy balance (thesis ch. 4.2.1); they do not feed back.
@@ -23,8 +23,12 @@ class SystemState(eqx.Module):
         dissipation: accumulated energy dissipated by structural damping, J.
         inflow: generalized dynamic wake states, m/s, shape (S,) (:mod:`jaxrotor.aero.gdw`),
             or None with the steady BEMT inflow.
-        current: DC generator armature current, A (:class:`jaxrotor.control.DCGenerator`
-            with ``coupled=True``), or None without the two-way generator model.
+        current_lag: the two-way DC generator's current lag behind its reference,
+            $I - I_{ref}$, A (:class:`jaxrotor.control.DCGenerator` with
+            ``coupled=True``; the current itself is $I_{ref}(\omega) + $ this, a state
+            whose size is the lag rather than the ~1 kA current, so that the step control's
+            relative tolerance does not let the current wander by its ~0.1 %), or None
+            without the two-way generator model.
     """
 
     azimuth: Float[Array, ""]
@@ -34,11 +38,11 @@ class SystemState(eqx.Module):
     work: Float[Array, ""]
     dissipation: Float[Array, ""]
     inflow: Float[Array, " S"] | None = None
-    current: Float[Array, ""] | None = None
+    current_lag: Float[Array, ""] | None = None
 
     @classmethod
     def at_rest(cls, n_blades: int, n_dof: int, rotor_speed=0.0, azimuth=0.0, inflow=None,
-                current=None) -> SystemState:
+                current_lag=None) -> SystemState:
         """A state with undeflected blades at rest relative to the rotor.
 
         Args:
@@ -47,7 +51,8 @@ class SystemState(eqx.Module):
             rotor_speed: rad/s.
             azimuth: rad.
             inflow: initial GDW states, m/s, shape (S,), or None (steady BEMT).
-            current: initial DC generator current, A, or None (no two-way generator).
+            current_lag: the DC generator's initial current lag $I - I_{ref}$, A, or None
+                (no two-way generator).
 
         Returns:
             The :class:`SystemState`, zero work and dissipation.
@@ -61,5 +66,5 @@ class SystemState(eqx.Module):
             work=jnp.asarray(0.0),
             dissipation=jnp.asarray(0.0),
             inflow=None if inflow is None else jnp.asarray(inflow, float),
-            current=None if current is None else jnp.asarray(current, float),
+            current_lag=None if current_lag is None else jnp.asarray(current_lag, float),
         )

@@ -13,11 +13,11 @@ with $K$ the effective stiffness at the step's rotor speed, pitch and blade azim
 (:func:`jaxrotor.structure.effective_stiffness`: elastic + centrifugal - in-plane
 softening - gravity). Everything non-stiff is left explicit ($J = 0$): the aerodynamic
 loads and their dependence on the blade motion, the generator torque, the rotor-speed DOF
-and its coupling to the blades, the wake states. The one exception is the current of the
-two-way DC generator (:class:`jaxrotor.control.DCGenerator`): its current loop
-$\dot I = (I_{ref} - I)/\tau$ has the fast pole $-1/\tau$, kept in $J$ as that scalar
-(exact, and so L-stable however long the step), its reference's dependence on the speed
-left explicit. $W = I - \gamma h J$ then reduces to one
+and its coupling to the blades, the wake states. The one exception is the current lag
+$e = I - I_{ref}$ of the two-way DC generator (:class:`jaxrotor.control.DCGenerator`): its
+current loop $\dot e = -e/\tau - \dot I_{ref}$ has the fast pole $-1/\tau$, kept in $J$
+as that scalar (exact, and so L-stable however long the step), the reference's rate left
+explicit. $W = I - \gamma h J$ then reduces to one
 (k, k) matrix per blade: with $W (x, v) = (a, b)$,
 
 $$(M + \gamma h\, C + (\gamma h)^2 K)\, v = M b - \gamma h\, K a, \qquad x = a + \gamma h\, v,$$
@@ -60,7 +60,8 @@ class _StructuralW(AbstractWOperator):
         v = jax.vmap(lambda lu, piv, x: jax.scipy.linalg.lu_solve((lu, piv), x))(*self.lu, b)
         return SystemState(azimuth=rhs.azimuth, rotor_speed=rhs.rotor_speed, q=rhs.q + gh * v, qdot=v,
                            work=rhs.work, dissipation=rhs.dissipation, inflow=rhs.inflow,
-                           current=None if rhs.current is None else rhs.current / (1.0 - gh * self.current_pole))
+                           current_lag=None if rhs.current_lag is None
+                           else rhs.current_lag / (1.0 - gh * self.current_pole))
 
     def jacobian_product(self, v: SystemState) -> SystemState:
         force = jnp.einsum("bkl,bl->bk", self.stiffness, v.q) + jnp.einsum("bkl,bl->bk", self.damping, v.qdot)
@@ -68,7 +69,7 @@ class _StructuralW(AbstractWOperator):
         return SystemState(azimuth=zero, rotor_speed=zero, q=v.qdot,
                            qdot=-jnp.einsum("bkl,bl->bk", self.mass_inverse, force), work=zero,
                            dissipation=zero, inflow=None if v.inflow is None else jnp.zeros_like(v.inflow),
-                           current=None if v.current is None else self.current_pole * v.current)
+                           current_lag=None if v.current_lag is None else self.current_pole * v.current_lag)
 
 
 class StructuralJacobian(AbstractWJacobian):

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import jaxrotor as jr
-from jaxrotor.control import DCGenerator, dc_generator_outputs, generator_torque, region2_gain_from_cp
+from jaxrotor.control import (DCGenerator, dc_generator_outputs, generator_torque, region2_gain_from_cp,
+                              terminal_voltage)
 from jaxrotor.system import build_system, evaluate, initial_state
 
 from helpers import central_difference
@@ -82,42 +83,53 @@ def coupled(windpact, generator):
 
 
 def test_two_way_steady_state_is_the_torque_law(windpact, generator, coupled):
-    """With the current at its reference the loop is at rest, the generator torque is the
-    torque law's (K_t I + K_f w = T_ref) and the voltage is the one-way model's at zero
-    acceleration; off the reference the current relaxes as (I_ref - I)/tau."""
+    """With the current at its reference (zero lag, as ``initial_state`` starts it) the
+    current loop is at rest (dI/dt = 0), the generator torque is the torque law's
+    (K_t I + K_f w = T_ref) and current and voltage are the one-way model's at zero
+    acceleration; off the reference the current relaxes as (I_ref - I)/tau and the lag
+    state as that minus the reference's rate."""
     system, y0, ev = coupled
     g, n = generator, float(windpact.drivetrain.gearbox_ratio)
     w = n * float(y0.rotor_speed)
     t_ref = float(generator_torque(windpact.controller, w))
+    assert float(y0.current_lag) == 0.0
     deriv, loads = ev(system, 0.0, y0)
-    assert float(deriv.current) == 0.0
     assert float(loads.generator_torque) == pytest.approx(t_ref, rel=1e-13)
-    assert float(g.torque_constant * y0.current + g.friction * w) == pytest.approx(t_ref, rel=1e-13)
+    current = float(loads.generator_current)
+    assert float(g.torque_constant) * current + float(g.friction) * w == pytest.approx(t_ref, rel=1e-13)
     steady = dc_generator_outputs(g, w, 0.0, t_ref, 0.0)
-    assert float(loads.generator_current) == pytest.approx(float(steady.current), rel=1e-13)
-    assert float(loads.generator_voltage) == pytest.approx(float(steady.voltage), rel=1e-13)
+    assert current == pytest.approx(float(steady.current), rel=1e-13)
+    assert float(loads.generator_voltage) == pytest.approx(float(steady.voltage), rel=1e-13)  # dI/dt = 0
+    k = float(windpact.controller.region2_gain)  # region 2 at 19 rpm: dI_ref/dt = (2 k w - K_f) dw/dt / K_t
+    ref_rate = (2 * k * w - float(g.friction)) * n * float(deriv.rotor_speed) / float(g.torque_constant)
+    assert float(deriv.current_lag) == pytest.approx(-ref_rate, rel=1e-10)
     # the one-way system in the same state: the same torque and current, and its voltage
-    # carries -L dI/dt of the rotor's acceleration
+    # carries -L dI/dt of the rotor's acceleration (dI/dt = dI_ref/dt)
     one_way = eqx.tree_at(lambda s: s.dc_generator, system, DCGenerator.rated(windpact.controller, coupled=False))
-    d1, l1 = ev(one_way, 0.0, dataclasses.replace(y0, current=None))
+    d1, l1 = ev(one_way, 0.0, dataclasses.replace(y0, current_lag=None))
+    assert float(d1.rotor_speed) == pytest.approx(float(deriv.rotor_speed), rel=1e-12)
     assert float(l1.generator_torque) == pytest.approx(t_ref, rel=1e-13)
-    assert float(l1.generator_current) == pytest.approx(float(steady.current), rel=1e-13)
-    k = float(windpact.controller.region2_gain)  # region 2 at 19 rpm: dT/dt = 2 k w dw/dt
-    di = (2 * k * w - float(g.friction)) * n * float(d1.rotor_speed) / float(g.torque_constant)
-    assert float(l1.generator_voltage) == pytest.approx(float(steady.voltage) - float(g.inductance) * di, rel=1e-12)
+    assert float(l1.generator_current) == pytest.approx(current, rel=1e-13)
+    assert float(l1.generator_voltage) == pytest.approx(float(steady.voltage) - float(g.inductance) * ref_rate,
+                                                        rel=1e-12)
     # off the reference: 10 % more current relaxes at (I_ref - I)/tau and brakes the rotor more
-    y1 = eqx.tree_at(lambda y: y.current, y0, 1.1 * y0.current)
+    y1 = eqx.tree_at(lambda y: y.current_lag, y0, 0.1 * current)
     d2, l2 = ev(system, 0.0, y1)
-    assert float(d2.current) == pytest.approx(-0.1 * float(y0.current) / float(g.current_time_constant), rel=1e-12)
+    tau = float(g.current_time_constant)
+    assert float(l2.generator_current) == pytest.approx(1.1 * current, rel=1e-13)
+    assert float(l2.generator_voltage) == pytest.approx(
+        float(terminal_voltage(g, w, 1.1 * current, -0.1 * current / tau)), rel=1e-13)
     assert float(d2.rotor_speed) < float(deriv.rotor_speed)
+    ref_rate2 = (2 * k * w - float(g.friction)) * n * float(d2.rotor_speed) / float(g.torque_constant)
+    assert float(d2.current_lag) == pytest.approx(-0.1 * current / tau - ref_rate2, rel=1e-10)
 
 
 def test_gradient_of_the_voltage_wrt_constants(coupled):
     """d GenVolt / d(K_t, R, L) through the two-way right-hand side (the current off its
     reference: the current rate, the reference and the voltage all depend on them) matches
     central differences."""
-    system, y0, _ = coupled
-    y1 = eqx.tree_at(lambda y: y.current, y0, 1.1 * y0.current)
+    system, y0, ev = coupled
+    y1 = eqx.tree_at(lambda y: y.current_lag, y0, jnp.asarray(100.0))
     names = ("torque_constant", "resistance", "inductance")
 
     def voltage(x):
@@ -131,7 +143,8 @@ def test_gradient_of_the_voltage_wrt_constants(coupled):
     grad = jax.grad(f)(x0)
     fd = central_difference(f, x0, 1e-7)
     np.testing.assert_allclose(grad, fd, rtol=1e-5)
-    assert float(grad[1]) == pytest.approx(-float(y1.current), rel=1e-10)  # dV/dR = -I
+    current = float(ev(system, 0.0, y1)[1].generator_current)
+    assert float(grad[1]) == pytest.approx(-current, rel=1e-10)  # dV/dR = -I
 
 
 def test_region2_gain_from_the_cp_surface_holds_the_optimum_tsr(windpact, performance):
@@ -167,3 +180,23 @@ def test_region2_gain_from_the_cp_surface_holds_the_optimum_tsr(windpact, perfor
         cp = float(performance(windpact, jr.OperatingPoint(wind, tsr * wind / radius, opt.pitch)).cp)
         assert cp == pytest.approx(float(opt.cp), rel=1e-3)
     assert trim(6.5, windpact.controller) < 0.95 * float(opt.tsr)  # the deck's gain
+
+
+def test_structural_jacobian_keeps_the_current_pole(coupled):
+    """The Rosenbrock-W Jacobian (the FEM's default solver) holds the current loop's pole
+    -1/tau: W = I - gamma h J inverts it on the current for any step, and (I - gamma h J)
+    W^-1 rhs = rhs on the whole state."""
+    from jaxrotor.system import StructuralJacobian, prepare
+
+    system, y0, _ = coupled
+    prepared = prepare(system)
+    gh = 0.05
+    w = StructuralJacobian().linearise(None, 0.0, y0, prepared, gh)
+    rng = np.random.default_rng(1)
+    rhs = jax.tree_util.tree_map(lambda x: jnp.asarray(rng.normal(size=np.shape(x))), y0)
+    x = w.solve(rhs)
+    tau = float(system.dc_generator.current_time_constant)
+    assert float(x.current_lag) == pytest.approx(float(rhs.current_lag) / (1.0 + gh / tau), rel=1e-13)
+    back = jax.tree_util.tree_map(lambda a, b: a - gh * b, x, w.jacobian_product(x))
+    for a, b in zip(jax.tree_util.tree_leaves(back), jax.tree_util.tree_leaves(rhs)):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
