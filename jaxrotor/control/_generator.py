@@ -38,7 +38,8 @@ $$T_g = K_t\, I + K_f\, \omega .$$
   $$\frac{I}{I_{ref}} = \frac{1}{1 + \tau s}, \qquad \frac{dI}{dt} = \frac{I_{ref} - I}{\tau}$$
 
   (:func:`current_rate`; the integrator state is then a function of $I$ and needs no
-  state of its own). The torque law sets the reference,
+  state of its own; the system carries the lag $I - I_{ref}$ as its state,
+  :class:`jaxrotor.system.SystemState`). The torque law sets the reference,
   $I_{ref} = (T_{ref}(\omega) - K_f \omega)/K_t$ (:func:`current_reference`;
   $T_{ref}$ the region 2 $k\omega^2$ / region 3 constant law,
   :func:`jaxrotor.control.generator_torque`), and the generator torque
