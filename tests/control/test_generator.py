@@ -132,16 +132,15 @@ def test_gradient_of_the_voltage_wrt_constants(coupled):
     y1 = eqx.tree_at(lambda y: y.current_lag, y0, jnp.asarray(100.0))
     names = ("torque_constant", "resistance", "inductance")
 
-    def voltage(x):
+    def voltage(x, evaluate=evaluate):
         gen = system.dc_generator
         for name, v in zip(names, x):
             gen = eqx.tree_at(lambda g, name=name: getattr(g, name), gen, v)
         return evaluate(eqx.tree_at(lambda s: s.dc_generator, system, gen), 0.0, y1)[1].generator_voltage
 
     x0 = jnp.array([float(getattr(system.dc_generator, n)) for n in names])
-    f = jax.jit(voltage)
-    grad = jax.grad(f)(x0)
-    fd = central_difference(f, x0, 1e-7)
+    grad = jax.jit(jax.grad(voltage))(x0)
+    fd = central_difference(lambda x: voltage(x, ev), x0, 1e-7)  # the fixture's compiled evaluation
     np.testing.assert_allclose(grad, fd, rtol=1e-5)
     current = float(ev(system, 0.0, y1)[1].generator_current)
     assert float(grad[1]) == pytest.approx(-current, rel=1e-10)  # dV/dR = -I
@@ -189,7 +188,7 @@ def test_structural_jacobian_keeps_the_current_pole(coupled):
     from jaxrotor.system import StructuralJacobian, prepare
 
     system, y0, _ = coupled
-    prepared = prepare(system)
+    prepared = eqx.filter_jit(prepare)(system)
     gh = 0.05
     w = StructuralJacobian().linearise(None, 0.0, y0, prepared, gh)
     rng = np.random.default_rng(1)
