@@ -81,9 +81,11 @@ FRICTION_LOSS = 0.01
 ARMATURE_TIME_CONSTANT = 0.05
 #: Closed-loop time constant $\tau$ of the converter's current loop, s
 #: (:meth:`DCGenerator.rated`): a torque response of tens of ms, the order of wind-turbine
-#: converters, faster than the rotor's and the blades' dynamics (reduced model up to ~4 Hz)
-#: and slow enough for the explicit default solver (stability limit $h \lesssim 3.5 \tau$ =
-#: 70 ms, above the 10-20 ms steps accuracy asks for).
+#: converters' torque control, faster than the rotor's and the blades' dynamics (reduced
+#: model up to ~4 Hz). Its cost with the explicit default solver (Tsit5): the stability
+#: limit $h \lesssim 3.5 \tau$ = 70 ms binds in steady operation, where the torque law alone
+#: takes ~100 ms steps (measured, 80 s at 12 m/s and 15 deg pitch: 1416 steps two-way
+#: against 771 with the torque law alone or the one-way model). A larger $\tau$ is cheaper.
 CURRENT_TIME_CONSTANT = 0.02
 
 
