@@ -1,6 +1,11 @@
-"""Control inputs: generator torque law, blade-pitch schedules and per-blade pitch offsets."""
+"""Control inputs: generator torque law, blade-pitch schedules and per-blade pitch offsets, the
+DC generator."""
 
+from ._generator import (DCGenerator, DCOutputs, current_rate, current_reference, dc_generator_outputs,
+                         dc_generator_torque, region2_gain_from_cp, terminal_voltage)
 from ._pitch import MAX_PITCH_OFFSET_DEG, PitchOffset, PitchSchedule, with_pitch_offsets
 from ._torque import generator_torque
 
-__all__ = ["MAX_PITCH_OFFSET_DEG", "PitchOffset", "PitchSchedule", "generator_torque", "with_pitch_offsets"]
+__all__ = ["DCGenerator", "DCOutputs", "MAX_PITCH_OFFSET_DEG", "PitchOffset", "PitchSchedule", "current_rate",
+           "current_reference", "dc_generator_outputs", "dc_generator_torque", "generator_torque",
+           "region2_gain_from_cp", "terminal_voltage", "with_pitch_offsets"]

@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import _validate as check
 from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
-from ..control import PitchOffset, PitchSchedule, with_pitch_offsets
+from ..control import DCGenerator, PitchOffset, PitchSchedule, with_pitch_offsets
 from ..structure import (BrokenBlade, StructureOptions, assumed_mode_model, break_blade, break_radius, build_rotor_model,
                          modal_reduction)
 from ..turbine import Turbine
@@ -35,6 +35,7 @@ def build_system(
     inflow_model: str = "bemt",
     gdw_options: GDWOptions = GDWOptions(),
     bem_solver: AbstractInductionSolver = InflowAngleBracket(),
+    dc_generator: DCGenerator | None = None,
 ) -> RotorSystem:
     """Build the coupled rotor-blade system.
 
@@ -76,6 +77,8 @@ def build_system(
         gdw_options: the GDW switches (:class:`jaxrotor.aero.GDWOptions`).
         bem_solver: the induction solver (:class:`jaxrotor.InflowAngleBracket`, default, or
             :class:`jaxrotor.FixedPointInduction`).
+        dc_generator: a DC generator model (:class:`jaxrotor.control.DCGenerator`; e.g.
+            ``DCGenerator.rated(turbine.controller)``), or None (the torque law alone).
 
     Returns:
         A :class:`RotorSystem` (primary inputs only: the derived arrays are computed when it
@@ -137,4 +140,4 @@ def build_system(
                                f"blade data overflow in float64 ({largest})")
     return RotorSystem(turbine, model, wind, pitch, coupling=coupling, bem_options=bem_options, bem_solver=bem_solver,
                        inflow_model=inflow_model, gdw_options=gdw_options, structural_model=structural_model,
-                       blade_break=blade_break)
+                       blade_break=blade_break, dc_generator=dc_generator)

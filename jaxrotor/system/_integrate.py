@@ -242,11 +242,14 @@ def default_solver(system: RotorSystem):
 
 
 def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
-    """The initial state: undeflected blades at rest relative to the rotor.
+    r"""The initial state: undeflected blades at rest relative to the rotor.
 
     OpenFAST's default initial condition. With ``system.inflow_model == "gdw"`` the wake
     states start at the equilibrium of the steady BEMT loads at $t = 0$ (thesis Fig. 2.5,
-    :func:`jaxrotor.aero.gdw.initial_states`).
+    :func:`jaxrotor.aero.gdw.initial_states`). With the two-way DC generator
+    (``system.dc_generator.coupled``) the current starts at its reference
+    $I_{ref}(N \Omega_0)$ (:func:`jaxrotor.control.current_reference`; zero lag): the
+    current loop settled, the generator torque the torque law's.
 
     Args:
         system: the system.
@@ -269,7 +272,9 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
         inflow = jax.jit(gdw.initial_states, static_argnames="options")(
             system.turbine, u, vy, system.pitch.blade_pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
             wind_normal=jnp.mean(u), options=system.gdw_options, bem_options=system.bem_options)
-    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow)
+    dc = system.dc_generator
+    lag = jnp.zeros(()) if dc is not None and dc.coupled else None
+    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow, current_lag=lag)
 
 
 def loads_at(system: RotorSystem | PreparedSystem, ts, states: SystemState) -> Loads:
@@ -633,6 +638,8 @@ def _component_names(state: SystemState, bad: SystemState) -> list[str]:
                              f"of {mask.shape[1]})")
     if state.inflow is not None and bool(np.any(np.asarray(bad.inflow))):
         names.append("wake states")
+    if state.current_lag is not None and bool(np.any(np.asarray(bad.current_lag))):
+        names.append(f"generator current lag ({float(state.current_lag)!r} A)")
     if len(names) > 4:
         names = names[:3] + [f"and {len(names) - 3} more"]
     return names

@@ -20,6 +20,10 @@ coordinates $q$, $\dot q$) at time $t$:
 4. generator torque (ServoDyn simple variable-speed law) on the high-speed shaft, referred
    to the rotor through the gearbox ratio $N$: $T_{lss} = N T_{gen}$; the generator
    inertia enters the rotor inertia as $N^2 J_{gen}$ (rigid drivetrain, as in the thesis);
+   with a DC generator (:class:`jaxrotor.control.DCGenerator`, thesis Eqs. 6.1-6.2) its
+   current and voltage follow from that torque (one-way), or the current follows the
+   torque law's reference through a current loop (its lag behind the reference a state)
+   and the generator torque is $K_t I + K_f \omega$ (two-way, ``coupled=True``);
 5. the rotor/blade equations of motion (thesis Eq. 3.35,
    :func:`jaxrotor.structure.accelerations`).
 
@@ -41,7 +45,8 @@ from jaxtyping import Array, Float
 from .. import _validate as check
 from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket, gdw_section_loads, load_radii,
                     loads_at_load_radii, section_radius, solve_sections)
-from ..control import PitchSchedule, generator_torque
+from ..control import (DCGenerator, PitchSchedule, current_rate, current_reference, dc_generator_outputs,
+                       dc_generator_torque, generator_torque, terminal_voltage)
 from ..structure import (BrokenBlade, RotorModel, accelerations, blade_azimuths, element_shape_at,
                          project_distributed_loads, tip_deflection)
 from ..turbine import Turbine
@@ -134,11 +139,18 @@ class RotorSystem(eqx.Module):
         blade_break: a :class:`BladeBreak` during the run, or None. It is built with the
             structure (:func:`jaxrotor.system.build_system`): rebuild the system after
             changing the structure.
+        dc_generator: a DC generator model (:class:`jaxrotor.control.DCGenerator`): its
+            current and voltage are outputs (``coupled=False``, the thesis' one-way model)
+            or the current is a state (its lag behind the reference,
+            :class:`SystemState` ``current_lag``) and its torque acts on the rotor
+            (``coupled=True``); None (default): the torque law alone. Its inertia is the
+            drivetrain's ``generator_inertia``.
 
     Raises:
         InputError: (at construction) no drivetrain, no controller with the generator on,
             an unknown inflow model, the GDW with AeroDyn's end nodes, a structure or pitch
-            offsets with another number of blades than the turbine.
+            offsets with another number of blades than the turbine, or a DC generator with
+            the generator off.
 
     ??? cite "References"
 
@@ -158,6 +170,7 @@ class RotorSystem(eqx.Module):
     structural_model: str = eqx.field(static=True, default="custom")
     blade_tip_radius: Float[Array, " B"] | None = None
     blade_break: BladeBreak | None = None
+    dc_generator: DCGenerator | None = None
 
     def __check_init__(self):
         check.one_of("RotorSystem.inflow_model", self.inflow_model, INFLOW_MODELS)
@@ -169,6 +182,9 @@ class RotorSystem(eqx.Module):
         if self.inflow_model == "gdw" and self.bem_options.end_nodes != "ccblade":
             raise check.InputError("RotorSystem.bem_options.end_nodes: the GDW inflow supports 'ccblade' only, got "
                                    f"{self.bem_options.end_nodes!r}")
+        if self.dc_generator is not None and not self.coupling.generator:
+            raise check.InputError("RotorSystem.dc_generator: needs the generator on (CouplingOptions.generator), "
+                                   "got the generator off")
         if self.structure.n_blades != self.turbine.rotor.n_blades:
             raise check.InputError(f"RotorSystem.structure: {self.structure.n_blades} blades for a turbine with "
                                    f"{self.turbine.rotor.n_blades}")
@@ -251,6 +267,7 @@ class PreparedSystem(eqx.Module):
     bem_solver = property(lambda self: self.system.bem_solver)
     inflow_model = property(lambda self: self.system.inflow_model)
     gdw_options = property(lambda self: self.system.gdw_options)
+    dc_generator = property(lambda self: self.system.dc_generator)
     n_blades = property(lambda self: self.system.n_blades)
     n_dof = property(lambda self: self.system.n_dof)
 
@@ -385,6 +402,9 @@ class Loads(eqx.Module):
         damping_power: dissipated by structural damping, W.
         tip_oop: tip deflection out of plane (downwind), m, shape (B,).
         tip_ip: tip deflection in plane (direction of rotation), m, shape (B,).
+        generator_current: DC generator current, A (None without a DC generator).
+        generator_voltage: DC generator terminal voltage, V (None without a DC
+            generator).
     """
 
     pitch: Float[Array, ""] | Float[Array, " B"]
@@ -404,6 +424,8 @@ class Loads(eqx.Module):
     damping_power: Float[Array, ""]
     tip_oop: Float[Array, " B"]
     tip_ip: Float[Array, " B"]
+    generator_current: Float[Array, ""] | None = None
+    generator_voltage: Float[Array, ""] | None = None
 
 
 def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
@@ -509,13 +531,28 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     blade_torque = jnp.sum(s.load_torque * py, axis=-1)
     blade_thrust = jnp.trapezoid(px, r_ends, axis=-1)
 
-    # 4. generator
+    # 4. generator (the DC generator's two-way model: the current loop on the torque law)
     n_gear = turbine.drivetrain.gearbox_ratio
     w_gen = n_gear * omega
+    dc = s.dc_generator
+    two_way = dc is not None and dc.coupled
+    if two_way and state.current_lag is None:
+        raise check.InputError("evaluate: the two-way DC generator needs its current lag in the state "
+                               "(SystemState.current_lag), got None: start from jaxrotor.system.initial_state")
     if s.coupling.generator:
         t_gen = generator_torque(turbine.controller, w_gen)
     else:
         t_gen = jnp.zeros_like(w_gen)
+
+    def reference(w):  # the current loop's reference I_ref(w)
+        return current_reference(dc, generator_torque(turbine.controller, w), w)
+
+    current = voltage = lag_rate = None
+    if two_way:
+        i_ref = reference(w_gen)
+        current = i_ref + state.current_lag
+        current_deriv = current_rate(dc, current, i_ref)  # (I_ref - I) / tau
+        t_gen = dc_generator_torque(dc, current, w_gen)
     torque_lss = n_gear * t_gen
 
     # 5. equations of motion
@@ -526,6 +563,12 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     aero_power = jnp.sum(blade_torque) * omega + jnp.sum(forces * state.qdot)
     gen_power = torque_lss * omega
     damp = _damping_power(s, state.qdot)
+    if two_way:  # d(I - I_ref)/dt = dI/dt - I_ref'(w) dw/dt
+        _, ref_rate = jax.jvp(reference, (w_gen,), (n_gear * acc_r,))
+        lag_rate = current_deriv - ref_rate
+        voltage = terminal_voltage(dc, w_gen, current, current_deriv)
+    elif state.current_lag is not None:
+        lag_rate = jnp.zeros_like(state.current_lag)
     deriv = SystemState(
         azimuth=omega,
         rotor_speed=acc_r,
@@ -534,13 +577,20 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         work=aero_power - gen_power,
         dissipation=damp,
         inflow=inflow_rate,
+        current_lag=lag_rate,
     )
+    if dc is not None and not two_way:  # one-way (thesis ch. 6.3): from the torque, speed and acceleration
+        acc_gen = n_gear * acc_r
+        _, torque_rate = jax.jvp(lambda w: generator_torque(turbine.controller, w), (w_gen,), (acc_gen,))
+        out = dc_generator_outputs(dc, w_gen, acc_gen, t_gen, torque_rate)
+        current, voltage = out.current, out.voltage
     oop, ip = tip_deflection(s.structure, state.q, theta)
     loads = Loads(
         pitch=theta, wind=u, inflow_angle=phi, angle_of_attack=alpha, axial_induction=a_ax,
         tangential_induction=a_tan, normal_load=pn, tangential_load=pt, blade_torque=blade_torque,
         blade_thrust=blade_thrust, generator_speed=w_gen, generator_torque=t_gen, aero_power=aero_power,
         generator_power_shaft=gen_power, damping_power=damp, tip_oop=oop, tip_ip=ip,
+        generator_current=current, generator_voltage=voltage,
     )
     return deriv, loads
 
@@ -580,7 +630,8 @@ def structural_field(t, state: SystemState, system: PreparedSystem) -> SystemSta
                                mass_inverse=s.mass_inverse)
     return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,
                        work=jnp.zeros(()), dissipation=_damping_power(s, state.qdot),
-                       inflow=None if state.inflow is None else jnp.zeros_like(state.inflow))
+                       inflow=None if state.inflow is None else jnp.zeros_like(state.inflow),
+                       current_lag=None if state.current_lag is None else jnp.zeros_like(state.current_lag))
 
 
 def load_field(t, state: SystemState, system: PreparedSystem) -> SystemState:
