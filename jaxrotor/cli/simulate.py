@@ -107,7 +107,7 @@ def run(args) -> int:
 
     from ..errors import ValidityWarning
     from ..plots import plot_simulation
-    from ..system import (add_sensor_noise, channel_names, check_noise_channels, parse_noise, simulate, summary,
+    from ..system import (add_sensor_noise, channel_names, resolve_noise, simulate, summary,
                           system_from_case, to_dataset, write_netcdf)
 
     case = case_from_args(args)
@@ -116,7 +116,7 @@ def run(args) -> int:
     t_start = time.perf_counter()
     system, y0, solver = system_from_case(case, turbine)
     if case.noise is not None:  # before the run: a typo must not cost the run
-        check_noise_channels(parse_noise(case.noise), channel_names(system), owner=case.source("noise"))
+        resolve_noise(case.noise, channel_names(system), owner=case.source("noise"))
     if not as_json:
         print(f"{turbine.name}: {case.t_final:g} s, {case.structural_model} structure "
               f"({system.n_dof} DOF per blade), wind {case.wind_speed:g} m/s, pitch {case.pitch:g} deg")

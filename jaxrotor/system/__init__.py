@@ -7,7 +7,7 @@ from ._case import (FAULT_FLAGS, Case, FaultSetting, case_settings, fault_from_t
 from ._integrate import (DT_MIN, STIFF_FREQUENCY_HZ, Run, RunStatus, Simulation, SolveSettings, default_solver,
                          break_state, explain_failure, highest_frequency_hz, initial_state, loads_at, refine_status, save_times,
                          simulate, solve)
-from ._outputs import (SENSOR_NOISE, VALIDITY_LIMITS, add_sensor_noise, channel_names, check_noise_channels,
+from ._outputs import (SENSOR_NOISE, VALIDITY_LIMITS, add_sensor_noise, channel_names, resolve_noise,
                        energy_balance, parse_noise, read_netcdf, summary,
                        to_dataset, validity, write_netcdf)
 from ._rotor_system import (BladeBreak, CouplingOptions, Loads, PreparedSystem, RotorSystem, after_break, before_break,
@@ -23,7 +23,7 @@ __all__ = [
     "simulate", "vector_field",
     "Run", "refine_status", "save_times", "solve",
     "BladeBreak", "after_break", "before_break", "break_state",
-    "SENSOR_NOISE", "add_sensor_noise", "channel_names", "check_noise_channels", "parse_noise",
+    "SENSOR_NOISE", "add_sensor_noise", "channel_names", "parse_noise", "resolve_noise",
     "Case", "FAULT_FLAGS", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
     "system_from_case",
 ]

@@ -323,8 +323,10 @@ def summary(ds, window_s: float = 30.0) -> dict[str, float]:
 #: from root strain gauges or a blade-mounted laser/camera system (about 1-2 cm for a 35 m
 #: blade); electrical power from a class-0.5 power transducer (IEC 60688: 0.5 % of the
 #: rated 1.5 MW); aerodynamic torque and thrust estimated from shaft and tower strain (about
-#: 2 % of rated).
+#: 2 % of rated); the DC generator's voltage and current from class-0.5 transducers (0.5 %
+#: of its rated 1000 V and 1500 A). ``default`` adds those of the channels a run writes.
 SENSOR_NOISE = {
+    "GenVolt": 5.0, "GenCurr": 7.5,
     "RotSpeed": 0.02, "GenSpeed": 0.02 * 87.965, "GenPwr": 7.5, "GenTq": 0.005 * 8.38,
     "OoPDefl1": 0.02, "OoPDefl2": 0.02, "OoPDefl3": 0.02, "IPDefl1": 0.01, "IPDefl2": 0.01, "IPDefl3": 0.01,
     "RotTorq": 15.0, "RotThrust": 5.0,
@@ -351,24 +353,34 @@ def channel_names(system: RotorSystem) -> list[str]:
     return names + ["EnergyMech", "WorkExt", "EnergyDiss", "EnergyResid"]
 
 
-def check_noise_channels(noise: dict[str, float], channels, owner: str = "noise") -> None:
-    """Every noisy channel must be one that is written.
+def resolve_noise(noise: dict[str, float] | str, channels, owner: str = "noise") -> dict[str, float]:
+    """The noise of each channel, checked against the channels there are.
 
     Args:
-        noise: ``{channel: std}``.
+        noise: ``{channel: std}`` or its text form (:func:`parse_noise`); ``default``
+            stands for the :data:`SENSOR_NOISE` entries of the channels there are.
         channels: the channel names there are.
         owner: the flag or key, for messages.
 
+    Returns:
+        ``{channel: std}``.
+
     Raises:
-        InputError: an unknown channel (the message lists the channels there are).
+        InputError: a malformed entry, or a channel named explicitly that is not there
+            (the message lists the channels there are).
     """
     from ..errors import InputError
 
     channels = list(channels)
-    missing = [k for k in noise if k not in channels]
+    text = noise if isinstance(noise, str) else ",".join(f"{k}={v!r}" for k, v in noise.items())
+    items = [x.strip() for x in text.split(",") if x.strip()]
+    out = {k: v for k, v in SENSOR_NOISE.items() if k in channels} if "default" in items else {}
+    explicit = parse_noise(",".join(x for x in items if x != "default"), owner)
+    missing = [k for k in explicit if k not in channels]
     if missing:
         raise InputError(f"{owner}: no channel {missing[0]!r} in the output (channels: "
                          f"{', '.join(k for k in channels if not k.startswith('AB'))}, AB<blade>N<node>...)")
+    return {**out, **explicit}
 
 
 def parse_noise(text: str, owner: str = "noise") -> dict[str, float]:
@@ -413,7 +425,8 @@ def add_sensor_noise(ds, noise: dict[str, float] | str, seed: int = 0, owner: st
     Args:
         ds: a dataset of :func:`to_dataset` (or a measurement with its channel names).
         noise: ``{channel: std}`` in the channels' units, or its text form
-            (:func:`parse_noise`).
+            (:func:`parse_noise`; ``default``: :data:`SENSOR_NOISE` where the channel is
+            written).
         seed: the seed of the noise (``numpy.random.default_rng``).
         owner: the flag or key, for messages.
 
@@ -424,9 +437,7 @@ def add_sensor_noise(ds, noise: dict[str, float] | str, seed: int = 0, owner: st
     Raises:
         InputError: an unknown channel (the message lists the channels there are).
     """
-    if isinstance(noise, str):
-        noise = parse_noise(noise, owner)
-    check_noise_channels(noise, ds.data_vars, owner)
+    noise = resolve_noise(noise, ds.data_vars, owner)
     rng = np.random.default_rng(int(seed))
     out = ds.copy()
     for name, std in noise.items():

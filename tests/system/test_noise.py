@@ -32,11 +32,14 @@ def test_noise_statistics_and_seed(clean):
                        noisy.RotSpeed.values - clean.RotSpeed.values)[0, 1] < 0.05
 
 
-def test_default_noise():
+def test_default_noise(clean):
     spec = sy.parse_noise("default,RotSpeed=0.05")
     assert spec["RotSpeed"] == 0.05 and spec["GenPwr"] == sy.SENSOR_NOISE["GenPwr"] == 7.5  # 0.5 % of 1.5 MW, kW
-    assert set(sy.SENSOR_NOISE) <= {"RotSpeed", "GenSpeed", "GenPwr", "GenTq", "RotTorq", "RotThrust",
-                                    *(f"{k}{j}" for k in ("OoPDefl", "IPDefl") for j in (1, 2, 3))}
+    assert set(sy.SENSOR_NOISE) <= {"RotSpeed", "GenSpeed", "GenPwr", "GenTq", "RotTorq", "RotThrust", "GenVolt",
+                                    "GenCurr", *(f"{k}{j}" for k in ("OoPDefl", "IPDefl") for j in (1, 2, 3))}
+    # "default" takes the channels that are written (no GenVolt without a DC generator)
+    assert sy.resolve_noise("default,RotSpeed=0.05", clean.data_vars) == {"RotSpeed": 0.05, "OoPDefl1": 0.02,
+                                                                          "GenPwr": 7.5}
 
 
 @pytest.mark.parametrize("text, match", [
