@@ -231,3 +231,11 @@ def test_import_jaxrotor_reaches_every_subpackage():
             "print(missing); raise SystemExit(bool(missing))") % (SUBPACKAGES,)
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=PACKAGE.parent)
     assert run.returncode == 0, f"not attributes after import jaxrotor: {run.stdout}{run.stderr}"
+
+
+def test_test_files_have_unique_names():
+    """The test folders have no ``__init__.py`` (pytest's rootdir imports): two test files of one
+    name in two folders would stop the whole collection."""
+    names = sorted(p.name for p in Path(__file__).parent.rglob("test_*.py"))
+    doubles = sorted({n for n in names if names.count(n) > 1})
+    assert not doubles, f"test files with the same name in two folders: {doubles}"
