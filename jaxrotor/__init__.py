@@ -39,7 +39,8 @@ from .aero import (  # noqa: E402
 
 # every subpackage and public module is an attribute after ``import jaxrotor``; imported
 # eagerly: those that nothing above imports add ~20 ms (1-2 %, python -X importtime)
-from . import aero, cli, control, io, numerics, plots, structure, sweeps, system, turbine, wind  # noqa: E402
+from . import aero, analysis, cli, control, io, numerics, plots, structure, sweeps, system, turbine, wind  # noqa: E402
+from .analysis import Identification, identify  # noqa: E402
 from .structure import StructureOptions, blade_modes_summary, build_rotor_model  # noqa: E402
 
 __version__ = "0.1.0"
@@ -74,6 +75,9 @@ __all__ = [
     "rotor_performance",
     "solve_sections",
     "aero",
+    "analysis",
+    "Identification",
+    "identify",
     "cli",
     "control",
     "io",

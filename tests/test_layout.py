@@ -40,7 +40,7 @@ LAYERS = (
     ("turbine",),
     ("aero", "structure", "wind", "control"),
     ("system",),
-    ("sweeps",),
+    ("sweeps", "analysis"),
     ("io", "plots"),
     ("cli",),
 )
@@ -49,7 +49,7 @@ RANK = {c: i for i, layer in enumerate(LAYERS) for c in layer}
 SHARED_PRIVATE = ("_validate", "_settings")
 #: Every subpackage and public module, an attribute of ``jaxrotor`` after ``import jaxrotor``.
 SUBPACKAGES = ("turbine", "aero", "structure", "wind", "control", "system", "numerics", "io", "cli", "sweeps",
-               "plots", "errors", "units")
+               "plots", "errors", "units", "analysis")
 
 
 def _modules() -> dict[str, tuple[Path, bool]]:

@@ -10,6 +10,9 @@ Commands (``jaxrotor <command> --help`` for the flags):
   and optionally ROSCO's ``Cp_Ct_Cq.txt`` (:mod:`jaxrotor.cli.cp_surface`).
 * ``modes``: blade flap/edge natural frequencies at a rotor speed, a Campbell diagram
   (:mod:`jaxrotor.cli.modes`).
+* ``identify``: which blade carries which fault (ice, stiffness loss), where and how large,
+  from a measured record, by gradient descent through the simulation
+  (:mod:`jaxrotor.cli.identify`).
 
 Angles and rotor speeds are in degrees and rpm here, at the edge; the API uses radians
 and rad/s. Bad input never reaches the user as a traceback: every error of the project

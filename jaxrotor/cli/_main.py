@@ -6,11 +6,11 @@ import sys
 
 from .._settings import OneLineParser, markdown_table
 from ..errors import InputError, JaxrotorError
-from . import bem, cp_surface, modes, simulate
+from . import bem, cp_surface, identify, modes, simulate
 
 #: command name -> module with ``HELP``, ``SETTINGS``, ``add_arguments(parser)``, ``run(args)``
 #: (and ``READS_TOML``, ``extra_markdown_rows()`` where it has them)
-COMMANDS = {"simulate": simulate, "bem": bem, "cp-surface": cp_surface, "modes": modes}
+COMMANDS = {"simulate": simulate, "bem": bem, "cp-surface": cp_surface, "modes": modes, "identify": identify}
 
 
 def build_parser() -> OneLineParser:

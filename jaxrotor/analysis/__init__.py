@@ -1,0 +1,13 @@
+"""What users do with a model, on top of :mod:`jaxrotor.system`: gradient-based fault
+identification from measured signals (:func:`identify`), with the Fisher information and
+Cramer-Rao bounds of the identified parameters."""
+
+from ._identify import (CHANNELS, DEFAULT_NOISE_STD, DEFAULT_SIGNALS, FAULT_MODELS, FaultModel, IceModel,
+                        identification_problem,
+                        Identification, IdentifySettings, StiffnessModel, identify, identify_settings,
+                        measured_signals, model_signals)
+
+__all__ = [
+    "CHANNELS", "DEFAULT_NOISE_STD", "DEFAULT_SIGNALS", "FAULT_MODELS", "FaultModel", "IceModel", "Identification",
+    "IdentifySettings", "StiffnessModel", "identification_problem", "identify", "identify_settings", "measured_signals", "model_signals",
+]

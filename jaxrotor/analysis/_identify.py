@@ -1,0 +1,789 @@
+r"""Gradient-based fault identification: which blade carries which fault, where and how
+large, from measured signals, by least squares through the differentiable aeroelastic
+simulation.
+
+The problem. A measured record (an ``xarray.Dataset`` or netCDF file with OpenFAST channel
+names, as ``jaxrotor simulate`` writes it) of some signals $y_k(t_i)$ (rotor speed, tip
+deflections, generator power, ...) with sensor noise of standard deviation $\sigma_k$, and
+the case it was recorded in (wind, pitch, turbine: the file's attributes, where
+``simulate`` stores them, or arguments). The fault is described by non-negative
+parameters $x_{b,e}$ on every blade $b$ and element $e$ (:class:`FaultModel`: for ice the
+added mass over the element's own, ``mass_factor - 1``; for a stiffness loss $-\ln(1 -
+\text{fraction})$), so that the discrete choice of blade and element comes from continuous
+parameters. The forward model runs the case intact up to the fault's onset (once), then
+with the fault; the residual
+
+$$ r = \left[\frac{\hat y_k(t_i; x) - y_k(t_i)}{\sigma_k}\right]_{i,k} \oplus
+\left[\sqrt{\lambda}\,\theta_{b,e}\right]_{b,e}, \qquad x_{b,e} = \theta_{b,e}^2 $$
+
+is minimised by Levenberg-Marquardt (``optimistix.LevenbergMarquardt``) with exact
+derivatives (forward mode through ``diffrax``: the cost of the Jacobian grows with the
+number of parameters, that of reverse mode with the residual length, here 10-40 times
+larger). The squared parametrisation keeps $x \ge 0$, and the ridge on $\theta$ is the
+$L_1$ penalty $\lambda \sum x_{b,e}$ on the fault: few elements carry it.
+
+Stages: (1) localisation: all $B m$ parameters with the sparsity penalty; the blade is the
+one whose fitted parameters explain most of the signal change
+($\sum_e \lVert J_{:,be}\, x_{be} \rVert$), the element the largest contribution on it;
+(2) refinement: the magnitude alone on the chosen (blade, element) and on its two
+neighbours, without penalty; the lowest cost wins. An identification whose final cost is
+not consistent with the noise (more than ``cost_tolerance`` times the expected
+$\tfrac12 N$), or whose solver did not converge, says so (``converged = False``).
+
+Uncertainty: with $J$ the Jacobian of the noise-normalised residuals at the final
+parameters, the Fisher information is $F = J^\top J$ and the Cramer-Rao bound of each
+parameter $\sqrt{(F^{-1})_{ii}}$. Besides the bound of the magnitude alone, the bounds and
+the eigen-decomposition of $F$ over the element and its two neighbours are reported: the
+eigenvectors with small eigenvalues are the poorly determined combinations (with the rotor
+speed alone, an added mass and its radius are confounded through their first moment).
+
+??? cite "References"
+
+    - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications", PhD
+      thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945 (ch. 4.5-4.6: ice
+      and stiffness faults and their signatures).
+    - K. Levenberg, "A method for the solution of certain non-linear problems in least
+      squares", Quarterly of Applied Mathematics 2(2), 164-168, 1944; D. W. Marquardt,
+      "An algorithm for least-squares estimation of nonlinear parameters", Journal of the
+      Society for Industrial and Applied Mathematics 11(2), 431-441, 1963.
+    - S. M. Kay, "Fundamentals of Statistical Signal Processing: Estimation Theory",
+      Prentice Hall, 1993, ch. 3 (the Cramer-Rao lower bound).
+    - R. Tibshirani, "Regression shrinkage and selection via the lasso", Journal of the
+      Royal Statistical Society B 58(1), 267-288, 1996 (the $L_1$ penalty).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import time
+from pathlib import Path
+from typing import ClassVar
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optimistix as optx
+
+from .. import _validate as check
+from .._settings import Setting, setting, settings_of
+from ..structure import IceAccretion, StiffnessLoss
+from ..system import (Case, RotorSystem, build_system, case_settings, evaluate, initial_state, prepare, simulate,
+                      system_from_case, vector_field)
+
+_RPM = 30.0 / np.pi
+
+# --- channels ----------------------------------------------------------------------------------
+#: channel -> (unit, meaning); the model computes these (as :func:`jaxrotor.system.to_dataset`)
+CHANNELS = {"RotSpeed": ("rpm", "rotor speed"), "GenSpeed": ("rpm", "generator speed"),
+            "GenTq": ("kN m", "generator torque"), "GenPwr": ("kW", "electrical generator power"),
+            "RotTorq": ("kN m", "rotor aerodynamic torque"), "RotThrust": ("kN", "rotor aerodynamic thrust")}
+for _j in (1, 2, 3):
+    CHANNELS.update({f"OoPDefl{_j}": ("m", f"blade {_j} out-of-plane tip deflection"),
+                     f"IPDefl{_j}": ("m", f"blade {_j} in-plane tip deflection"),
+                     f"B{_j}AeroTorq": ("kN m", f"blade {_j} aerodynamic torque"),
+                     f"B{_j}AeroThrust": ("kN", f"blade {_j} aerodynamic thrust")})
+
+#: the signals used by default: rotor speed and the three out-of-plane tip deflections
+DEFAULT_SIGNALS = ("RotSpeed", "OoPDefl1", "OoPDefl2", "OoPDefl3")
+
+#: default sensor noise standard deviation per channel (in the channel's unit): a good
+#: encoder (0.01 rpm), tip deflection from blade-root strain or optical sensing (2 mm),
+#: power and torque transducers (~0.1 % of rated)
+DEFAULT_NOISE_STD = {"RotSpeed": 0.01, "GenSpeed": 1.0, "GenTq": 0.01, "GenPwr": 1.5, "RotTorq": 1.0,
+                     "RotThrust": 0.3}
+for _j in (1, 2, 3):
+    DEFAULT_NOISE_STD.update({f"OoPDefl{_j}": 0.002, f"IPDefl{_j}": 0.002, f"B{_j}AeroTorq": 0.5,
+                              f"B{_j}AeroThrust": 0.2})
+
+
+def _channel(name: str, states, loads, efficiency):
+    """One channel at every saved time, in the units of :data:`CHANNELS`."""
+    if name == "RotSpeed":
+        return states.rotor_speed * _RPM
+    if name == "GenSpeed":
+        return loads.generator_speed * _RPM
+    if name == "GenTq":
+        return loads.generator_torque / 1e3
+    if name == "GenPwr":
+        return loads.generator_torque * loads.generator_speed * efficiency / 1e3
+    if name == "RotTorq":
+        return jnp.sum(loads.blade_torque, -1) / 1e3
+    if name == "RotThrust":
+        return jnp.sum(loads.blade_thrust, -1) / 1e3
+    j = int(name[-1]) - 1 if name[-1].isdigit() else int(name[1]) - 1
+    if name.startswith("OoPDefl"):
+        return loads.tip_oop[:, j]
+    if name.startswith("IPDefl"):
+        return -loads.tip_ip[:, j]
+    if name.endswith("AeroTorq"):
+        return loads.blade_torque[:, j] / 1e3
+    return loads.blade_thrust[:, j] / 1e3
+
+
+# --- fault parametrisations ---------------------------------------------------------------------
+class FaultModel(eqx.Module):
+    r"""A fault kind as non-negative parameters $x_{b,e}$ on every blade and element.
+
+    A new fault kind (a point mass, a pitch offset) is a subclass with its ``faults`` and
+    ``magnitudes``, registered in :data:`FAULT_MODELS`.
+
+    Attributes:
+        n_blades: B (static).
+        n_elements: m, elements per blade (static).
+    """
+
+    kind: ClassVar[str] = ""
+    magnitude_name: ClassVar[str] = ""
+    n_blades: int = eqx.field(static=True)
+    n_elements: int = eqx.field(static=True)
+
+    def faults(self, x) -> tuple:
+        """The structural faults of parameters ``x``, shape (B, m), >= 0 (traceable)."""
+        raise NotImplementedError
+
+    def magnitudes(self, x) -> np.ndarray:
+        """The user-facing magnitude of each parameter (``magnitude_name``), shape (B, m)."""
+        raise NotImplementedError
+
+
+class IceModel(FaultModel):
+    r"""Ice: $x_{b,e}$ = the element's added mass over its own mass, i.e. its mass density
+    times ``mass_factor`` $= 1 + x_{b,e}$ (:class:`jaxrotor.structure.IceAccretion`; the
+    CLI's ``--ice BLADE:ELEMENT:FACTOR``)."""
+
+    kind: ClassVar[str] = "ice"
+    magnitude_name: ClassVar[str] = "mass_factor"
+
+    def faults(self, x):
+        every = tuple(range(self.n_elements))
+        return tuple(IceAccretion(b, every, mass_factor=(1.0 + x[b])[:, None]) for b in range(self.n_blades))
+
+    def magnitudes(self, x):
+        return 1.0 + np.asarray(x)
+
+
+class StiffnessModel(FaultModel):
+    r"""Stiffness loss: the element's bending stiffness (flap and edge) times
+    $1 - \text{fraction} = e^{-x_{b,e}}$ (:class:`jaxrotor.structure.StiffnessLoss`; the
+    CLI's ``--stiffness-loss BLADE:ELEMENT:FRACTION``): any $x \ge 0$ is a valid fraction in
+    $[0, 1)$."""
+
+    kind: ClassVar[str] = "stiffness"
+    magnitude_name: ClassVar[str] = "stiffness_fraction"
+
+    def faults(self, x):
+        every = tuple(range(self.n_elements))
+        frac = [(1.0 - jnp.exp(-x[b]))[:, None] for b in range(self.n_blades)]
+        return tuple(StiffnessLoss(b, every, flap_fraction=f, edge_fraction=f) for b, f in enumerate(frac))
+
+    def magnitudes(self, x):
+        return 1.0 - np.exp(-np.asarray(x))
+
+
+#: fault kind -> its :class:`FaultModel`
+FAULT_MODELS = {"ice": IceModel, "stiffness": StiffnessModel}
+
+
+# --- settings -----------------------------------------------------------------------------------
+@dataclasses.dataclass
+class IdentifySettings:
+    """The settings of an identification (``jaxrotor identify`` flags, :func:`identify`
+    arguments), each declared once with :func:`jaxrotor._settings.setting`.
+
+    Attributes:
+        source: where each value came from (setting name -> flag or argument), for messages.
+    """
+
+    fault: str = setting(str, "fault kind to identify (auto: every kind, the lowest cost wins)", default="ice",
+                         choices=("ice", "stiffness", "auto"), key="")
+    signals: str = setting(str, "measured channels to fit, comma-separated OpenFAST names", default=",".join(
+        DEFAULT_SIGNALS), metavar="NAMES", key="")
+    noise_std: str | None = setting(str, "sensor noise standard deviation of each signal (one number for all, or "
+                                         "one per signal, comma-separated; default: typical sensors)",
+                                    metavar="STD", key="")
+    onset: float | None = setting(float, "time from which the fault is present (default: the file's fault_onset "
+                                         "attribute, else the start of the run)", "s", minimum=0.0, key="")
+    window: float = setting(float, "length of the signal fitted, from the onset", "s", 10.0, minimum=0.0,
+                            exclusive_minimum=True, maximum=600.0, key="")
+    sample_rate: float = setting(float, "sampling rate of the fitted signals (the file's samples, decimated)",
+                                 "Hz", 10.0, minimum=0.0, exclusive_minimum=True, maximum=1000.0, key="")
+    sparsity: float = setting(float, "weight of the L1 penalty of the localisation stage per fitted sample "
+                                     "(lambda = sparsity x samples)", "", 1e-3, minimum=0.0, maximum=1.0, key="")
+    max_iterations: int = setting(int, "Levenberg-Marquardt iterations per stage", "", 20, minimum=1,
+                                  maximum=1000, key="")
+    sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
+
+    def validate(self) -> IdentifySettings:
+        """Check every setting.
+
+        Returns:
+            ``self``, canonical types.
+
+        Raises:
+            InputError: a value out of range (the message names the flag or argument).
+        """
+        for s in settings_of(IdentifySettings):
+            setattr(self, s.name, s.check(getattr(self, s.name), self.sources.get(s.name, f"identify.{s.name}")))
+        return self
+
+
+def identify_settings() -> tuple[Setting, ...]:
+    """The declarations of every :class:`IdentifySettings` setting (the CLI's flags)."""
+    return settings_of(IdentifySettings)
+
+
+# --- the measured record ------------------------------------------------------------------------
+def _signal_names(text, source: str) -> tuple[str, ...]:
+    names = tuple(text.split(",")) if isinstance(text, str) else tuple(text)
+    names = tuple(n.strip() for n in names)
+    if not names or any(not n for n in names):
+        raise check.InputError(f"{source}: give comma-separated channel names, got {text!r}")
+    for n in names:
+        if n not in CHANNELS:
+            raise check.InputError(f"{source}: unknown channel {n!r} (known: {', '.join(CHANNELS)})")
+    if len(set(names)) != len(names):
+        raise check.InputError(f"{source}: a channel is given twice, got {text!r}")
+    return names
+
+
+def _noise(text, names, source: str) -> np.ndarray:
+    if text is None:
+        return np.array([DEFAULT_NOISE_STD[n] for n in names])
+    if isinstance(text, str):
+        try:
+            values = [float(v) for v in text.split(",")]
+        except ValueError:
+            raise check.InputError(f"{source}: must be numbers separated by ',', got {text!r}") from None
+    else:
+        values = list(np.atleast_1d(np.asarray(text, float)))
+    if len(values) == 1:
+        values = values * len(names)
+    if len(values) != len(names):
+        raise check.InputError(f"{source}: one value, or one per signal ({len(names)}: {', '.join(names)}), got "
+                               f"{len(values)} values")
+    out = np.asarray(values, float)
+    if not np.all(np.isfinite(out)) or np.any(out <= 0):
+        raise check.InputError(f"{source}: every value must be finite and > 0, got {text!r}")
+    return out
+
+
+def measured_signals(ds, names, t_start: float, t_end: float, sample_rate: float, where: str = "measured"):
+    """The measured samples to fit: the file's samples in ``[t_start, t_end]``, decimated.
+
+    Args:
+        ds: the measured ``xarray.Dataset`` (a ``Time`` coordinate in s).
+        names: the channels.
+        t_start: first time, s.
+        t_end: last time, s.
+        sample_rate: Hz; the file's interval is kept if it is coarser.
+        where: the file name, for messages.
+
+    Returns:
+        ``(times, values)``: shape (n,), (n, k).
+
+    Raises:
+        InputError: no ``Time``, a time base that is not finite, increasing and uniform,
+            a window outside the record, a missing channel, or a NaN in a used sample
+            (naming the field and the value).
+    """
+    if "Time" not in ds.variables:
+        raise check.InputError(f"{where}: no 'Time' coordinate (a record written by jaxrotor simulate has one)")
+    t = np.asarray(ds["Time"].values, float)
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
+        raise check.InputError(f"{where}: Time must be a finite 1-D time base of >= 2 samples, got {t[:5]!r}")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.argmax(dt <= 0))
+        raise check.InputError(f"{where}: Time must increase, got Time[{i + 1}] = {t[i + 1]:g} s after "
+                               f"Time[{i}] = {t[i]:g} s")
+    if np.max(dt) - np.min(dt) > 1e-6 * max(np.max(dt), 1e-12) + 1e-9:
+        raise check.InputError(f"{where}: Time must be uniformly sampled, got intervals from {np.min(dt):g} to "
+                               f"{np.max(dt):g} s")
+    if t_start < t[0] - 1e-9 or t_end > t[-1] + 1e-9:
+        raise check.InputError(f"{where}: the fitted window {t_start:g}-{t_end:g} s is outside the record's Time "
+                               f"{t[0]:g}-{t[-1]:g} s")
+    for n in names:
+        if n not in ds.variables:
+            have = [c for c in CHANNELS if c in ds.variables]
+            raise check.InputError(f"{where}: channel {n!r} is not in the record (it has: {', '.join(have) or 'none'})")
+    stride = max(1, int(round(1.0 / (sample_rate * float(np.mean(dt))))))
+    idx = np.nonzero((t >= t_start - 1e-9) & (t <= t_end + 1e-9))[0]
+    idx = idx[(idx - idx[0]) % stride == 0]
+    if idx.size < 2:
+        raise check.InputError(f"{where}: fewer than 2 samples in the window {t_start:g}-{t_end:g} s")
+    values = np.stack([np.asarray(ds[n].values, float)[idx] for n in names], axis=1)
+    bad = ~np.isfinite(values)
+    if bad.any():
+        i, k = np.argwhere(bad)[0]
+        raise check.InputError(f"{where}: {names[k]} at Time = {t[idx[i]]:g} s must be finite, got "
+                               f"{values[i, k]!r}")
+    return t[idx], values
+
+
+def _case_from_attrs(attrs: dict, where: str, case: Case | None) -> Case:
+    if case is not None:
+        return dataclasses.replace(case, faults=()).validate()
+    values, sources = {}, {}
+    for s in case_settings():
+        if s.name in attrs and s.name != "output":
+            v = attrs[s.name]
+            if s.type is bool:
+                v = bool(v)
+            elif s.type is int:
+                v = int(v)
+            elif s.type is float:
+                v = float(v)
+            elif s.type is str:
+                v = str(v)
+            else:
+                continue
+            values[s.name] = v
+            sources[s.name] = f"{where}: attribute {s.name}"
+    return Case(**values, sources=sources).validate()
+
+
+# --- the forward model --------------------------------------------------------------------------
+class _Problem(eqx.Module):
+    """Everything the residual needs (a pytree: arrays traced, the rest static)."""
+
+    system: RotorSystem
+    y0: object
+    t0: jax.Array
+    t1: jax.Array
+    ts: jax.Array
+    measured: jax.Array
+    noise: jax.Array
+    model: FaultModel
+    signals: tuple = eqx.field(static=True)
+    n_flap: int = eqx.field(static=True)
+    n_edge: int = eqx.field(static=True)
+    n_elements: int = eqx.field(static=True)
+    rtol: float = eqx.field(static=True)
+    atol: float = eqx.field(static=True)
+    max_steps: int = eqx.field(static=True)
+
+
+def _faulted(problem: _Problem, x) -> RotorSystem:
+    s = problem.system
+    built = build_system(s.turbine, wind=s.wind, pitch=s.pitch, structural_model=s.structural_model,
+                         n_elements=problem.n_elements, n_flap=problem.n_flap, n_edge=problem.n_edge,
+                         structure_options=s.structure.options, faults=problem.model.faults(x))
+    return eqx.tree_at(lambda q: q.structure, s, built.structure)
+
+
+def model_signals(problem: _Problem, x):
+    """The simulated signals at the fitted times for fault parameters ``x``.
+
+    Args:
+        problem: the identification problem.
+        x: the fault parameters, shape (B, m), >= 0.
+
+    Returns:
+        Shape (n, k), in the units of :data:`CHANNELS`.
+    """
+    system = prepare(_faulted(problem, x))
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(vector_field), diffrax.Tsit5(), problem.t0, problem.t1, 1e-3, problem.y0, args=system,
+        saveat=diffrax.SaveAt(ts=problem.ts),
+        stepsize_controller=diffrax.PIDController(rtol=problem.rtol, atol=problem.atol, pcoeff=0.0, icoeff=1.0),
+        max_steps=problem.max_steps, adjoint=diffrax.ForwardMode(), throw=False)
+    loads = jax.vmap(lambda t, y: evaluate(system, t, y)[1])(problem.ts, sol.ys)
+    ctrl = problem.system.turbine.controller
+    eff = ctrl.generator_efficiency if ctrl is not None else 1.0
+    return jnp.stack([_channel(n, sol.ys, loads, eff) for n in problem.signals], axis=1)
+
+
+
+
+def _residuals(theta, args):
+    r"""Noise-normalised residuals and the penalty rows; $x = m_2 \theta^2 + m_1 \theta$."""
+    problem, mask_sq, mask_lin, sqrt_lam = args
+    x = mask_sq * theta**2 + mask_lin * theta
+    r = (model_signals(problem, x) - problem.measured) / problem.noise
+    return jnp.concatenate([r.ravel(), (sqrt_lam * mask_sq * theta).ravel()])
+
+
+#: tangents propagated together (vmapped) in one forward solve; the chunks run one after
+#: the other (``lax.map``). Measured (jaxlib 0.10.2, CPU): all 45 tangents vmapped at once
+#: (``jax.jacfwd``) deadlock XLA's CPU runtime on the second execution of the compiled
+#: solve (the main thread waits in ``CpuPjRtRawLoadedExecutable::Execute``, every worker
+#: idle; 3 of 3 runs, with and without async dispatch or Eigen threading); 5 chunks of 9
+#: run repeatedly, 3.5-6 times faster than one tangent at a time (T = 1 s: 2.3-2.7 s
+#: against 8-17 s on 2 busy cores)
+TANGENT_CHUNK = 9
+
+
+@eqx.filter_jit
+def _value_and_jacobian(theta, args, chunk: int = TANGENT_CHUNK):
+    """``(r, J)``: the residuals and their Jacobian by forward mode (``jax.jvp`` through
+    ``diffrax``: the residual is 10-40 times longer than the parameter vector, so reverse
+    mode would need that many more solves). One compilation per fault kind and problem
+    shape serves every stage, the Fisher information and the benchmark."""
+    n = theta.size
+    n_chunks = -(-n // chunk)
+    basis = jnp.eye(n_chunks * chunk, n).reshape(n_chunks, chunk, *theta.shape)
+    fun = lambda th: _residuals(th, args)  # noqa: E731
+    r = fun(theta)
+    cols = jax.lax.map(lambda vs: jax.vmap(lambda v: jax.jvp(fun, (theta,), (v,))[1])(vs), basis)
+    return r, cols.reshape(n_chunks * chunk, -1)[:n].T
+
+
+# --- Levenberg-Marquardt ------------------------------------------------------------------------
+@dataclasses.dataclass
+class _Fit:
+    theta: np.ndarray
+    r: np.ndarray
+    jac: np.ndarray
+    cost: float
+    iterations: int
+    evaluations: int
+    converged: bool
+
+
+def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-9, gtol=1e-9) -> _Fit:
+    r"""Levenberg-Marquardt with Marquardt's diagonal scaling and Nielsen's damping update
+    on the parameters ``free`` (flat indices) of ``theta``.
+
+    Each trial point costs one :func:`_value_and_jacobian`; the step solves
+    $(J^\top J + \mu\, \mathrm{diag}(J^\top J)) \delta = -J^\top r$.
+    """
+    theta = np.array(theta0, float)
+    shape = theta.shape
+    r, jac = (np.asarray(a) for a in _value_and_jacobian(jnp.asarray(theta), args))
+    evaluations, cost = 1, 0.5 * float(r @ r)
+    mu, nu, converged, it = None, 2.0, False, 0
+    for it in range(1, max_iterations + 1):
+        j = jac[:, free]
+        a, g = j.T @ j, j.T @ r
+        d = np.maximum(np.diag(a), 1e-12 * max(np.max(np.diag(a)), 1e-300))
+        if mu is None:
+            mu = 1e-3
+        if np.max(np.abs(g)) <= gtol * max(1.0, cost):
+            converged = True
+            break
+        step = np.linalg.solve(a + mu * np.diag(d), -g)
+        trial = theta.ravel().copy()
+        trial[free] += step
+        r_t, jac_t = (np.asarray(v) for v in _value_and_jacobian(jnp.asarray(trial.reshape(shape)), args))
+        evaluations += 1
+        cost_t = 0.5 * float(r_t @ r_t) if np.all(np.isfinite(r_t)) else np.inf
+        predicted = -(step @ g) - 0.5 * step @ a @ step
+        rho = (cost - cost_t) / predicted if predicted > 0 else -1.0
+        if rho > 0:
+            small = np.linalg.norm(step) <= xtol * (np.linalg.norm(theta.ravel()[free]) + xtol)
+            flat = cost - cost_t <= ftol * cost
+            theta, r, jac, cost = trial.reshape(shape), r_t, jac_t, cost_t
+            mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
+            nu = 2.0
+            if small or flat:
+                converged = True
+                break
+        else:
+            mu *= nu
+            nu *= 2.0
+    return _Fit(theta, r, jac, cost, it, evaluations, converged)
+
+
+# --- the result -----------------------------------------------------------------------------------
+@dataclasses.dataclass
+class Identification:
+    """The identified fault, how well it is determined, and what it cost.
+
+    Attributes:
+        fault: the fault kind (``"ice"``, ``"stiffness"``).
+        blade: the blade, 1-based (like the CLI's ``--ice``).
+        element: the element, 1-based from the root.
+        magnitude_name: ``"mass_factor"`` (ice) or ``"stiffness_fraction"``.
+        magnitude: its value (the CLI's FACTOR or FRACTION).
+        mass_factor: ice: the element's mass density times this (else None).
+        added_mass_kg: ice: the added mass, kg (else None).
+        stiffness_fraction: stiffness: the bending stiffness lost (else None).
+        cost: final $\\tfrac12 \\lVert r \\rVert^2$ of the noise-normalised residuals.
+        expected_cost: $\\tfrac12 N$, the cost the stated noise alone gives (N samples).
+        iterations: Levenberg-Marquardt iterations, all stages.
+        simulations: forward solves, each carrying the Jacobian's tangents, all stages
+            and the Fisher information.
+        jacobian_columns: tangents per solve (parameters of the localisation stage).
+        wall_s: wall time, s (compilation included on a first call).
+        converged: the solver converged and the cost is consistent with the noise.
+        message: what happened, one line.
+        crb: Cramer-Rao bounds (one standard deviation): ``magnitude`` (the element
+            known), ``added_mass_kg`` or ``stiffness_fraction`` likewise, and
+            ``local_parameters``: the bounds of $x$ on the element and its neighbours
+            estimated together.
+        poorly_determined: the combinations of the local parameters with the smallest
+            Fisher eigenvalues: ``eigenvalue``, ``std`` (= eigenvalue^-1/2) and
+            ``combination`` (element number -> coefficient).
+        localisation: the localisation stage's parameters $x$, shape (B, m).
+        candidates: the refined (element, cost, magnitude) on the chosen blade.
+        signals: the fitted channels.
+        noise_std: their noise standard deviations.
+        window_s: the fitted time span, s.
+    """
+
+    fault: str
+    blade: int
+    element: int
+    magnitude_name: str
+    magnitude: float
+    mass_factor: float | None
+    added_mass_kg: float | None
+    stiffness_fraction: float | None
+    cost: float
+    expected_cost: float
+    iterations: int
+    simulations: int
+    jacobian_columns: int
+    wall_s: float
+    converged: bool
+    message: str
+    crb: dict
+    poorly_determined: list
+    localisation: np.ndarray
+    candidates: list
+    signals: tuple
+    noise_std: tuple
+    window_s: tuple
+
+    def to_dict(self) -> dict:
+        """The result as JSON-ready values (what ``jaxrotor identify --json`` prints)."""
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out["localisation"] = np.asarray(self.localisation).tolist()
+        out["signals"], out["noise_std"], out["window_s"] = list(self.signals), list(self.noise_std), list(
+            self.window_s)
+        return out
+
+
+# --- identification -------------------------------------------------------------------------------
+def _load(measured):
+    import xarray as xr
+
+    from ..system import read_netcdf
+
+    if isinstance(measured, xr.Dataset):
+        return measured, "measured"
+    if isinstance(measured, (str, os.PathLike)):
+        path = Path(measured)
+        if not path.is_file():
+            raise check.InputError(f"{path}: file not found")
+        try:
+            return read_netcdf(path), str(path)
+        except (OSError, ValueError, TypeError) as err:
+            raise check.InputError(f"{path}: not a netCDF file written by jaxrotor simulate ({err})") from None
+    raise check.InputError(f"identify.measured: an xarray.Dataset or a netCDF path, got {type(measured).__name__}")
+
+
+def _element_masses(system: RotorSystem) -> np.ndarray:
+    p = system.structure.elements
+    return np.asarray(jnp.mean(p.mass_density, -1)) * np.asarray(p.element_length)[..., None]
+
+
+def _setup(ds, where, kind, settings, turbine, case, start_state):
+    """The problem of one fault kind: the intact system, the state at the onset, the samples."""
+    from ..turbine import load_openfast, windpact15
+
+    names = _signal_names(settings.signals, settings.sources.get("signals", "identify.signals"))
+    noise = _noise(settings.noise_std, names, settings.sources.get("noise_std", "identify.noise_std"))
+    case = _case_from_attrs(dict(ds.attrs), where, case)
+    if case.structural_model == "fem":
+        raise check.InputError(f"{case.source('structural_model')}: identify runs the modal models ('reduced', "
+                               "'elastodyn'), got 'fem' (stiff: too slow to differentiate many times)")
+    if turbine is None:
+        turbine = load_openfast(case.fst, polar_smoothing=case.polars) if case.fst else windpact15(case.polars)
+    system, y0, _ = system_from_case(case, turbine)
+    onset = settings.onset
+    onset_source = settings.sources.get("onset", "identify.onset")
+    if onset is None:
+        onset, onset_source = float(ds.attrs.get("fault_onset", 0.0)), f"{where}: attribute fault_onset"
+    t = np.asarray(ds["Time"].values, float) if "Time" in ds.variables else None
+    if t is not None and t.size and not t[0] - 1e-9 <= onset < t[-1]:
+        raise check.InputError(f"{onset_source}: the fault onset {onset:g} s must lie in the record's Time "
+                               f"{t[0]:g}-{t[-1]:g} s")
+    t_end = onset + settings.window if t is None else min(onset + settings.window, float(t[-1]))
+    ts, values = measured_signals(ds, names, onset, t_end, settings.sample_rate, where)
+    if start_state is not None:
+        y_onset = start_state
+    elif onset > 0:
+        y_onset = simulate(system, onset, y0, dt_save=onset, rtol=case.rtol, atol=case.atol).y_end
+    else:
+        y_onset = y0
+    model = FAULT_MODELS[kind](n_blades=system.n_blades, n_elements=case.n_elements)
+    problem = _Problem(system=system, y0=y_onset, t0=jnp.asarray(onset, float), t1=jnp.asarray(ts[-1], float),
+                       ts=jnp.asarray(ts), measured=jnp.asarray(values), noise=jnp.asarray(noise), model=model,
+                       signals=names, n_flap=case.n_flap, n_edge=case.n_edge, n_elements=case.n_elements,
+                       rtol=case.rtol, atol=case.atol, max_steps=case.max_steps)
+    return problem
+
+
+def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
+    model = problem.model
+    nb, m = model.n_blades, model.n_elements
+    n_data = int(problem.measured.size)
+    ones, zeros = jnp.ones((nb, m)), jnp.zeros((nb, m))
+    # 1. localisation: every blade and element, the L1 penalty lam * sum(x) = lam * sum(theta^2)
+    sqrt_lam = jnp.sqrt(settings.sparsity * n_data)
+    theta0 = np.full((nb, m), np.sqrt(0.02))
+    fit = _levenberg_marquardt((problem, ones, zeros, sqrt_lam), theta0, np.arange(nb * m), settings.max_iterations)
+    iterations, evaluations = fit.iterations, fit.evaluations
+    x_loc = fit.theta**2
+    contrib = (np.linalg.norm(fit.jac[:n_data], axis=0) * np.abs(fit.theta.ravel()) / 2.0).reshape(nb, m)
+    blade = int(np.argmax(contrib.sum(axis=1)))
+    element = int(np.argmax(contrib[blade]))
+    # 2. refinement of the magnitude alone on the element and its neighbours
+    candidates = []
+    for e in sorted({max(element - 1, 0), element, min(element + 1, m - 1)}):
+        mask = np.zeros((nb, m))
+        mask[blade, e] = 1.0
+        x0 = max(float(x_loc[blade, max(e - 1, 0):e + 2].sum()), 1e-3)
+        th = np.zeros((nb, m))
+        th[blade, e] = np.sqrt(x0)
+        f = _levenberg_marquardt((problem, jnp.asarray(mask), zeros, 0.0), th, np.array([blade * m + e]),
+                                 settings.max_iterations)
+        iterations, evaluations = iterations + f.iterations, evaluations + f.evaluations
+        candidates.append((e, f))
+    e_best, best = min(candidates, key=lambda c: c[1].cost)
+    x_best = float(best.theta[blade, e_best] ** 2)
+    # 3. Fisher information in x at the result (linear parametrisation: J = dr/dx)
+    x_full = np.zeros((nb, m))
+    x_full[blade, e_best] = x_best
+    r_x, jac_x = (np.asarray(a) for a in _value_and_jacobian(jnp.asarray(x_full), (problem, zeros, ones, 0.0)))
+    evaluations += 1
+    jd = jac_x[:n_data]
+    local = [blade * m + e for e in range(max(e_best - 1, 0), min(e_best + 2, m))]
+    fisher = jd[:, local].T @ jd[:, local]
+    i_self = local.index(blade * m + e_best)
+    f_self = float(fisher[i_self, i_self])
+    crb_x = 1.0 / np.sqrt(f_self) if f_self > 0 else np.inf
+    try:
+        cov = np.linalg.inv(fisher)
+        crb_local = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    except np.linalg.LinAlgError:
+        crb_local = np.full(len(local), np.inf)
+    w, v = np.linalg.eigh(fisher)
+    weak = [{"eigenvalue": float(w[k]), "std": float(1 / np.sqrt(w[k])) if w[k] > 0 else float("inf"),
+             "combination": {int(i % m) + 1: round(float(v[n, k]), 4) for n, i in enumerate(local)}}
+            for k in range(len(w)) if w[k] < 1e-2 * w[-1] or k == 0]
+    mag = float(model.magnitudes(np.array(x_best)))
+    expected = 0.5 * n_data
+    cost = best.cost
+    consistent = cost <= 4.0 * expected + 5.0 * np.sqrt(expected)
+    converged = bool(best.converged and consistent)
+    if not best.converged:
+        message = f"the refinement did not converge in {settings.max_iterations} iterations (cost {cost:.4g})"
+    elif not consistent:
+        message = (f"the best {model.kind} fault leaves a cost of {cost:.4g}, more than the noise explains "
+                   f"(~{expected:.4g}): another fault kind, a wrong case or a noise level set too low")
+    else:
+        message = f"{model.kind} on blade {blade + 1}, element {e_best + 1}: cost {cost:.4g} (noise ~{expected:.4g})"
+    ice = model.kind == "ice"
+    masses = _element_masses(problem.system) if ice else None
+    crb = {"magnitude": float(crb_x * (np.exp(-x_best) if model.kind == "stiffness" else 1.0)),
+           "local_parameters": {int(i % m) + 1: float(c) for i, c in zip(local, crb_local)}}
+    if ice:
+        crb["added_mass_kg"] = float(crb_x * masses[blade, e_best])
+    else:
+        crb["stiffness_fraction"] = crb["magnitude"]
+    return Identification(
+        fault=model.kind, blade=blade + 1, element=e_best + 1, magnitude_name=model.magnitude_name, magnitude=mag,
+        mass_factor=mag if ice else None, added_mass_kg=float(x_best * masses[blade, e_best]) if ice else None,
+        stiffness_fraction=None if ice else mag, cost=float(cost), expected_cost=expected, iterations=iterations,
+        simulations=evaluations, jacobian_columns=nb * m, wall_s=time.perf_counter() - t_start, converged=converged,
+        message=message, crb=crb, poorly_determined=weak, localisation=x_loc,
+        candidates=[(e + 1, float(f.cost), float(model.magnitudes(np.array(f.theta[blade, e] ** 2))))
+                    for e, f in candidates],
+        signals=problem.signals, noise_std=tuple(float(v) for v in np.asarray(problem.noise)),
+        window_s=(float(problem.t0), float(problem.t1)))
+
+
+def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None, onset: float | None = None,
+             window: float = 10.0, sample_rate: float = 10.0, sparsity: float = 1e-3, max_iterations: int = 20,
+             turbine=None, case: Case | None = None, start_state=None, sources: dict | None = None) -> Identification:
+    r"""Identify a blade fault from measured signals (module docstring).
+
+    Args:
+        measured: an ``xarray.Dataset`` or a netCDF file with OpenFAST channel names (as
+            ``jaxrotor simulate`` writes it).
+        fault: ``"ice"``, ``"stiffness"`` or ``"auto"`` (both; the lowest cost wins).
+        signals: the channels to fit (names of :data:`CHANNELS`; a sequence or a
+            comma-separated string).
+        noise_std: sensor noise standard deviation, one for all or one per signal, in the
+            channels' units (default :data:`DEFAULT_NOISE_STD`).
+        onset: time the fault appears, s: the case runs intact up to it (default: the
+            record's ``fault_onset`` attribute, else 0, the start of the run).
+        window: the fitted span from the onset, s.
+        sample_rate: the fitted samples per second, Hz (the record's, decimated).
+        sparsity: the L1 weight of the localisation, per fitted sample.
+        max_iterations: Levenberg-Marquardt iterations per stage.
+        turbine: the turbine (default: the record's ``fst`` deck or the bundled WindPACT
+            1.5 MW).
+        case: the case the record was made in (default: the record's attributes, which
+            ``jaxrotor simulate`` writes: wind speed, pitch, initial rpm, model, ...).
+        start_state: the :class:`jaxrotor.system.SystemState` at the onset (default: the
+            case's initial state run intact up to the onset).
+        sources: setting name -> what the user typed (the CLI's flags), for messages.
+
+    Returns:
+        The :class:`Identification` (for ``"auto"``, of the kind with the lowest cost).
+
+    Raises:
+        InputError: an unknown channel, a record without a needed channel, with a NaN in
+            it, or a time base that does not fit (the message names the field and the
+            value).
+    """
+    t_start = time.perf_counter()
+    settings = IdentifySettings(fault=fault, signals=signals if isinstance(signals, str) else ",".join(signals),
+                                noise_std=noise_std if noise_std is None or isinstance(noise_std, str) else ",".join(
+                                    str(float(v)) for v in np.atleast_1d(noise_std)),
+                                onset=onset, window=window, sample_rate=sample_rate, sparsity=sparsity,
+                                max_iterations=max_iterations, sources=dict(sources or {})).validate()
+    ds, where = _load(measured)
+    kinds = tuple(FAULT_MODELS) if settings.fault == "auto" else (settings.fault,)
+    results = [_identify_kind(_setup(ds, where, k, settings, turbine, case, start_state), settings, t_start)
+               for k in kinds]
+    best = min(results, key=lambda r: r.cost)
+    if len(results) > 1:
+        best = dataclasses.replace(best, iterations=sum(r.iterations for r in results),
+                                   simulations=sum(r.simulations for r in results),
+                                   wall_s=time.perf_counter() - t_start,
+                                   message=best.message + "; costs: " + ", ".join(
+                                       f"{r.fault} {r.cost:.4g}" for r in results))
+    return best
+
+
+def identification_problem(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None,
+                           onset: float | None = None, window: float = 10.0, sample_rate: float = 10.0,
+                           turbine=None, case: Case | None = None, start_state=None):
+    """The least-squares problem :func:`identify` solves, for other optimisers (the
+    benchmark's gradient-free baseline) and for checks.
+
+    Args:
+        measured: as :func:`identify`.
+        fault: ``"ice"`` or ``"stiffness"``.
+        signals: as :func:`identify`.
+        noise_std: as :func:`identify`.
+        onset: as :func:`identify`.
+        window: as :func:`identify`.
+        sample_rate: as :func:`identify`.
+        turbine: as :func:`identify`.
+        case: as :func:`identify`.
+        start_state: as :func:`identify`.
+
+    Returns:
+        The problem: ``model_signals(problem, x)`` simulates fault parameters ``x`` (shape
+        ``(B, m)``, the :class:`FaultModel`'s), ``problem.measured`` (n, k) and
+        ``problem.noise`` (k,) are the fitted samples and their noise.
+
+    Raises:
+        InputError: as :func:`identify`.
+    """
+    settings = IdentifySettings(fault=fault, signals=signals if isinstance(signals, str) else ",".join(signals),
+                                noise_std=noise_std if noise_std is None or isinstance(noise_std, str) else ",".join(
+                                    str(float(v)) for v in np.atleast_1d(noise_std)),
+                                onset=onset, window=window, sample_rate=sample_rate).validate()
+    if settings.fault == "auto":
+        raise check.InputError("identification_problem.fault: one kind ('ice' or 'stiffness'), got 'auto'")
+    ds, where = _load(measured)
+    return _setup(ds, where, settings.fault, settings, turbine, case, start_state)

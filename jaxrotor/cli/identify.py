@@ -1,0 +1,75 @@
+"""``jaxrotor identify``: which blade carries which fault, where and how large, from a
+measured record (:func:`jaxrotor.analysis.identify`).
+
+The flags are the declarations of :class:`jaxrotor.analysis.IdentifySettings`; the case
+(wind, pitch, turbine, initial rotor speed) comes from the record's attributes, which
+``jaxrotor simulate`` writes.
+"""
+
+from __future__ import annotations
+
+import json
+
+from .._settings import Setting, add_argument, given
+from ..analysis import identify_settings
+from . import _common as c
+
+HELP = "identify a blade fault (ice, stiffness loss) from a measured record by gradient descent"
+
+MEASURED = Setting("measured", str, "the measured record (netCDF with OpenFAST channel names)", metavar="MEASURED.nc",
+                   key="", flag="")
+SETTINGS = (*identify_settings(), c.JSON)
+
+
+def add_arguments(parser) -> None:
+    """Add the arguments of ``jaxrotor identify``: the record, the identification settings.
+
+    Args:
+        parser: the command's parser.
+    """
+    parser.add_argument("measured", metavar=MEASURED.metavar, help=MEASURED.help)
+    for s in SETTINGS:
+        add_argument(parser, s)
+
+
+def extra_markdown_rows() -> list[str]:
+    """The positional argument's row of the settings table.
+
+    Returns:
+        One Markdown table row.
+    """
+    return [f"| `{MEASURED.metavar}` | - | text | - | {MEASURED.help} (positional) |"]
+
+
+def run(args) -> int:
+    """Identify the fault and print it (a table, or one JSON object with ``--json``).
+
+    Args:
+        args: the parsed arguments.
+
+    Returns:
+        The exit status: 0 when the identification converged, 1 when it did not.
+    """
+    from ..analysis import identify
+
+    kw, sources = {}, {}
+    for s in identify_settings():
+        got = given(args, s.name)
+        if got is not None:
+            kw[s.name], sources[s.name] = got
+    as_json = given(args, "json") is not None and given(args, "json")[0]
+    res = identify(args.measured, sources=sources, **kw)
+    if as_json:
+        print(json.dumps(res.to_dict()))
+        return 0 if res.converged else 1
+    mag = (f"mass factor {res.mass_factor:.4g} ({res.added_mass_kg:.4g} kg added, +/- {res.crb['added_mass_kg']:.2g})"
+           if res.fault == "ice" else f"stiffness fraction {res.stiffness_fraction:.4g} "
+                                       f"(+/- {res.crb['stiffness_fraction']:.2g})")
+    print(f"{res.fault} on blade {res.blade}, element {res.element}: {mag}")
+    print(f"  cost {res.cost:.5g} (the noise alone: ~{res.expected_cost:.5g}), {res.iterations} iterations, "
+          f"{res.simulations} simulations with {res.jacobian_columns} tangents, {res.wall_s:.1f} s")
+    for w in res.poorly_determined:
+        combo = " ".join(f"{v:+.2f} x[e{e}]" for e, v in w["combination"].items())
+        print(f"  least determined combination: {combo} (std {w['std']:.3g})")
+    print(f"  {'converged' if res.converged else 'NOT converged'}: {res.message}")
+    return 0 if res.converged else 1
