@@ -15,18 +15,21 @@ Run: ``python benchmarks/bench_identify.py [--trials 20] [--baseline 2] [--windo
 
 from __future__ import annotations
 
-import argparse
-import time
-import warnings
+import os
 
-import jax
-import jax.numpy as jnp
-import numpy as np
-import scipy.optimize
+os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # before JAX starts: jaxrotor.analysis.SINGLE_CPU_NOTE
+import argparse  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
 
-import jaxrotor as jr
-from jaxrotor import analysis as an
-from jaxrotor import system as sy
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+import numpy as np  # noqa: E402
+import scipy.optimize  # noqa: E402
+
+import jaxrotor as jr  # noqa: E402
+from jaxrotor import analysis as an  # noqa: E402
+from jaxrotor import system as sy  # noqa: E402
 
 ONSET = 60.0
 

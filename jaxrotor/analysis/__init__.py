@@ -3,11 +3,11 @@ identification from measured signals (:func:`identify`), with the Fisher informa
 Cramer-Rao bounds of the identified parameters."""
 
 from ._identify import (CHANNELS, DEFAULT_NOISE_STD, DEFAULT_SIGNALS, FAULT_MODELS, FaultModel, IceModel,
-                        identification_problem,
-                        Identification, IdentifySettings, StiffnessModel, identify, identify_settings,
-                        measured_signals, model_signals)
+                        SINGLE_CPU_NOTE, Identification, IdentifySettings, StiffnessModel, identification_problem,
+                        identify, identify_settings, measured_signals, model_signals)
 
 __all__ = [
     "CHANNELS", "DEFAULT_NOISE_STD", "DEFAULT_SIGNALS", "FAULT_MODELS", "FaultModel", "IceModel", "Identification",
-    "IdentifySettings", "StiffnessModel", "identification_problem", "identify", "identify_settings", "measured_signals", "model_signals",
+    "IdentifySettings", "SINGLE_CPU_NOTE", "StiffnessModel", "identification_problem", "identify",
+    "identify_settings", "measured_signals", "model_signals",
 ]

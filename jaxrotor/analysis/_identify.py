@@ -270,6 +270,24 @@ def _noise(text, names, source: str) -> np.ndarray:
     return out
 
 
+def _time_base(ds, where: str) -> np.ndarray:
+    """The record's ``Time``, checked: finite, increasing, uniform."""
+    if "Time" not in ds.variables:
+        raise check.InputError(f"{where}: no 'Time' coordinate (a record written by jaxrotor simulate has one)")
+    t = np.asarray(ds["Time"].values, float)
+    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
+        raise check.InputError(f"{where}: Time must be a finite 1-D time base of >= 2 samples, got {t[:5]!r}")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.argmax(dt <= 0))
+        raise check.InputError(f"{where}: Time must increase, got Time[{i + 1}] = {t[i + 1]:g} s after "
+                               f"Time[{i}] = {t[i]:g} s")
+    if np.max(dt) - np.min(dt) > 1e-6 * max(np.max(dt), 1e-12) + 1e-9:
+        raise check.InputError(f"{where}: Time must be uniformly sampled, got intervals from {np.min(dt):g} to "
+                               f"{np.max(dt):g} s")
+    return t
+
+
 def measured_signals(ds, names, t_start: float, t_end: float, sample_rate: float, where: str = "measured"):
     """The measured samples to fit: the file's samples in ``[t_start, t_end]``, decimated.
 
@@ -289,19 +307,8 @@ def measured_signals(ds, names, t_start: float, t_end: float, sample_rate: float
             a window outside the record, a missing channel, or a NaN in a used sample
             (naming the field and the value).
     """
-    if "Time" not in ds.variables:
-        raise check.InputError(f"{where}: no 'Time' coordinate (a record written by jaxrotor simulate has one)")
-    t = np.asarray(ds["Time"].values, float)
-    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
-        raise check.InputError(f"{where}: Time must be a finite 1-D time base of >= 2 samples, got {t[:5]!r}")
+    t = _time_base(ds, where)
     dt = np.diff(t)
-    if np.any(dt <= 0):
-        i = int(np.argmax(dt <= 0))
-        raise check.InputError(f"{where}: Time must increase, got Time[{i + 1}] = {t[i + 1]:g} s after "
-                               f"Time[{i}] = {t[i]:g} s")
-    if np.max(dt) - np.min(dt) > 1e-6 * max(np.max(dt), 1e-12) + 1e-9:
-        raise check.InputError(f"{where}: Time must be uniformly sampled, got intervals from {np.min(dt):g} to "
-                               f"{np.max(dt):g} s")
     if t_start < t[0] - 1e-9 or t_end > t[-1] + 1e-9:
         raise check.InputError(f"{where}: the fitted window {t_start:g}-{t_end:g} s is outside the record's Time "
                                f"{t[0]:g}-{t[-1]:g} s")
@@ -342,6 +349,13 @@ def _case_from_attrs(attrs: dict, where: str, case: Case | None) -> Case:
                 continue
             values[s.name] = v
             sources[s.name] = f"{where}: attribute {s.name}"
+    # simulate writes every scalar setting, used or not: those the case does not use are
+    # not the user's choice here
+    if values.get("structural_model", "reduced") != "reduced":
+        for name in ("n_flap", "n_edge"):
+            sources.pop(name, None)
+    if values.get("turbulence_seed") is None:
+        sources.pop("turbulence_intensity", None)
     return Case(**values, sources=sources).validate()
 
 
@@ -406,29 +420,53 @@ def _residuals(theta, args):
     return jnp.concatenate([r.ravel(), (sqrt_lam * mask_sq * theta).ravel()])
 
 
-#: tangents propagated together (vmapped) in one forward solve; the chunks run one after
-#: the other (``lax.map``). Measured (jaxlib 0.10.2, CPU): all 45 tangents vmapped at once
-#: (``jax.jacfwd``) deadlock XLA's CPU runtime on the second execution of the compiled
-#: solve (the main thread waits in ``CpuPjRtRawLoadedExecutable::Execute``, every worker
-#: idle; 3 of 3 runs, with and without async dispatch or Eigen threading); 5 chunks of 9
-#: run repeatedly, 3.5-6 times faster than one tangent at a time (T = 1 s: 2.3-2.7 s
-#: against 8-17 s on 2 busy cores)
-TANGENT_CHUNK = 9
+#: tangents propagated together (vmapped) in one forward solve, the chunks one after the
+#: other (``lax.map``); None: all at once (``jax.jacfwd``, the fastest).
+TANGENT_CHUNK = None
+
+#: Measured with jaxlib 0.10.2 on CPU: a forward solve with vmapped tangents can deadlock
+#: XLA's CPU runtime when the process may use more than one CPU (the main thread waits in
+#: ``CpuPjRtRawLoadedExecutable::Execute`` with every worker idle: 3 of 3 runs of a 45-tangent
+#: Jacobian on 2 CPUs hung on their first or second execution, with or without async
+#: dispatch, Eigen threading or XNNPACK; pinned to one CPU, 3 of 3 ran, 0.15 s warm for 1 s
+#: simulated). :func:`identify` warns when the process may use more than one CPU.
+SINGLE_CPU_NOTE = ("XLA's CPU runtime (jaxlib 0.10.2) can deadlock on the vmapped forward-mode solves of identify "
+                   "when the process may use more than one CPU: pin it to one before JAX starts (taskset -c 0 "
+                   "python ..., or os.sched_setaffinity(0, {0}) before importing jax)")
 
 
-@eqx.filter_jit
 def _value_and_jacobian(theta, args, chunk: int = TANGENT_CHUNK):
     """``(r, J)``: the residuals and their Jacobian by forward mode (``jax.jvp`` through
     ``diffrax``: the residual is 10-40 times longer than the parameter vector, so reverse
     mode would need that many more solves). One compilation per fault kind and problem
-    shape serves every stage, the Fisher information and the benchmark."""
+    shape serves every stage, the Fisher information and the benchmark (every argument is
+    an array: new values do not recompile).
+
+    Args:
+        theta: the parameters, shape (B, m).
+        args: ``(problem, mask_sq, mask_lin, sqrt_lam)`` (:func:`_residuals`).
+        chunk: tangents vmapped together (:data:`TANGENT_CHUNK`).
+
+    Returns:
+        ``(r, J)`` as numpy arrays, shapes (N,), (N, B m).
+    """
+    problem, mask_sq, mask_lin, sqrt_lam = args
+    as_array = lambda v: jnp.asarray(v, float)  # noqa: E731
+    r, jac = _value_and_jacobian_jit(as_array(theta), (problem, as_array(mask_sq), as_array(mask_lin),
+                                                       as_array(sqrt_lam)), chunk)
+    return np.asarray(r), np.asarray(jac)
+
+
+@eqx.filter_jit
+def _value_and_jacobian_jit(theta, args, chunk):
     n = theta.size
+    chunk = n if chunk is None else min(chunk, n)
     n_chunks = -(-n // chunk)
     basis = jnp.eye(n_chunks * chunk, n).reshape(n_chunks, chunk, *theta.shape)
     fun = lambda th: _residuals(th, args)  # noqa: E731
-    r = fun(theta)
-    cols = jax.lax.map(lambda vs: jax.vmap(lambda v: jax.jvp(fun, (theta,), (v,))[1])(vs), basis)
-    return r, cols.reshape(n_chunks * chunk, -1)[:n].T
+    r, cols = jax.lax.map(lambda vs: jax.vmap(lambda v: jax.jvp(fun, (theta,), (v,)), out_axes=(None, 0))(vs),
+                          basis)
+    return r[0], cols.reshape(n_chunks * chunk, -1)[:n].T
 
 
 # --- Levenberg-Marquardt ------------------------------------------------------------------------
@@ -452,7 +490,7 @@ def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-
     """
     theta = np.array(theta0, float)
     shape = theta.shape
-    r, jac = (np.asarray(a) for a in _value_and_jacobian(jnp.asarray(theta), args))
+    r, jac = _value_and_jacobian(theta, args)
     evaluations, cost = 1, 0.5 * float(r @ r)
     mu, nu, converged, it = None, 2.0, False, 0
     for it in range(1, max_iterations + 1):
@@ -467,7 +505,7 @@ def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-
         step = np.linalg.solve(a + mu * np.diag(d), -g)
         trial = theta.ravel().copy()
         trial[free] += step
-        r_t, jac_t = (np.asarray(v) for v in _value_and_jacobian(jnp.asarray(trial.reshape(shape)), args))
+        r_t, jac_t = _value_and_jacobian(trial.reshape(shape), args)
         evaluations += 1
         cost_t = 0.5 * float(r_t @ r_t) if np.all(np.isfinite(r_t)) else np.inf
         predicted = -(step @ g) - 0.5 * step @ a @ step
@@ -598,11 +636,11 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     onset_source = settings.sources.get("onset", "identify.onset")
     if onset is None:
         onset, onset_source = float(ds.attrs.get("fault_onset", 0.0)), f"{where}: attribute fault_onset"
-    t = np.asarray(ds["Time"].values, float) if "Time" in ds.variables else None
-    if t is not None and t.size and not t[0] - 1e-9 <= onset < t[-1]:
+    t = _time_base(ds, where)
+    if not t[0] - 1e-9 <= onset < t[-1]:
         raise check.InputError(f"{onset_source}: the fault onset {onset:g} s must lie in the record's Time "
                                f"{t[0]:g}-{t[-1]:g} s")
-    t_end = onset + settings.window if t is None else min(onset + settings.window, float(t[-1]))
+    t_end = min(onset + settings.window, float(t[-1]))
     ts, values = measured_signals(ds, names, onset, t_end, settings.sample_rate, where)
     if start_state is not None:
         y_onset = start_state
@@ -649,7 +687,7 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
     # 3. Fisher information in x at the result (linear parametrisation: J = dr/dx)
     x_full = np.zeros((nb, m))
     x_full[blade, e_best] = x_best
-    r_x, jac_x = (np.asarray(a) for a in _value_and_jacobian(jnp.asarray(x_full), (problem, zeros, ones, 0.0)))
+    r_x, jac_x = _value_and_jacobian(x_full, (problem, zeros, ones, 0.0))
     evaluations += 1
     jd = jac_x[:n_data]
     local = [blade * m + e for e in range(max(e_best - 1, 0), min(e_best + 2, m))]
@@ -698,6 +736,16 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
         window_s=(float(problem.t0), float(problem.t1)))
 
 
+def _warn_if_multi_cpu() -> None:
+    import warnings
+
+    from ..errors import JaxrotorWarning
+
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if jax.default_backend() == "cpu" and (cpus or 1) > 1:
+        warnings.warn(SINGLE_CPU_NOTE, JaxrotorWarning, stacklevel=3)
+
+
 def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None, onset: float | None = None,
              window: float = 10.0, sample_rate: float = 10.0, sparsity: float = 1e-3, max_iterations: int = 20,
              turbine=None, case: Case | None = None, start_state=None, sources: dict | None = None) -> Identification:
@@ -734,6 +782,7 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
             value).
     """
     t_start = time.perf_counter()
+    _warn_if_multi_cpu()
     settings = IdentifySettings(fault=fault, signals=signals if isinstance(signals, str) else ",".join(signals),
                                 noise_std=noise_std if noise_std is None or isinstance(noise_std, str) else ",".join(
                                     str(float(v)) for v in np.atleast_1d(noise_std)),

@@ -9,6 +9,8 @@ The flags are the declarations of :class:`jaxrotor.analysis.IdentifySettings`; t
 from __future__ import annotations
 
 import json
+import os
+import sys
 
 from .._settings import Setting, add_argument, given
 from ..analysis import identify_settings
@@ -41,6 +43,20 @@ def extra_markdown_rows() -> list[str]:
     return [f"| `{MEASURED.metavar}` | - | text | - | {MEASURED.help} (positional) |"]
 
 
+def _pin_to_one_cpu() -> None:
+    """Run the command again pinned to one CPU when it was started from the command line
+    on several (:data:`jaxrotor.analysis.SINGLE_CPU_NOTE`: XLA's CPU runtime can deadlock
+    on the vmapped forward-mode solves otherwise; JAX fixes its threads when it starts, so
+    the process is replaced)."""
+    if (not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) <= 1 or sys.argv[1:2] != ["identify"]
+            or os.environ.get("JAXROTOR_PINNED") == "1"):
+        return
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    os.environ["JAXROTOR_PINNED"] = "1"
+    sys.stdout.flush()
+    os.execv(sys.executable, [sys.executable, "-m", "jaxrotor.cli", *sys.argv[1:]])
+
+
 def run(args) -> int:
     """Identify the fault and print it (a table, or one JSON object with ``--json``).
 
@@ -52,6 +68,7 @@ def run(args) -> int:
     """
     from ..analysis import identify
 
+    _pin_to_one_cpu()
     kw, sources = {}, {}
     for s in identify_settings():
         got = given(args, s.name)

@@ -1,12 +1,18 @@
 """Gradient-based fault identification (jaxrotor.analysis.identify): a synthetic ice fault
 made by ``simulate`` with a known :class:`IceAccretion` is found again (blade, element,
-magnitude) without and with noise; the Jacobian behind the Cramer-Rao bounds matches
-central differences; bad input is named.
+magnitude) without and with noise, through the Python API and the CLI; the Jacobian
+behind the Cramer-Rao bounds matches central differences; bad input is named.
 
-One set-up shared by every test (12 m/s, pitch 15 deg, from 16 rpm, reduced model, a
-short window), so that the residual-and-Jacobian solve compiles once."""
+The identifications run in one fresh interpreter pinned to one CPU
+(:data:`jaxrotor.analysis.SINGLE_CPU_NOTE`: XLA's CPU runtime can deadlock on the vmapped
+forward-mode solves otherwise), on one set-up (12 m/s, pitch 15 deg, from 16 rpm, reduced
+model, 6 elements, a 2 s window), so that the residual-and-Jacobian solve compiles once."""
 
-import warnings
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,94 +25,106 @@ N_ELEMENTS, T_FINAL, WINDOW = 6, 2.0, 2.0
 BLADE, ELEMENT, FACTOR = 2, 4, 2.0  # 1-based, as the CLI's --ice 2:4:2
 SIGNALS = ("RotSpeed", "OoPDefl1", "OoPDefl2", "OoPDefl3")
 
+SCRIPT = r"""
+import os, sys, json
+os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+import warnings
+import numpy as np
+import jax.numpy as jnp
+import jaxrotor as jr
+from jaxrotor import analysis as an, system as sy
+from jaxrotor.analysis._identify import _value_and_jacobian
 
-def _record(turbine, faults):
-    case = sy.Case(wind_speed=12.0, rpm=16.0, t_final=T_FINAL, dt_save=0.05, n_elements=N_ELEMENTS)
-    case.faults = tuple(faults)
-    system, y0, _ = sy.system_from_case(case, turbine)
-    sim = sy.simulate(system, case.t_final, y0, dt_save=case.dt_save)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return sy.to_dataset(system, sim, attrs={k: v for k, v in vars(case).items()
-                                                 if isinstance(v, (int, float, str))})
+out = sys.argv[1]
+N_ELEMENTS, T_FINAL, WINDOW, BLADE, ELEMENT, FACTOR, SIGNALS = json.loads(sys.argv[2])
+case = sy.Case(wind_speed=12.0, rpm=16.0, t_final=T_FINAL, dt_save=0.05, n_elements=N_ELEMENTS)
+case.faults = (sy.FaultSetting("ice", BLADE, ELEMENT, factor=FACTOR),)
+system, y0, _ = sy.system_from_case(case, jr.windpact15())
+sim = sy.simulate(system, case.t_final, y0, dt_save=case.dt_save)
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    ds = sy.to_dataset(system, sim, attrs={k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))})
+path = sy.write_netcdf(ds, os.path.join(out, "measured.nc"))
+res = {}
+kw = dict(signals=SIGNALS, window=WINDOW, max_iterations=8)
+res["clean"] = an.identify(ds, "ice", **kw).to_dict()
+rng = np.random.default_rng(1)
+noisy = ds.copy()
+for name in SIGNALS:
+    noisy[name] = noisy[name] + rng.normal(0.0, an.DEFAULT_NOISE_STD[name], noisy[name].shape)
+res["noisy"] = an.identify(noisy, "ice", **kw).to_dict()
+# the Jacobian of the identified element against central differences
+c = res["clean"]
+problem = an.identification_problem(ds, "ice", signals=SIGNALS, window=WINDOW)
+m = N_ELEMENTS
+i = (c["blade"] - 1) * m + c["element"] - 1
+x = np.zeros(3 * m)
+x[i] = c["mass_factor"] - 1.0
+args = (problem, np.zeros((3, m)), np.ones((3, m)), 0.0)
+r, jac = _value_and_jacobian(x.reshape(3, m), args)
+h = 1e-3
+rp = _value_and_jacobian((x + h * np.eye(3 * m)[i]).reshape(3, m), args)[0]
+rm = _value_and_jacobian((x - h * np.eye(3 * m)[i]).reshape(3, m), args)[0]
+n = int(problem.measured.size)
+res["jacobian"] = dict(ad=jac[:n, i].tolist(), fd=((rp - rm)[:n] / (2 * h)).tolist())
+code = jr.cli.main(["identify", str(path), "--signals", ",".join(SIGNALS), "--window", str(WINDOW),
+                    "--max-iterations", "8", "--json"])
+res["cli_status"] = code
+json.dump(res, open(os.path.join(out, "results.json"), "w"))
+"""
 
 
 @pytest.fixture(scope="module")
-def iced(windpact):
-    return _record(windpact, [sy.FaultSetting("ice", BLADE, ELEMENT, factor=FACTOR)])
+def runs(tmp_path_factory):
+    """The record (written by ``simulate``) and the identifications, from the pinned
+    interpreter; its stdout is the CLI's JSON line."""
+    out = tmp_path_factory.mktemp("identify")
+    params = json.dumps([N_ELEMENTS, T_FINAL, WINDOW, BLADE, ELEMENT, FACTOR, SIGNALS])
+    env = dict(os.environ, JAX_PLATFORMS="cpu",
+               PYTHONPATH=os.pathsep.join([str(Path(jr.__file__).parents[1]), os.environ.get("PYTHONPATH", "")]))
+    run = subprocess.run([sys.executable, "-c", SCRIPT, str(out), params], capture_output=True, text=True,
+                         timeout=900, env=env)
+    assert run.returncode == 0, run.stderr[-3000:]
+    res = json.loads((out / "results.json").read_text())
+    res["cli"] = json.loads(run.stdout.strip().splitlines()[-1])
+    res["path"] = out / "measured.nc"
+    return res
 
 
-@pytest.fixture(scope="module")
-def found(iced):
-    return an.identify(iced, "ice", signals=SIGNALS, window=WINDOW, max_iterations=10)
+def test_ice_without_noise(runs):
+    found = runs["clean"]
+    assert (found["fault"], found["blade"], found["element"]) == ("ice", BLADE, ELEMENT)
+    assert found["mass_factor"] == pytest.approx(FACTOR, rel=0.03)
+    assert found["converged"], found["message"]
+    assert found["simulations"] >= found["iterations"] >= 1 and found["wall_s"] > 0
 
 
-def test_ice_without_noise(found):
-    assert found.fault == "ice" and found.blade == BLADE
-    assert abs(found.element - ELEMENT) <= 1
-    assert found.element == ELEMENT
-    assert found.mass_factor == pytest.approx(FACTOR, rel=0.03)
-    assert found.converged, found.message
-    assert found.simulations >= found.iterations >= 1 and found.wall_s > 0
-    d = found.to_dict()
-    for key in ("fault", "blade", "element", "mass_factor", "added_mass_kg", "cost", "iterations", "simulations",
-                "wall_s", "converged", "crb"):
-        assert key in d
+def test_ice_with_noise_within_its_bound(runs):
+    res = runs["noisy"]
+    assert res["blade"] == BLADE and abs(res["element"] - ELEMENT) <= 1
+    if res["element"] == ELEMENT:
+        assert abs(res["mass_factor"] - FACTOR) <= max(0.05 * FACTOR, 4 * res["crb"]["magnitude"])
+    assert res["converged"], res["message"]
+    assert res["cost"] == pytest.approx(res["expected_cost"], rel=0.5)  # a noise-consistent fit
 
 
-def test_cramer_rao_bound_uses_the_exact_jacobian(found, iced):
-    """The Fisher information behind the bounds comes from the forward-mode Jacobian; its
-    column of the identified element matches central differences of the simulated signals."""
-    import jax.numpy as jnp
-
-    problem = an.identification_problem(iced, "ice", signals=SIGNALS, window=WINDOW)
-    m = problem.model.n_elements
-    x = np.zeros((3, m))
-    x[found.blade - 1, found.element - 1] = found.mass_factor - 1.0
-    from jaxrotor.analysis._identify import _value_and_jacobian  # the solve identify used
-
-    zeros, ones = jnp.zeros((3, m)), jnp.ones((3, m))
-    r, jac = (np.asarray(a) for a in _value_and_jacobian(jnp.asarray(x), (problem, zeros, ones, 0.0)))
-    col = jac[:, (found.blade - 1) * m + found.element - 1]
-    h = 1e-3
-    xp, xm = x.copy(), x.copy()
-    xp[found.blade - 1, found.element - 1] += h
-    xm[found.blade - 1, found.element - 1] -= h
-    rp = np.asarray(_value_and_jacobian(jnp.asarray(xp), (problem, zeros, ones, 0.0))[0])
-    rm = np.asarray(_value_and_jacobian(jnp.asarray(xm), (problem, zeros, ones, 0.0))[0])
-    fd = (rp - rm) / (2 * h)
-    assert np.linalg.norm(col - fd) <= 2e-2 * np.linalg.norm(fd)
-    # the bound of the magnitude alone is 1 / sqrt(F_ii), F = J^T J of the data rows
-    n = int(problem.measured.size)
-    assert found.crb["magnitude"] == pytest.approx(1.0 / np.linalg.norm(col[:n]), rel=1e-3)
-    assert found.crb["added_mass_kg"] > 0
-    assert found.poorly_determined and all(w["std"] > 0 for w in found.poorly_determined)
+def test_cramer_rao_bound_uses_the_exact_jacobian(runs):
+    """The bound of the magnitude alone is 1 / sqrt(F_ii), F = J^T J, with the forward-mode
+    column of J, which matches central differences of the simulated signals."""
+    ad, fd = np.asarray(runs["jacobian"]["ad"]), np.asarray(runs["jacobian"]["fd"])
+    assert np.linalg.norm(ad - fd) <= 2e-2 * np.linalg.norm(fd)
+    found = runs["clean"]
+    assert found["crb"]["magnitude"] == pytest.approx(1.0 / np.linalg.norm(ad), rel=1e-3)
+    assert found["crb"]["added_mass_kg"] > 0
+    assert found["poorly_determined"] and all(w["std"] > 0 for w in found["poorly_determined"])
 
 
-def test_ice_with_noise_within_its_bound(iced, found):
-    rng = np.random.default_rng(1)
-    noisy = iced.copy()
-    for name in SIGNALS:
-        noisy[name] = noisy[name] + rng.normal(0.0, an.DEFAULT_NOISE_STD[name], noisy[name].shape)
-    res = an.identify(noisy, "ice", signals=SIGNALS, window=WINDOW, max_iterations=10)
-    assert res.blade == BLADE and abs(res.element - ELEMENT) <= 1
-    if res.element == ELEMENT:
-        assert abs(res.mass_factor - FACTOR) <= max(0.05 * FACTOR, 4 * res.crb["magnitude"])
-    assert res.converged, res.message
-    assert res.cost == pytest.approx(res.expected_cost, rel=0.5)  # noise-consistent fit
-
-
-def test_cli_json(iced, tmp_path, capsys):
-    import json
-
-    path = sy.write_netcdf(iced, tmp_path / "measured.nc")
-    status = jr.cli.main(["identify", str(path), "--fault", "ice", "--signals", ",".join(SIGNALS), "--window",
-                          str(WINDOW), "--max-iterations", "10", "--json"])
-    out = json.loads(capsys.readouterr().out)
-    assert status == 0
+def test_cli_json(runs):
+    out = runs["cli"]
+    assert runs["cli_status"] == 0
     assert (out["fault"], out["blade"], out["element"]) == ("ice", BLADE, ELEMENT)
     assert out["mass_factor"] == pytest.approx(FACTOR, rel=0.03)
-    for key in ("cost", "iterations", "simulations", "wall_s", "added_mass_kg"):
+    for key in ("cost", "iterations", "simulations", "wall_s", "added_mass_kg", "converged", "crb"):
         assert key in out
 
 
@@ -117,10 +135,9 @@ def test_cli_json(iced, tmp_path, capsys):
     (["--onset", "99"], "--onset: the fault onset 99 s must lie in the record's Time 0-2 s"),
     (["--fault", "crack"], "--fault: must be one of"),
 ])
-def test_cli_bad_input_is_one_line(iced, tmp_path, capsys, flags, message):
-    path = sy.write_netcdf(iced, tmp_path / "measured.nc")
+def test_cli_bad_input_is_one_line(runs, capsys, flags, message):
     try:
-        status = jr.cli.main(["identify", str(path), *flags])
+        status = jr.cli.main(["identify", str(runs["path"]), *flags])
     except SystemExit as exc:  # a flag's value rejected while parsing
         status = exc.code
     assert status == 2
@@ -128,19 +145,18 @@ def test_cli_bad_input_is_one_line(iced, tmp_path, capsys, flags, message):
     assert message in err and "\n" not in err
 
 
-def test_bad_records_are_named(iced):
+def test_bad_records_are_named(runs):
+    rec = sy.read_netcdf(runs["path"])
     with pytest.raises(jr.InputError, match="channel 'GenPwr' is not in the record"):
-        an.identify(iced.drop_vars("GenPwr"), signals=("RotSpeed", "GenPwr"), window=WINDOW)
-    bad = iced.copy()
-    bad["OoPDefl2"] = bad["OoPDefl2"].copy(data=np.where(np.arange(bad.sizes["Time"]) == 7, np.nan,
+        an.identify(rec.drop_vars("GenPwr"), signals=("RotSpeed", "GenPwr"), window=WINDOW)
+    bad = rec.copy()
+    bad["OoPDefl2"] = bad["OoPDefl2"].copy(data=np.where(np.arange(bad.sizes["Time"]) == 8, np.nan,
                                                          bad["OoPDefl2"].values))
-    with pytest.raises(jr.InputError, match=r"OoPDefl2 at Time = 0.35 s must be finite, got nan"):
+    with pytest.raises(jr.InputError, match=r"OoPDefl2 at Time = 0.4 s must be finite, got nan"):
         an.identify(bad, signals=SIGNALS, window=WINDOW)
-    shuffled = iced.assign_coords(Time=iced["Time"].values[::-1].copy())
     with pytest.raises(jr.InputError, match="Time must increase"):
-        an.identify(shuffled, signals=SIGNALS, window=WINDOW)
-    uneven = iced.assign_coords(Time=iced["Time"].values ** 1.01)
+        an.identify(rec.assign_coords(Time=rec["Time"].values[::-1].copy()), signals=SIGNALS, window=WINDOW)
     with pytest.raises(jr.InputError, match="Time must be uniformly sampled"):
-        an.identify(uneven, signals=SIGNALS, window=WINDOW)
+        an.identify(rec.assign_coords(Time=rec["Time"].values ** 1.01), signals=SIGNALS, window=WINDOW)
     with pytest.raises(jr.InputError, match="file not found"):
         an.identify("/nonexistent/measured.nc")
