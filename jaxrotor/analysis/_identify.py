@@ -22,11 +22,17 @@ number of parameters, that of reverse mode with the residual length, here 10-40 
 larger). The squared parametrisation keeps $x \ge 0$, and the ridge on $\theta$ is the
 $L_1$ penalty $\lambda \sum x_{b,e}$ on the fault: few elements carry it.
 
-Stages: (1) localisation: all $B m$ parameters with the sparsity penalty; the blade is the
-one whose fitted parameters explain most of the signal change
-($\sum_e \lVert J_{:,be}\, x_{be} \rVert$), the element the largest contribution on it;
-(2) refinement: the magnitude alone on the chosen (blade, element) and on its two
-neighbours, without penalty; the lowest cost wins. An identification whose final cost is
+Stages: (1) localisation: all $B m$ parameters with the sparsity penalty, from a small
+uniform start; its candidate is the element with the largest contribution
+$\lVert J_{:,be}\, x_{be} \rVert$ on the blade whose parameters explain most of the
+signal change; the first Jacobian also screens every element alone in the linearised
+problem (the first step of matching pursuit: the cost reduction
+$(J_i^\top r_0)^2 / \lVert J_i \rVert^2$ of a non-negative $x_i$), and its
+:data:`N_SCREENED` best are candidates too; (2) refinement: the magnitude alone on each
+candidate, then on the neighbours of the best until it beats both, without penalty; the
+lowest cost gives blade, element and magnitude. (With a
+few seconds of signal the localisation alone can spread the fault over the blade and a
+spurious element at a cost close to the true one; the screening finds the element.) An identification whose final cost is
 not consistent with the noise (more than ``cost_tolerance`` times the expected
 $\tfrac12 N$), or whose solver did not converge, says so (``converged = False``).
 
@@ -326,7 +332,7 @@ def measured_signals(ds, names, t_start: float, t_end: float, sample_rate: float
     if bad.any():
         i, k = np.argwhere(bad)[0]
         raise check.InputError(f"{where}: {names[k]} at Time = {t[idx[i]]:g} s must be finite, got "
-                               f"{values[i, k]!r}")
+                               f"{float(values[i, k])!r}")
     return t[idx], values
 
 
@@ -475,13 +481,15 @@ class _Fit:
     theta: np.ndarray
     r: np.ndarray
     jac: np.ndarray
+    r0: np.ndarray
+    jac0: np.ndarray
     cost: float
     iterations: int
     evaluations: int
     converged: bool
 
 
-def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-9, gtol=1e-9) -> _Fit:
+def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-6, gtol=1e-9) -> _Fit:
     r"""Levenberg-Marquardt with Marquardt's diagonal scaling and Nielsen's damping update
     on the parameters ``free`` (flat indices) of ``theta``.
 
@@ -491,8 +499,9 @@ def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-
     theta = np.array(theta0, float)
     shape = theta.shape
     r, jac = _value_and_jacobian(theta, args)
+    r0, jac0 = r, jac
     evaluations, cost = 1, 0.5 * float(r @ r)
-    mu, nu, converged, it = None, 2.0, False, 0
+    mu, nu, converged, it, rejected = None, 2.0, False, 0, 0
     for it in range(1, max_iterations + 1):
         j = jac[:, free]
         a, g = j.T @ j, j.T @ r
@@ -511,6 +520,7 @@ def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-
         predicted = -(step @ g) - 0.5 * step @ a @ step
         rho = (cost - cost_t) / predicted if predicted > 0 else -1.0
         if rho > 0:
+            rejected = 0
             small = np.linalg.norm(step) <= xtol * (np.linalg.norm(theta.ravel()[free]) + xtol)
             flat = cost - cost_t <= ftol * cost
             theta, r, jac, cost = trial.reshape(shape), r_t, jac_t, cost_t
@@ -522,7 +532,11 @@ def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-
         else:
             mu *= nu
             nu *= 2.0
-    return _Fit(theta, r, jac, cost, it, evaluations, converged)
+            rejected += 1
+            if rejected >= 4 and predicted <= 1e-6 * max(cost, 1e-300):
+                converged = True  # no step the local model trusts improves the cost
+                break
+    return _Fit(theta, r, jac, r0, jac0, cost, it, evaluations, converged)
 
 
 # --- the result -----------------------------------------------------------------------------------
@@ -556,7 +570,9 @@ class Identification:
             Fisher eigenvalues: ``eigenvalue``, ``std`` (= eigenvalue^-1/2) and
             ``combination`` (element number -> coefficient).
         localisation: the localisation stage's parameters $x$, shape (B, m).
-        candidates: the refined (element, cost, magnitude) on the chosen blade.
+        candidates: the refined candidates (blade, element, cost, magnitude): the two
+            elements the linearised problem at the start explains best one at a time and
+            the localisation's largest contribution.
         signals: the fitted channels.
         noise_std: their noise standard deviations.
         window_s: the fitted time span, s.
@@ -656,6 +672,10 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     return problem
 
 
+#: candidate elements from the linearised screening, besides the localisation's
+N_SCREENED = 2
+
+
 def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
     model = problem.model
     nb, m = model.n_blades, model.n_elements
@@ -668,21 +688,43 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
     iterations, evaluations = fit.iterations, fit.evaluations
     x_loc = fit.theta**2
     contrib = (np.linalg.norm(fit.jac[:n_data], axis=0) * np.abs(fit.theta.ravel()) / 2.0).reshape(nb, m)
-    blade = int(np.argmax(contrib.sum(axis=1)))
-    element = int(np.argmax(contrib[blade]))
-    # 2. refinement of the magnitude alone on the element and its neighbours
-    candidates = []
-    for e in sorted({max(element - 1, 0), element, min(element + 1, m - 1)}):
+    # the elements the linearised problem at the start explains best one at a time (the
+    # first step of matching pursuit: J_x = J_theta / (2 theta_0), x_i >= 0)
+    j0 = fit.jac0[:n_data] / (2.0 * theta0.ravel())
+    r0 = fit.r0[:n_data]
+    norm2 = np.maximum(np.sum(j0**2, axis=0), 1e-300)
+    x_lin = -(j0.T @ r0) / norm2
+    gain = np.where(x_lin > 0, (j0.T @ r0) ** 2 / norm2, 0.0)
+    picks = [int(i) for i in np.argsort(gain)[::-1][:N_SCREENED]]
+    b_loc = int(np.argmax(contrib.sum(axis=1)))
+    picks.append(b_loc * m + int(np.argmax(contrib[b_loc])))
+    # 2. refinement of the magnitude alone on each candidate element, without penalty
+    candidates, tried = [], set()
+
+    def refine(i):
+        nonlocal iterations, evaluations
+        tried.add(i)
+        b, e = divmod(i, m)
         mask = np.zeros((nb, m))
-        mask[blade, e] = 1.0
-        x0 = max(float(x_loc[blade, max(e - 1, 0):e + 2].sum()), 1e-3)
+        mask[b, e] = 1.0
+        x0 = float(np.clip(max(x_lin[i], x_loc[b, max(e - 1, 0):e + 2].sum()), 1e-3, 10.0))
         th = np.zeros((nb, m))
-        th[blade, e] = np.sqrt(x0)
-        f = _levenberg_marquardt((problem, jnp.asarray(mask), zeros, 0.0), th, np.array([blade * m + e]),
+        th[b, e] = np.sqrt(x0)
+        f = _levenberg_marquardt((problem, jnp.asarray(mask), zeros, 0.0), th, np.array([i]),
                                  settings.max_iterations)
         iterations, evaluations = iterations + f.iterations, evaluations + f.evaluations
-        candidates.append((e, f))
-    e_best, best = min(candidates, key=lambda c: c[1].cost)
+        candidates.append(((b, e), f))
+
+    for i in dict.fromkeys(picks):
+        refine(i)
+    for _ in range(m):  # then the neighbours of the best, until it is better than both
+        (b, e), _f = min(candidates, key=lambda c: c[1].cost)
+        todo = [b * m + n for n in (e - 1, e + 1) if 0 <= n < m and b * m + n not in tried]
+        if not todo:
+            break
+        for i in todo:
+            refine(i)
+    (blade, e_best), best = min(candidates, key=lambda c: c[1].cost)
     x_best = float(best.theta[blade, e_best] ** 2)
     # 3. Fisher information in x at the result (linear parametrisation: J = dr/dx)
     x_full = np.zeros((nb, m))
@@ -730,8 +772,8 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
         stiffness_fraction=None if ice else mag, cost=float(cost), expected_cost=expected, iterations=iterations,
         simulations=evaluations, jacobian_columns=nb * m, wall_s=time.perf_counter() - t_start, converged=converged,
         message=message, crb=crb, poorly_determined=weak, localisation=x_loc,
-        candidates=[(e + 1, float(f.cost), float(model.magnitudes(np.array(f.theta[blade, e] ** 2))))
-                    for e, f in candidates],
+        candidates=[(b + 1, e + 1, float(f.cost), float(model.magnitudes(np.array(f.theta[b, e] ** 2))))
+                    for (b, e), f in candidates],
         signals=problem.signals, noise_std=tuple(float(v) for v in np.asarray(problem.noise)),
         window_s=(float(problem.t0), float(problem.t1)))
 
@@ -782,7 +824,6 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
             value).
     """
     t_start = time.perf_counter()
-    _warn_if_multi_cpu()
     settings = IdentifySettings(fault=fault, signals=signals if isinstance(signals, str) else ",".join(signals),
                                 noise_std=noise_std if noise_std is None or isinstance(noise_std, str) else ",".join(
                                     str(float(v)) for v in np.atleast_1d(noise_std)),
@@ -790,8 +831,9 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
                                 max_iterations=max_iterations, sources=dict(sources or {})).validate()
     ds, where = _load(measured)
     kinds = tuple(FAULT_MODELS) if settings.fault == "auto" else (settings.fault,)
-    results = [_identify_kind(_setup(ds, where, k, settings, turbine, case, start_state), settings, t_start)
-               for k in kinds]
+    problems = [_setup(ds, where, k, settings, turbine, case, start_state) for k in kinds]  # input checked first
+    _warn_if_multi_cpu()
+    results = [_identify_kind(p, settings, t_start) for p in problems]
     best = min(results, key=lambda r: r.cost)
     if len(results) > 1:
         best = dataclasses.replace(best, iterations=sum(r.iterations for r in results),
