@@ -200,7 +200,7 @@ class IdentifySettings:
     arguments), each declared once with :func:`jaxrotor._settings.setting`.
 
     Attributes:
-        source: where each value came from (setting name -> flag or argument), for messages.
+        sources: where each value came from (setting name -> flag or argument), for messages.
     """
 
     fault: str = setting(str, "fault kind to identify (auto: every kind, the lowest cost wins)", default="ice",
