@@ -16,10 +16,15 @@ with the fault; the residual
 $$ r = \left[\frac{\hat y_k(t_i; x) - y_k(t_i)}{\sigma_k}\right]_{i,k} \oplus
 \left[\sqrt{\lambda}\,\theta_{b,e}\right]_{b,e}, \qquad x_{b,e} = \theta_{b,e}^2 $$
 
-is minimised by Levenberg-Marquardt (``optimistix.LevenbergMarquardt``) with exact
-derivatives (forward mode through ``diffrax``: the cost of the Jacobian grows with the
-number of parameters, that of reverse mode with the residual length, here 10-40 times
-larger). The squared parametrisation keeps $x \ge 0$, and the ridge on $\theta$ is the
+is minimised by Levenberg-Marquardt (Marquardt's diagonal scaling, Nielsen's damping
+update) with exact derivatives: forward mode through ``diffrax`` (``jax.jvp``, all
+tangents in one solve), since the residual is 10-40 times longer than the parameter vector
+and reverse mode needs one solve per residual (``benchmarks/bench_identify.py`` has the
+measured costs). The iteration is written out in Python around one compiled
+residual-and-Jacobian solve, so that one compilation (20-60 s) serves the localisation,
+every refinement and the Fisher information; ``optimistix.LevenbergMarquardt`` compiles
+its loop around its own linearisation, and the Fisher information would need a third.
+The squared parametrisation keeps $x \ge 0$, and the ridge on $\theta$ is the
 $L_1$ penalty $\lambda \sum x_{b,e}$ on the fault: few elements carry it.
 
 Stages: (1) localisation: all $B m$ parameters with the sparsity penalty, from a small
@@ -30,11 +35,11 @@ problem (the first step of matching pursuit: the cost reduction
 $(J_i^\top r_0)^2 / \lVert J_i \rVert^2$ of a non-negative $x_i$), and its
 :data:`N_SCREENED` best are candidates too; (2) refinement: the magnitude alone on each
 candidate, then on the neighbours of the best until it beats both, without penalty; the
-lowest cost gives blade, element and magnitude. (With a
-few seconds of signal the localisation alone can spread the fault over the blade and a
-spurious element at a cost close to the true one; the screening finds the element.) An identification whose final cost is
-not consistent with the noise (more than ``cost_tolerance`` times the expected
-$\tfrac12 N$), or whose solver did not converge, says so (``converged = False``).
+lowest cost gives blade, element and magnitude. (With a few seconds of signal the
+localisation alone can spread the fault over the blade and a spurious element at a cost
+close to the true one; the screening finds the element.) An identification whose final
+cost is not consistent with the noise (above $4 \cdot \tfrac12 N + 5 \sqrt{N/2}$, $N$ the
+number of fitted samples), or whose solver did not converge, says so (``converged = False``).
 
 Uncertainty: with $J$ the Jacobian of the noise-normalised residuals at the final
 parameters, the Fisher information is $F = J^\top J$ and the Cramer-Rao bound of each
@@ -71,13 +76,12 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-import optimistix as optx
 
 from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..structure import IceAccretion, StiffnessLoss
-from ..system import (Case, RotorSystem, build_system, case_settings, evaluate, initial_state, prepare, simulate,
-                      system_from_case, vector_field)
+from ..system import (Case, RotorSystem, build_system, case_settings, evaluate, prepare, simulate, system_from_case,
+                      vector_field)
 
 _RPM = 30.0 / np.pi
 
