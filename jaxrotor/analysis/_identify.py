@@ -676,6 +676,11 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     return problem
 
 
+def _noise_bound(n_data: int) -> float:
+    """The largest cost the stated noise explains: 4 x its expectation N/2, plus 5 sigma."""
+    return 4.0 * 0.5 * n_data + 5.0 * np.sqrt(0.5 * n_data)
+
+
 #: candidate elements from the linearised screening, besides the localisation's
 N_SCREENED = 2
 
@@ -711,13 +716,21 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
         b, e = divmod(i, m)
         mask = np.zeros((nb, m))
         mask[b, e] = 1.0
-        x0 = float(np.clip(max(x_lin[i], x_loc[b, max(e - 1, 0):e + 2].sum()), 1e-3, 10.0))
-        th = np.zeros((nb, m))
-        th[b, e] = np.sqrt(x0)
-        f = _levenberg_marquardt((problem, jnp.asarray(mask), zeros, 0.0), th, np.array([i]),
-                                 settings.max_iterations)
-        iterations, evaluations = iterations + f.iterations, evaluations + f.evaluations
-        candidates.append(((b, e), f))
+        # the misfit is not convex in a large magnitude (a shifted blade frequency moves the
+        # phase of the response): start from the screening's or the localisation's estimate,
+        # at most 3, and once more from 0.3 when that leaves more than the noise explains
+        best_f = None
+        for x0 in (float(np.clip(max(x_lin[i], x_loc[b, max(e - 1, 0):e + 2].sum()), 1e-3, 3.0)), 0.3):
+            th = np.zeros((nb, m))
+            th[b, e] = np.sqrt(x0)
+            f = _levenberg_marquardt((problem, jnp.asarray(mask), zeros, 0.0), th, np.array([i]),
+                                     settings.max_iterations)
+            iterations, evaluations = iterations + f.iterations, evaluations + f.evaluations
+            if best_f is None or f.cost < best_f.cost:
+                best_f = f
+            if best_f.cost <= _noise_bound(n_data):
+                break
+        candidates.append(((b, e), best_f))
 
     for i in dict.fromkeys(picks):
         refine(i)
@@ -753,7 +766,7 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
     mag = float(model.magnitudes(np.array(x_best)))
     expected = 0.5 * n_data
     cost = best.cost
-    consistent = cost <= 4.0 * expected + 5.0 * np.sqrt(expected)
+    consistent = cost <= _noise_bound(n_data)
     converged = bool(best.converged and consistent)
     if not best.converged:
         message = f"the refinement did not converge in {settings.max_iterations} iterations (cost {cost:.4g})"
