@@ -649,9 +649,6 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     if case.structural_model == "fem":
         raise check.InputError(f"{case.source('structural_model')}: identify runs the modal models ('reduced', "
                                "'elastodyn'), got 'fem' (stiff: too slow to differentiate many times)")
-    if turbine is None:
-        turbine = load_openfast(case.fst, polar_smoothing=case.polars) if case.fst else windpact15(case.polars)
-    system, y0, _ = system_from_case(case, turbine)
     onset = settings.onset
     onset_source = settings.sources.get("onset", "identify.onset")
     if onset is None:
@@ -662,6 +659,10 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
                                f"{t[0]:g}-{t[-1]:g} s")
     t_end = min(onset + settings.window, float(t[-1]))
     ts, values = measured_signals(ds, names, onset, t_end, settings.sample_rate, where)
+    # the record is checked before anything is built or compiled
+    if turbine is None:
+        turbine = load_openfast(case.fst, polar_smoothing=case.polars) if case.fst else windpact15(case.polars)
+    system, y0, _ = system_from_case(case, turbine)
     if start_state is not None:
         y_onset = start_state
     elif onset > 0:
