@@ -776,6 +776,13 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
                    f"(~{expected:.4g}): another fault kind, a wrong case or a noise level set too low")
     else:
         message = f"{model.kind} on blade {blade + 1}, element {e_best + 1}: cost {cost:.4g} (noise ~{expected:.4g})"
+        # other locations the noise cannot rule out (e.g. a heavier root element for a mass
+        # further out: rotor speed sees the first moment)
+        rivals = [(b, e, f.cost) for (b, e), f in candidates
+                  if (b != blade or abs(e - e_best) > 1) and f.cost <= cost + 2.0 * np.sqrt(2.0 * n_data)]
+        if rivals:
+            message += "; also consistent with the noise: " + ", ".join(
+                f"blade {b + 1}, element {e + 1} (cost {c:.4g})" for b, e, c in rivals)
     ice = model.kind == "ice"
     masses = _element_masses(problem.system) if ice else None
     crb = {"magnitude": float(crb_x * (np.exp(-x_best) if model.kind == "stiffness" else 1.0)),
