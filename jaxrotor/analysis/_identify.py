@@ -80,8 +80,8 @@ import numpy as np
 from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..structure import IceAccretion, StiffnessLoss
-from ..system import (Case, RotorSystem, build_system, case_settings, evaluate, prepare, simulate, system_from_case,
-                      vector_field)
+from ..system import (SENSOR_NOISE, Case, RotorSystem, build_system, case_settings, evaluate, prepare, simulate,
+                      system_from_case, vector_field)
 
 _RPM = 30.0 / np.pi
 
@@ -102,11 +102,11 @@ DEFAULT_SIGNALS = ("RotSpeed", "OoPDefl1", "OoPDefl2", "OoPDefl3")
 #: default sensor noise standard deviation per channel (in the channel's unit): a good
 #: encoder (0.01 rpm), tip deflection from blade-root strain or optical sensing (2 mm),
 #: power and torque transducers (~0.1 % of rated)
-DEFAULT_NOISE_STD = {"RotSpeed": 0.01, "GenSpeed": 1.0, "GenTq": 0.01, "GenPwr": 1.5, "RotTorq": 1.0,
-                     "RotThrust": 0.3}
-for _j in (1, 2, 3):
-    DEFAULT_NOISE_STD.update({f"OoPDefl{_j}": 0.002, f"IPDefl{_j}": 0.002, f"B{_j}AeroTorq": 0.5,
-                              f"B{_j}AeroThrust": 0.2})
+#: the noise each fitted signal is assumed to have (channel units): the documented sensors
+#: (:data:`jaxrotor.system.SENSOR_NOISE`, what ``simulate --noise default`` adds) and, for the
+#: model-only channels, about 0.2 % of their rated values
+DEFAULT_NOISE_STD = {**{f"B{_j}AeroTorq": 0.5 for _j in (1, 2, 3)}, **{f"B{_j}AeroThrust": 0.2 for _j in (1, 2, 3)},
+                     **SENSOR_NOISE}
 
 
 def _channel(name: str, states, loads, efficiency):
@@ -212,7 +212,8 @@ class IdentifySettings:
     signals: str = setting(str, "measured channels to fit, comma-separated OpenFAST names", default=",".join(
         DEFAULT_SIGNALS), metavar="NAMES", key="")
     noise_std: str | None = setting(str, "sensor noise standard deviation of each signal (one number for all, or "
-                                         "one per signal, comma-separated; default: typical sensors)",
+                                         "one per signal, comma-separated; default: the record's noise_std attributes "
+                                         "(simulate --noise), else typical sensors)",
                                     metavar="STD", key="")
     onset: float | None = setting(float, "time from which the fault is present (default: the file's fault_onset "
                                          "attribute, else the start of the run)", "s", minimum=0.0, key="")
@@ -259,9 +260,10 @@ def _signal_names(text, source: str) -> tuple[str, ...]:
     return names
 
 
-def _noise(text, names, source: str) -> np.ndarray:
-    if text is None:
-        return np.array([DEFAULT_NOISE_STD[n] for n in names])
+def _noise(text, names, source: str, recorded=None) -> np.ndarray:
+    if text is None:  # the noise the record states (simulate --noise), else the typical sensors'
+        recorded = recorded or {}
+        return np.array([float(recorded.get(n, DEFAULT_NOISE_STD[n])) for n in names])
     if isinstance(text, str):
         try:
             values = [float(v) for v in text.split(",")]
@@ -345,7 +347,8 @@ def _case_from_attrs(attrs: dict, where: str, case: Case | None) -> Case:
         return dataclasses.replace(case, faults=()).validate()
     values, sources = {}, {}
     for s in case_settings():
-        if s.name in attrs and s.name != "output":
+        # the output stem and the sensor noise describe the record, not the turbine's case
+        if s.name in attrs and s.name not in ("output", "noise", "noise_seed"):
             v = attrs[s.name]
             if s.type is bool:
                 v = bool(v)
@@ -644,7 +647,8 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     from ..turbine import load_openfast, windpact15
 
     names = _signal_names(settings.signals, settings.sources.get("signals", "identify.signals"))
-    noise = _noise(settings.noise_std, names, settings.sources.get("noise_std", "identify.noise_std"))
+    recorded = {n: ds[n].attrs["noise_std"] for n in names if n in ds and "noise_std" in ds[n].attrs}
+    noise = _noise(settings.noise_std, names, settings.sources.get("noise_std", "identify.noise_std"), recorded)
     case = _case_from_attrs(dict(ds.attrs), where, case)
     if case.structural_model == "fem":
         raise check.InputError(f"{case.source('structural_model')}: identify runs the modal models ('reduced', "
@@ -825,7 +829,8 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
         signals: the channels to fit (names of :data:`CHANNELS`; a sequence or a
             comma-separated string).
         noise_std: sensor noise standard deviation, one for all or one per signal, in the
-            channels' units (default :data:`DEFAULT_NOISE_STD`).
+            channels' units (default: each channel's ``noise_std`` attribute, which
+            ``simulate --noise`` writes, else :data:`DEFAULT_NOISE_STD`).
         onset: time the fault appears, s: the case runs intact up to it (default: the
             record's ``fault_onset`` attribute, else 0, the start of the run).
         window: the fitted span from the onset, s.

@@ -317,18 +317,19 @@ def summary(ds, window_s: float = 30.0) -> dict[str, float]:
 
 
 #: Typical measurement noise (one standard deviation) of the channels a turbine's sensors
-#: give, in the channels' units, for ``add_sensor_noise(ds, "default")``. Orders of
-#: magnitude, not one datasheet: rotor speed from the generator's incremental encoder
-#: through the gearbox (about 0.1 % of the rated 20.5 rpm); blade tip deflections derived
-#: from root strain gauges or a blade-mounted laser/camera system (about 1-2 cm for a 35 m
-#: blade); electrical power from a class-0.5 power transducer (IEC 60688: 0.5 % of the
-#: rated 1.5 MW); aerodynamic torque and thrust estimated from shaft and tower strain (about
-#: 2 % of rated); the DC generator's voltage and current from class-0.5 transducers (0.5 %
-#: of its rated 1000 V and 1500 A). ``default`` adds those of the channels a run writes.
+#: give, in the channels' units: what ``add_sensor_noise(ds, "default")`` adds and what
+#: :func:`jaxrotor.analysis.identify` assumes by default. Orders of magnitude, not one
+#: datasheet: rotor speed from the generator's incremental encoder through the gearbox
+#: (0.01 rpm, 0.05 % of the rated 20.5 rpm); blade tip deflections from a blade-mounted
+#: laser or camera tip tracker (5 mm; strain-derived estimates are several times worse);
+#: electrical power from a class-0.5 power transducer (IEC 60688: 0.5 % of the rated
+#: 1.5 MW); aerodynamic torque and thrust estimated from shaft and tower strain (about 2 %
+#: of rated); the DC generator's voltage and current from class-0.5 transducers (0.5 % of
+#: its rated 1000 V and 1500 A). ``default`` adds those of the channels a run writes.
 SENSOR_NOISE = {
     "GenVolt": 5.0, "GenCurr": 7.5,
-    "RotSpeed": 0.02, "GenSpeed": 0.02 * 87.965, "GenPwr": 7.5, "GenTq": 0.005 * 8.38,
-    "OoPDefl1": 0.02, "OoPDefl2": 0.02, "OoPDefl3": 0.02, "IPDefl1": 0.01, "IPDefl2": 0.01, "IPDefl3": 0.01,
+    "RotSpeed": 0.01, "GenSpeed": 0.01 * 87.965, "GenPwr": 7.5, "GenTq": 0.005 * 8.38,
+    "OoPDefl1": 0.005, "OoPDefl2": 0.005, "OoPDefl3": 0.005, "IPDefl1": 0.005, "IPDefl2": 0.005, "IPDefl3": 0.005,
     "RotTorq": 15.0, "RotThrust": 5.0,
 }
 

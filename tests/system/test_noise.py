@@ -38,7 +38,7 @@ def test_default_noise(clean):
     assert set(sy.SENSOR_NOISE) <= {"RotSpeed", "GenSpeed", "GenPwr", "GenTq", "RotTorq", "RotThrust", "GenVolt",
                                     "GenCurr", *(f"{k}{j}" for k in ("OoPDefl", "IPDefl") for j in (1, 2, 3))}
     # "default" takes the channels that are written (no GenVolt without a DC generator)
-    assert sy.resolve_noise("default,RotSpeed=0.05", clean.data_vars) == {"RotSpeed": 0.05, "OoPDefl1": 0.02,
+    assert sy.resolve_noise("default,RotSpeed=0.05", clean.data_vars) == {"RotSpeed": 0.05, "OoPDefl1": 0.005,
                                                                           "GenPwr": 7.5}
 
 
