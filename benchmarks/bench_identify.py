@@ -6,7 +6,7 @@ The acceptance case: 12 m/s steady wind, pitch 15 deg; the turbine runs intact f
 to the steady state at 60 s, then ice appears on a random blade and element (2 to 15,
 mass factor uniform in ``--factor-range``); rotor speed and the three out-of-plane tip
 deflections are recorded for ``--window`` s at 20 Hz with the default sensor noise
-(0.01 rpm, 2 mm) added, and fitted at ``--sample-rate``. Success: blade correct, element
+(:data:`jaxrotor.system.SENSOR_NOISE`: 0.01 rpm, 5 mm) added, and fitted at ``--sample-rate``. Success: blade correct, element
 within 1, mass factor within 5 %.
 
 Run: ``python benchmarks/bench_identify.py [--trials 20] [--baseline 2] [--window 5]``
