@@ -148,6 +148,9 @@ def run(args) -> int:
             ("rotor torque mean", stats["rot_torque_Nm_mean"] / 1e3, "kN m"),
             ("rotor thrust mean", stats["rot_thrust_N_mean"] / 1e3, "kN"),
             ("generator power mean", stats["gen_power_W_mean"] / 1e3, "kW")]
+    if "gen_voltage_V_mean" in stats:
+        rows += [("generator voltage mean", stats["gen_voltage_V_mean"], "V"),
+                 ("generator current mean", stats["gen_current_A_mean"], "A")]
     for name, v, unit in rows:
         print(f"  {name:<26}{v:>12.5g}  {unit}")
     for note in stats["validity_warnings"]:

@@ -295,13 +295,16 @@ def summary(ds, window_s: float = 30.0) -> dict[str, float]:
     Returns:
         A dict in the units of the key names (means and peak-to-peak values);
         ``window_s`` is the window actually used, ``[t_start, t_end]`` (s), and
-        ``validity_warnings`` the dataset's validity notes.
+        ``validity_warnings`` the dataset's validity notes; with a DC generator also
+        ``gen_voltage_V_mean`` and ``gen_current_A_mean``.
     """
     t = ds["Time"].values
     sel = ds.sel(Time=slice(t[-1] - window_s, None))
     p2p = lambda v: float(np.ptp(sel[v].values))  # noqa: E731
     tw = sel["Time"].values
     notes = ds.attrs.get("validity_warnings", "")
+    dc = {"gen_voltage_V_mean": float(sel["GenVolt"].mean()), "gen_current_A_mean": float(sel["GenCurr"].mean())} \
+        if "GenVolt" in ds else {}
     return {
         "window_s": [float(tw[0]), float(tw[-1])],
         "rotor_speed_rpm_mean": float(sel["RotSpeed"].mean()),
@@ -312,6 +315,7 @@ def summary(ds, window_s: float = 30.0) -> dict[str, float]:
         "rot_torque_Nm_mean": float(sel["RotTorq"].mean()) * 1e3,
         "rot_thrust_N_mean": float(sel["RotThrust"].mean()) * 1e3,
         "gen_power_W_mean": float(sel["GenPwr"].mean()) * 1e3,
+        **dc,
         "validity_warnings": [w for w in notes.split(" | ") if w] if isinstance(notes, str) else list(notes),
     }
 

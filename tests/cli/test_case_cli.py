@@ -69,8 +69,13 @@ def test_cli_simulate_dc_generator(tmp_path, capsys):
     rc = main(["simulate", "--tmax", "1", "--rpm", "19", "--generator", "dc", "--json", "--no-plot",
                "--out", str(tmp_path / "dc")])
     assert rc == 0
-    ds = read_netcdf(json.loads(capsys.readouterr().out)["output"])
+    stats = json.loads(capsys.readouterr().out)
+    ds = read_netcdf(stats["output"])
     assert ds["GenVolt"].attrs["units"] == "V" and ds["GenCurr"].attrs["units"] == "A"
+    t = ds["Time"].values
+    late = t >= t[-1] - 0.5  # the summary's window: the last half of the run
+    assert stats["gen_voltage_V_mean"] == pytest.approx(float(ds["GenVolt"].values[late].mean()), rel=1e-12)
+    assert stats["gen_current_A_mean"] == pytest.approx(float(ds["GenCurr"].values[late].mean()), rel=1e-12)
     turbine = jr.windpact15()
     g = DCGenerator.rated(turbine.controller)
     w, i, v = ds["GenSpeed"].values * np.pi / 30, ds["GenCurr"].values, ds["GenVolt"].values
