@@ -34,7 +34,7 @@ from jaxrotor import system as sy  # noqa: E402
 ONSET = 60.0
 
 
-def record(turbine, case, y_onset, blade, element, factor, window, rng):
+def record(turbine, case, y_onset, blade, element, factor, window, rng, signals=an.DEFAULT_SIGNALS):
     """A measured record: the fault from the onset, noise added to the fitted channels."""
     c = sy.Case(**{k: v for k, v in vars(case).items() if k not in ("faults", "sources")})
     c.faults = (sy.FaultSetting("ice", blade, element, factor=factor),)
@@ -44,7 +44,7 @@ def record(turbine, case, y_onset, blade, element, factor, window, rng):
         warnings.simplefilter("ignore")
         ds = sy.to_dataset(system, sim, attrs={**{k: v for k, v in vars(case).items()
                                                   if isinstance(v, (int, float, str))}, "fault_onset": ONSET})
-    for name in an.DEFAULT_SIGNALS:
+    for name in signals:
         ds[name] = ds[name] + rng.normal(0.0, an.DEFAULT_NOISE_STD[name], ds[name].shape)
     return ds
 
@@ -57,8 +57,8 @@ def baseline(ds, y_onset, args, blade, element, factor):
     """Nelder-Mead on the same B x m non-negative parameters (x = theta^2) and the same
     cost (data misfit + the L1 penalty), until it reaches the gradient method's accuracy
     or its budget of simulations."""
-    problem = an.identification_problem(ds, "ice", window=args.window, sample_rate=args.sample_rate,
-                                        start_state=y_onset)
+    problem = an.identification_problem(ds, "ice", signals=tuple(args.signals.split(",")), window=args.window,
+                                        sample_rate=args.sample_rate, start_state=y_onset)
     n_data = int(problem.measured.size)
     lam = 1e-3 * n_data
     cost_fn = jax.jit(lambda x: 0.5 * jnp.sum(((an.model_signals(problem, x) - problem.measured)
@@ -96,6 +96,7 @@ def main():
     ap.add_argument("--baseline", type=int, default=2, help="trials that also run the gradient-free baseline")
     ap.add_argument("--baseline-budget", type=int, default=2000, help="simulations the baseline may use")
     ap.add_argument("--max-iterations", type=int, default=15)
+    ap.add_argument("--signals", default=",".join(an.DEFAULT_SIGNALS), help="the fitted channels (noise added)")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     turbine = jr.windpact15()
@@ -106,9 +107,10 @@ def main():
     for k in range(args.trials):
         blade, element = int(rng.integers(1, 4)), int(rng.integers(2, 16))
         factor = float(rng.uniform(*args.factor_range))
-        ds = record(turbine, case, y_onset, blade, element, factor, args.window, rng)
-        res = jr.identify(ds, "ice", window=args.window, sample_rate=args.sample_rate, start_state=y_onset,
-                          max_iterations=args.max_iterations)
+        signals = tuple(args.signals.split(","))
+        ds = record(turbine, case, y_onset, blade, element, factor, args.window, rng, signals)
+        res = jr.identify(ds, "ice", signals=signals, window=args.window, sample_rate=args.sample_rate,
+                          start_state=y_onset, max_iterations=args.max_iterations)
         ok = success(res, blade, element, factor)
         rows.append((k, blade, element, factor, res, ok))
         print(f"trial {k:2d}: true blade {blade} element {element:2d} factor {factor:.3f} -> blade {res.blade} "

@@ -96,8 +96,11 @@ for _j in (1, 2, 3):
                      f"B{_j}AeroTorq": ("kN m", f"blade {_j} aerodynamic torque"),
                      f"B{_j}AeroThrust": ("kN", f"blade {_j} aerodynamic thrust")})
 
-#: the signals used by default: rotor speed and the three out-of-plane tip deflections
-DEFAULT_SIGNALS = ("RotSpeed", "OoPDefl1", "OoPDefl2", "OoPDefl3")
+#: the signals used by default: rotor speed and the three blades' tip deflections out of and in
+#: plane (a tip tracker gives both; the in-plane ones tell an inner mass from a heavier one
+#: nearby: element within 1 in 95 % of 20 random ice faults, against 65 % without them,
+#: ``benchmarks/bench_identify.py``)
+DEFAULT_SIGNALS = ("RotSpeed", "OoPDefl1", "OoPDefl2", "OoPDefl3", "IPDefl1", "IPDefl2", "IPDefl3")
 
 #: default sensor noise standard deviation per channel (in the channel's unit): a good
 #: encoder (0.01 rpm), tip deflection from blade-root strain or optical sensing (2 mm),
