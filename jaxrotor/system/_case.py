@@ -156,10 +156,11 @@ FAULT_FLAGS = {
               "the blade (1-based) breaks at NODE (root = node 0: it keeps elements 1..NODE) at TIME s; one per run"),
 }
 
-#: kind -> what its CLI form holds, in words
-_FORMS = {"ice": "two integers and a number", "stiffness": "two integers and a number",
-          "pitch_offset": "an integer and a number", "point_mass": "an integer and two numbers",
-          "break": "two integers and a number"}
+def _form(keys, declared) -> str:
+    """What a CLI form holds, in words, from its keys' declared types ("two integers and a number")."""
+    words = {1: "an integer", 2: "two integers"}, {1: "a number", 2: "two numbers"}
+    counts = [sum(declared[k].type is t for k in keys) for t in (int, float)]
+    return " and ".join(w[n] for w, n in zip(words, counts) if n)
 
 
 def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
@@ -187,7 +188,7 @@ def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
             raise ValueError
         values = {k: declared[k].type(v) for k, v in zip(keys, parts)}
     except ValueError:
-        raise check.InputError(f"{source}: must be {metavar} ({_FORMS[kind]}, 1-based), got {text!r}") from None
+        raise check.InputError(f"{source}: must be {metavar} ({_form(keys, declared)}, 1-based), got {text!r}") from None
     return FaultSetting(kind, source=source, **values).validate()
 
 
