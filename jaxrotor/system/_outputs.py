@@ -94,8 +94,9 @@ def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray
                     lost=np.zeros_like(e))
     # a blade break: the energy of the lost part leaves the system at the break
     after = np.asarray(sim.ts) > brk.fault.time
-    e = np.where(after, np.asarray(mechanical(after_break(system), *args)),
-                 np.asarray(mechanical(before_break(system), *args)))
+    n = int(np.sum(~after))  # the save times up to the break, then those after it
+    e = np.concatenate([np.asarray(mechanical(before_break(system), *(a[:n] for a in args))),
+                        np.asarray(mechanical(after_break(system), *(a[n:] for a in args)))])
     yb = sim.y_break
     one = lambda a: jnp.asarray(a)[None]
     pitch_b = system.pitch(jnp.asarray(brk.fault.time))
