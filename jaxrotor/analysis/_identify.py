@@ -79,9 +79,21 @@ import numpy as np
 
 from .. import _validate as check
 from .._settings import Setting, setting, settings_of
-from ..structure import IceAccretion, StiffnessLoss
-from ..system import (SENSOR_NOISE, Case, RotorSystem, build_system, case_settings, evaluate, prepare, simulate,
-                      system_from_case, vector_field)
+from ..control import PitchOffset
+from ..structure import IceAccretion, PointMass, StiffnessLoss
+from ..system import (
+    SENSOR_NOISE,
+    Case,
+    RotorSystem,
+    build_system,
+    case_settings,
+    evaluate,
+    prepare,
+    simulate,
+    system_from_case,
+    vector_field,
+)
+from ..wind import ShiftedWind
 
 _RPM = 30.0 / np.pi
 
@@ -138,10 +150,10 @@ def _channel(name: str, states, loads, efficiency):
 
 # --- fault parametrisations ---------------------------------------------------------------------
 class FaultModel(eqx.Module):
-    r"""A fault kind as non-negative parameters $x_{b,e}$ on every blade and element.
+    r"""A fault kind as parameters $x_{b,k}$ on every blade $b$, ``n_parameters`` per blade.
 
-    A new fault kind (a point mass, a pitch offset) is a subclass with its ``faults`` and
-    ``magnitudes``, registered in :data:`FAULT_MODELS`.
+    A new fault kind is a subclass with its ``faults`` and ``magnitudes``, registered in
+    :data:`FAULT_MODELS`, and an identification strategy in :data:`_STRATEGIES`.
 
     Attributes:
         n_blades: B (static).
@@ -153,19 +165,26 @@ class FaultModel(eqx.Module):
     n_blades: int = eqx.field(static=True)
     n_elements: int = eqx.field(static=True)
 
+    @property
+    def n_parameters(self) -> int:
+        """Parameters per blade (m for the per-element kinds)."""
+        return self.n_elements
+
     def faults(self, x) -> tuple:
-        """The structural faults of parameters ``x``, shape (B, m), >= 0 (traceable)."""
+        """The faults of parameters ``x``, shape (B, n_parameters) (traceable): structural
+        ones and :class:`jaxrotor.control.PitchOffset`, as :func:`jaxrotor.system.build_system`
+        takes them."""
         raise NotImplementedError
 
     def magnitudes(self, x) -> np.ndarray:
-        """The user-facing magnitude of each parameter (``magnitude_name``), shape (B, m)."""
+        """The user-facing magnitude of each parameter (``magnitude_name``), shape of ``x``."""
         raise NotImplementedError
 
 
 class IceModel(FaultModel):
-    r"""Ice: $x_{b,e}$ = the element's added mass over its own mass, i.e. its mass density
-    times ``mass_factor`` $= 1 + x_{b,e}$ (:class:`jaxrotor.structure.IceAccretion`; the
-    CLI's ``--ice BLADE:ELEMENT:FACTOR``)."""
+    r"""Ice: $x_{b,e} \ge 0$ = the element's added mass over its own mass, i.e. its mass
+    density times ``mass_factor`` $= 1 + x_{b,e}$ (:class:`jaxrotor.structure.IceAccretion`;
+    the CLI's ``--ice BLADE:ELEMENT:FACTOR``)."""
 
     kind: ClassVar[str] = "ice"
     magnitude_name: ClassVar[str] = "mass_factor"
@@ -196,8 +215,70 @@ class StiffnessModel(FaultModel):
         return 1.0 - np.exp(-np.asarray(x))
 
 
+class PitchOffsetModel(FaultModel):
+    r"""Pitch misalignment: $x_{b,0}$ = blade $b$'s pitch offset from the collective pitch,
+    deg, of either sign (:class:`jaxrotor.control.PitchOffset`; the CLI's
+    ``--pitch-offset BLADE:DEG``)."""
+
+    kind: ClassVar[str] = "pitch-offset"
+    magnitude_name: ClassVar[str] = "pitch_offset_deg"
+
+    @property
+    def n_parameters(self) -> int:
+        return 1
+
+    def faults(self, x):
+        return (PitchOffset(None, jnp.deg2rad(x[:, 0])),)
+
+    def magnitudes(self, x):
+        return np.asarray(x)
+
+
+class PointMassModel(FaultModel):
+    r"""A concentrated mass on a blade: $x_{b,0} \ge 0$ its mass in units of
+    ``mass_scale`` and $x_{b,1}$ its radius as $r = r_h + (R - r_h)\,\sigma(x_{b,1})$ (the
+    logistic $\sigma$ keeps it on the blade; :class:`jaxrotor.structure.PointMass`, the
+    CLI's ``--point-mass BLADE:RADIUS_M:KG``).
+
+    Attributes:
+        hub_radius: $r_h$, m (static).
+        tip_radius: $R$, m (static).
+        mass_scale: kg per unit of $x_{b,0}$ (static).
+    """
+
+    kind: ClassVar[str] = "point-mass"
+    magnitude_name: ClassVar[str] = "added_mass_kg"
+    hub_radius: float = eqx.field(static=True, default=0.0)
+    tip_radius: float = eqx.field(static=True, default=1.0)
+    mass_scale: float = eqx.field(static=True, default=100.0)
+
+    @property
+    def n_parameters(self) -> int:
+        return 2
+
+    def radius(self, u):
+        """$r(u)$, m."""
+        return self.hub_radius + (self.tip_radius - self.hub_radius) * jax.nn.sigmoid(u)
+
+    def position(self, radius) -> float:
+        """$u(r)$, the inverse of :meth:`radius` (concrete)."""
+        s = np.clip((radius - self.hub_radius) / (self.tip_radius - self.hub_radius), 1e-6, 1 - 1e-6)
+        return float(np.log(s / (1.0 - s)))
+
+    def faults(self, x):
+        return (PointMass(None, self.radius(x[:, 1]), self.mass_scale * x[:, 0]),)
+
+    def magnitudes(self, x):
+        return self.mass_scale * np.asarray(x)[..., 0]
+
+
 #: fault kind -> its :class:`FaultModel`
-FAULT_MODELS = {"ice": IceModel, "stiffness": StiffnessModel}
+FAULT_MODELS = {"ice": IceModel, "stiffness": StiffnessModel, "pitch-offset": PitchOffsetModel,
+                "point-mass": PointMassModel}
+
+#: the kinds ``fault="auto"`` compares (a point mass is the concentrated form of a mass
+#: fault: ``"point-mass"`` refines ice's answer when asked for)
+AUTO_KINDS = ("ice", "stiffness", "pitch-offset")
 
 
 # --- settings -----------------------------------------------------------------------------------
@@ -210,8 +291,8 @@ class IdentifySettings:
         sources: where each value came from (setting name -> flag or argument), for messages.
     """
 
-    fault: str = setting(str, "fault kind to identify (auto: every kind, the lowest cost wins)", default="ice",
-                         choices=("ice", "stiffness", "auto"), key="")
+    fault: str = setting(str, "fault kind to identify (auto: ice, stiffness and pitch-offset, the lowest cost "
+                              "wins)", default="ice", choices=(*FAULT_MODELS, "auto"), key="")
     signals: str = setting(str, "measured channels to fit, comma-separated OpenFAST names", default=",".join(
         DEFAULT_SIGNALS), metavar="NAMES", key="")
     noise_std: str | None = setting(str, "sensor noise standard deviation of each signal (one number for all, or "
@@ -228,6 +309,8 @@ class IdentifySettings:
                                      "(lambda = sparsity x samples)", "", 1e-3, minimum=0.0, maximum=1.0, key="")
     max_iterations: int = setting(int, "Levenberg-Marquardt iterations per stage", "", 20, minimum=1,
                                   maximum=1000, key="")
+    fit_wind: bool = setting(bool, "identify the mean wind speed jointly with the fault (the record's wind as the "
+                                   "start: an anemometer's bias, a nacelle-transfer error)", default=False, key="")
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
     def validate(self) -> IdentifySettings:
@@ -377,7 +460,10 @@ def _case_from_attrs(attrs: dict, where: str, case: Case | None) -> Case:
 
 # --- the forward model --------------------------------------------------------------------------
 class _Problem(eqx.Module):
-    """Everything the residual needs (a pytree: arrays traced, the rest static)."""
+    """Everything the residual needs (a pytree: arrays traced, the rest static).
+
+    The parameter vector is flat: the fault's $x_{b,k}$ row by row (B x ``n_parameters``),
+    then, with ``fit_wind``, the mean wind speed's shift, m/s."""
 
     system: RotorSystem
     y0: object
@@ -394,14 +480,37 @@ class _Problem(eqx.Module):
     rtol: float = eqx.field(static=True)
     atol: float = eqx.field(static=True)
     max_steps: int = eqx.field(static=True)
+    fit_wind: bool = eqx.field(static=True, default=False)
+    wind_speed: float = eqx.field(static=True, default=float("nan"))
+
+    @property
+    def n_fault(self) -> int:
+        """The fault's parameters, B x ``n_parameters``."""
+        return self.model.n_blades * self.model.n_parameters
+
+    @property
+    def n_parameters(self) -> int:
+        """Every parameter: the fault's, and the wind shift with ``fit_wind``."""
+        return self.n_fault + int(self.fit_wind)
+
+    @property
+    def wind_index(self) -> list[int]:
+        """The flat index of the wind shift (empty without ``fit_wind``)."""
+        return [self.n_fault] if self.fit_wind else []
 
 
 def _faulted(problem: _Problem, x) -> RotorSystem:
     s = problem.system
+    x = jnp.ravel(x)
+    model = problem.model
     built = build_system(s.turbine, wind=s.wind, pitch=s.pitch, structural_model=s.structural_model,
                          n_elements=problem.n_elements, n_flap=problem.n_flap, n_edge=problem.n_edge,
-                         structure_options=s.structure.options, faults=problem.model.faults(x))
-    return eqx.tree_at(lambda q: q.structure, s, built.structure)
+                         structure_options=s.structure.options,
+                         faults=model.faults(x[:problem.n_fault].reshape(model.n_blades, model.n_parameters)))
+    s = eqx.tree_at(lambda q: (q.structure, q.pitch), s, (built.structure, built.pitch))
+    if problem.fit_wind:
+        s = eqx.tree_at(lambda q: q.wind, s, ShiftedWind(s.wind, x[problem.n_fault]))
+    return s
 
 
 def model_signals(problem: _Problem, x):
@@ -409,7 +518,8 @@ def model_signals(problem: _Problem, x):
 
     Args:
         problem: the identification problem.
-        x: the fault parameters, shape (B, m), >= 0.
+        x: the parameters (:class:`_Problem`): the fault's, shape (B, n_parameters) or
+            flat, then the wind shift (m/s) with ``fit_wind``.
 
     Returns:
         Shape (n, k), in the units of :data:`CHANNELS`.
@@ -426,14 +536,13 @@ def model_signals(problem: _Problem, x):
     return jnp.stack([_channel(n, sol.ys, loads, eff) for n in problem.signals], axis=1)
 
 
-
-
 def _residuals(theta, args):
-    r"""Noise-normalised residuals and the penalty rows; $x = m_2 \theta^2 + m_1 \theta$."""
+    r"""Noise-normalised residuals and the penalty rows; $x = m_2 \theta^2 + m_1 \theta$
+    (all flat, shape (P,))."""
     problem, mask_sq, mask_lin, sqrt_lam = args
     x = mask_sq * theta**2 + mask_lin * theta
     r = (model_signals(problem, x) - problem.measured) / problem.noise
-    return jnp.concatenate([r.ravel(), (sqrt_lam * mask_sq * theta).ravel()])
+    return jnp.concatenate([r.ravel(), sqrt_lam * mask_sq * theta])
 
 
 #: tangents propagated together (vmapped) in one forward solve, the chunks one after the
@@ -459,17 +568,18 @@ def _value_and_jacobian(theta, args, chunk: int = TANGENT_CHUNK):
     an array: new values do not recompile).
 
     Args:
-        theta: the parameters, shape (B, m).
-        args: ``(problem, mask_sq, mask_lin, sqrt_lam)`` (:func:`_residuals`).
+        theta: the parameters, shape (P,) (or any shape of P elements).
+        args: ``(problem, mask_sq, mask_lin, sqrt_lam)`` (:func:`_residuals`; the masks
+            of theta's shape).
         chunk: tangents vmapped together (:data:`TANGENT_CHUNK`).
 
     Returns:
-        ``(r, J)`` as numpy arrays, shapes (N,), (N, B m).
+        ``(r, J)`` as numpy arrays, shapes (N,), (N, P).
     """
     problem, mask_sq, mask_lin, sqrt_lam = args
-    as_array = lambda v: jnp.asarray(v, float)  # noqa: E731
-    r, jac = _value_and_jacobian_jit(as_array(theta), (problem, as_array(mask_sq), as_array(mask_lin),
-                                                       as_array(sqrt_lam)), chunk)
+    flat = lambda v: jnp.ravel(jnp.asarray(v, float))  # noqa: E731
+    r, jac = _value_and_jacobian_jit(flat(theta), (problem, flat(mask_sq), flat(mask_lin),
+                                                   jnp.asarray(sqrt_lam, float)), chunk)
     return np.asarray(r), np.asarray(jac)
 
 
@@ -478,7 +588,7 @@ def _value_and_jacobian_jit(theta, args, chunk):
     n = theta.size
     chunk = n if chunk is None else min(chunk, n)
     n_chunks = -(-n // chunk)
-    basis = jnp.eye(n_chunks * chunk, n).reshape(n_chunks, chunk, *theta.shape)
+    basis = jnp.eye(n_chunks * chunk, n).reshape(n_chunks, chunk, n)
     fun = lambda th: _residuals(th, args)  # noqa: E731
     r, cols = jax.lax.map(lambda vs: jax.vmap(lambda v: jax.jvp(fun, (theta,), (v,)), out_axes=(None, 0))(vs),
                           basis)
@@ -497,43 +607,44 @@ class _Fit:
     iterations: int
     evaluations: int
     converged: bool
+    history: list
 
 
 def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-6, gtol=1e-9) -> _Fit:
     r"""Levenberg-Marquardt with Marquardt's diagonal scaling and Nielsen's damping update
-    on the parameters ``free`` (flat indices) of ``theta``.
+    on the parameters ``free`` (indices) of the flat ``theta``.
 
     Each trial point costs one :func:`_value_and_jacobian`; the step solves
     $(J^\top J + \mu\, \mathrm{diag}(J^\top J)) \delta = -J^\top r$.
     """
-    theta = np.array(theta0, float)
-    shape = theta.shape
+    theta = np.array(theta0, float).ravel()
+    free = np.asarray(free, int)
     r, jac = _value_and_jacobian(theta, args)
     r0, jac0 = r, jac
     evaluations, cost = 1, 0.5 * float(r @ r)
-    mu, nu, converged, it, rejected = None, 2.0, False, 0, 0
+    history = [cost]
+    mu, nu, converged, it, rejected = 1e-3, 2.0, False, 0, 0
     for it in range(1, max_iterations + 1):
         j = jac[:, free]
         a, g = j.T @ j, j.T @ r
         d = np.maximum(np.diag(a), 1e-12 * max(np.max(np.diag(a)), 1e-300))
-        if mu is None:
-            mu = 1e-3
         if np.max(np.abs(g)) <= gtol * max(1.0, cost):
             converged = True
             break
         step = np.linalg.solve(a + mu * np.diag(d), -g)
-        trial = theta.ravel().copy()
+        trial = theta.copy()
         trial[free] += step
-        r_t, jac_t = _value_and_jacobian(trial.reshape(shape), args)
+        r_t, jac_t = _value_and_jacobian(trial, args)
         evaluations += 1
         cost_t = 0.5 * float(r_t @ r_t) if np.all(np.isfinite(r_t)) else np.inf
         predicted = -(step @ g) - 0.5 * step @ a @ step
         rho = (cost - cost_t) / predicted if predicted > 0 else -1.0
         if rho > 0:
             rejected = 0
-            small = np.linalg.norm(step) <= xtol * (np.linalg.norm(theta.ravel()[free]) + xtol)
+            small = np.linalg.norm(step) <= xtol * (np.linalg.norm(theta[free]) + xtol)
             flat = cost - cost_t <= ftol * cost
-            theta, r, jac, cost = trial.reshape(shape), r_t, jac_t, cost_t
+            theta, r, jac, cost = trial, r_t, jac_t, cost_t
+            history.append(cost)
             mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
             nu = 2.0
             if small or flat:
@@ -546,7 +657,7 @@ def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-
             if rejected >= 4 and predicted <= 1e-6 * max(cost, 1e-300):
                 converged = True  # no step the local model trusts improves the cost
                 break
-    return _Fit(theta, r, jac, r0, jac0, cost, it, evaluations, converged)
+    return _Fit(theta, r, jac, r0, jac0, cost, it, evaluations, converged, history)
 
 
 # --- the result -----------------------------------------------------------------------------------
@@ -555,10 +666,13 @@ class Identification:
     """The identified fault, how well it is determined, and what it cost.
 
     Attributes:
-        fault: the fault kind (``"ice"``, ``"stiffness"``).
+        fault: the fault kind (``"ice"``, ``"stiffness"``, ``"pitch-offset"``,
+            ``"point-mass"``).
         blade: the blade, 1-based (like the CLI's ``--ice``).
-        element: the element, 1-based from the root.
-        magnitude_name: ``"mass_factor"`` (ice) or ``"stiffness_fraction"``.
+        element: the element, 1-based from the root (a point mass: the element it is on;
+            a pitch offset: None).
+        magnitude_name: ``"mass_factor"`` (ice), ``"stiffness_fraction"``,
+            ``"pitch_offset_deg"`` or ``"added_mass_kg"`` (point mass).
         magnitude: its value (the CLI's FACTOR or FRACTION).
         mass_factor: ice: the element's mass density times this (else None).
         added_mass_kg: ice: the added mass, kg (else None).
@@ -586,11 +700,17 @@ class Identification:
         signals: the fitted channels.
         noise_std: their noise standard deviations.
         window_s: the fitted time span, s.
+        pitch_offset_deg: pitch offset: the blade's offset, deg (else None).
+        radius_m: point mass: its radius from the rotor apex, m (else None).
+        mass_moment_kgm: ice, point mass: the added mass times its radius from the rotor
+            apex, kg m (what the rotor speed alone determines).
+        wind_speed: with ``fit_wind``: the identified mean wind speed, m/s (else None).
+        history: the cost after each accepted step of the final fit.
     """
 
     fault: str
     blade: int
-    element: int
+    element: int | None
     magnitude_name: str
     magnitude: float
     mass_factor: float | None
@@ -611,6 +731,11 @@ class Identification:
     signals: tuple
     noise_std: tuple
     window_s: tuple
+    pitch_offset_deg: float | None = None
+    radius_m: float | None = None
+    mass_moment_kgm: float | None = None
+    wind_speed: float | None = None
+    history: list = dataclasses.field(default_factory=list)
 
     def to_dict(self) -> dict:
         """The result as JSON-ready values (what ``jaxrotor identify --json`` prints)."""
@@ -641,8 +766,22 @@ def _load(measured):
 
 
 def _element_masses(system: RotorSystem) -> np.ndarray:
+    """Each element's mass, kg, shape (B, m)."""
     p = system.structure.elements
     return np.asarray(jnp.mean(p.mass_density, -1)) * np.asarray(p.element_length)[..., None]
+
+
+def _element_radii(system: RotorSystem) -> np.ndarray:
+    r"""Each element's centre of mass from the rotor apex, m, shape (B, m): a density linear
+    from $\mu_0$ to $\mu_1$ over the element has its centre at
+    $\xi = (\mu_0 + 2\mu_1) / (3(\mu_0 + \mu_1))$ (where ice, which scales the density,
+    adds its mass)."""
+    p = system.structure.elements
+    mu = np.asarray(p.mass_density)
+    xi = (mu[..., 0] + 2.0 * mu[..., 1]) / (3.0 * (mu[..., 0] + mu[..., 1]))
+    length = np.asarray(p.element_length)[..., None]
+    start = np.arange(mu.shape[-2]) * length
+    return np.asarray(p.hub_radius)[..., None] + start + xi * length
 
 
 def _setup(ds, where, kind, settings, turbine, case, start_state):
@@ -676,12 +815,22 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
         y_onset = simulate(system, onset, y0, dt_save=onset, rtol=case.rtol, atol=case.atol).y_end
     else:
         y_onset = y0
-    model = FAULT_MODELS[kind](n_blades=system.n_blades, n_elements=case.n_elements)
     problem = _Problem(system=system, y0=y_onset, t0=jnp.asarray(onset, float), t1=jnp.asarray(ts[-1], float),
-                       ts=jnp.asarray(ts), measured=jnp.asarray(values), noise=jnp.asarray(noise), model=model,
+                       ts=jnp.asarray(ts), measured=jnp.asarray(values), noise=jnp.asarray(noise),
+                       model=IceModel(n_blades=system.n_blades, n_elements=case.n_elements),
                        signals=names, n_flap=case.n_flap, n_edge=case.n_edge, n_elements=case.n_elements,
-                       rtol=case.rtol, atol=case.atol, max_steps=case.max_steps)
-    return problem
+                       rtol=case.rtol, atol=case.atol, max_steps=case.max_steps, fit_wind=bool(settings.fit_wind),
+                       wind_speed=float(case.wind_speed))
+    return _with_kind(problem, kind)
+
+
+def _with_kind(problem: _Problem, kind: str) -> _Problem:
+    """The same record and case with the :class:`FaultModel` of another fault kind."""
+    nb, m = problem.model.n_blades, problem.model.n_elements
+    rotor = problem.system.turbine.rotor
+    extra = dict(hub_radius=float(rotor.hub_radius), tip_radius=float(rotor.tip_radius)) if kind == "point-mass" \
+        else {}
+    return eqx.tree_at(lambda p: p.model, problem, FAULT_MODELS[kind](n_blades=nb, n_elements=m, **extra))
 
 
 def _noise_bound(n_data: int) -> float:
@@ -689,25 +838,71 @@ def _noise_bound(n_data: int) -> float:
     return 4.0 * 0.5 * n_data + 5.0 * np.sqrt(0.5 * n_data)
 
 
+def _verdict(fit: _Fit, kind: str, where: str, n_data: int, max_iterations: int) -> tuple[bool, str]:
+    """``(converged, message)`` of a final fit: converged and consistent with the noise."""
+    consistent = fit.cost <= _noise_bound(n_data)
+    expected = 0.5 * n_data
+    if not fit.converged:
+        return False, f"the refinement did not converge in {max_iterations} iterations (cost {fit.cost:.4g})"
+    if not consistent:
+        return False, (f"the best {kind} fault leaves a cost of {fit.cost:.4g}, more than the noise explains "
+                       f"(~{expected:.4g}): another fault kind, a wrong case or a noise level set too low")
+    return True, f"{kind} on {where}: cost {fit.cost:.4g} (noise ~{expected:.4g})"
+
+
+def _fisher(problem: _Problem, x, index) -> tuple[np.ndarray, np.ndarray]:
+    """The Fisher information $J^\top J$ of the noise-normalised signals in the linear
+    parameters ``x`` (flat) over the flat ``index``, and the residuals: one solve."""
+    ones, zeros = np.ones(problem.n_parameters), np.zeros(problem.n_parameters)
+    r, jac = _value_and_jacobian(x, (problem, zeros, ones, 0.0))
+    jd = jac[: int(problem.measured.size)][:, index]
+    return jd.T @ jd, r
+
+
+def _covariance(fisher: np.ndarray) -> np.ndarray:
+    """$F^{-1}$, or the pseudo-inverse where $F$ is singular to round-off."""
+    try:
+        return np.linalg.inv(fisher)
+    except np.linalg.LinAlgError:
+        return np.linalg.pinv(fisher, rcond=1e-12)
+
+
+def _weak_combinations(fisher: np.ndarray, labels) -> list:
+    """The least determined combinations (eigenvectors of the smallest eigenvalues)."""
+    w, v = np.linalg.eigh(fisher)
+    return [{"eigenvalue": float(w[k]), "std": float(1 / np.sqrt(w[k])) if w[k] > 0 else float("inf"),
+             "combination": {lab: round(float(v[n, k]), 4) for n, lab in enumerate(labels)}}
+            for k in range(len(w)) if w[k] < 1e-2 * w[-1] or k == 0]
+
+
+def _wind(problem: _Problem, theta) -> float | None:
+    return problem.wind_speed + float(theta[problem.n_fault]) if problem.fit_wind else None
+
+
 #: candidate elements from the linearised screening, besides the localisation's
 N_SCREENED = 2
 
 
-def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
+def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
+    """Ice or stiffness loss: localisation over every element, refinement of one (module
+    docstring)."""
     model = problem.model
     nb, m = model.n_blades, model.n_elements
+    nf, wind = problem.n_fault, problem.wind_index
     n_data = int(problem.measured.size)
-    ones, zeros = jnp.ones((nb, m)), jnp.zeros((nb, m))
+    mask_sq = np.r_[np.ones(nf), np.zeros(len(wind))]
+    mask_lin = 1.0 - mask_sq
     # 1. localisation: every blade and element, the L1 penalty lam * sum(x) = lam * sum(theta^2)
     sqrt_lam = jnp.sqrt(settings.sparsity * n_data)
-    theta0 = np.full((nb, m), np.sqrt(0.02))
-    fit = _levenberg_marquardt((problem, ones, zeros, sqrt_lam), theta0, np.arange(nb * m), settings.max_iterations)
+    theta0 = np.r_[np.full(nf, np.sqrt(0.02)), np.zeros(len(wind))]
+    fit = _levenberg_marquardt((problem, mask_sq, mask_lin, sqrt_lam), theta0, np.arange(problem.n_parameters),
+                               settings.max_iterations)
     iterations, evaluations = fit.iterations, fit.evaluations
-    x_loc = fit.theta**2
-    contrib = (np.linalg.norm(fit.jac[:n_data], axis=0) * np.abs(fit.theta.ravel()) / 2.0).reshape(nb, m)
+    x_loc = (fit.theta[:nf] ** 2).reshape(nb, m)
+    contrib = (np.linalg.norm(fit.jac[:n_data, :nf], axis=0) * np.abs(fit.theta[:nf]) / 2.0).reshape(nb, m)
     # the elements the linearised problem at the start explains best one at a time (the
     # first step of matching pursuit: J_x = J_theta / (2 theta_0), x_i >= 0)
-    j0 = fit.jac0[:n_data] / (2.0 * theta0.ravel())
+    j0 = fit.jac0[:n_data, :nf] / (2.0 * theta0[:nf])
     r0 = fit.r0[:n_data]
     norm2 = np.maximum(np.sum(j0**2, axis=0), 1e-300)
     x_lin = -(j0.T @ r0) / norm2
@@ -722,16 +917,17 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
         nonlocal iterations, evaluations
         tried.add(i)
         b, e = divmod(i, m)
-        mask = np.zeros((nb, m))
-        mask[b, e] = 1.0
+        sq = np.zeros(problem.n_parameters)
+        sq[i] = 1.0
         # the misfit is not convex in a large magnitude (a shifted blade frequency moves the
         # phase of the response): start from the screening's or the localisation's estimate,
         # at most 3, and once more from 0.3 when that leaves more than the noise explains
         best_f = None
         for x0 in (float(np.clip(max(x_lin[i], x_loc[b, max(e - 1, 0):e + 2].sum()), 1e-3, 3.0)), 0.3):
-            th = np.zeros((nb, m))
-            th[b, e] = np.sqrt(x0)
-            f = _levenberg_marquardt((problem, jnp.asarray(mask), zeros, 0.0), th, np.array([i]),
+            th = np.zeros(problem.n_parameters)
+            th[i] = np.sqrt(x0)
+            th[wind] = fit.theta[wind]
+            f = _levenberg_marquardt((problem, sq, mask_lin, 0.0), th, np.array([i, *wind]),
                                      settings.max_iterations)
             iterations, evaluations = iterations + f.iterations, evaluations + f.evaluations
             if best_f is None or f.cost < best_f.cost:
@@ -750,64 +946,168 @@ def _identify_kind(problem: _Problem, settings: IdentifySettings, t_start: float
         for i in todo:
             refine(i)
     (blade, e_best), best = min(candidates, key=lambda c: c[1].cost)
-    x_best = float(best.theta[blade, e_best] ** 2)
-    # 3. Fisher information in x at the result (linear parametrisation: J = dr/dx)
-    x_full = np.zeros((nb, m))
-    x_full[blade, e_best] = x_best
-    r_x, jac_x = _value_and_jacobian(x_full, (problem, zeros, ones, 0.0))
-    evaluations += 1
-    jd = jac_x[:n_data]
+    i_best = blade * m + e_best
+    x_best = float(best.theta[i_best] ** 2)
+    # 3. Fisher information in x at the result (linear parametrisation: J = dr/dx), over
+    # the element and its neighbours, and the wind
+    x_full = np.zeros(problem.n_parameters)
+    x_full[i_best] = x_best
+    x_full[wind] = best.theta[wind]
     local = [blade * m + e for e in range(max(e_best - 1, 0), min(e_best + 2, m))]
-    fisher = jd[:, local].T @ jd[:, local]
-    i_self = local.index(blade * m + e_best)
-    f_self = float(fisher[i_self, i_self])
-    crb_x = 1.0 / np.sqrt(f_self) if f_self > 0 else np.inf
-    try:
-        cov = np.linalg.inv(fisher)
-        crb_local = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    except np.linalg.LinAlgError:
-        crb_local = np.full(len(local), np.inf)
-    w, v = np.linalg.eigh(fisher)
-    weak = [{"eigenvalue": float(w[k]), "std": float(1 / np.sqrt(w[k])) if w[k] > 0 else float("inf"),
-             "combination": {int(i % m) + 1: round(float(v[n, k]), 4) for n, i in enumerate(local)}}
-            for k in range(len(w)) if w[k] < 1e-2 * w[-1] or k == 0]
+    fisher, _ = _fisher(problem, x_full, local + wind)
+    evaluations += 1
+    k_self = local.index(i_best)
+    known = [k_self, *range(len(local), len(local) + len(wind))]  # the element known, the wind not
+    cov_known = _covariance(fisher[np.ix_(known, known)])
+    crb_x = float(np.sqrt(max(cov_known[0, 0], 0.0)))
+    cov = _covariance(fisher)
+    crb_local = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    labels = [int(i % m) + 1 for i in local] + ["wind"] * len(wind)
+    weak = _weak_combinations(fisher, labels)
     mag = float(model.magnitudes(np.array(x_best)))
-    expected = 0.5 * n_data
-    cost = best.cost
-    consistent = cost <= _noise_bound(n_data)
-    converged = bool(best.converged and consistent)
-    if not best.converged:
-        message = f"the refinement did not converge in {settings.max_iterations} iterations (cost {cost:.4g})"
-    elif not consistent:
-        message = (f"the best {model.kind} fault leaves a cost of {cost:.4g}, more than the noise explains "
-                   f"(~{expected:.4g}): another fault kind, a wrong case or a noise level set too low")
-    else:
-        message = f"{model.kind} on blade {blade + 1}, element {e_best + 1}: cost {cost:.4g} (noise ~{expected:.4g})"
-        # other locations the noise cannot rule out (e.g. a heavier root element for a mass
-        # further out: rotor speed sees the first moment)
+    converged, message = _verdict(best, model.kind, f"blade {blade + 1}, element {e_best + 1}", n_data,
+                                  settings.max_iterations)
+    if converged:  # other locations the noise cannot rule out (e.g. a heavier root element
+        # for a mass further out: rotor speed sees the first moment)
         rivals = [(b, e, f.cost) for (b, e), f in candidates
-                  if (b != blade or abs(e - e_best) > 1) and f.cost <= cost + 2.0 * np.sqrt(2.0 * n_data)]
+                  if (b != blade or abs(e - e_best) > 1) and f.cost <= best.cost + 2.0 * np.sqrt(2.0 * n_data)]
         if rivals:
             message += "; also consistent with the noise: " + ", ".join(
                 f"blade {b + 1}, element {e + 1} (cost {c:.4g})" for b, e, c in rivals)
     ice = model.kind == "ice"
-    masses = _element_masses(problem.system) if ice else None
     crb = {"magnitude": float(crb_x * (np.exp(-x_best) if model.kind == "stiffness" else 1.0)),
            "local_parameters": {int(i % m) + 1: float(c) for i, c in zip(local, crb_local)}}
+    if wind:
+        crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0)))
+    extra = {}
     if ice:
+        masses, radii = _element_masses(problem.system), _element_radii(problem.system)
         crb["added_mass_kg"] = float(crb_x * masses[blade, e_best])
+        # the first moment: its bound with the mass free over the three elements
+        c = np.r_[[masses[blade, i % m] * radii[blade, i % m] for i in local], np.zeros(len(wind))]
+        crb["mass_moment_kgm"] = float(np.sqrt(max(c @ cov @ c, 0.0)))
+        extra = dict(added_mass_kg=float(x_best * masses[blade, e_best]),
+                     mass_moment_kgm=float(x_best * masses[blade, e_best] * radii[blade, e_best]))
     else:
         crb["stiffness_fraction"] = crb["magnitude"]
     return Identification(
         fault=model.kind, blade=blade + 1, element=e_best + 1, magnitude_name=model.magnitude_name, magnitude=mag,
-        mass_factor=mag if ice else None, added_mass_kg=float(x_best * masses[blade, e_best]) if ice else None,
-        stiffness_fraction=None if ice else mag, cost=float(cost), expected_cost=expected, iterations=iterations,
-        simulations=evaluations, jacobian_columns=nb * m, wall_s=time.perf_counter() - t_start, converged=converged,
-        message=message, crb=crb, poorly_determined=weak, localisation=x_loc,
-        candidates=[(b + 1, e + 1, float(f.cost), float(model.magnitudes(np.array(f.theta[b, e] ** 2))))
+        mass_factor=mag if ice else None, added_mass_kg=extra.get("added_mass_kg"),
+        stiffness_fraction=None if ice else mag, cost=float(best.cost), expected_cost=0.5 * n_data,
+        iterations=iterations, simulations=evaluations, jacobian_columns=problem.n_parameters,
+        wall_s=time.perf_counter() - t_start, converged=converged, message=message, crb=crb,
+        poorly_determined=weak, localisation=x_loc,
+        candidates=[(b + 1, e + 1, float(f.cost), float(model.magnitudes(np.array(f.theta[b * m + e] ** 2))))
                     for (b, e), f in candidates],
         signals=problem.signals, noise_std=tuple(float(v) for v in np.asarray(problem.noise)),
-        window_s=(float(problem.t0), float(problem.t1)))
+        window_s=(float(problem.t0), float(problem.t1)), mass_moment_kgm=extra.get("mass_moment_kgm"),
+        wind_speed=_wind(problem, best.theta), history=best.history)
+
+
+def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
+    r"""A pitch misalignment: (1) every blade's offset (and the wind) fitted together from
+    zero; the blade is the one of the largest $|\Delta\beta|$; (2) its offset alone refined
+    (the other blades at the collective pitch). The bound is that of the offset with the
+    blade known; the weak combinations are over every blade's offset (with the rotor speed
+    alone only their sum is seen)."""
+    model = problem.model
+    nb, n_data, wind = model.n_blades, int(problem.measured.size), problem.wind_index
+    ones, zeros = np.ones(problem.n_parameters), np.zeros(problem.n_parameters)
+    every = _levenberg_marquardt((problem, zeros, ones, 0.0), zeros, np.arange(problem.n_parameters),
+                                 settings.max_iterations)
+    blade = int(np.argmax(np.abs(every.theta[:nb])))
+    th = np.zeros(problem.n_parameters)
+    th[blade] = every.theta[blade]
+    th[wind] = every.theta[wind]
+    best = _levenberg_marquardt((problem, zeros, ones, 0.0), th, np.array([blade, *wind]), settings.max_iterations)
+    fisher, _ = _fisher(problem, best.theta, list(range(problem.n_parameters)))
+    known = [blade, *wind]
+    cov_known = _covariance(fisher[np.ix_(known, known)])
+    offset = float(best.theta[blade])
+    crb = {"magnitude": float(np.sqrt(max(cov_known[0, 0], 0.0))),
+           "local_parameters": {f"blade {b + 1}": float(v) for b, v in
+                                enumerate(np.sqrt(np.maximum(np.diag(_covariance(fisher))[:nb], 0.0)))}}
+    crb["pitch_offset_deg"] = crb["magnitude"]
+    if wind:
+        crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0)))
+    converged, message = _verdict(best, model.kind, f"blade {blade + 1}", n_data, settings.max_iterations)
+    others = [b for b in range(nb) if b != blade and abs(every.theta[b]) > 3.0 * crb["local_parameters"][
+        f"blade {b + 1}"]]
+    if converged and others:
+        message += ("; every blade fitted together also gives " + ", ".join(
+            f"blade {b + 1} {every.theta[b]:+.3g} deg" for b in others) + " (more than one blade misaligned?)")
+    return Identification(
+        fault=model.kind, blade=blade + 1, element=None, magnitude_name=model.magnitude_name, magnitude=offset,
+        mass_factor=None, added_mass_kg=None, stiffness_fraction=None, cost=float(best.cost),
+        expected_cost=0.5 * n_data, iterations=every.iterations + best.iterations,
+        simulations=every.evaluations + best.evaluations + 1, jacobian_columns=problem.n_parameters,
+        wall_s=time.perf_counter() - t_start, converged=converged, message=message, crb=crb,
+        poorly_determined=_weak_combinations(fisher, [f"blade {b + 1}" for b in range(nb)] + ["wind"] * len(wind)),
+        localisation=every.theta[:nb].reshape(nb, 1),
+        candidates=[(b + 1, None, float(every.cost), float(every.theta[b])) for b in range(nb)],
+        signals=problem.signals, noise_std=tuple(float(v) for v in np.asarray(problem.noise)),
+        window_s=(float(problem.t0), float(problem.t1)), pitch_offset_deg=offset,
+        wind_speed=_wind(problem, best.theta), history=best.history)
+
+
+def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
+    r"""A point mass: (1) the ice identification (mass spread over elements) finds the
+    blade, the element and the added mass; (2) the mass $m$ and its radius $r$ are refined
+    from there. The Fisher information is reported in $(m, r)$ and the weak combination in
+    their relative changes $(\delta m / m, \delta r / r)$: with the rotor speed alone it is
+    close to $(1, -1)/\sqrt 2$, the first moment $m r$ held."""
+    model = problem.model
+    ice = _identify_elementwise(_with_kind(problem, "ice"), settings, t_start)
+    n_data, wind = int(problem.measured.size), problem.wind_index
+    b = ice.blade - 1
+    radius0 = float(_element_radii(problem.system)[b, ice.element - 1])
+    i_m, i_r = 2 * b, 2 * b + 1
+    sq, lin = np.zeros(problem.n_parameters), np.zeros(problem.n_parameters)
+    sq[i_m] = 1.0
+    lin[[i_r, *wind]] = 1.0
+    th = np.zeros(problem.n_parameters)
+    th[i_m] = np.sqrt(max(ice.added_mass_kg, 1.0) / model.mass_scale)
+    th[i_r] = model.position(radius0)
+    if wind:
+        th[wind] = ice.wind_speed - problem.wind_speed
+    best = _levenberg_marquardt((problem, sq, lin, 0.0), th, np.array([i_m, i_r, *wind]), settings.max_iterations)
+    mass = float(model.mass_scale * best.theta[i_m] ** 2)
+    radius = float(model.radius(best.theta[i_r]))
+    x = best.theta.copy()
+    x[i_m] = best.theta[i_m] ** 2
+    fisher_x, _ = _fisher(problem, x, [i_m, i_r, *wind])
+    # to physical units: m = scale x_m, r = r_h + (R - r_h) sigma(u)
+    sig = (radius - model.hub_radius) / (model.tip_radius - model.hub_radius)
+    to_phys = np.r_[model.mass_scale, (model.tip_radius - model.hub_radius) * sig * (1 - sig), np.ones(len(wind))]
+    fisher = fisher_x / np.outer(to_phys, to_phys)
+    cov = _covariance(fisher)
+    std = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    rel = np.r_[mass, radius, np.ones(len(wind))]
+    crb = {"magnitude": float(std[0]), "added_mass_kg": float(std[0]), "radius_m": float(std[1]),
+           "mass_moment_kgm": float(np.sqrt(max(np.array([radius, mass]) @ cov[:2, :2] @ np.array([radius, mass]),
+                                                0.0)))}
+    if wind:
+        crb["wind_speed"] = float(std[2])
+    p = problem.system.structure.elements
+    outer = np.asarray(p.hub_radius)[b] + np.arange(1, model.n_elements + 1) * np.asarray(p.element_length)[b]
+    element = int(min(np.searchsorted(outer, radius), model.n_elements - 1)) + 1
+    converged, message = _verdict(best, model.kind, f"blade {b + 1} at r = {radius:.2f} m (element {element})",
+                                  n_data, settings.max_iterations)
+    return Identification(
+        fault=model.kind, blade=b + 1, element=element, magnitude_name=model.magnitude_name, magnitude=mass,
+        mass_factor=None, added_mass_kg=mass, stiffness_fraction=None, cost=float(best.cost),
+        expected_cost=0.5 * n_data, iterations=ice.iterations + best.iterations,
+        simulations=ice.simulations + best.evaluations + 1, jacobian_columns=ice.jacobian_columns,
+        wall_s=time.perf_counter() - t_start, converged=converged, message=message, crb=crb,
+        poorly_determined=_weak_combinations(fisher * np.outer(rel, rel), ["mass", "radius"] + ["wind"] * len(wind)),
+        localisation=ice.localisation, candidates=ice.candidates, signals=problem.signals,
+        noise_std=ice.noise_std, window_s=ice.window_s, radius_m=radius, mass_moment_kgm=mass * radius,
+        wind_speed=_wind(problem, best.theta), history=best.history)
+
+
+#: fault kind -> how it is identified
+_STRATEGIES = {"ice": _identify_elementwise, "stiffness": _identify_elementwise,
+               "pitch-offset": _identify_pitch_offset, "point-mass": _identify_point_mass}
 
 
 def _warn_if_multi_cpu() -> None:
@@ -820,15 +1120,24 @@ def _warn_if_multi_cpu() -> None:
         warnings.warn(SINGLE_CPU_NOTE, JaxrotorWarning, stacklevel=3)
 
 
+def _settings(fault, signals, noise_std, **kw) -> IdentifySettings:
+    """The :class:`IdentifySettings` of the Python API's arguments, checked."""
+    return IdentifySettings(fault=fault, signals=signals if isinstance(signals, str) else ",".join(signals),
+                            noise_std=noise_std if noise_std is None or isinstance(noise_std, str) else ",".join(
+                                str(float(v)) for v in np.atleast_1d(noise_std)), **kw).validate()
+
+
 def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None, onset: float | None = None,
              window: float = 10.0, sample_rate: float = 10.0, sparsity: float = 1e-3, max_iterations: int = 20,
-             turbine=None, case: Case | None = None, start_state=None, sources: dict | None = None) -> Identification:
+             fit_wind: bool = False, turbine=None, case: Case | None = None, start_state=None,
+             sources: dict | None = None) -> Identification:
     r"""Identify a blade fault from measured signals (module docstring).
 
     Args:
         measured: an ``xarray.Dataset`` or a netCDF file with OpenFAST channel names (as
             ``jaxrotor simulate`` writes it).
-        fault: ``"ice"``, ``"stiffness"`` or ``"auto"`` (both; the lowest cost wins).
+        fault: ``"ice"``, ``"stiffness"``, ``"pitch-offset"``, ``"point-mass"`` or
+            ``"auto"`` (:data:`AUTO_KINDS`; the lowest cost wins).
         signals: the channels to fit (names of :data:`CHANNELS`; a sequence or a
             comma-separated string).
         noise_std: sensor noise standard deviation, one for all or one per signal, in the
@@ -840,6 +1149,8 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
         sample_rate: the fitted samples per second, Hz (the record's, decimated).
         sparsity: the L1 weight of the localisation, per fitted sample.
         max_iterations: Levenberg-Marquardt iterations per stage.
+        fit_wind: identify the mean wind speed jointly (a :class:`jaxrotor.wind.ShiftedWind`
+            of the case's field, from the case's speed); the result's ``wind_speed``.
         turbine: the turbine (default: the record's ``fst`` deck or the bundled WindPACT
             1.5 MW).
         case: the case the record was made in (default: the record's attributes, which
@@ -857,16 +1168,14 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
             value).
     """
     t_start = time.perf_counter()
-    settings = IdentifySettings(fault=fault, signals=signals if isinstance(signals, str) else ",".join(signals),
-                                noise_std=noise_std if noise_std is None or isinstance(noise_std, str) else ",".join(
-                                    str(float(v)) for v in np.atleast_1d(noise_std)),
-                                onset=onset, window=window, sample_rate=sample_rate, sparsity=sparsity,
-                                max_iterations=max_iterations, sources=dict(sources or {})).validate()
+    settings = _settings(fault, signals, noise_std, onset=onset, window=window, sample_rate=sample_rate,
+                         sparsity=sparsity, max_iterations=max_iterations, fit_wind=fit_wind,
+                         sources=dict(sources or {}))
     ds, where = _load(measured)
-    kinds = tuple(FAULT_MODELS) if settings.fault == "auto" else (settings.fault,)
-    problems = [_setup(ds, where, k, settings, turbine, case, start_state) for k in kinds]  # input checked first
+    kinds = AUTO_KINDS if settings.fault == "auto" else (settings.fault,)
+    problem = _setup(ds, where, kinds[0], settings, turbine, case, start_state)  # input checked first
     _warn_if_multi_cpu()
-    results = [_identify_kind(p, settings, t_start) for p in problems]
+    results = [_STRATEGIES[k](_with_kind(problem, k), settings, t_start) for k in kinds]
     best = min(results, key=lambda r: r.cost)
     if len(results) > 1:
         best = dataclasses.replace(best, iterations=sum(r.iterations for r in results),
@@ -879,35 +1188,36 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
 
 def identification_problem(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None,
                            onset: float | None = None, window: float = 10.0, sample_rate: float = 10.0,
-                           turbine=None, case: Case | None = None, start_state=None):
+                           fit_wind: bool = False, turbine=None, case: Case | None = None, start_state=None):
     """The least-squares problem :func:`identify` solves, for other optimisers (the
     benchmark's gradient-free baseline) and for checks.
 
     Args:
         measured: as :func:`identify`.
-        fault: ``"ice"`` or ``"stiffness"``.
+        fault: one kind of :data:`FAULT_MODELS`.
         signals: as :func:`identify`.
         noise_std: as :func:`identify`.
         onset: as :func:`identify`.
         window: as :func:`identify`.
         sample_rate: as :func:`identify`.
+        fit_wind: as :func:`identify`.
         turbine: as :func:`identify`.
         case: as :func:`identify`.
         start_state: as :func:`identify`.
 
     Returns:
-        The problem: ``model_signals(problem, x)`` simulates fault parameters ``x`` (shape
-        ``(B, m)``, the :class:`FaultModel`'s), ``problem.measured`` (n, k) and
+        The problem: ``model_signals(problem, x)`` simulates parameters ``x`` (the
+        :class:`FaultModel`'s, shape ``(B, n_parameters)``, then the wind shift with
+        ``fit_wind``), ``problem.measured`` (n, k) and
         ``problem.noise`` (k,) are the fitted samples and their noise.
 
     Raises:
         InputError: as :func:`identify`.
     """
-    settings = IdentifySettings(fault=fault, signals=signals if isinstance(signals, str) else ",".join(signals),
-                                noise_std=noise_std if noise_std is None or isinstance(noise_std, str) else ",".join(
-                                    str(float(v)) for v in np.atleast_1d(noise_std)),
-                                onset=onset, window=window, sample_rate=sample_rate).validate()
+    settings = _settings(fault, signals, noise_std, onset=onset, window=window, sample_rate=sample_rate,
+                         fit_wind=fit_wind)
     if settings.fault == "auto":
-        raise check.InputError("identification_problem.fault: one kind ('ice' or 'stiffness'), got 'auto'")
+        raise check.InputError(f"identification_problem.fault: one kind ({', '.join(map(repr, FAULT_MODELS))}), "
+                               "got 'auto'")
     ds, where = _load(measured)
     return _setup(ds, where, settings.fault, settings, turbine, case, start_state)

@@ -10,7 +10,8 @@ Commands (``jaxrotor <command> --help`` for the flags):
   and optionally ROSCO's ``Cp_Ct_Cq.txt`` (:mod:`jaxrotor.cli.cp_surface`).
 * ``modes``: blade flap/edge natural frequencies at a rotor speed, a Campbell diagram
   (:mod:`jaxrotor.cli.modes`).
-* ``identify``: which blade carries which fault (ice, stiffness loss), where and how large,
+* ``identify``: which blade carries which fault (ice, stiffness loss, pitch offset, point
+  mass), where and how large,
   from a measured record, by gradient descent through the simulation
   (:mod:`jaxrotor.cli.identify`).
 

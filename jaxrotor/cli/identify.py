@@ -16,7 +16,8 @@ from .._settings import Setting, add_argument, given
 from ..analysis import identify_settings
 from . import _common as c
 
-HELP = "identify a blade fault (ice, stiffness loss) from a measured record by gradient descent"
+HELP = ("identify a blade fault (ice, stiffness loss, pitch offset, point mass) from a measured record by gradient "
+        "descent")
 
 MEASURED = Setting("measured", str, "the measured record (netCDF with OpenFAST channel names)", metavar="MEASURED.nc",
                    key="", flag="")
@@ -79,14 +80,28 @@ def run(args) -> int:
     if as_json:
         print(json.dumps(res.to_dict()))
         return 0 if res.converged else 1
-    mag = (f"mass factor {res.mass_factor:.4g} ({res.added_mass_kg:.4g} kg added, +/- {res.crb['added_mass_kg']:.2g})"
-           if res.fault == "ice" else f"stiffness fraction {res.stiffness_fraction:.4g} "
-                                       f"(+/- {res.crb['stiffness_fraction']:.2g})")
-    print(f"{res.fault} on blade {res.blade}, element {res.element}: {mag}")
+    print(f"{res.fault} on blade {res.blade}{'' if res.element is None else f', element {res.element}'}: "
+          f"{_magnitude(res)}")
+    if res.wind_speed is not None:
+        print(f"  mean wind speed {res.wind_speed:.4g} m/s (+/- {res.crb['wind_speed']:.2g})")
     print(f"  cost {res.cost:.5g} (the noise alone: ~{res.expected_cost:.5g}), {res.iterations} iterations, "
           f"{res.simulations} simulations with {res.jacobian_columns} tangents, {res.wall_s:.1f} s")
     for w in res.poorly_determined:
-        combo = " ".join(f"{v:+.2f} x[e{e}]" for e, v in w["combination"].items())
+        combo = " ".join(f"{v:+.2f} x[{f'e{e}' if isinstance(e, int) else e}]" for e, v in w["combination"].items())
         print(f"  least determined combination: {combo} (std {w['std']:.3g})")
     print(f"  {'converged' if res.converged else 'NOT converged'}: {res.message}")
     return 0 if res.converged else 1
+
+
+def _magnitude(res) -> str:
+    """The identified magnitude and its Cramer-Rao bound, in words."""
+    crb = res.crb
+    if res.fault == "ice":
+        return (f"mass factor {res.mass_factor:.4g} ({res.added_mass_kg:.4g} kg added, +/- {crb['added_mass_kg']:.2g}; "
+                f"moment {res.mass_moment_kgm:.4g} kg m, +/- {crb['mass_moment_kgm']:.2g})")
+    if res.fault == "point-mass":
+        return (f"{res.added_mass_kg:.4g} kg (+/- {crb['added_mass_kg']:.2g}) at r = {res.radius_m:.4g} m "
+                f"(+/- {crb['radius_m']:.2g}; moment {res.mass_moment_kgm:.4g} kg m, +/- {crb['mass_moment_kgm']:.2g})")
+    if res.fault == "pitch-offset":
+        return f"pitch offset {res.pitch_offset_deg:+.4g} deg (+/- {crb['pitch_offset_deg']:.2g})"
+    return f"stiffness fraction {res.stiffness_fraction:.4g} (+/- {crb['stiffness_fraction']:.2g})"

@@ -9,6 +9,7 @@ vmap- and grad-safe) and ``velocity_uvw(t, y, z)``.
 from ._fields import (
     AbstractWindField,
     PowerLawShear,
+    ShiftedWind,
     SteadyWind,
     TurbulentField,
     WindTimeSeries,
@@ -27,6 +28,7 @@ __all__ = [
     "BtsHeader",
     "IEC_REFERENCE_INTENSITY",
     "PowerLawShear",
+    "ShiftedWind",
     "SteadyWind",
     "TurbulenceParams",
     "TurbulentField",

@@ -115,6 +115,38 @@ class SteadyWind(AbstractWindField):
         return jnp.broadcast_to(self.speed, t.shape)
 
 
+class ShiftedWind(AbstractWindField):
+    r"""A field plus a uniform longitudinal shift: $u(t, y, z) = u_\text{base}(t, y, z) +
+    \Delta u$, the lateral and vertical components unchanged.
+
+    The mean wind speed as a parameter of any field (steady, sheared, turbulent): an
+    anemometer's bias, or a mean speed identified jointly with a fault
+    (:func:`jaxrotor.analysis.identify`'s ``fit_wind``).
+
+    Attributes:
+        base: the field shifted.
+        shift: $\Delta u$, m/s, scalar, finite.
+    """
+
+    base: AbstractWindField
+    shift: Float[Array, ""]
+
+    def __init__(self, base: AbstractWindField, shift: ArrayLike):
+        self.base = base
+        self.shift = _f(shift)
+
+    def __check_init__(self):
+        _scalar("ShiftedWind", "shift", self.shift)
+        check.finite("ShiftedWind", "shift", self.shift)
+
+    def velocity(self, t, y, z):
+        return self.base.velocity(t, y, z) + self.shift
+
+    def velocity_uvw(self, t, y, z):
+        u, v, w = self.base.velocity_uvw(t, y, z)
+        return u + self.shift, v, w
+
+
 def _interp_right_continuous(t, times, values):
     """Piecewise-linear interpolation through ``(times, values)``, held constant outside
     ``[times[0], times[-1]]``. ``times`` is non-decreasing; a repeated time is a jump and

@@ -1,6 +1,7 @@
 """Gradient-based fault identification (jaxrotor.analysis.identify): a synthetic ice fault
 made by ``simulate`` with a known :class:`IceAccretion` is found again (blade, element,
-magnitude) without noise (the Python API) and with noise (the CLI's JSON); the Jacobian
+magnitude) without noise (the Python API) and with noise (the CLI's JSON), and so are a
+pitch misalignment (with the mean wind identified jointly) and a point mass; the Jacobian
 behind the Cramer-Rao bounds matches central differences; bad input is named.
 
 The identifications run in one fresh interpreter pinned to one CPU
@@ -70,6 +71,25 @@ res["jacobian"] = dict(ad=jac[:n, i].tolist(), fd=((rp - rm)[:n] / (2 * h)).toli
 code = jr.cli.main(["identify", str(noisy_path), "--signals", ",".join(SIGNALS), "--window", str(WINDOW),
                     "--max-iterations", "6", "--json"])
 res["cli_status"] = code
+
+def record(fault, wind_speed):
+    # a noisy record of the fault made at wind_speed (its attributes say 12 m/s)
+    c = sy.Case(**{k: v for k, v in vars(case).items() if k not in ("faults", "sources")})
+    c.wind_speed, c.faults = wind_speed, (fault,)
+    s, y, _ = sy.system_from_case(c, jr.windpact15())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = sy.to_dataset(s, sy.simulate(s, c.t_final, y, dt_save=c.dt_save),
+                          attrs={k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))})
+    for name in SIGNALS:
+        d[name] = d[name] + rng.normal(0.0, an.DEFAULT_NOISE_STD[name], d[name].shape)
+    return d
+
+# a pitch misalignment with the mean wind 0.3 m/s off the record's attribute, found jointly
+res["pitch"] = an.identify(record(sy.FaultSetting("pitch_offset", 3, offset=1.5), 12.3), "pitch-offset",
+                           fit_wind=True, **kw).to_dict()
+res["point_mass"] = an.identify(record(sy.FaultSetting("point_mass", 1, radius=25.0, mass=300.0), 12.0),
+                                "point-mass", **kw).to_dict()
 json.dump(res, open(os.path.join(out, "results.json"), "w"))
 """
 
@@ -127,6 +147,33 @@ def test_cli_json(runs):
     for key in ("element", "mass_factor", "cost", "iterations", "simulations", "wall_s", "added_mass_kg", "converged",
                 "crb"):
         assert key in out
+
+
+def test_pitch_offset_with_the_mean_wind(runs):
+    """1.5 deg on blade 3 at 12.3 m/s, the record saying 12 m/s: both found within their
+    bounds, the other blades at the collective pitch."""
+    res = runs["pitch"]
+    assert (res["fault"], res["blade"], res["element"]) == ("pitch-offset", 3, None)
+    assert res["converged"], res["message"]
+    assert abs(res["pitch_offset_deg"] - 1.5) <= max(0.1, 4 * res["crb"]["pitch_offset_deg"])
+    assert abs(res["wind_speed"] - 12.3) <= max(0.02, 4 * res["crb"]["wind_speed"])
+    assert res["crb"]["pitch_offset_deg"] < 0.1 and res["crb"]["wind_speed"] < 0.05
+    others = [abs(v) for b, _e, _c, v in res["candidates"] if b != 3]
+    assert max(others) < 0.1  # every blade fitted together: only blade 3 is misaligned
+
+
+def test_point_mass_radius_and_moment(runs):
+    """300 kg at r = 25 m on blade 1: the mass within 5 %, the radius within 1 m, the first
+    moment m r better determined than the mass alone (relative bounds)."""
+    res = runs["point_mass"]
+    assert (res["fault"], res["blade"]) == ("point-mass", 1)
+    assert res["converged"], res["message"]
+    assert res["added_mass_kg"] == pytest.approx(300.0, rel=0.05)
+    assert res["radius_m"] == pytest.approx(25.0, abs=1.0)
+    assert res["mass_moment_kgm"] == pytest.approx(res["added_mass_kg"] * res["radius_m"])
+    assert res["crb"]["mass_moment_kgm"] / res["mass_moment_kgm"] < res["crb"]["added_mass_kg"] / res["added_mass_kg"]
+    # the element it is on: 6 elements of (35 - 1.75) m / 6 from the hub radius (1.75 m)
+    assert res["element"] == int((25.0 - 1.75) // (33.25 / 6.0)) + 1 == 5
 
 
 @pytest.mark.parametrize("flags, message", [
