@@ -263,7 +263,7 @@ def main():
               f"{reached} (LM: {b['lm_simulations']} simulations, {b['lm_wall_s']:.1f} s){ratio}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump(dict(args=vars(args), rows=rows, baseline=base_rows), fh, default=float)
+            json.dump(dict(args=vars(args), criteria=names, rows=rows, baseline=base_rows), fh, default=float)
 
 
 if __name__ == "__main__":

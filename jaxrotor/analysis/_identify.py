@@ -41,6 +41,12 @@ close to the true one; the screening finds the element.) An identification whose
 cost is not consistent with the noise (above $4 \cdot \tfrac12 N + 5 \sqrt{N/2}$, $N$ the
 number of fitted samples), or whose solver did not converge, says so (``converged = False``).
 
+Other kinds (:data:`_STRATEGIES`): a pitch offset is one signed parameter per blade (deg),
+fitted on every blade together, then on the largest alone; a point mass is located by the
+ice identification (mass spread over an element), then its mass and radius are refined.
+With ``fit_wind`` the mean wind speed's shift (:class:`jaxrotor.wind.ShiftedWind`) is one
+more linear parameter, free in every stage.
+
 Uncertainty: with $J$ the Jacobian of the noise-normalised residuals at the final
 parameters, the Fisher information is $F = J^\top J$ and the Cramer-Rao bound of each
 parameter $\sqrt{(F^{-1})_{ii}}$. Besides the bound of the magnitude alone, the bounds and

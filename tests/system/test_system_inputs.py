@@ -18,7 +18,8 @@ import jaxrotor as jr
 from jaxrotor import structure as st
 from jaxrotor import system as sy
 from jaxrotor.numerics import RosenbrockW
-from jaxrotor.sweeps import _map_jit, sweep
+from jaxrotor.sweeps import sweep
+from jaxrotor.sweeps._batch import _map_jit
 
 PITCH = np.radians(15.0)
 NO_COUPLING = st.StructureOptions(rotor_coupling=False)

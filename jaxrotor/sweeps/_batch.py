@@ -22,14 +22,14 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import _validate as check
-from .system import (RotorSystem, RunStatus, Simulation, SolveSettings, SystemState, default_solver, loads_at,
+from .. import _validate as check
+from ..system import (RotorSystem, RunStatus, Simulation, SolveSettings, SystemState, default_solver, loads_at,
                      refine_status, save_times, solve)
 
 METHODS = ("map", "vmap", "loop")
 """The choices of :func:`sweep`'s ``method`` (module docstring)."""
 
-__all__ = ["METHODS", "sweep"]
+
 
 
 def sweep(
