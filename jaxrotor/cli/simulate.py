@@ -11,6 +11,8 @@ from __future__ import annotations
 import json
 import time
 import warnings
+
+import numpy as np
 from pathlib import Path
 
 from .._settings import Setting, add_argument, given, value
@@ -114,12 +116,16 @@ def run(args) -> int:
     turbine = c.turbine(args, fst=case.fst, polars=case.polars)
     as_json = value(args, c.JSON)
     t_start = time.perf_counter()
+    if case.controller != "none" and not as_json:
+        print(f"tuning the {case.controller} controller on {turbine.name}'s Cp surface ...", flush=True)
     system, y0, solver = system_from_case(case, turbine)
     if case.noise is not None:  # before the run: a typo must not cost the run
         resolve_noise(case.noise, channel_names(system), owner=case.source("noise"))
     if not as_json:
+        pitch = (f"pitch {case.pitch:g} deg" if case.controller == "none" else
+                 f"{case.controller} controller from pitch {np.degrees(float(system.pitch.pitch[0])):.3g} deg")
         print(f"{turbine.name}: {case.t_final:g} s, {case.structural_model} structure "
-              f"({system.n_dof} DOF per blade), wind {case.wind_speed:g} m/s, pitch {case.pitch:g} deg")
+              f"({system.n_dof} DOF per blade), wind {case.wind_speed:g} m/s, {pitch}")
     sim = simulate(system, case.t_final, y0, dt_save=case.dt_save, solver=solver, rtol=case.rtol, atol=case.atol,
                    max_steps=case.max_steps, progress=not as_json and value(args, PROGRESS))
     jax.block_until_ready(sim.states.rotor_speed)
@@ -147,7 +153,8 @@ def run(args) -> int:
             ("IP tip deflection p2p", stats["ip_tip_defl_m_p2p"], "m"),
             ("rotor torque mean", stats["rot_torque_Nm_mean"] / 1e3, "kN m"),
             ("rotor thrust mean", stats["rot_thrust_N_mean"] / 1e3, "kN"),
-            ("generator power mean", stats["gen_power_W_mean"] / 1e3, "kW")]
+            ("generator power mean", stats["gen_power_W_mean"] / 1e3, "kW"),
+            ("blade 1 pitch mean", stats["pitch_deg_mean"], "deg")]
     if "gen_voltage_V_mean" in stats:
         rows += [("generator voltage mean", stats["gen_voltage_V_mean"], "V"),
                  ("generator current mean", stats["gen_current_A_mean"], "A")]

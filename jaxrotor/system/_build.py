@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import _validate as check
 from ..aero import AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket
-from ..control import DCGenerator, PitchOffset, PitchSchedule, with_pitch_offsets
+from ..control import BaselineController, DCGenerator, PitchOffset, PitchSchedule, with_pitch_offsets
 from ..structure import (BrokenBlade, StructureOptions, assumed_mode_model, break_blade, break_radius, build_rotor_model,
                          modal_reduction)
 from ..turbine import Turbine
@@ -36,6 +36,7 @@ def build_system(
     gdw_options: GDWOptions = GDWOptions(),
     bem_solver: AbstractInductionSolver = InflowAngleBracket(),
     dc_generator: DCGenerator | None = None,
+    controller: BaselineController | None = None,
 ) -> RotorSystem:
     """Build the coupled rotor-blade system.
 
@@ -79,6 +80,9 @@ def build_system(
             :class:`jaxrotor.FixedPointInduction`).
         dc_generator: a DC generator model (:class:`jaxrotor.control.DCGenerator`; e.g.
             ``DCGenerator.rated(turbine.controller)``), or None (the torque law alone).
+        controller: a closed-loop :class:`jaxrotor.control.BaselineController` (e.g. from
+            :func:`jaxrotor.system.tune_baseline_controller`): ``pitch`` is then the initial
+            pitch; None (default): open loop.
 
     Returns:
         A :class:`RotorSystem` (primary inputs only: the derived arrays are computed when it
@@ -140,4 +144,4 @@ def build_system(
                                f"blade data overflow in float64 ({largest})")
     return RotorSystem(turbine, model, wind, pitch, coupling=coupling, bem_options=bem_options, bem_solver=bem_solver,
                        inflow_model=inflow_model, gdw_options=gdw_options, structural_model=structural_model,
-                       blade_break=blade_break, dc_generator=dc_generator)
+                       blade_break=blade_break, dc_generator=dc_generator, controller=controller)

@@ -61,6 +61,7 @@ from ._integrate import initial_state
 from ._outputs import parse_noise
 from ._rotor_system import CouplingOptions
 from ._structural_jacobian import StructuralJacobian
+from ._tuning import tune_baseline_controller
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
 """The choices of ``Case.ode_solver``."""
@@ -69,6 +70,8 @@ INFLOW_MODELS = ("bemt", "gdw")
 POLARS = ("linear", "ccblade")
 """The choices of ``Case.polars``."""
 GENERATOR_MODELS = ("torque", "dc", "dc-output")
+#: the ``controller`` choices of a :class:`Case`
+CONTROLLERS = ("none", "baseline")
 """The choices of ``Case.generator``: the torque law alone, the two-way DC generator (its
 current a state, its torque on the rotor), the thesis' one-way DC output model
 (:class:`jaxrotor.control.DCGenerator`, sized by :meth:`~jaxrotor.control.DCGenerator.rated`)."""
@@ -268,6 +271,10 @@ class Case:
                                   "follows the torque law and whose torque acts on the rotor (dc), or the "
                                   "thesis' one-way DC model, voltage and current as outputs only (dc-output)",
                              default="torque", choices=GENERATOR_MODELS)
+    controller: str = setting(str, "closed-loop control: none (the fixed pitch and the deck's torque law) or "
+                                   "baseline (ROSCO-like variable-speed torque and gain-scheduled PI pitch, tuned "
+                                   "from the rotor's Cp surface; --pitch is then the initial pitch, by default the "
+                                   "steady pitch of the wind)", default="none", choices=CONTROLLERS)
     output: str = setting(str, "output path stem (.nc and .png are added)", default="out/simulate", metavar="STEM",
                           flag_aliases=("--out",))
     noise: str | None = setting(str, "seeded Gaussian sensor noise on written channels: CHANNEL=STD,... in the "
@@ -314,6 +321,9 @@ class Case:
                      f"is not used with {self.source(given[0]) if given else ''} (it sets its own wind)")
         self._unused("shear_exponent", self.bts is not None, "is not used with a .bts file (its field has its shear)")
         self._unused("pitch", self.pitch_step is not None, f"is not used with {self.source('pitch_step')}")
+        if self.controller != "none" and self.pitch_step is not None:
+            raise check.InputError(f"{self.source('pitch_step')}: a prescribed pitch step is not used with "
+                                   f"{self.source('controller')} = {self.controller!r} (the controller sets the pitch)")
         for name in ("n_flap", "n_edge"):
             self._unused(name, self.structural_model != "reduced",
                          f"applies to the reduced model only (structural_model is {self.structural_model!r})")
@@ -547,5 +557,10 @@ def system_from_case(case: Case, turbine):
         dc_generator=(None if case.generator == "torque" else
                       DCGenerator.rated(turbine.controller, coupled=case.generator == "dc")),
     )
+    if case.controller == "baseline":
+        controller, schedule = tune_baseline_controller(system)
+        start = np.radians(case.pitch) if "pitch" in case.sources else schedule.pitch_at(case.wind_speed)
+        pitch = PitchSchedule.constant(start).with_blade_offset(system.pitch.blade_offset)
+        system = dataclasses.replace(system, pitch=pitch, controller=controller)
     y0 = initial_state(system, case.rpm * np.pi / 30.0)
     return system, y0, _solver(case.ode_solver)

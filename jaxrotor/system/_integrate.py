@@ -44,6 +44,7 @@ from jaxtyping import Array, Float, Int
 
 from .. import _validate as check
 from ..aero import gdw
+from ..control import ControllerState
 from ..errors import SimulationError
 from ..numerics import RosenbrockW
 from ._rotor_system import (Loads, PreparedSystem, RotorSystem, after_break, before_break, evaluate, load_field,
@@ -249,7 +250,9 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
     :func:`jaxrotor.aero.gdw.initial_states`). With the two-way DC generator
     (``system.dc_generator.coupled``) the current starts at its reference
     $I_{ref}(N \Omega_0)$ (:func:`jaxrotor.control.current_reference`; zero lag): the
-    current loop settled, the generator torque the torque law's.
+    current loop settled, the generator torque the torque law's. With a closed-loop
+    controller (``system.controller``) its states start settled at the initial speed and
+    the schedule's initial pitch (:meth:`jaxrotor.control.ControllerState.settled`).
 
     Args:
         system: the system.
@@ -274,7 +277,12 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
             wind_normal=jnp.mean(u), options=system.gdw_options, bem_options=system.bem_options)
     dc = system.dc_generator
     lag = jnp.zeros(()) if dc is not None and dc.coupled else None
-    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow, current_lag=lag)
+    control = None
+    if system.controller is not None:
+        n_gear = system.turbine.drivetrain.gearbox_ratio
+        control = ControllerState.settled(n_gear * jnp.asarray(rotor_speed, float), system.pitch.pitch[0])
+    return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow, current_lag=lag,
+                               control=control)
 
 
 def loads_at(system: RotorSystem | PreparedSystem, ts, states: SystemState) -> Loads:

@@ -38,7 +38,7 @@ import numpy as np
 from ..errors import ValidityWarning
 from ..structure import energies
 from ._integrate import Simulation, break_state
-from ._rotor_system import RotorSystem, after_break, before_break, prepare
+from ._rotor_system import RotorSystem, after_break, before_break, blade_pitch, prepare
 
 _RPM = 30.0 / np.pi
 
@@ -99,7 +99,7 @@ def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray
                         np.asarray(mechanical(after_break(system), *(a[n:] for a in args)))])
     yb = sim.y_break
     one = lambda a: jnp.asarray(a)[None]
-    pitch_b = system.pitch(jnp.asarray(brk.fault.time))
+    pitch_b = blade_pitch(system, jnp.asarray(brk.fault.time), yb)
     e_before = mechanical(before_break(system), one(yb.q), one(yb.qdot), one(yb.azimuth), one(yb.rotor_speed),
                           one(pitch_b))[0]
     ya = break_state(system, yb)
@@ -297,7 +297,7 @@ def summary(ds, window_s: float = 30.0) -> dict[str, float]:
         A dict in the units of the key names (means and peak-to-peak values);
         ``window_s`` is the window actually used, ``[t_start, t_end]`` (s), and
         ``validity_warnings`` the dataset's validity notes; with a DC generator also
-        ``gen_voltage_V_mean`` and ``gen_current_A_mean``.
+        ``gen_voltage_V_mean`` and ``gen_current_A_mean``; ``pitch_deg_mean`` is blade 1's.
     """
     t = ds["Time"].values
     sel = ds.sel(Time=slice(t[-1] - window_s, None))
@@ -316,6 +316,7 @@ def summary(ds, window_s: float = 30.0) -> dict[str, float]:
         "rot_torque_Nm_mean": float(sel["RotTorq"].mean()) * 1e3,
         "rot_thrust_N_mean": float(sel["RotThrust"].mean()) * 1e3,
         "gen_power_W_mean": float(sel["GenPwr"].mean()) * 1e3,
+        "pitch_deg_mean": float(sel["BldPitch1"].mean()),
         **dc,
         "validity_warnings": [w for w in notes.split(" | ") if w] if isinstance(notes, str) else list(notes),
     }

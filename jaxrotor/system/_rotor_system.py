@@ -45,8 +45,9 @@ from jaxtyping import Array, Float
 from .. import _validate as check
 from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket, gdw_section_loads, load_radii,
                     loads_at_load_radii, section_radius, solve_sections)
-from ..control import (DCGenerator, PitchSchedule, current_rate, current_reference, dc_generator_outputs,
-                       dc_generator_torque, generator_torque, terminal_voltage)
+from ..control import (BaselineController, DCGenerator, PitchSchedule, controller_rates, current_rate,
+                       current_reference, dc_generator_outputs, dc_generator_torque, generator_torque,
+                       terminal_voltage)
 from ..structure import (BrokenBlade, RotorModel, accelerations, blade_azimuths, element_shape_at,
                          project_distributed_loads, tip_deflection)
 from ..turbine import Turbine
@@ -145,6 +146,11 @@ class RotorSystem(eqx.Module):
             :class:`SystemState` ``current_lag``) and its torque acts on the rotor
             (``coupled=True``); None (default): the torque law alone. Its inertia is the
             drivetrain's ``generator_inertia``.
+        controller: a closed-loop :class:`jaxrotor.control.BaselineController` (its torque
+            law instead of the turbine's, its PI the collective pitch: the state carries
+            its :class:`jaxrotor.control.ControllerState`; ``pitch`` then gives the
+            initial pitch and the blades' offsets only), or None (default): the pitch
+            schedule and the turbine's torque law, open loop.
 
     Raises:
         InputError: (at construction) no drivetrain, no controller with the generator on,
@@ -171,6 +177,7 @@ class RotorSystem(eqx.Module):
     blade_tip_radius: Float[Array, " B"] | None = None
     blade_break: BladeBreak | None = None
     dc_generator: DCGenerator | None = None
+    controller: BaselineController | None = None
 
     def __check_init__(self):
         check.one_of("RotorSystem.inflow_model", self.inflow_model, INFLOW_MODELS)
@@ -191,6 +198,9 @@ class RotorSystem(eqx.Module):
         if self.blade_break is not None and self.blade_break.structure.n_dof != self.structure.n_dof:
             raise check.InputError(f"RotorSystem.blade_break.structure: {self.blade_break.structure.n_dof} "
                                    f"coordinates per blade, the structure has {self.structure.n_dof}: rebuild it")
+        if self.controller is not None and self.pitch.times.shape[0] > 1:
+            raise check.InputError("RotorSystem.pitch: with a closed-loop controller the pitch schedule gives the "
+                                   f"initial pitch only, got a schedule of {self.pitch.times.shape[0]} points")
         off = self.pitch.blade_offset
         if off is not None and off.shape != (self.turbine.rotor.n_blades,):
             raise check.InputError(f"RotorSystem.pitch.blade_offset: shape {off.shape} for a turbine with "
@@ -268,6 +278,7 @@ class PreparedSystem(eqx.Module):
     inflow_model = property(lambda self: self.system.inflow_model)
     gdw_options = property(lambda self: self.system.gdw_options)
     dc_generator = property(lambda self: self.system.dc_generator)
+    controller = property(lambda self: self.system.controller)
     n_blades = property(lambda self: self.system.n_blades)
     n_dof = property(lambda self: self.system.n_dof)
 
@@ -459,6 +470,35 @@ def _damping_power(system: PreparedSystem, qdot):
     return jnp.einsum("bk,bkl,bl->", qdot, system.structure.blades.damping, qdot)
 
 
+def blade_pitch(system: RotorSystem | PreparedSystem, t, state: SystemState):
+    """Each blade's pitch at a time: the schedule's, or with a closed-loop controller the
+    actuated collective pitch of the state plus the schedule's blade offsets.
+
+    Args:
+        system: the system.
+        t: time, s.
+        state: the :class:`SystemState`.
+
+    Returns:
+        rad: a scalar (collective, no offsets) or shape (B,).
+
+    Raises:
+        InputError: a controller without its state (``SystemState.control`` None).
+    """
+    if system.controller is None:
+        return system.pitch.blade_pitch(t)
+    if state.control is None:
+        raise check.InputError("evaluate: the closed-loop controller needs its state (SystemState.control), got "
+                               "None: start from jaxrotor.system.initial_state")
+    off = system.pitch.blade_offset
+    return state.control.pitch if off is None else state.control.pitch + off
+
+
+def torque_law(system: RotorSystem | PreparedSystem):
+    """The generator torque law in force: the controller's, else the turbine's."""
+    return system.turbine.controller if system.controller is None else system.controller.torque
+
+
 def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
              state: SystemState) -> tuple[SystemState, Loads]:
     r"""Time derivative of the state and the loads at one time.
@@ -491,9 +531,10 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     nb, p = s.n_blades, s.radius.shape[0]
     turbine = s.turbine
     r = s.radius
-    theta = s.pitch.blade_pitch(t)  # scalar, or (B,) with blade pitch offsets
+    theta = blade_pitch(s, t, state)  # scalar, or (B,) with blade pitch offsets
     th = theta if theta.ndim == 0 else theta[:, None]  # against (B, P)
     omega = state.rotor_speed
+    law = torque_law(s)
 
     # 1. wind at the rotating sections
     psi, u = section_wind(s, t, state.azimuth)
@@ -540,12 +581,12 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         raise check.InputError("evaluate: the two-way DC generator needs its current lag in the state "
                                "(SystemState.current_lag), got None: start from jaxrotor.system.initial_state")
     if s.coupling.generator:
-        t_gen = generator_torque(turbine.controller, w_gen)
+        t_gen = generator_torque(law, w_gen)
     else:
         t_gen = jnp.zeros_like(w_gen)
 
     def reference(w):  # the current loop's reference I_ref(w)
-        return current_reference(dc, generator_torque(turbine.controller, w), w)
+        return current_reference(dc, generator_torque(law, w), w)
 
     current = voltage = lag_rate = None
     if two_way:
@@ -578,10 +619,11 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         dissipation=damp,
         inflow=inflow_rate,
         current_lag=lag_rate,
+        control=None if s.controller is None else controller_rates(s.controller, state.control, w_gen),
     )
     if dc is not None and not two_way:  # one-way (thesis ch. 6.3): from the torque, speed and acceleration
         acc_gen = n_gear * acc_r
-        _, torque_rate = jax.jvp(lambda w: generator_torque(turbine.controller, w), (w_gen,), (acc_gen,))
+        _, torque_rate = jax.jvp(lambda w: generator_torque(law, w), (w_gen,), (acc_gen,))
         out = dc_generator_outputs(dc, w_gen, acc_gen, t_gen, torque_rate)
         current, voltage = out.current, out.voltage
     oop, ip = tip_deflection(s.structure, state.q, theta)
@@ -625,13 +667,14 @@ def structural_field(t, state: SystemState, system: PreparedSystem) -> SystemSta
         The structural part of the state's time derivative.
     """
     s = prepare(system)
-    theta = s.pitch.blade_pitch(t)
+    theta = blade_pitch(s, t, state)
     acc_r, qdd = accelerations(s.structure, state.q, state.qdot, state.azimuth, state.rotor_speed, theta,
                                mass_inverse=s.mass_inverse)
     return SystemState(azimuth=state.rotor_speed, rotor_speed=acc_r, q=state.qdot, qdot=qdd,
                        work=jnp.zeros(()), dissipation=_damping_power(s, state.qdot),
                        inflow=None if state.inflow is None else jnp.zeros_like(state.inflow),
-                       current_lag=None if state.current_lag is None else jnp.zeros_like(state.current_lag))
+                       current_lag=None if state.current_lag is None else jnp.zeros_like(state.current_lag),
+                       control=jax.tree_util.tree_map(jnp.zeros_like, state.control))
 
 
 def load_field(t, state: SystemState, system: PreparedSystem) -> SystemState:

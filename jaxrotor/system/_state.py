@@ -6,6 +6,8 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
+from ..control import ControllerState
+
 
 class SystemState(eqx.Module):
     r"""State of the rotor-blade system.
@@ -29,6 +31,9 @@ class SystemState(eqx.Module):
             whose size is the lag rather than the ~1 kA current, so that the step control's
             relative tolerance does not let the current wander by its ~0.1 %), or None
             without the two-way generator model.
+        control: the closed-loop controller's states (filtered generator speed, PI
+            integral, actuated pitch: :class:`jaxrotor.control.ControllerState`), or None
+            without a controller (the pitch schedule's pitch).
     """
 
     azimuth: Float[Array, ""]
@@ -39,10 +44,11 @@ class SystemState(eqx.Module):
     dissipation: Float[Array, ""]
     inflow: Float[Array, " S"] | None = None
     current_lag: Float[Array, ""] | None = None
+    control: ControllerState | None = None
 
     @classmethod
     def at_rest(cls, n_blades: int, n_dof: int, rotor_speed=0.0, azimuth=0.0, inflow=None,
-                current_lag=None) -> SystemState:
+                current_lag=None, control=None) -> SystemState:
         """A state with undeflected blades at rest relative to the rotor.
 
         Args:
@@ -53,6 +59,8 @@ class SystemState(eqx.Module):
             inflow: initial GDW states, m/s, shape (S,), or None (steady BEMT).
             current_lag: the DC generator's initial current lag $I - I_{ref}$, A, or None
                 (no two-way generator).
+            control: the controller's initial :class:`jaxrotor.control.ControllerState`, or
+                None (no controller).
 
         Returns:
             The :class:`SystemState`, zero work and dissipation.
@@ -67,4 +75,5 @@ class SystemState(eqx.Module):
             dissipation=jnp.asarray(0.0),
             inflow=None if inflow is None else jnp.asarray(inflow, float),
             current_lag=None if current_lag is None else jnp.asarray(current_lag, float),
+            control=control,
         )

@@ -42,6 +42,7 @@ from jaxtyping import Array, Float
 
 from ..numerics import AbstractWJacobian, AbstractWOperator
 from ..structure import blade_azimuths, effective_stiffness
+from ._rotor_system import blade_pitch
 from ._state import SystemState
 
 
@@ -61,7 +62,8 @@ class _StructuralW(AbstractWOperator):
         return SystemState(azimuth=rhs.azimuth, rotor_speed=rhs.rotor_speed, q=rhs.q + gh * v, qdot=v,
                            work=rhs.work, dissipation=rhs.dissipation, inflow=rhs.inflow,
                            current_lag=None if rhs.current_lag is None
-                           else rhs.current_lag / (1.0 - gh * self.current_pole))
+                           else rhs.current_lag / (1.0 - gh * self.current_pole),
+                           control=rhs.control)
 
     def jacobian_product(self, v: SystemState) -> SystemState:
         force = jnp.einsum("bkl,bl->bk", self.stiffness, v.q) + jnp.einsum("bkl,bl->bk", self.damping, v.qdot)
@@ -69,7 +71,8 @@ class _StructuralW(AbstractWOperator):
         return SystemState(azimuth=zero, rotor_speed=zero, q=v.qdot,
                            qdot=-jnp.einsum("bkl,bl->bk", self.mass_inverse, force), work=zero,
                            dissipation=zero, inflow=None if v.inflow is None else jnp.zeros_like(v.inflow),
-                           current_lag=None if v.current_lag is None else self.current_pole * v.current_lag)
+                           current_lag=None if v.current_lag is None else self.current_pole * v.current_lag,
+                           control=jax.tree_util.tree_map(jnp.zeros_like, v.control))
 
 
 class StructuralJacobian(AbstractWJacobian):
@@ -88,7 +91,7 @@ class StructuralJacobian(AbstractWJacobian):
         opts = model.options
         nb = model.n_blades
         psi = blade_azimuths(y.azimuth, nb)
-        theta = jnp.broadcast_to(jnp.asarray(system.pitch.blade_pitch(t), float), (nb,))
+        theta = jnp.broadcast_to(jnp.asarray(blade_pitch(system, t, y), float), (nb,))
         stiffness = jax.vmap(lambda o, p, th: effective_stiffness(o, opts, y.rotor_speed, th, p, model.gravity))(
             model.blades, psi, theta)
         mass = model.blades.mass

@@ -1,0 +1,227 @@
+r"""A baseline closed-loop controller with the structure of NREL's ROSCO: variable-speed
+generator torque below rated, gain-scheduled PI collective pitch above rated.
+
+Torque: the ServoDyn law of :func:`jaxrotor.control.generator_torque` (region 2
+$k\omega^2$, a linear region 2 1/2 of a stated slip, region 3 constant rated torque), with
+$k$ from the rotor's own optimum (:func:`jaxrotor.control.region2_gain_from_cp`) when tuned
+by :func:`jaxrotor.system.tune_baseline_controller`.
+
+Pitch, in continuous time (the states of :class:`ControllerState`):
+
+$$\dot{\hat\omega} = \omega_f (\omega - \hat\omega) \quad \text{(first-order low-pass of the
+generator speed, ROSCO's } F\_LPFType = 1\text{)},$$
+
+$$e = \hat\omega - \omega_{ref}, \qquad \dot I = K_I(\beta)\, e \quad \text{(held while the
+command is saturated and } e \text{ drives it further: conditional-integration anti-windup)},$$
+
+$$\beta_c = \mathrm{clip}(K_P(\beta)\, e + \mathrm{clip}(I, \beta_{min}, \beta_{max}),
+\beta_{min}, \beta_{max}), \qquad \dot\beta = \mathrm{clip}(\omega_a (\beta_c - \beta),
+-\dot\beta_{max}, \dot\beta_{max}),$$
+
+the last a first-order pitch actuator of bandwidth $\omega_a$ with ROSCO's rate limit
+(``PC_MaxRat``). The gains are scheduled on the actuated pitch $\beta$ (linear
+interpolation, held beyond the ends), as ROSCO schedules them on its pitch command.
+Positive error (overspeed) feathers (positive pitch); the gains are positive. ROSCO's
+signs differ (its ``PC_GS_KP`` are negative, its error the other way round); the loop is
+the same.
+
+Tuning (ROSCO's method, Abbas et al. 2022, Eqs. 7, 26, 31): the rotor-speed dynamics
+linearised about the steady operating point of each wind speed above rated,
+$J \delta\dot\Omega = A J\, \delta\Omega + B J\, \delta\beta$ with
+$A = (\partial Q_a / \partial \Omega) / J$, $B = (\partial Q_a / \partial \beta) / J$, closed
+with the PI on the generator speed $N \Omega$ give
+$s^2 - (A + B N K_P) s - B N K_I = 0$; matching $s^2 + 2\zeta\omega_n s + \omega_n^2$,
+
+$$K_P = -\frac{2 \zeta \omega_n + A}{B N}, \qquad K_I = -\frac{\omega_n^2}{B N}$$
+
+(:func:`pi_gains_for_plant`; $A, B < 0$ above rated).
+
+??? cite "References"
+
+    - N. Abbas, D. Zalkind, L. Pao, A. Wright, "A reference open-source controller for
+      fixed and floating offshore wind turbines", Wind Energy Science 7, 53-73, 2022,
+      doi:10.5194/wes-7-53-2022.
+    - J. Jonkman, S. Butterfield, W. Musial, G. Scott, "Definition of a 5-MW Reference
+      Wind Turbine for Offshore System Development", NREL/TP-500-38060, 2009, ch. 7
+      (the baseline torque and gain-scheduled PI pitch controller).
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from .. import _validate as check
+from ..turbine import TorqueController
+from ._torque import generator_torque
+
+
+class PitchController(eqx.Module):
+    r"""Gain-scheduled PI collective pitch control on the filtered generator speed
+    (module docstring). All angles in rad, speeds on the high-speed shaft.
+
+    Attributes:
+        reference_speed: $\omega_{ref}$, generator speed set point, rad/s (rated).
+        schedule_pitch: pitch breakpoints of the gain schedule, rad, shape (n,),
+            increasing.
+        kp: $K_P$ at the breakpoints, rad/(rad/s), shape (n,), >= 0.
+        ki: $K_I$ at the breakpoints, rad/rad, shape (n,), >= 0.
+        min_pitch: $\beta_{min}$ (fine pitch), rad.
+        max_pitch: $\beta_{max}$, rad.
+        max_rate: $\dot\beta_{max}$, rad/s, > 0.
+        filter_frequency: $\omega_f$, corner of the speed filter, rad/s, > 0.
+        actuator_frequency: $\omega_a$, bandwidth of the pitch actuator, rad/s, > 0.
+    """
+
+    reference_speed: Float[Array, ""]
+    schedule_pitch: Float[Array, " n"]
+    kp: Float[Array, " n"]
+    ki: Float[Array, " n"]
+    min_pitch: Float[Array, ""]
+    max_pitch: Float[Array, ""]
+    max_rate: Float[Array, ""]
+    filter_frequency: Float[Array, ""]
+    actuator_frequency: Float[Array, ""]
+
+    def __init__(self, reference_speed, schedule_pitch, kp, ki, min_pitch, max_pitch=np.deg2rad(90.0),
+                 max_rate=np.deg2rad(8.0), filter_frequency=np.pi / 2, actuator_frequency=10.0):
+        f = lambda v: jnp.asarray(v, float)  # noqa: E731
+        self.reference_speed, self.schedule_pitch, self.kp, self.ki = f(reference_speed), f(schedule_pitch), f(kp), f(
+            ki)
+        self.min_pitch, self.max_pitch, self.max_rate = f(min_pitch), f(max_pitch), f(max_rate)
+        self.filter_frequency, self.actuator_frequency = f(filter_frequency), f(actuator_frequency)
+
+    def __check_init__(self):
+        for name in ("reference_speed", "max_rate", "filter_frequency", "actuator_frequency"):
+            check.positive("PitchController", name, getattr(self, name))
+        for name in ("kp", "ki"):
+            check.nonnegative("PitchController", name, getattr(self, name))
+        if self.schedule_pitch.ndim != 1 or self.kp.shape != self.schedule_pitch.shape or \
+                self.ki.shape != self.schedule_pitch.shape:
+            raise check.InputError(f"PitchController: schedule_pitch, kp and ki of one shape (n,), got "
+                                   f"{self.schedule_pitch.shape}, {self.kp.shape}, {self.ki.shape}")
+        if check.is_concrete(self.schedule_pitch) and np.any(np.diff(np.asarray(self.schedule_pitch)) <= 0):
+            raise check.InputError(f"PitchController.schedule_pitch: must increase, got "
+                                   f"{np.degrees(np.asarray(self.schedule_pitch)).round(3)} deg")
+        if check.is_concrete((self.min_pitch, self.max_pitch)) and not float(self.min_pitch) < float(self.max_pitch):
+            raise check.InputError(f"PitchController: min_pitch {np.degrees(float(self.min_pitch)):g} deg must be "
+                                   f"below max_pitch {np.degrees(float(self.max_pitch)):g} deg")
+
+
+class BaselineController(eqx.Module):
+    """The torque law and the pitch controller together (module docstring).
+
+    Attributes:
+        torque: the generator torque law (:class:`jaxrotor.turbine.TorqueController`).
+        pitch: the :class:`PitchController`.
+    """
+
+    torque: TorqueController
+    pitch: PitchController
+
+
+class ControllerState(eqx.Module):
+    r"""The controller's states.
+
+    Attributes:
+        filtered_speed: $\hat\omega$, the low-passed generator speed, rad/s.
+        integral: $I$, the PI's integral term, rad.
+        pitch: $\beta$, the actuated collective pitch, rad.
+    """
+
+    filtered_speed: Float[Array, ""]
+    integral: Float[Array, ""]
+    pitch: Float[Array, ""]
+
+    @staticmethod
+    def settled(generator_speed, pitch) -> ControllerState:
+        """The state of a settled loop: the filter at the speed, the integral and the
+        actuator at the pitch (ROSCO initialises its integrator at the current pitch).
+
+        Args:
+            generator_speed: rad/s.
+            pitch: rad.
+
+        Returns:
+            The :class:`ControllerState`.
+        """
+        f = lambda v: jnp.asarray(v, float)  # noqa: E731
+        return ControllerState(f(generator_speed), f(pitch), f(pitch))
+
+
+def pi_gains(controller: PitchController, pitch) -> tuple[Float[Array, ""], Float[Array, ""]]:
+    """$K_P(\\beta)$ and $K_I(\\beta)$: the schedule interpolated linearly, held beyond its ends.
+
+    Args:
+        controller: the :class:`PitchController`.
+        pitch: $\\beta$, rad.
+
+    Returns:
+        ``(kp, ki)``: rad/(rad/s), rad/rad.
+    """
+    xs = controller.schedule_pitch
+    return jnp.interp(pitch, xs, controller.kp), jnp.interp(pitch, xs, controller.ki)
+
+
+def pitch_command(controller: PitchController, state: ControllerState) -> Float[Array, ""]:
+    r"""$\beta_c$, the PI's saturated command, rad (module docstring)."""
+    kp, _ = pi_gains(controller, state.pitch)
+    e = state.filtered_speed - controller.reference_speed
+    lo, hi = controller.min_pitch, controller.max_pitch
+    return jnp.clip(kp * e + jnp.clip(state.integral, lo, hi), lo, hi)
+
+
+def controller_rates(controller: BaselineController, state: ControllerState, generator_speed) -> ControllerState:
+    r"""The time derivative of the controller's states (module docstring).
+
+    Args:
+        controller: the :class:`BaselineController`.
+        state: the :class:`ControllerState`.
+        generator_speed: $\omega$, the measured generator speed, rad/s.
+
+    Returns:
+        $d(\text{state})/dt$: rad/s^2, rad/s, rad/s.
+    """
+    pc = controller.pitch
+    _, ki = pi_gains(pc, state.pitch)
+    e = state.filtered_speed - pc.reference_speed
+    # conditional integration: hold the integral where it would push a saturated command further
+    held = ((state.integral >= pc.max_pitch) & (e > 0)) | ((state.integral <= pc.min_pitch) & (e < 0))
+    command = pitch_command(pc, state)
+    return ControllerState(
+        filtered_speed=pc.filter_frequency * (generator_speed - state.filtered_speed),
+        integral=jnp.where(held, 0.0, ki * e),
+        pitch=jnp.clip(pc.actuator_frequency * (command - state.pitch), -pc.max_rate, pc.max_rate),
+    )
+
+
+def controller_torque(controller: BaselineController, generator_speed) -> Float[Array, "..."]:
+    """The generator torque of the controller's torque law, N m (:func:`generator_torque`).
+
+    Args:
+        controller: the :class:`BaselineController`.
+        generator_speed: rad/s, any shape.
+
+    Returns:
+        N m, the shape of ``generator_speed``.
+    """
+    return generator_torque(controller.torque, generator_speed)
+
+
+def pi_gains_for_plant(a, b, gearbox_ratio, natural_frequency, damping):
+    r"""ROSCO's PI gains for the linearised rotor-speed plant (module docstring).
+
+    Args:
+        a: $A = (\partial Q_a / \partial \Omega) / J$, 1/s, any shape.
+        b: $B = (\partial Q_a / \partial \beta) / J$, rad/s^2 per rad (< 0 above rated).
+        gearbox_ratio: $N$.
+        natural_frequency: $\omega_n$, rad/s.
+        damping: $\zeta$.
+
+    Returns:
+        ``(kp, ki)`` for the error in generator speed: rad/(rad/s), rad/rad.
+    """
+    bn = b * gearbox_ratio
+    return -(2.0 * damping * natural_frequency + a) / bn, -(natural_frequency**2) / bn

@@ -1,0 +1,215 @@
+r"""Tuning the baseline controller (:mod:`jaxrotor.control._baseline`) from the rotor's own
+steady aerodynamics and drivetrain, by ROSCO's method.
+
+0. The rotor's $C_P$ and $C_Q$ over a (TSR, pitch) grid (:func:`jaxrotor.aero.cp_surface`,
+   :data:`TUNING_TSR` x :data:`TUNING_PITCH_DEG`, one compiled BEM), as bicubic splines:
+   ROSCO tunes from the same surface (its ``Cp_Ct_Cq.txt``), with $Q = \tfrac12 \rho \pi
+   R^3 v^2 C_Q(\Omega R / v, \beta)$.
+1. Region 2: the optimum $C_{P,max}$, $\lambda_{opt}$ and its pitch $\beta_{opt}$ of the
+   surface (the grid's best, polished on the spline): the fine pitch is $\beta_{opt}$
+   and $k = \rho\pi R^5 C_{P,max} / (2 \lambda_{opt}^3 N^3)$
+   (:func:`jaxrotor.control.region2_gain_from_cp`); rated generator speed and torque are
+   the turbine's (ServoDyn ``VS_RtGnSp``, ``VS_RtTq``); region 2 1/2 is ServoDyn's line of
+   the given slip.
+2. Rated wind $V_r$: the wind at which the aerodynamic torque at rated rotor speed and fine
+   pitch equals $N T_{rated}$ (Brent's method).
+3. Above rated, for each wind $V > V_r$: the steady pitch $\beta_{op}(V)$ at which the
+   aerodynamic torque at rated speed is $N T_{rated}$, and the plant
+   $A = (\partial Q_a/\partial\Omega)/J$, $B = (\partial Q_a/\partial\beta)/J$ from the
+   spline's derivatives (ROSCO differences its table); $J$ the rotor's inertia about the shaft (blades, hub, generator $N^2
+   J_g$). The gains of :func:`jaxrotor.control.pi_gains_for_plant` at $\beta_{op}(V)$ make
+   the schedule.
+
+The steady rotor is rigid, in uniform axial wind (:func:`jaxrotor.aero.rotor_performance`);
+the elastic blades change the operating pitch by a fraction of a degree, which the PI's
+integral absorbs.
+
+??? cite "References"
+
+    - N. Abbas, D. Zalkind, L. Pao, A. Wright, "A reference open-source controller for
+      fixed and floating offshore wind turbines", Wind Energy Science 7, 53-73, 2022,
+      doi:10.5194/wes-7-53-2022 (section 2: the tuning).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+
+from .. import _validate as check
+from ..aero import cp_surface
+from ..control import (
+    BaselineController,
+    PitchController,
+    pi_gains_for_plant,
+    region2_gain_from_cp,
+)
+from ..structure import elements as el
+from ..turbine import TorqueController
+from ._rotor_system import RotorSystem
+
+
+@dataclasses.dataclass(frozen=True)
+class OperatingSchedule:
+    """The steady operating schedule the controller was tuned on (all numpy, SI).
+
+    Attributes:
+        rated_wind_speed: $V_r$, m/s.
+        wind_speed: the winds above rated, m/s, shape (n,).
+        pitch: $\\beta_{op}$ there, rad, shape (n,).
+        a: $A$, 1/s, shape (n,).
+        b: $B$, rad/s^2 per rad, shape (n,).
+        kp: $K_P$, rad/(rad/s), shape (n,).
+        ki: $K_I$, rad/rad, shape (n,).
+        inertia: $J$, kg m^2.
+        cp_max: $C_{P,max}$.
+        tsr_opt: $\\lambda_{opt}$.
+        fine_pitch: $\\beta_{opt}$, rad.
+    """
+
+    rated_wind_speed: float
+    wind_speed: np.ndarray
+    pitch: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    kp: np.ndarray
+    ki: np.ndarray
+    inertia: float
+    cp_max: float
+    tsr_opt: float
+    fine_pitch: float
+
+    def pitch_at(self, wind_speed: float) -> float:
+        """The steady pitch at a wind speed, rad (fine pitch below rated)."""
+        if wind_speed <= self.rated_wind_speed:
+            return self.fine_pitch
+        return float(np.interp(wind_speed, self.wind_speed, self.pitch))
+
+
+def rotor_inertia(system: RotorSystem) -> float:
+    r"""$J$: the rotor's inertia about the shaft, kg m^2: the blades' $\int \mu r^2 dr$
+    (Gauss on every element, $r$ from the apex), the hub and the generator's $N^2 J_g$.
+
+    Args:
+        system: the system.
+
+    Returns:
+        $J$, kg m^2.
+    """
+    p = system.structure.elements
+    m = p.mass_density.shape[-2]
+    xi, w = np.asarray(el.GAUSS_XI), np.asarray(el.GAUSS_W)
+    mu = np.asarray(p.mass_density)  # (B, m, 2)
+    length = np.asarray(p.element_length)[..., None, None]
+    x = (np.arange(m)[:, None] + xi[None, :]) * length  # (B, m, K)
+    r = np.asarray(p.hub_radius)[..., None, None] + x
+    dens = mu[..., :1] * (1 - xi) + mu[..., 1:] * xi
+    blades = float(np.sum(dens * r**2 * w * length))
+    dt = system.turbine.drivetrain
+    return blades + float(system.structure.hub_inertia) + float(dt.gearbox_ratio**2 * dt.generator_inertia)
+
+
+#: the Cp surface's grid: tip-speed ratios and pitch angles (deg)
+TUNING_TSR = np.arange(2.0, 14.01, 0.2)
+TUNING_PITCH_DEG = np.arange(-4.0, 45.01, 0.5)
+
+
+def _surface_splines(system: RotorSystem):
+    """Bicubic splines of $C_P$ and $C_Q$ over (TSR, pitch rad) from one compiled Cp surface."""
+    from scipy.interpolate import RectBivariateSpline
+
+    surf = eqx.filter_jit(cp_surface)(system.turbine, jnp.asarray(TUNING_TSR),
+                                      jnp.deg2rad(jnp.asarray(TUNING_PITCH_DEG)), options=system.bem_options,
+                                      solver=system.bem_solver)
+    cp, cq = np.asarray(surf.cp), np.asarray(surf.cq)
+    if not (np.all(np.isfinite(cp)) and np.all(np.isfinite(cq))):
+        raise check.InputError("tune_baseline_controller: the rotor's Cp surface is not finite on the tuning grid")
+    pitch = np.deg2rad(TUNING_PITCH_DEG)
+    return RectBivariateSpline(TUNING_TSR, pitch, cp), RectBivariateSpline(TUNING_TSR, pitch, cq)
+
+
+def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 0.6, damping: float = 0.7,
+                             slip: float = 0.1, max_pitch_deg: float = 90.0, max_rate_deg_s: float = 8.0,
+                             filter_frequency: float = np.pi / 2, actuator_frequency: float = 10.0,
+                             cut_out: float = 25.0, n_wind: int = 30) -> tuple[BaselineController, OperatingSchedule]:
+    r"""The baseline controller tuned from the system's rotor and drivetrain (module docstring).
+
+    Defaults are ROSCO's NREL 5-MW example (``omega_pc`` 0.6 rad/s, ``zeta_pc`` 0.7,
+    ``PC_MaxRat`` 8 deg/s, ``F_LPFCornerFreq`` 0.25 Hz), the region 2 1/2 slip of the NREL
+    5-MW baseline (10 %).
+
+    Args:
+        system: the system (its turbine's rated generator speed and torque, drivetrain and
+            BEM options; its structure's inertia).
+        natural_frequency: $\omega_n$ of the closed pitch loop, rad/s.
+        damping: $\zeta$.
+        slip: region 2 1/2 slip, fraction.
+        max_pitch_deg: $\beta_{max}$, deg.
+        max_rate_deg_s: $\dot\beta_{max}$, deg/s.
+        filter_frequency: the generator-speed filter's corner, rad/s.
+        actuator_frequency: the pitch actuator's bandwidth, rad/s.
+        cut_out: the highest wind of the schedule, m/s.
+        n_wind: schedule points between rated and cut-out.
+
+    Returns:
+        ``(controller, schedule)``: the :class:`jaxrotor.control.BaselineController` and the
+        :class:`OperatingSchedule` it was tuned on.
+
+    Raises:
+        InputError: a turbine without a torque controller or drivetrain, a non-positive
+            frequency or damping, a rotor that does not reach rated torque below cut-out.
+    """
+    turbine = system.turbine
+    if turbine.controller is None or turbine.drivetrain is None:
+        raise check.InputError(f"tune_baseline_controller: the turbine {turbine.name!r} needs a torque controller "
+                               "(rated generator speed and torque) and a drivetrain")
+    for name, v in (("natural_frequency", natural_frequency), ("damping", damping), ("slip", slip)):
+        check.positive("tune_baseline_controller", name, v)
+    from scipy.optimize import brentq, minimize
+
+    n_gear = float(turbine.drivetrain.gearbox_ratio)
+    w_rated = float(turbine.controller.rated_generator_speed)
+    t_rated = float(turbine.controller.rated_generator_torque)
+    omega_r, need = w_rated / n_gear, n_gear * t_rated
+    radius = float(turbine.rotor.tip_radius)
+    scale = 0.5 * float(turbine.environment.air_density) * np.pi * radius**3  # Q = scale v^2 C_Q
+    cp_spline, cq_spline = _surface_splines(system)
+    # 1. the optimum: the grid's best, polished on the spline
+    grid = cp_spline(TUNING_TSR, np.deg2rad(TUNING_PITCH_DEG))
+    i, j = np.unravel_index(int(np.argmax(grid)), grid.shape)
+    opt = minimize(lambda x: -float(cp_spline(x[0], x[1])[0, 0]), [TUNING_TSR[i], np.deg2rad(TUNING_PITCH_DEG[j])],
+                   method="Nelder-Mead", options={"xatol": 1e-7, "fatol": 1e-10})
+    tsr_opt, fine = float(opt.x[0]), float(opt.x[1])
+    cp_max = float(cp_spline(tsr_opt, fine)[0, 0])
+
+    def torque(v, pitch):  # N m on the low-speed shaft at rated rotor speed
+        return scale * v**2 * float(cq_spline(omega_r * radius / v, pitch)[0, 0])
+
+    # 2. the rated wind
+    if not torque(cut_out, fine) >= need:
+        raise check.InputError(f"tune_baseline_controller: the rotor does not reach rated torque ({need:.4g} N m) "
+                               f"at rated speed and fine pitch below cut-out ({cut_out:g} m/s)")
+    v_rated = brentq(lambda v: torque(v, fine) - need, max(3.0, omega_r * radius / TUNING_TSR[-1]), cut_out,
+                     xtol=1e-10)
+    # 3. the schedule above rated and the plant
+    winds = np.linspace(v_rated + 0.25, cut_out, n_wind)
+    beta = np.array([brentq(lambda b, v=v: torque(v, b) - need, fine, np.deg2rad(TUNING_PITCH_DEG[-1]), xtol=1e-12)
+                     for v in winds])
+    tsr = omega_r * radius / winds
+    dq_dw = scale * winds**2 * cq_spline(tsr, beta, dx=1, grid=False) * radius / winds
+    dq_db = scale * winds**2 * cq_spline(tsr, beta, dy=1, grid=False)
+    k = float(region2_gain_from_cp(turbine, cp_max, tsr_opt))
+    inertia = rotor_inertia(system)
+    a, b = dq_dw / inertia, dq_db / inertia
+    kp, ki = (np.asarray(g) for g in pi_gains_for_plant(a, b, n_gear, natural_frequency, damping))
+    torque_law = TorqueController(k, w_rated, t_rated, slip=slip,
+                                  generator_efficiency=turbine.controller.generator_efficiency)
+    pitch = PitchController(w_rated, beta, kp, ki, min_pitch=fine, max_pitch=np.deg2rad(max_pitch_deg),
+                            max_rate=np.deg2rad(max_rate_deg_s), filter_frequency=filter_frequency,
+                            actuator_frequency=actuator_frequency)
+    sched = OperatingSchedule(rated_wind_speed=v_rated, wind_speed=winds, pitch=beta, a=a, b=b, kp=kp, ki=ki,
+                              inertia=inertia, cp_max=float(cp_max), tsr_opt=float(tsr_opt), fine_pitch=fine)
+    return BaselineController(torque_law, pitch), sched
