@@ -79,6 +79,10 @@ CRITERIA = {
 }
 #: the criteria the acceptance counts (the others are reported only)
 ACCEPTED = {k: tuple(n for n, _ in v if "reported only" not in n) for k, v in CRITERIA.items()}
+#: what the gradient-free baseline must reach: every criterion with a magnitude (a blade and
+#: element alone are hit by chance among the first simplex points)
+BASELINE = {k: tuple(n for n, _ in v if "element exact" not in n and "element within 1 (" not in n)
+            for k, v in CRITERIA.items()}
 
 
 def draw(scenario, rng, value_range, masses, radii):
@@ -128,8 +132,8 @@ def onset_state(turbine, case, wind_speed):
 
 def baseline(ds, y_onset, args, kind, signals, scenario, truth):
     """Nelder-Mead on the same parameters and the same cost (data misfit, plus the L1
-    penalty for the per-element kinds), until every success criterion holds at its best
-    point so far or its budget of simulations is spent."""
+    penalty for the per-element kinds), until every criterion of :data:`BASELINE` holds at
+    a point it evaluates or its budget of simulations is spent."""
     problem = an.identification_problem(ds, kind, signals=signals, window=args.window, sample_rate=args.sample_rate,
                                         start_state=y_onset, fit_wind=args.wind_error > 0)
     n_data = int(problem.measured.size)
@@ -151,7 +155,7 @@ def baseline(ds, y_onset, args, kind, signals, scenario, truth):
         calls[0] += 1
         x = to_x(theta)
         if reached[0] is None and all(test(_as_result(x, problem, kind), truth) for name, test in
-                                      CRITERIA[scenario] if name in ACCEPTED[scenario]):
+                                      CRITERIA[scenario] if name in BASELINE[scenario]):
             reached[0] = (calls[0], time.perf_counter() - t0)
         return float(cost_fn(jnp.asarray(x)))
 

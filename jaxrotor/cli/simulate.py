@@ -11,9 +11,9 @@ from __future__ import annotations
 import json
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
-from pathlib import Path
 
 from .._settings import Setting, add_argument, given, value
 from . import _common as c
@@ -109,8 +109,16 @@ def run(args) -> int:
 
     from ..errors import ValidityWarning
     from ..plots import plot_simulation
-    from ..system import (add_sensor_noise, channel_names, resolve_noise, simulate, summary,
-                          system_from_case, to_dataset, write_netcdf)
+    from ..system import (
+        add_sensor_noise,
+        channel_names,
+        resolve_noise,
+        simulate,
+        summary,
+        system_from_case,
+        to_dataset,
+        write_netcdf,
+    )
 
     case = case_from_args(args)
     turbine = c.turbine(args, fst=case.fst, polars=case.polars)

@@ -85,8 +85,8 @@ class PitchController(eqx.Module):
     filter_frequency: Float[Array, ""]
     actuator_frequency: Float[Array, ""]
 
-    def __init__(self, reference_speed, schedule_pitch, kp, ki, min_pitch, max_pitch=np.deg2rad(90.0),
-                 max_rate=np.deg2rad(8.0), filter_frequency=np.pi / 2, actuator_frequency=10.0):
+    def __init__(self, reference_speed, schedule_pitch, kp, ki, min_pitch, max_pitch=np.pi / 2,
+                 max_rate=8.0 * np.pi / 180.0, filter_frequency=np.pi / 2, actuator_frequency=10.0):
         f = lambda v: jnp.asarray(v, float)  # noqa: E731
         self.reference_speed, self.schedule_pitch, self.kp, self.ki = f(reference_speed), f(schedule_pitch), f(kp), f(
             ki)

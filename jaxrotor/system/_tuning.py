@@ -47,6 +47,7 @@ from ..control import (
     pi_gains_for_plant,
     region2_gain_from_cp,
 )
+from ..structure import blade_modes_summary
 from ..structure import elements as el
 from ..turbine import TorqueController
 from ._rotor_system import RotorSystem
@@ -131,15 +132,19 @@ def _surface_splines(system: RotorSystem):
     return RectBivariateSpline(TUNING_TSR, pitch, cp), RectBivariateSpline(TUNING_TSR, pitch, cq)
 
 
-def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 0.6, damping: float = 0.7,
+def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 0.8, damping: float = 0.7,
                              slip: float = 0.1, max_pitch_deg: float = 90.0, max_rate_deg_s: float = 8.0,
-                             filter_frequency: float = np.pi / 2, actuator_frequency: float = 10.0,
+                             filter_frequency: float | None = None, actuator_frequency: float = 10.0,
                              cut_out: float = 25.0, n_wind: int = 30) -> tuple[BaselineController, OperatingSchedule]:
     r"""The baseline controller tuned from the system's rotor and drivetrain (module docstring).
 
-    Defaults are ROSCO's NREL 5-MW example (``omega_pc`` 0.6 rad/s, ``zeta_pc`` 0.7,
-    ``PC_MaxRat`` 8 deg/s, ``F_LPFCornerFreq`` 0.25 Hz), the region 2 1/2 slip of the NREL
-    5-MW baseline (10 %).
+    Defaults: $\zeta$ 0.7 as ROSCO's NREL 5-MW example (``zeta_pc``); $\omega_n$ 0.8 rad/s
+    (ROSCO's example has 0.6 for the 5-MW rotor: on this one, 0.6 lets a 10 -> 18 m/s wind
+    change over 10 s overspeed by 11 %, 0.8 by 7 %, and 1.0 falls into a limit cycle after
+    a sudden step, measured with ``tests/control/test_baseline_controller.py``'s set-up);
+    the speed filter's corner at ROSCO's default, a quarter of the first edgewise natural
+    frequency at rated speed; the pitch rate limit of the NREL 5-MW baseline (8 deg/s);
+    region 2 1/2 with its 10 % slip.
 
     Args:
         system: the system (its turbine's rated generator speed and torque, drivetrain and
@@ -149,7 +154,8 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
         slip: region 2 1/2 slip, fraction.
         max_pitch_deg: $\beta_{max}$, deg.
         max_rate_deg_s: $\dot\beta_{max}$, deg/s.
-        filter_frequency: the generator-speed filter's corner, rad/s.
+        filter_frequency: the generator-speed filter's corner, rad/s (default: a quarter of
+            the blade's first edgewise natural frequency at rated speed, rad/s).
         actuator_frequency: the pitch actuator's bandwidth, rad/s.
         cut_out: the highest wind of the schedule, m/s.
         n_wind: schedule points between rated and cut-out.
@@ -202,6 +208,9 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     dq_dw = scale * winds**2 * cq_spline(tsr, beta, dx=1, grid=False) * radius / winds
     dq_db = scale * winds**2 * cq_spline(tsr, beta, dy=1, grid=False)
     k = float(region2_gain_from_cp(turbine, cp_max, tsr_opt))
+    if filter_frequency is None:  # ROSCO: F_LPFCornerFreq = the first edgewise frequency / 4
+        modes = blade_modes_summary(turbine, omega_r * 30.0 / np.pi, n_modes=1)
+        filter_frequency = 2.0 * np.pi * modes["edge_hz"][0] / 4.0
     inertia = rotor_inertia(system)
     a, b = dq_dw / inertia, dq_db / inertia
     kp, ki = (np.asarray(g) for g in pi_gains_for_plant(a, b, n_gear, natural_frequency, damping))

@@ -1,0 +1,118 @@
+"""The closed-loop baseline controller (jaxrotor.control._baseline) and its tuning from the
+rotor's Cp surface (jaxrotor.system._tuning): the tuned schedule against the steady BEM, the
+PI gains' closed-loop poles, and closed-loop runs: rated speed and power above rated, the
+optimum tip-speed ratio below rated, a wind step without overspeed.
+
+One tuning and one compiled simulation (the wind as a two-level time series) serve every
+run."""
+
+import numpy as np
+import pytest
+
+import jaxrotor as jr
+from jaxrotor import control as ct
+from jaxrotor import system as sy
+from jaxrotor.wind import WindTimeSeries
+
+RPM = 30.0 / np.pi
+
+
+@pytest.fixture(scope="module")
+def tuned(windpact):
+    system, _, _ = sy.system_from_case(sy.Case(wind_speed=12.0), windpact)
+    return sy.tune_baseline_controller(system)
+
+
+@pytest.fixture(scope="module")
+def run(windpact, tuned):
+    """``run(before, after, t_step, t_final, rpm)``: a closed-loop run in a wind step (the
+    same compiled solve for every call)."""
+    controller, schedule = tuned
+
+    def go(before, after, t_step, t_final, rpm, rise=1.0):
+        wind = WindTimeSeries.step(t_step, before, after, rise_time=rise)
+        system = sy.build_system(windpact, wind=wind, pitch=schedule.pitch_at(before), controller=controller)
+        sim = sy.simulate(system, t_final, sy.initial_state(system, rpm / RPM), dt_save=0.25)
+        return system, sim
+
+    return go
+
+
+def test_schedule_matches_the_steady_bem(windpact, tuned, performance):
+    """The rated wind and the steady pitch at 18 m/s from the splines of the Cp surface: the
+    BEM itself gives rated torque there within 0.5 %; k is the Cp-derived gain."""
+    controller, s = tuned
+    n = float(windpact.drivetrain.gearbox_ratio)
+    need = n * float(windpact.controller.rated_generator_torque)
+    omega_r = float(controller.pitch.reference_speed) / n
+    at_rated = performance(windpact, jr.OperatingPoint(s.rated_wind_speed, omega_r, s.fine_pitch))
+    assert float(at_rated.torque) == pytest.approx(need, rel=5e-3)
+    at_18 = performance(windpact, jr.OperatingPoint(18.0, omega_r, s.pitch_at(18.0)))
+    assert float(at_18.torque) == pytest.approx(need, rel=5e-3)
+    assert 10.5 < s.rated_wind_speed < 12.0 and np.all(np.diff(s.pitch) > 0)
+    assert float(controller.torque.region2_gain) == pytest.approx(
+        float(ct.region2_gain_from_cp(windpact, s.cp_max, s.tsr_opt)), rel=1e-12)
+    # the plant: torque falls with pitch (B < 0) and with speed (A < 0) above rated
+    assert np.all(s.b < 0) and np.all(s.a < 0)
+    assert s.inertia == pytest.approx(2962443.885 + 34600.0 + 87.965**2 * 53.036, rel=0.02)  # ED.sum's blades
+
+
+def test_gains_place_the_closed_loop_poles(tuned):
+    """s^2 - (A + B N Kp) s - B N Ki = 0 has the design's natural frequency and damping at
+    every schedule point."""
+    controller, s = tuned
+    n = 87.965
+    for a, b, kp, ki in zip(s.a, s.b, s.kp, s.ki):
+        c1, c0 = -(a + b * n * kp), -b * n * ki
+        assert np.sqrt(c0) == pytest.approx(0.8, rel=1e-9)
+        assert c1 / (2 * np.sqrt(c0)) == pytest.approx(0.7, rel=1e-9)
+    assert np.all(s.kp >= 0) and np.all(s.ki > 0)
+
+
+def test_above_rated_holds_rated_speed_and_power(run, tuned):
+    _, s = tuned
+    system, sim = run(18.0, 18.0, 1e3, 40.0, 20.0)
+    last = np.asarray(sim.ts) >= 30.0
+    rpm = np.asarray(sim.states.rotor_speed)[last] * RPM
+    power = np.asarray(sim.loads.generator_torque * sim.loads.generator_speed)[last] * 0.95
+    assert rpm.mean() == pytest.approx(20.463, rel=0.01)
+    assert power.mean() == pytest.approx(1.5e6, rel=0.01)
+    # the PI's integral found the elastic rotor's pitch, close to the rigid schedule's
+    assert np.degrees(np.asarray(sim.states.control.pitch)[last].mean()) == pytest.approx(
+        np.degrees(s.pitch_at(18.0)), abs=0.5)
+
+
+def test_below_rated_tracks_the_optimum_tip_speed_ratio(run, tuned):
+    """From 5 % below the optimum speed at 7 m/s the rotor settles on the optimum TSR
+    within 2 %, at fine pitch."""
+    _, s = tuned
+    start = 0.95 * s.tsr_opt * 7.0 / 35.0 * RPM
+    _, sim = run(7.0, 7.0, 1e3, 80.0, start)
+    last = np.asarray(sim.ts) >= 70.0
+    tsr = np.asarray(sim.states.rotor_speed)[last] * 35.0 / 7.0
+    assert tsr.mean() == pytest.approx(s.tsr_opt, rel=0.02)
+    assert np.degrees(np.asarray(sim.states.control.pitch)[last]).max() == pytest.approx(np.degrees(s.fine_pitch),
+                                                                                         abs=1e-6)
+
+
+def test_wind_step_settles_without_overspeed(run, tuned):
+    """10 -> 18 m/s over 10 s (the rise of IEC 61400-1's extreme coherent gust with direction
+    change) from 10 s: the peak rotor speed stays below 110 % of rated (measured 107 %) and
+    the speed settles back to rated. (A sudden step cannot stay below 110 % with an 8 deg/s
+    pitch rate: the 17 deg to feather take 2.1 s, in which the surplus torque of ~1.4 MN m
+    on 3.4e6 kg m^2 adds ~25 %; measured 127 %.)"""
+    _, sim = run(10.0, 18.0, 15.0, 70.0, 0.98 * 20.463, rise=10.0)
+    rpm = np.asarray(sim.states.rotor_speed) * RPM
+    assert rpm.max() < 1.10 * 20.463
+    assert rpm[np.asarray(sim.ts) >= 60.0].mean() == pytest.approx(20.463, rel=0.01)
+
+
+def test_bad_input_is_named(windpact, tuned):
+    controller, _ = tuned
+    with pytest.raises(jr.InputError, match="with a closed-loop controller the pitch schedule gives the initial"):
+        sy.build_system(windpact, pitch=ct.PitchSchedule([0.0, 5.0], [0.1, 0.2]), controller=controller)
+    with pytest.raises(jr.InputError, match="a prescribed pitch step is not used with --controller"):
+        sy.Case(controller="baseline", pitch_step=(5.0, 10.0, 12.0),
+                sources={"controller": "--controller", "pitch_step": "--pitch-step"}).validate()
+    with pytest.raises(jr.InputError, match="schedule_pitch: must increase"):
+        ct.PitchController(100.0, [0.2, 0.1], [0.01, 0.01], [0.01, 0.01], min_pitch=0.0)
