@@ -17,7 +17,7 @@ from ._break import BrokenBlade, break_blade, break_radius, broken_fem_blade
 from ._build import blade_modes_summary, build_rotor_model
 from ._dynamics import accelerations, blade_azimuths, energies, rotor_dynamics
 from ._faults import BilinearCrack, IceAccretion, PointMass, StiffnessLoss
-from ._loads import element_shape_at, project_distributed_loads, tip_deflection
+from ._loads import element_shape_at, project_distributed_loads, root_moments, tip_deflection
 from ._modal import (
     CampbellData,
     ModalResult,
@@ -50,6 +50,7 @@ __all__ = [
     "build_rotor_model", "campbell", "compare_reduction", "effective_stiffness", "element_shape_at",
     "element_properties", "elements", "energies", "fem_operators", "generalized_eigh", "hermite",
     "modal_basis", "modal_damping_ratios", "modal_reduction", "plot_campbell", "point_mass_operators",
-    "project_distributed_loads", "rayleigh_coefficients", "rotor_blade_modes", "rotor_dynamics", "static_deflection",
+    "project_distributed_loads", "rayleigh_coefficients", "root_moments", "rotor_blade_modes", "rotor_dynamics",
+    "static_deflection",
     "tip_deflection", "with_rayleigh_damping",
 ]

@@ -158,6 +158,13 @@ class BladeOperators(eqx.Module):
         weight_f: the $\sin(\text{pitch})$ part of the in-plane weight vector $e_y$
             ($\int \rho N$), kg, shape (k,).
         weight_e: the $\cos(\text{pitch})$ part of $e_y$, kg, shape (k,).
+        shape_mass_f: $\int \rho\, \partial u_f/\partial q\, dx$, the mass-weighted flap
+            deflection (pitch only, whatever ``coupling_twist_sign``), kg, shape (k,): the
+            root-moment force summation (:func:`jaxrotor.structure.root_moments`).
+        shape_mass_e: $\int \rho\, \partial u_e/\partial q\, dx$, kg, shape (k,).
+        shape_first_f: $\int \rho\, r\, \partial u_f/\partial q\, dx$ ($r$ from the rotor
+            apex), kg m, shape (k,).
+        shape_first_e: $\int \rho\, r\, \partial u_e/\partial q\, dx$, kg m, shape (k,).
         tip_f: tip flap displacement per unit $q$, shape (k,).
         tip_e: tip edge displacement per unit $q$, shape (k,).
         crack_stiffness: stiffness change of an open crack, shape (k, k).
@@ -183,6 +190,10 @@ class BladeOperators(eqx.Module):
     coupling_e: Float[Array, " k"]
     weight_f: Float[Array, " k"]
     weight_e: Float[Array, " k"]
+    shape_mass_f: Float[Array, " k"]
+    shape_mass_e: Float[Array, " k"]
+    shape_first_f: Float[Array, " k"]
+    shape_first_e: Float[Array, " k"]
     tip_f: Float[Array, " k"]
     tip_e: Float[Array, " k"]
     crack_stiffness: Float[Array, "k k"]
@@ -212,8 +223,9 @@ class BladeOperators(eqx.Module):
             centrifugal=mat(self.centrifugal), gravity_geometric=mat(self.gravity_geometric),
             damping=mat(self.damping), coupling_f=vec(self.coupling_f),
             coupling_e=vec(self.coupling_e), weight_f=vec(self.weight_f),
-            weight_e=vec(self.weight_e), tip_f=vec(self.tip_f), tip_e=vec(self.tip_e),
-            crack_stiffness=mat(self.crack_stiffness), crack_curvature=vec(self.crack_curvature),
+            weight_e=vec(self.weight_e), shape_mass_f=vec(self.shape_mass_f), shape_mass_e=vec(self.shape_mass_e),
+            shape_first_f=vec(self.shape_first_f), shape_first_e=vec(self.shape_first_e),
+            tip_f=vec(self.tip_f), tip_e=vec(self.tip_e), crack_stiffness=mat(self.crack_stiffness), crack_curvature=vec(self.crack_curvature),
             basis=self.basis @ phi, blade_mass=self.blade_mass, first_moment=self.first_moment,
             inertia=self.inertia, alpha=self.alpha, beta=self.beta,
         )
@@ -422,9 +434,10 @@ def fem_operators(props: el.ElementProperties, options: StructureOptions = Struc
     z = jnp.zeros((n,))
     sgn = options.coupling_twist_sign
     check.one_of("StructureOptions.coupling_twist_sign", sgn, (-1, 0, 1))
+    plain = {p: (jnp.concatenate([asm(el.element_weighted_shape(props, p)), z]),
+                 jnp.concatenate([z, asm(el.element_weighted_shape(props, p))])) for p in (0, 1)}
     if sgn == 0:
-        vecs = {p: (jnp.concatenate([asm(el.element_weighted_shape(props, p)), z]),
-                    jnp.concatenate([z, asm(el.element_weighted_shape(props, p))])) for p in (0, 1)}
+        vecs = plain
     else:
         # in-plane part of the DOFs at angle pitch + sgn * twist(x):
         # sin(th + a) N_f + cos(th + a) N_e = sin(th) (cos a N_f - sin a N_e) + cos(th) (sin a N_f + cos a N_e)
@@ -467,6 +480,10 @@ def fem_operators(props: el.ElementProperties, options: StructureOptions = Struc
         coupling_e=vecs[1][1],
         weight_f=vecs[0][0],
         weight_e=vecs[0][1],
+        shape_mass_f=plain[0][0],
+        shape_mass_e=plain[0][1],
+        shape_first_f=plain[1][0],
+        shape_first_e=plain[1][1],
         tip_f=jnp.concatenate([tip, z]),
         tip_e=jnp.concatenate([z, tip]),
         crack_stiffness=crack_k,
@@ -551,10 +568,12 @@ def point_mass_operators(ops: BladeOperators, props: el.ElementProperties, mass,
     \Delta K_m = m\, G(x_m), \quad \Delta b = m\, r_m\, \partial U_y/\partial q\,(x_m), \quad
     \Delta e_y = m\, \partial U_y/\partial q\,(x_m),$$
 
-    $\Delta A = m r_m^2$, $\Delta S_1 = m r_m$ and the blade mass $+m$: the centrifugal
-    ($m \Omega^2 r_m$) and gravity ($m g$) axial forces act on every section inboard of the
-    mass. $G$ is integrated exactly (6-point Gauss on the covered part of each element;
-    the integrand is a quartic). Everything is smooth in $m$ and piecewise polynomial and
+    (likewise the root-moment vectors: ``shape_mass_*`` $+\, m\, n$, ``shape_first_*``
+    $+\, m\, r_m\, n$ on the flap and edge DOFs), $\Delta A = m r_m^2$,
+    $\Delta S_1 = m r_m$ and the blade mass $+m$: the centrifugal ($m \Omega^2 r_m$) and
+    gravity ($m g$) axial forces act on every section inboard of the mass. $G$ is
+    integrated exactly (6-point Gauss on the covered part of each element; the integrand
+    is a quartic). Everything is smooth in $m$ and piecewise polynomial and
     $C^1$ in $r_m$ (the Hermite shapes are $C^1$), so gradients in both are exact.
 
     Args:
@@ -594,17 +613,21 @@ def point_mass_operators(ops: BladeOperators, props: el.ElementProperties, mass,
         a = sgn * tw
         dir_f = jnp.concatenate([jnp.cos(a) * n, -jnp.sin(a) * n])
         dir_e = jnp.concatenate([jnp.sin(a) * n, jnp.cos(a) * n])
+    plain_f, plain_e = jnp.concatenate([n, z]), jnp.concatenate([z, n])
     nn = mass * jnp.outer(n, n)
     zz = jnp.zeros_like(nn)
     d_mass = _two_direction(nn, nn)
     return eqx.tree_at(
         lambda o: (o.mass, o.mass_ff, o.mass_ee, o.centrifugal, o.gravity_geometric, o.coupling_f,
-                   o.coupling_e, o.weight_f, o.weight_e, o.blade_mass, o.first_moment, o.inertia),
+                   o.coupling_e, o.weight_f, o.weight_e, o.shape_mass_f, o.shape_mass_e, o.shape_first_f,
+                   o.shape_first_e, o.blade_mass, o.first_moment, o.inertia),
         ops,
         (ops.mass + d_mass, ops.mass_ff + _two_direction(nn, zz), ops.mass_ee + _two_direction(zz, nn),
          ops.centrifugal + _two_direction(mass * radius * g, mass * radius * g),
          ops.gravity_geometric + _two_direction(mass * g, mass * g),
          ops.coupling_f + mass * radius * dir_f, ops.coupling_e + mass * radius * dir_e,
          ops.weight_f + mass * dir_f, ops.weight_e + mass * dir_e,
+         ops.shape_mass_f + mass * plain_f, ops.shape_mass_e + mass * plain_e,
+         ops.shape_first_f + mass * radius * plain_f, ops.shape_first_e + mass * radius * plain_e,
          ops.blade_mass + mass, ops.first_moment + mass * radius, ops.inertia + mass * radius**2),
     )
