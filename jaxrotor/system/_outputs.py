@@ -5,6 +5,10 @@ Channels (OpenFAST names where OpenFAST has the channel):
 ``Time`` [s], ``Azimuth`` [deg], ``RotSpeed`` [rpm], ``BldPitch1..3`` [deg],
 ``OoPDefl1..3`` / ``IPDefl1..3`` [m] (blade tip deflection out of plane, downwind, and in
 plane; ``IPDefl`` is positive *against* the rotation, as ElastoDyn's ``yc`` axis),
+``RootMxb1..3`` / ``RootMyb1..3`` [kN m] (blade root edgewise and flapwise bending moments
+by force summation, about ElastoDyn's pitched $x_b$ / $y_b$ axes: ``RootMyb`` positive for
+downwind loads, ``RootMxb`` for edgewise loads towards the leading edge;
+:func:`jaxrotor.structure.root_moments`),
 ``RotTorq`` [kN m] and ``RotThrust`` [kN] (aerodynamic), ``GenSpeed`` [rpm],
 ``GenTq`` [kN m], ``GenPwr`` [kW] (electrical), ``Wind1VelX`` [m/s] (hub-height wind);
 with a DC generator (:class:`jaxrotor.control.DCGenerator`) ``GenVolt`` [V] and
@@ -145,6 +149,11 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
         add(f"OoPDefl{j + 1}", np.asarray(ld.tip_oop)[:, j], "m", f"blade {j + 1} out-of-plane tip deflection")
         add(f"IPDefl{j + 1}", -np.asarray(ld.tip_ip)[:, j], "m",
             f"blade {j + 1} in-plane tip deflection (positive against the rotation)")
+    for j in range(nb):
+        add(f"RootMxb{j + 1}", np.asarray(ld.root_edge_moment)[:, j] / 1e3, "kN m",
+            f"blade {j + 1} edgewise root bending moment (about xb: positive towards the leading edge)")
+        add(f"RootMyb{j + 1}", np.asarray(ld.root_flap_moment)[:, j] / 1e3, "kN m",
+            f"blade {j + 1} flapwise root bending moment (about yb: positive downwind)")
     add("RotTorq", np.asarray(ld.blade_torque).sum(-1) / 1e3, "kN m", "rotor aerodynamic torque")
     add("RotThrust", np.asarray(ld.blade_thrust).sum(-1) / 1e3, "kN", "rotor aerodynamic thrust")
     for j in range(nb):
@@ -352,6 +361,7 @@ def channel_names(system: RotorSystem) -> list[str]:
     per = lambda fmt: [fmt.format(j + 1) for j in range(nb)]  # noqa: E731
     names = ["Azimuth", "RotSpeed", *per("BldPitch{}")]
     names += [n for j in range(nb) for n in (f"OoPDefl{j + 1}", f"IPDefl{j + 1}")]
+    names += [n for j in range(nb) for n in (f"RootMxb{j + 1}", f"RootMyb{j + 1}")]
     names += ["RotTorq", "RotThrust"] + [n for j in range(nb) for n in (f"B{j + 1}AeroTorq", f"B{j + 1}AeroThrust")]
     names += ["GenSpeed", "GenTq", "GenPwr"] + (["GenVolt", "GenCurr"] if system.dc_generator is not None else [])
     names += ["Wind1VelX"]

@@ -25,7 +25,8 @@ coordinates $q$, $\dot q$) at time $t$:
    torque law's reference through a current loop (its lag behind the reference a state)
    and the generator torque is $K_t I + K_f \omega$ (two-way, ``coupled=True``);
 5. the rotor/blade equations of motion (thesis Eq. 3.35,
-   :func:`jaxrotor.structure.accelerations`).
+   :func:`jaxrotor.structure.accelerations`); from the accelerations, the blade root
+   bending moments by force summation (:func:`jaxrotor.structure.root_moments`).
 
 The blade deflection does not move the sections in the wind field (small deflections).
 
@@ -48,7 +49,7 @@ from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngle
 from ..control import (DCGenerator, PitchSchedule, current_rate, current_reference, dc_generator_outputs,
                        dc_generator_torque, generator_torque, terminal_voltage)
 from ..structure import (BrokenBlade, RotorModel, accelerations, blade_azimuths, element_shape_at,
-                         project_distributed_loads, tip_deflection)
+                         project_distributed_loads, root_moments, tip_deflection)
 from ..turbine import Turbine
 from ..wind import AbstractWindField
 from ._state import SystemState
@@ -402,6 +403,13 @@ class Loads(eqx.Module):
         damping_power: dissipated by structural damping, W.
         tip_oop: tip deflection out of plane (downwind), m, shape (B,).
         tip_ip: tip deflection in plane (direction of rotation), m, shape (B,).
+        root_flap_moment: flapwise blade root bending moment (OpenFAST ``RootMyb``, about
+            ElastoDyn's $y_b$ axis: positive for downwind loads), N m, shape (B,), by force
+            summation of the aerodynamic, gravity, inertial and centrifugal loads
+            (:func:`jaxrotor.structure.root_moments`).
+        root_edge_moment: edgewise blade root bending moment (OpenFAST ``RootMxb``, about
+            $x_b$: positive for edgewise loads towards the leading edge, the direction of
+            rotation at zero pitch), N m, shape (B,).
         generator_current: DC generator current, A (None without a DC generator).
         generator_voltage: DC generator terminal voltage, V (None without a DC
             generator).
@@ -424,6 +432,8 @@ class Loads(eqx.Module):
     damping_power: Float[Array, ""]
     tip_oop: Float[Array, " B"]
     tip_ip: Float[Array, " B"]
+    root_flap_moment: Float[Array, " B"]
+    root_edge_moment: Float[Array, " B"]
     generator_current: Float[Array, ""] | None = None
     generator_voltage: Float[Array, ""] | None = None
 
@@ -585,11 +595,13 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         out = dc_generator_outputs(dc, w_gen, acc_gen, t_gen, torque_rate)
         current, voltage = out.current, out.voltage
     oop, ip = tip_deflection(s.structure, state.q, theta)
+    root_flap, root_edge = root_moments(s.structure, r_ends, px, py, theta, state.q, qdd, state.azimuth, omega, acc_r)
     loads = Loads(
         pitch=theta, wind=u, inflow_angle=phi, angle_of_attack=alpha, axial_induction=a_ax,
         tangential_induction=a_tan, normal_load=pn, tangential_load=pt, blade_torque=blade_torque,
         blade_thrust=blade_thrust, generator_speed=w_gen, generator_torque=t_gen, aero_power=aero_power,
         generator_power_shaft=gen_power, damping_power=damp, tip_oop=oop, tip_ip=ip,
+        root_flap_moment=root_flap, root_edge_moment=root_edge,
         generator_current=current, generator_voltage=voltage,
     )
     return deriv, loads
