@@ -172,8 +172,13 @@ def test_dataset_channels_and_netcdf_roundtrip(base, tmp_path):
     _, _, ds = base
     for name, unit in (("RotSpeed", "rpm"), ("OoPDefl1", "m"), ("IPDefl3", "m"), ("RotTorq", "kN m"),
                        ("RotThrust", "kN"), ("GenPwr", "kW"), ("Azimuth", "deg"), ("AB1N008Alpha", "deg"),
-                       ("AB3N017AxInd", "-"), ("BldPitch2", "deg"), ("GenSpeed", "rpm"), ("GenTq", "kN m")):
+                       ("AB3N017AxInd", "-"), ("BldPitch2", "deg"), ("GenSpeed", "rpm"), ("GenTq", "kN m"),
+                       ("RootMxb1", "kN m"), ("RootMyb3", "kN m")):
         assert ds[name].attrs["units"] == unit
+    _, sim, _ = base
+    for j in range(3):  # the root moments in kN m (tests/system/test_root_moments.py checks their values)
+        np.testing.assert_allclose(ds[f"RootMxb{j + 1}"].values, np.asarray(sim.loads.root_edge_moment)[:, j] / 1e3)
+        np.testing.assert_allclose(ds[f"RootMyb{j + 1}"].values, np.asarray(sim.loads.root_flap_moment)[:, j] / 1e3)
     assert np.all((ds["Azimuth"].values >= 0) & (ds["Azimuth"].values < 360))
     np.testing.assert_allclose(ds["BldPitch1"].values, 15.0)
     np.testing.assert_allclose(ds["GenSpeed"].values, 87.965 * ds["RotSpeed"].values, rtol=1e-12)
