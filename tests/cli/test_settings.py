@@ -171,6 +171,9 @@ def test_readme_settings_tables_are_the_generated_ones():
 
 
 BAD = [
+    ("simulate", ["--controller", "rosco"], "--controller: must be one of 'none', 'baseline', got the string 'rosco'"),
+    ("simulate", ["--controller", "baseline", "--pitch-step", "5:10:12"],
+     "--pitch-step: a prescribed pitch step is not used with --controller = 'baseline'"),
     ("bem", ["--pitch", "200"], "--pitch: must be in [-90, 90] deg, got 200 deg"),
     ("bem", ["--rpm", "fast"], "--rpm: must be a number, got 'fast'"),
     ("bem", ["--wind", "-1"], "--wind: must be in [0, 100] m/s, got -1 m/s"),
