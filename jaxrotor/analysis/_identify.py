@@ -44,8 +44,8 @@ number of fitted samples), or whose solver did not converge, says so (``converge
 Other kinds (:data:`_STRATEGIES`): a pitch offset is one signed parameter per blade (deg),
 fitted on every blade together, then on the largest alone; a point mass is located by the
 ice identification (mass spread over an element), then its mass and radius are refined.
-With ``fit_wind`` the mean wind speed's shift (:class:`jaxrotor.wind.ShiftedWind`) is one
-more linear parameter, free in every stage.
+With ``fit_wind`` the mean wind speed's shift (:class:`jaxrotor.wind.ShiftedWind`, within
+:data:`MAX_WIND_SHIFT`) is one more parameter, free in every stage.
 
 Uncertainty: with $J$ the Jacobian of the noise-normalised residuals at the final
 parameters, the Fisher information is $F = J^\top J$ and the Cramer-Rao bound of each
@@ -505,6 +505,23 @@ class _Problem(eqx.Module):
         return [self.n_fault] if self.fit_wind else []
 
 
+#: the largest mean-wind shift ``fit_wind`` considers, m/s: the shift is
+#: $W \tanh(u / W)$ of its parameter $u$ (slope 1 at 0), so that a trial step of the solver
+#: cannot reverse the wind
+MAX_WIND_SHIFT = 5.0
+
+#: the forward solves of the identification stop after this many steps per simulated second
+#: (a steady 12 m/s run takes about 12 per second; a trial point with an extreme magnitude,
+#: whose blade the adaptive step resolves with tiny steps, is rejected instead of running
+#: for minutes through every tangent)
+MAX_STEPS_PER_SECOND = 400
+
+
+def wind_shift(u):
+    """The mean-wind shift of the parameter $u$, m/s (:data:`MAX_WIND_SHIFT`)."""
+    return MAX_WIND_SHIFT * jnp.tanh(u / MAX_WIND_SHIFT)
+
+
 def _faulted(problem: _Problem, x) -> RotorSystem:
     s = problem.system
     x = jnp.ravel(x)
@@ -515,7 +532,7 @@ def _faulted(problem: _Problem, x) -> RotorSystem:
                          faults=model.faults(x[:problem.n_fault].reshape(model.n_blades, model.n_parameters)))
     s = eqx.tree_at(lambda q: (q.structure, q.pitch), s, (built.structure, built.pitch))
     if problem.fit_wind:
-        s = eqx.tree_at(lambda q: q.wind, s, ShiftedWind(s.wind, x[problem.n_fault]))
+        s = eqx.tree_at(lambda q: q.wind, s, ShiftedWind(s.wind, wind_shift(x[problem.n_fault])))
     return s
 
 
@@ -825,7 +842,9 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
                        ts=jnp.asarray(ts), measured=jnp.asarray(values), noise=jnp.asarray(noise),
                        model=IceModel(n_blades=system.n_blades, n_elements=case.n_elements),
                        signals=names, n_flap=case.n_flap, n_edge=case.n_edge, n_elements=case.n_elements,
-                       rtol=case.rtol, atol=case.atol, max_steps=case.max_steps, fit_wind=bool(settings.fit_wind),
+                       rtol=case.rtol, atol=case.atol,
+                       max_steps=int(min(case.max_steps, MAX_STEPS_PER_SECOND * (ts[-1] - onset) + 1000)),
+                       fit_wind=bool(settings.fit_wind),
                        wind_speed=float(case.wind_speed))
     return _with_kind(problem, kind)
 
@@ -882,7 +901,12 @@ def _weak_combinations(fisher: np.ndarray, labels) -> list:
 
 
 def _wind(problem: _Problem, theta) -> float | None:
-    return problem.wind_speed + float(theta[problem.n_fault]) if problem.fit_wind else None
+    return problem.wind_speed + float(wind_shift(theta[problem.n_fault])) if problem.fit_wind else None
+
+
+def _wind_slope(problem: _Problem, theta) -> float:
+    """d(shift)/du at the result: the wind's bound in m/s from its parameter's."""
+    return float(1.0 - np.tanh(theta[problem.n_fault] / MAX_WIND_SHIFT) ** 2) if problem.fit_wind else 1.0
 
 
 #: candidate elements from the linearised screening, besides the localisation's
@@ -984,7 +1008,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
     crb = {"magnitude": float(crb_x * (np.exp(-x_best) if model.kind == "stiffness" else 1.0)),
            "local_parameters": {int(i % m) + 1: float(c) for i, c in zip(local, crb_local)}}
     if wind:
-        crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0)))
+        crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0))) * _wind_slope(problem, best.theta)
     extra = {}
     if ice:
         masses, radii = _element_masses(problem.system), _element_radii(problem.system)
@@ -1035,7 +1059,7 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
                                 enumerate(np.sqrt(np.maximum(np.diag(_covariance(fisher))[:nb], 0.0)))}}
     crb["pitch_offset_deg"] = crb["magnitude"]
     if wind:
-        crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0)))
+        crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0))) * _wind_slope(problem, best.theta)
     converged, message = _verdict(best, model.kind, f"blade {blade + 1}", n_data, settings.max_iterations)
     others = [b for b in range(nb) if b != blade and abs(every.theta[b]) > 3.0 * crb["local_parameters"][
         f"blade {b + 1}"]]
@@ -1075,7 +1099,8 @@ def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start:
     th[i_m] = np.sqrt(max(ice.added_mass_kg, 1.0) / model.mass_scale)
     th[i_r] = model.position(radius0)
     if wind:
-        th[wind] = ice.wind_speed - problem.wind_speed
+        shift = np.clip((ice.wind_speed - problem.wind_speed) / MAX_WIND_SHIFT, -0.999, 0.999)
+        th[wind] = MAX_WIND_SHIFT * np.arctanh(shift)
     best = _levenberg_marquardt((problem, sq, lin, 0.0), th, np.array([i_m, i_r, *wind]), settings.max_iterations)
     mass = float(model.mass_scale * best.theta[i_m] ** 2)
     radius = float(model.radius(best.theta[i_r]))
@@ -1093,7 +1118,7 @@ def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start:
            "mass_moment_kgm": float(np.sqrt(max(np.array([radius, mass]) @ cov[:2, :2] @ np.array([radius, mass]),
                                                 0.0)))}
     if wind:
-        crb["wind_speed"] = float(std[2])
+        crb["wind_speed"] = float(std[2]) * _wind_slope(problem, best.theta)
     p = problem.system.structure.elements
     outer = np.asarray(p.hub_radius)[b] + np.arange(1, model.n_elements + 1) * np.asarray(p.element_length)[b]
     element = int(min(np.searchsorted(outer, radius), model.n_elements - 1)) + 1
