@@ -553,10 +553,17 @@ def model_signals(problem: _Problem, x):
         saveat=diffrax.SaveAt(ts=problem.ts),
         stepsize_controller=diffrax.PIDController(rtol=problem.rtol, atol=problem.atol, pcoeff=0.0, icoeff=1.0),
         max_steps=problem.max_steps, adjoint=diffrax.ForwardMode(), throw=False)
-    loads = jax.vmap(lambda t, y: evaluate(system, t, y)[1])(problem.ts, sol.ys)
+    # a solve stopped early (max_steps: an extreme trial point) leaves inf states; evaluate
+    # the loads on the initial state there and give NaN signals, which the solver rejects
+    leaves = jax.tree_util.tree_leaves(sol.ys)
+    finite = jnp.all(jnp.stack([jnp.all(jnp.isfinite(a.reshape(a.shape[0], -1)), axis=1) for a in leaves]), axis=0)
+    ys = jax.tree_util.tree_map(lambda a, a0: jnp.where(finite.reshape((-1,) + (1,) * (a.ndim - 1)), a, a0[None]),
+                                sol.ys, problem.y0)
+    loads = jax.vmap(lambda t, y: evaluate(system, t, y)[1])(problem.ts, ys)
     ctrl = problem.system.turbine.controller
     eff = ctrl.generator_efficiency if ctrl is not None else 1.0
-    return jnp.stack([_channel(n, sol.ys, loads, eff) for n in problem.signals], axis=1)
+    out = jnp.stack([_channel(n, ys, loads, eff) for n in problem.signals], axis=1)
+    return jnp.where(finite[:, None], out, jnp.nan)
 
 
 def _residuals(theta, args):
