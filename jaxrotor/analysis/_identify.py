@@ -536,6 +536,20 @@ def _faulted(problem: _Problem, x) -> RotorSystem:
     return s
 
 
+def _all_finite(tree):
+    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(a)) for a in jax.tree_util.tree_leaves(tree)]))
+
+
+def _guarded_field(t, y, args):
+    """The vector field, NaN (a rejected step) at a non-finite state, which it evaluates as
+    the finite ``y_safe`` instead: the BEM's implicit derivatives raise on non-finite input,
+    and a diverging trial point of the solver must only be rejected."""
+    system, y_safe = args
+    ok = _all_finite(y)
+    y_in = jax.tree_util.tree_map(lambda a, b: jnp.where(ok, a, b), y, y_safe)
+    return jax.tree_util.tree_map(lambda a: jnp.where(ok, a, jnp.nan), vector_field(t, y_in, system))
+
+
 def model_signals(problem: _Problem, x):
     """The simulated signals at the fitted times for fault parameters ``x``.
 
@@ -549,7 +563,8 @@ def model_signals(problem: _Problem, x):
     """
     system = prepare(_faulted(problem, x))
     sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(vector_field), diffrax.Tsit5(), problem.t0, problem.t1, 1e-3, problem.y0, args=system,
+        diffrax.ODETerm(_guarded_field), diffrax.Tsit5(), problem.t0, problem.t1, 1e-3, problem.y0,
+        args=(system, problem.y0),
         saveat=diffrax.SaveAt(ts=problem.ts),
         stepsize_controller=diffrax.PIDController(rtol=problem.rtol, atol=problem.atol, pcoeff=0.0, icoeff=1.0),
         max_steps=problem.max_steps, adjoint=diffrax.ForwardMode(), throw=False)
