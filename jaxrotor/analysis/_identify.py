@@ -86,6 +86,7 @@ import numpy as np
 from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchOffset
+from ..errors import SimulationError
 from ..structure import IceAccretion, PointMass, StiffnessLoss
 from ..system import (
     SENSOR_NOISE,
@@ -623,8 +624,14 @@ def _value_and_jacobian(theta, args, chunk: int = TANGENT_CHUNK):
     """
     problem, mask_sq, mask_lin, sqrt_lam = args
     flat = lambda v: jnp.ravel(jnp.asarray(v, float))  # noqa: E731
-    r, jac = _value_and_jacobian_jit(flat(theta), (problem, flat(mask_sq), flat(mask_lin),
-                                                   jnp.asarray(sqrt_lam, float)), chunk)
+    try:
+        r, jac = _value_and_jacobian_jit(flat(theta), (problem, flat(mask_sq), flat(mask_lin),
+                                                       jnp.asarray(sqrt_lam, float)), chunk)
+    except eqx.EquinoxRuntimeError:
+        # a trial point whose derivatives are not finite (a solver inside the model met a
+        # non-finite input): no residual, which Levenberg-Marquardt rejects like a NaN one
+        n = int(problem.measured.size) + int(np.size(theta))
+        return np.full(n, np.nan), np.zeros((n, int(np.size(theta))))
     return np.asarray(r), np.asarray(jac)
 
 
@@ -665,6 +672,9 @@ def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-
     theta = np.array(theta0, float).ravel()
     free = np.asarray(free, int)
     r, jac = _value_and_jacobian(theta, args)
+    if not np.all(np.isfinite(r)):
+        raise SimulationError("identify: the model's signals are not finite at the start of a fit (the case, the "
+                              "record's onset state or the noise level): nothing to fit from")
     r0, jac0 = r, jac
     evaluations, cost = 1, 0.5 * float(r @ r)
     history = [cost]
