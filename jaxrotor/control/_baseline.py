@@ -55,7 +55,6 @@ from jaxtyping import Array, Float
 
 from .. import _validate as check
 from ..turbine import TorqueController
-from ._torque import generator_torque
 
 
 class PitchController(eqx.Module):
@@ -195,19 +194,6 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
         integral=jnp.where(held, 0.0, ki * e),
         pitch=jnp.clip(pc.actuator_frequency * (command - state.pitch), -pc.max_rate, pc.max_rate),
     )
-
-
-def controller_torque(controller: BaselineController, generator_speed) -> Float[Array, "..."]:
-    """The generator torque of the controller's torque law, N m (:func:`generator_torque`).
-
-    Args:
-        controller: the :class:`BaselineController`.
-        generator_speed: rad/s, any shape.
-
-    Returns:
-        N m, the shape of ``generator_speed``.
-    """
-    return generator_torque(controller.torque, generator_speed)
 
 
 def pi_gains_for_plant(a, b, gearbox_ratio, natural_frequency, damping):
