@@ -116,3 +116,24 @@ def test_bad_input_is_named(windpact, tuned):
                 sources={"controller": "--controller", "pitch_step": "--pitch-step"}).validate()
     with pytest.raises(jr.InputError, match="schedule_pitch: must increase"):
         ct.PitchController(100.0, [0.2, 0.1], [0.01, 0.01], [0.01, 0.01], min_pitch=0.0)
+
+
+def test_pi_law_and_anti_windup():
+    """Below the schedule's ends the gains are held; the command is Kp e + I, clipped; the
+    integral holds where it would push a saturated command further; the actuator is rate
+    limited."""
+    pc = ct.PitchController(100.0, [0.1, 0.3], [0.02, 0.01], [0.004, 0.002], min_pitch=0.05, max_pitch=0.5,
+                            max_rate=0.1, actuator_frequency=10.0)
+    ctrl = ct.BaselineController(jr.windpact15().controller, pc)
+    kp, ki = ct.pi_gains(pc, 0.2)
+    assert (float(kp), float(ki)) == pytest.approx((0.015, 0.003))
+    assert float(ct.pi_gains(pc, 0.0)[0]) == pytest.approx(0.02)  # held below the first breakpoint
+    state = ct.ControllerState(filtered_speed=102.0, integral=0.2, pitch=0.2)
+    assert float(ct.pitch_command(pc, state)) == pytest.approx(0.2 + 0.015 * 2.0)
+    rates = ct.controller_rates(ctrl, state, 104.0)
+    assert float(rates.filtered_speed) == pytest.approx(float(pc.filter_frequency) * 2.0)
+    assert float(rates.integral) == pytest.approx(0.003 * 2.0)
+    assert float(rates.pitch) == pytest.approx(0.1)  # 10 x 0.03 rad/s, limited to 0.1 rad/s
+    below = ct.ControllerState(filtered_speed=90.0, integral=0.05, pitch=0.05)
+    assert float(ct.controller_rates(ctrl, below, 90.0).integral) == 0.0  # held at fine pitch
+    assert float(ct.pitch_command(pc, below)) == pytest.approx(0.05)
