@@ -190,10 +190,11 @@ def test_no_wind_hover_satisfies_annulus_momentum(windpact, sections):
     assert ok[2:].all()  # the airfoil sections; the drag-only cylinder has no momentum root
     rr, f, u, v = _annulus_momentum(windpact, s)
     assert np.abs(u[ok]).max() < 0.5 * np.asarray(vy)[ok].min()
-    np.testing.assert_allclose(3 * np.asarray(s.normal_load)[ok], (4 * np.pi * rr * RHO * f * u * np.abs(u))[ok],
-                               rtol=1e-9)
-    np.testing.assert_allclose(3 * np.asarray(s.tangential_load)[ok], (4 * np.pi * rr * RHO * f * (-u) * v)[ok],
-                               rtol=1e-9)
+    # (a vanishing load, N/m, is compared to round-off: the order of the products differs
+    # with the compiler's contraction of them)
+    pn, pt = (4 * np.pi * rr * RHO * f * u * np.abs(u))[ok], (4 * np.pi * rr * RHO * f * (-u) * v)[ok]
+    np.testing.assert_allclose(3 * np.asarray(s.normal_load)[ok], pn, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(3 * np.asarray(s.tangential_load)[ok], pt, rtol=1e-9, atol=1e-12)
     # no flow at all: no loads, exactly
     still = sections(windpact, jnp.zeros_like(r), jnp.zeros_like(r), 0.0)
     np.testing.assert_array_equal(np.asarray(still.normal_load), 0.0)
