@@ -19,6 +19,10 @@ at ``--sample-rate``. Scenarios (``--scenario``) and their success criteria:
 - ``point-mass``: 100-500 kg at a radius uniform over elements 2-15: blade correct, mass
   within 5 %, radius within 1 m.
 
+``--refine-window S``: the record is ``S`` s long (600: 10 minutes), the blade and element
+are located on its first ``--window`` s and the magnitude (and the wind) refined on all of it
+(identify's ``refine_window``).
+
 ``--wind-error STD``: the record is made at 12 m/s + N(0, STD) while its attributes say
 12 m/s, and the mean wind speed is identified jointly (``fit_wind``); the state at the
 onset is taken as known (the record's own: what a state estimate of the pre-fault record
@@ -193,6 +197,9 @@ def main():
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--window", type=float, default=5.0)
+    ap.add_argument("--refine-window", type=float, default=None,
+                    help="the record's length and the refinement's window, s (identify's refine_window; "
+                         "600: 10 minutes of data)")
     ap.add_argument("--sample-rate", type=float, default=10.0)
     ap.add_argument("--range", type=float, nargs=2, default=None, help="the fault magnitude's range")
     ap.add_argument("--wind-error", type=float, default=0.0,
@@ -211,7 +218,8 @@ def main():
     turbine = jr.windpact15()
     extra = {} if args.turbulence is None else dict(turbulence_seed=args.seed + 1,
                                                     turbulence_intensity=args.turbulence)
-    case = sy.Case(wind_speed=12.0, rpm=10.0, t_final=ONSET + args.window, dt_save=0.05, **extra)
+    record_s = max(args.window, args.refine_window or 0.0)
+    case = sy.Case(wind_speed=12.0, rpm=10.0, t_final=ONSET + record_s, dt_save=0.05, **extra)
     system, _, _ = sy.system_from_case(case, turbine)
     masses, radii = an._identify._element_masses(system), an._identify._element_radii(system)
     y_nominal = onset_state(turbine, case, 12.0)  # the intact steady state at 60 s
@@ -221,9 +229,10 @@ def main():
         fault, truth = draw(args.scenario, rng, value_range, masses, radii)
         wind = 12.0 + (float(rng.normal(0.0, args.wind_error)) if args.wind_error > 0 else 0.0)
         y_onset = y_nominal if wind == 12.0 else onset_state(turbine, case, wind)
-        ds = record(turbine, case, y_onset, fault, args.window, rng, signals, wind)
+        ds = record(turbine, case, y_onset, fault, record_s, rng, signals, wind)
         res = jr.identify(ds, kind, signals=signals, window=args.window, sample_rate=args.sample_rate,
-                          start_state=y_onset, max_iterations=args.max_iterations, fit_wind=args.wind_error > 0)
+                          start_state=y_onset, max_iterations=args.max_iterations, fit_wind=args.wind_error > 0,
+                          refine_window=args.refine_window)
         ok = tuple(bool(test(res, truth)) for _, test in CRITERIA[args.scenario])
         rows.append(dict(trial=k, truth=truth, wind=wind, ok=ok, cost=res.cost, expected=res.expected_cost,
                          iterations=res.iterations, simulations=res.simulations, wall_s=res.wall_s,
@@ -237,6 +246,9 @@ def main():
               f"{res.magnitude:.4g} (+/- {res.crb['magnitude']:.2g}){wind_note}, cost {res.cost:.1f} / "
               f"{res.expected_cost:.0f}, {res.iterations} it, {res.simulations} sims, {res.wall_s:.1f} s, "
               f"{'ok' if all(o for o, n in zip(ok, names) if n in ACCEPTED[args.scenario]) else ok}", flush=True)
+        if args.json:  # after every trial: a run stopped for time keeps what it did
+            with open(args.json, "w") as fh:
+                json.dump(dict(args=vars(args), criteria=names, rows=rows, baseline=base_rows), fh, default=float)
         if k < args.baseline and kind != "point-mass":  # (its baseline: not written)
             b = baseline(ds, y_onset, args, kind, signals, args.scenario, truth)
             base_rows.append(dict(b, lm_simulations=res.simulations, lm_wall_s=res.wall_s))
@@ -249,6 +261,7 @@ def main():
     sims = np.array([r["simulations"] for r in rows])
     print(f"\njax {jax.__version__}, {jax.devices()}; scenario {args.scenario} ({kind}; signals "
           f"{','.join(signals)}), {n} trials, range {value_range[0]:g}-{value_range[1]:g}, window {args.window:g} s "
+          f"{'' if args.refine_window is None else f'(refined on {args.refine_window:g} s) '}"
           f"at {args.sample_rate:g} Hz, seed {args.seed}, wind error {args.wind_error:g} m/s"
           f"{'' if args.turbulence is None else f', turbulence {args.turbulence:g}'}")
     print(f"{'':<40}{'rate':>8}")

@@ -37,7 +37,11 @@ $(J_i^\top r_0)^2 / \lVert J_i \rVert^2$ of a non-negative $x_i$), and its
 candidate, then on the neighbours of the best until it beats both, without penalty; the
 lowest cost gives blade, element and magnitude. (With a few seconds of signal the
 localisation alone can spread the fault over the blade and a spurious element at a cost
-close to the true one; the screening finds the element.) An identification whose final
+close to the true one; the screening finds the element.) (3) With a ``refine_window``
+longer than the ``window`` (10 minutes of turbulent data), the located fault's magnitude
+and the wind are refined once more over it, each solve carrying only their tangents and
+those of the Fisher information's neighbours (3-4, not every element's), and the bounds
+are that window's. An identification whose final
 cost is not consistent with the noise (above $4 \cdot \tfrac12 N + 5 \sqrt{N/2}$, $N$ the
 number of fitted samples), or whose solver did not converge, says so (``converged = False``).
 
@@ -308,8 +312,12 @@ class IdentifySettings:
                                     metavar="STD", key="")
     onset: float | None = setting(float, "time from which the fault is present (default: the file's fault_onset "
                                          "attribute, else the start of the run)", "s", minimum=0.0, key="")
-    window: float = setting(float, "length of the signal fitted, from the onset", "s", 10.0, minimum=0.0,
-                            exclusive_minimum=True, maximum=600.0, key="")
+    window: float = setting(float, "length of the signal fitted, from the onset (the localisation: blade and "
+                                   "element)", "s", 10.0, minimum=0.0, exclusive_minimum=True, maximum=600.0, key="")
+    refine_window: float | None = setting(
+        float, "length of the signal the final refinement of the magnitude (and the wind) fits, from the onset: "
+               "a long record (10 min of turbulent data) costs only the located fault's tangents (default: the "
+               "window)", "s", minimum=0.0, exclusive_minimum=True, maximum=3600.0, key="")
     sample_rate: float = setting(float, "sampling rate of the fitted signals (the file's samples, decimated)",
                                  "Hz", 10.0, minimum=0.0, exclusive_minimum=True, maximum=1000.0, key="")
     sparsity: float = setting(float, "weight of the L1 penalty of the localisation stage per fitted sample "
@@ -331,6 +339,10 @@ class IdentifySettings:
         """
         for s in settings_of(IdentifySettings):
             setattr(self, s.name, s.check(getattr(self, s.name), self.sources.get(s.name, f"identify.{s.name}")))
+        if self.refine_window is not None and self.refine_window < self.window:
+            raise check.InputError(f"{self.sources.get('refine_window', 'identify.refine_window')}: the refinement's "
+                                   f"window {self.refine_window:g} s must be at least the localisation's "
+                                   f"window ({self.window:g} s)")
         return self
 
 
@@ -489,6 +501,9 @@ class _Problem(eqx.Module):
     max_steps: int = eqx.field(static=True)
     fit_wind: bool = eqx.field(static=True, default=False)
     wind_speed: float = eqx.field(static=True, default=float("nan"))
+    #: the Jacobian's solves carry only the tangents a stage needs (a long refinement
+    #: window), not every parameter's (one compilation for every stage of a short one)
+    sparse_tangents: bool = eqx.field(static=True, default=False)
 
     @property
     def n_fault(self) -> int:
@@ -606,7 +621,7 @@ SINGLE_CPU_NOTE = ("XLA's CPU runtime (jaxlib 0.10.2) can deadlock on the vmappe
                    "python ..., or os.sched_setaffinity(0, {0}) before importing jax)")
 
 
-def _value_and_jacobian(theta, args, chunk: int = TANGENT_CHUNK):
+def _value_and_jacobian(theta, args, chunk: int = TANGENT_CHUNK, columns=None):
     """``(r, J)``: the residuals and their Jacobian by forward mode (``jax.jvp`` through
     ``diffrax``: the residual is 10-40 times longer than the parameter vector, so reverse
     mode would need that many more solves). One compilation per fault kind and problem
@@ -618,33 +633,42 @@ def _value_and_jacobian(theta, args, chunk: int = TANGENT_CHUNK):
         args: ``(problem, mask_sq, mask_lin, sqrt_lam)`` (:func:`_residuals`; the masks
             of theta's shape).
         chunk: tangents vmapped together (:data:`TANGENT_CHUNK`).
+        columns: the flat indices of the columns a stage needs; on a problem with
+            ``sparse_tangents`` only these are computed (the others are zero).
 
     Returns:
         ``(r, J)`` as numpy arrays, shapes (N,), (N, P).
     """
     problem, mask_sq, mask_lin, sqrt_lam = args
     flat = lambda v: jnp.ravel(jnp.asarray(v, float))  # noqa: E731
+    n = int(np.size(theta))
+    cols = np.arange(n) if columns is None or not problem.sparse_tangents else np.unique(np.asarray(columns, int))
     try:
-        r, jac = _value_and_jacobian_jit(flat(theta), (problem, flat(mask_sq), flat(mask_lin),
-                                                       jnp.asarray(sqrt_lam, float)), chunk)
+        r, jac_cols = _value_and_jacobian_jit(flat(theta), (problem, flat(mask_sq), flat(mask_lin),
+                                                            jnp.asarray(sqrt_lam, float)),
+                                              jnp.asarray(np.eye(n)[cols]), chunk)
     except eqx.EquinoxRuntimeError:
         # a trial point whose derivatives are not finite (a solver inside the model met a
         # non-finite input): no residual, which Levenberg-Marquardt rejects like a NaN one
-        n = int(problem.measured.size) + int(np.size(theta))
-        return np.full(n, np.nan), np.zeros((n, int(np.size(theta))))
-    return np.asarray(r), np.asarray(jac)
+        rows = int(problem.measured.size) + n
+        return np.full(rows, np.nan), np.zeros((rows, n))
+    jac = np.zeros((len(r), n))
+    jac[:, cols] = np.asarray(jac_cols)
+    return np.asarray(r), jac
 
 
 @eqx.filter_jit
-def _value_and_jacobian_jit(theta, args, chunk):
-    n = theta.size
-    chunk = n if chunk is None else min(chunk, n)
-    n_chunks = -(-n // chunk)
-    basis = jnp.eye(n_chunks * chunk, n).reshape(n_chunks, chunk, n)
+def _value_and_jacobian_jit(theta, args, basis, chunk):
+    """The residuals and their derivatives along the rows of ``basis`` (k, P): shapes
+    (N,), (N, k)."""
+    k, n = basis.shape
+    chunk = k if chunk is None else min(chunk, k)
+    n_chunks = -(-k // chunk)
+    basis = jnp.concatenate([basis, jnp.zeros((n_chunks * chunk - k, n))]).reshape(n_chunks, chunk, n)
     fun = lambda th: _residuals(th, args)  # noqa: E731
     r, cols = jax.lax.map(lambda vs: jax.vmap(lambda v: jax.jvp(fun, (theta,), (v,)), out_axes=(None, 0))(vs),
                           basis)
-    return r[0], cols.reshape(n_chunks * chunk, -1)[:n].T
+    return r[0], cols.reshape(n_chunks * chunk, -1)[:k].T
 
 
 # --- Levenberg-Marquardt ------------------------------------------------------------------------
@@ -662,16 +686,19 @@ class _Fit:
     history: list
 
 
-def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-6, gtol=1e-9) -> _Fit:
+def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-6, gtol=1e-9,
+                         columns=None) -> _Fit:
     r"""Levenberg-Marquardt with Marquardt's diagonal scaling and Nielsen's damping update
     on the parameters ``free`` (indices) of the flat ``theta``.
 
-    Each trial point costs one :func:`_value_and_jacobian`; the step solves
+    Each trial point costs one :func:`_value_and_jacobian` (with the tangents of ``columns``,
+    default ``free``, where the problem has ``sparse_tangents``); the step solves
     $(J^\top J + \mu\, \mathrm{diag}(J^\top J)) \delta = -J^\top r$.
     """
     theta = np.array(theta0, float).ravel()
     free = np.asarray(free, int)
-    r, jac = _value_and_jacobian(theta, args)
+    columns = free if columns is None else np.union1d(free, columns)
+    r, jac = _value_and_jacobian(theta, args, columns=columns)
     if not np.all(np.isfinite(r)):
         raise SimulationError("identify: the model's signals are not finite at the start of a fit (the case, the "
                               "record's onset state or the noise level): nothing to fit from")
@@ -689,7 +716,7 @@ def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-
         step = np.linalg.solve(a + mu * np.diag(d), -g)
         trial = theta.copy()
         trial[free] += step
-        r_t, jac_t = _value_and_jacobian(trial, args)
+        r_t, jac_t = _value_and_jacobian(trial, args, columns=columns)
         evaluations += 1
         cost_t = 0.5 * float(r_t @ r_t) if np.all(np.isfinite(r_t)) else np.inf
         predicted = -(step @ g) - 0.5 * step @ a @ step
@@ -761,6 +788,8 @@ class Identification:
             apex, kg m (what the rotor speed alone determines).
         wind_speed: with ``fit_wind``: the identified mean wind speed, m/s (else None).
         history: the cost after each accepted step of the final fit.
+        localisation_window_s: the time span the blade and element were located on, s
+            (``window_s`` is the final refinement's: longer with ``refine_window``).
     """
 
     fault: str
@@ -791,13 +820,14 @@ class Identification:
     mass_moment_kgm: float | None = None
     wind_speed: float | None = None
     history: list = dataclasses.field(default_factory=list)
+    localisation_window_s: tuple = ()
 
     def to_dict(self) -> dict:
         """The result as JSON-ready values (what ``jaxrotor identify --json`` prints)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         out["localisation"] = np.asarray(self.localisation).tolist()
-        out["signals"], out["noise_std"], out["window_s"] = list(self.signals), list(self.noise_std), list(
-            self.window_s)
+        for key in ("signals", "noise_std", "window_s", "localisation_window_s"):
+            out[key] = list(getattr(self, key))
         return out
 
 
@@ -858,6 +888,10 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     if not t[0] - 1e-9 <= onset < t[-1]:
         raise check.InputError(f"{onset_source}: the fault onset {onset:g} s must lie in the record's Time "
                                f"{t[0]:g}-{t[-1]:g} s")
+    if settings.refine_window is not None and onset + settings.refine_window > t[-1] + 1e-9:
+        raise check.InputError(f"{settings.sources.get('refine_window', 'identify.refine_window')}: the refinement's "
+                               f"window {settings.refine_window:g} s from the onset {onset:g} s ends after the "
+                               f"record's Time {t[0]:g}-{t[-1]:g} s")
     t_end = min(onset + settings.window, float(t[-1]))
     ts, values = measured_signals(ds, names, onset, t_end, settings.sample_rate, where)
     # the record is checked before anything is built or compiled
@@ -879,6 +913,20 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
                        fit_wind=bool(settings.fit_wind),
                        wind_speed=float(case.wind_speed))
     return _with_kind(problem, kind)
+
+
+def _refinement_problem(ds, where: str, problem: _Problem, settings: IdentifySettings) -> _Problem | None:
+    """The same problem on the ``refine_window`` from the onset, with sparse tangents (None
+    without a refinement window longer than the window)."""
+    if settings.refine_window is None or settings.refine_window <= settings.window:
+        return None
+    onset = float(problem.t0)
+    ts, values = measured_signals(ds, problem.signals, onset, onset + settings.refine_window, settings.sample_rate,
+                                  where)
+    steps = int(MAX_STEPS_PER_SECOND * (ts[-1] - onset) + 1000)
+    return dataclasses.replace(problem, t1=jnp.asarray(ts[-1], float), ts=jnp.asarray(ts),
+                               measured=jnp.asarray(values), max_steps=max(problem.max_steps, steps),
+                               sparse_tangents=True)
 
 
 def _with_kind(problem: _Problem, kind: str) -> _Problem:
@@ -911,7 +959,7 @@ def _fisher(problem: _Problem, x, index) -> tuple[np.ndarray, np.ndarray]:
     """The Fisher information $J^\top J$ of the noise-normalised signals in the linear
     parameters ``x`` (flat) over the flat ``index``, and the residuals: one solve."""
     ones, zeros = np.ones(problem.n_parameters), np.zeros(problem.n_parameters)
-    r, jac = _value_and_jacobian(x, (problem, zeros, ones, 0.0))
+    r, jac = _value_and_jacobian(x, (problem, zeros, ones, 0.0), columns=index)
     jd = jac[: int(problem.measured.size)][:, index]
     return jd.T @ jd, r
 
@@ -945,10 +993,13 @@ def _wind_slope(problem: _Problem, theta) -> float:
 N_SCREENED = 2
 
 
-def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
+def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start: float,
+                          long: _Problem | None = None) -> Identification:
     """Ice or stiffness loss: localisation over every element, refinement of one (module
-    docstring)."""
+    docstring); with a ``long`` problem (``refine_window``) the located element's magnitude
+    and the wind are refined once more on it, and the bounds are its."""
     model = problem.model
+    short = problem
     nb, m = model.n_blades, model.n_elements
     nf, wind = problem.n_fault, problem.wind_index
     n_data = int(problem.measured.size)
@@ -1009,71 +1060,90 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
             refine(i)
     (blade, e_best), best = min(candidates, key=lambda c: c[1].cost)
     i_best = blade * m + e_best
-    x_best = float(best.theta[i_best] ** 2)
-    # 3. Fisher information in x at the result (linear parametrisation: J = dr/dx), over
-    # the element and its neighbours, and the wind
-    x_full = np.zeros(problem.n_parameters)
-    x_full[i_best] = x_best
-    x_full[wind] = best.theta[wind]
     local = [blade * m + e for e in range(max(e_best - 1, 0), min(e_best + 2, m))]
-    fisher, _ = _fisher(problem, x_full, local + wind)
-    evaluations += 1
-    k_self = local.index(i_best)
-    known = [k_self, *range(len(local), len(local) + len(wind))]  # the element known, the wind not
-    cov_known = _covariance(fisher[np.ix_(known, known)])
-    crb_x = float(np.sqrt(max(cov_known[0, 0], 0.0)))
-    cov = _covariance(fisher)
-    crb_local = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    labels = [int(i % m) + 1 for i in local] + ["wind"] * len(wind)
-    weak = _weak_combinations(fisher, labels)
-    mag = float(model.magnitudes(np.array(x_best)))
-    converged, message = _verdict(best, model.kind, f"blade {blade + 1}, element {e_best + 1}", n_data,
-                                  settings.max_iterations)
-    if converged:  # other locations the noise cannot rule out (e.g. a heavier root element
-        # for a mass further out: rotor speed sees the first moment)
-        rivals = [(b, e, f.cost) for (b, e), f in candidates
-                  if (b != blade or abs(e - e_best) > 1) and f.cost <= best.cost + 2.0 * np.sqrt(2.0 * n_data)]
-        if rivals:
-            message += "; also consistent with the noise: " + ", ".join(
-                f"blade {b + 1}, element {e + 1} (cost {c:.4g})" for b, e, c in rivals)
-    ice = model.kind == "ice"
-    crb = {"magnitude": float(crb_x * (np.exp(-x_best) if model.kind == "stiffness" else 1.0)),
-           "local_parameters": {int(i % m) + 1: float(c) for i, c in zip(local, crb_local)}}
-    if wind:
-        crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0))) * _wind_slope(problem, best.theta)
-    extra = {}
-    if ice:
-        masses, radii = _element_masses(problem.system), _element_radii(problem.system)
-        crb["added_mass_kg"] = float(crb_x * masses[blade, e_best])
-        # the first moment: its bound with the mass free over the three elements
-        c = np.r_[[masses[blade, i % m] * radii[blade, i % m] for i in local], np.zeros(len(wind))]
-        crb["mass_moment_kgm"] = float(np.sqrt(max(c @ cov @ c, 0.0)))
-        extra = dict(added_mass_kg=float(x_best * masses[blade, e_best]),
-                     mass_moment_kgm=float(x_best * masses[blade, e_best] * radii[blade, e_best]))
-    else:
-        crb["stiffness_fraction"] = crb["magnitude"]
-    return Identification(
-        fault=model.kind, blade=blade + 1, element=e_best + 1, magnitude_name=model.magnitude_name, magnitude=mag,
-        mass_factor=mag if ice else None, added_mass_kg=extra.get("added_mass_kg"),
-        stiffness_fraction=None if ice else mag, cost=float(best.cost), expected_cost=0.5 * n_data,
-        iterations=iterations, simulations=evaluations, jacobian_columns=problem.n_parameters,
-        wall_s=time.perf_counter() - t_start, converged=converged, message=message, crb=crb,
-        poorly_determined=weak, localisation=x_loc,
-        candidates=[(b + 1, e + 1, float(f.cost), float(model.magnitudes(np.array(f.theta[b * m + e] ** 2))))
-                    for (b, e), f in candidates],
-        signals=problem.signals, noise_std=tuple(float(v) for v in np.asarray(problem.noise)),
-        window_s=(float(problem.t0), float(problem.t1)), mass_moment_kgm=extra.get("mass_moment_kgm"),
-        wind_speed=_wind(problem, best.theta), history=best.history)
+    # other locations the noise cannot rule out (e.g. a heavier root element for a mass
+    # further out: rotor speed sees the first moment), on the localisation's window
+    rivals = [(b, e, f.cost) for (b, e), f in candidates
+              if (b != blade or abs(e - e_best) > 1) and f.cost <= best.cost + 2.0 * np.sqrt(2.0 * n_data)]
+
+    def finish(problem, best, iterations, evaluations) -> Identification:
+        """Bounds, verdict and result at the fit ``best`` on ``problem``."""
+        n_data = int(problem.measured.size)
+        x_best = float(best.theta[i_best] ** 2)
+        # Fisher information in x at the result (linear parametrisation: J = dr/dx), over
+        # the element and its neighbours, and the wind
+        x_full = np.zeros(problem.n_parameters)
+        x_full[i_best] = x_best
+        x_full[wind] = best.theta[wind]
+        fisher, _ = _fisher(problem, x_full, local + wind)
+        evaluations += 1
+        k_self = local.index(i_best)
+        known = [k_self, *range(len(local), len(local) + len(wind))]  # the element known, the wind not
+        cov_known = _covariance(fisher[np.ix_(known, known)])
+        crb_x = float(np.sqrt(max(cov_known[0, 0], 0.0)))
+        cov = _covariance(fisher)
+        crb_local = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        labels = [int(i % m) + 1 for i in local] + ["wind"] * len(wind)
+        weak = _weak_combinations(fisher, labels)
+        mag = float(model.magnitudes(np.array(x_best)))
+        converged, message = _verdict(best, model.kind, f"blade {blade + 1}, element {e_best + 1}", n_data,
+                                      settings.max_iterations)
+        if converged and rivals:
+            message += ("; also consistent with the noise" + (" of the localisation's window" if long else "") + ": "
+                        + ", ".join(f"blade {b + 1}, element {e + 1} (cost {c:.4g})" for b, e, c in rivals))
+        ice = model.kind == "ice"
+        crb = {"magnitude": float(crb_x * (np.exp(-x_best) if model.kind == "stiffness" else 1.0)),
+               "local_parameters": {int(i % m) + 1: float(c) for i, c in zip(local, crb_local)}}
+        if wind:
+            crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0))) * _wind_slope(problem, best.theta)
+        extra = {}
+        if ice:
+            masses, radii = _element_masses(problem.system), _element_radii(problem.system)
+            crb["added_mass_kg"] = float(crb_x * masses[blade, e_best])
+            # the first moment: its bound with the mass free over the three elements
+            c = np.r_[[masses[blade, i % m] * radii[blade, i % m] for i in local], np.zeros(len(wind))]
+            crb["mass_moment_kgm"] = float(np.sqrt(max(c @ cov @ c, 0.0)))
+            extra = dict(added_mass_kg=float(x_best * masses[blade, e_best]),
+                         mass_moment_kgm=float(x_best * masses[blade, e_best] * radii[blade, e_best]))
+        else:
+            crb["stiffness_fraction"] = crb["magnitude"]
+        return Identification(
+            fault=model.kind, blade=blade + 1, element=e_best + 1, magnitude_name=model.magnitude_name, magnitude=mag,
+            mass_factor=mag if ice else None, added_mass_kg=extra.get("added_mass_kg"),
+            stiffness_fraction=None if ice else mag, cost=float(best.cost), expected_cost=0.5 * n_data,
+            iterations=iterations, simulations=evaluations, jacobian_columns=problem.n_parameters,
+            wall_s=time.perf_counter() - t_start, converged=converged, message=message, crb=crb,
+            poorly_determined=weak, localisation=x_loc,
+            candidates=[(b + 1, e + 1, float(f.cost), float(model.magnitudes(np.array(f.theta[b * m + e] ** 2))))
+                        for (b, e), f in candidates],
+            signals=problem.signals, noise_std=tuple(float(v) for v in np.asarray(problem.noise)),
+            window_s=(float(problem.t0), float(problem.t1)), mass_moment_kgm=extra.get("mass_moment_kgm"),
+            wind_speed=_wind(problem, best.theta), history=best.history,
+            localisation_window_s=(float(short.t0), float(short.t1)))
+
+    result = finish(short, best, iterations, evaluations)
+    if long is None:
+        return result
+    # 3. the magnitude (and the wind) on the long window, from the localisation's result
+    sq = np.zeros(problem.n_parameters)
+    sq[i_best] = 1.0
+    fit = _levenberg_marquardt((long, sq, mask_lin, 0.0), best.theta, np.array([i_best, *wind]),
+                               settings.max_iterations, columns=local + wind)
+    return _with_localisation_bounds(finish(long, fit, result.iterations + fit.iterations,
+                                            result.simulations + fit.evaluations), result)
 
 
-def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
+def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_start: float,
+                           long: _Problem | None = None) -> Identification:
     r"""A pitch misalignment: (1) every blade's offset (and the wind) fitted together from
     zero; the blade is the one of the largest $|\Delta\beta|$; (2) its offset alone refined
     (the other blades at the collective pitch). The bound is that of the offset with the
     blade known; the weak combinations are over every blade's offset (with the rotor speed
-    alone only their sum is seen)."""
+    alone only their sum is seen). With a ``long`` problem (``refine_window``) the blade's
+    offset and the wind are refined once more on it, and the bounds are its."""
     model = problem.model
-    nb, n_data, wind = model.n_blades, int(problem.measured.size), problem.wind_index
+    short = problem
+    nb, wind = model.n_blades, problem.wind_index
     ones, zeros = np.ones(problem.n_parameters), np.zeros(problem.n_parameters)
     every = _levenberg_marquardt((problem, zeros, ones, 0.0), zeros, np.arange(problem.n_parameters),
                                  settings.max_iterations)
@@ -1082,45 +1152,72 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
     th[blade] = every.theta[blade]
     th[wind] = every.theta[wind]
     best = _levenberg_marquardt((problem, zeros, ones, 0.0), th, np.array([blade, *wind]), settings.max_iterations)
-    fisher, _ = _fisher(problem, best.theta, list(range(problem.n_parameters)))
-    known = [blade, *wind]
-    cov_known = _covariance(fisher[np.ix_(known, known)])
-    offset = float(best.theta[blade])
-    crb = {"magnitude": float(np.sqrt(max(cov_known[0, 0], 0.0))),
-           "local_parameters": {f"blade {b + 1}": float(v) for b, v in
-                                enumerate(np.sqrt(np.maximum(np.diag(_covariance(fisher))[:nb], 0.0)))}}
-    crb["pitch_offset_deg"] = crb["magnitude"]
-    if wind:
-        crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0))) * _wind_slope(problem, best.theta)
-    converged, message = _verdict(best, model.kind, f"blade {blade + 1}", n_data, settings.max_iterations)
-    others = [b for b in range(nb) if b != blade and abs(every.theta[b]) > 3.0 * crb["local_parameters"][
-        f"blade {b + 1}"]]
-    if converged and others:
-        message += ("; every blade fitted together also gives " + ", ".join(
-            f"blade {b + 1} {every.theta[b]:+.3g} deg" for b in others) + " (more than one blade misaligned?)")
-    return Identification(
-        fault=model.kind, blade=blade + 1, element=None, magnitude_name=model.magnitude_name, magnitude=offset,
-        mass_factor=None, added_mass_kg=None, stiffness_fraction=None, cost=float(best.cost),
-        expected_cost=0.5 * n_data, iterations=every.iterations + best.iterations,
-        simulations=every.evaluations + best.evaluations + 1, jacobian_columns=problem.n_parameters,
-        wall_s=time.perf_counter() - t_start, converged=converged, message=message, crb=crb,
-        poorly_determined=_weak_combinations(fisher, [f"blade {b + 1}" for b in range(nb)] + ["wind"] * len(wind)),
-        localisation=every.theta[:nb].reshape(nb, 1),
-        candidates=[(b + 1, None, float(every.cost), float(every.theta[b])) for b in range(nb)],
-        signals=problem.signals, noise_std=tuple(float(v) for v in np.asarray(problem.noise)),
-        window_s=(float(problem.t0), float(problem.t1)), pitch_offset_deg=offset,
-        wind_speed=_wind(problem, best.theta), history=best.history)
+
+    def finish(problem, best, iterations, evaluations) -> Identification:
+        """Bounds, verdict and result at the fit ``best`` on ``problem``."""
+        n_data = int(problem.measured.size)
+        fisher, _ = _fisher(problem, best.theta, list(range(problem.n_parameters)))
+        known = [blade, *wind]
+        cov_known = _covariance(fisher[np.ix_(known, known)])
+        offset = float(best.theta[blade])
+        crb = {"magnitude": float(np.sqrt(max(cov_known[0, 0], 0.0))),
+               "local_parameters": {f"blade {b + 1}": float(v) for b, v in
+                                    enumerate(np.sqrt(np.maximum(np.diag(_covariance(fisher))[:nb], 0.0)))}}
+        crb["pitch_offset_deg"] = crb["magnitude"]
+        if wind:
+            crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0))) * _wind_slope(problem, best.theta)
+        converged, message = _verdict(best, model.kind, f"blade {blade + 1}", n_data, settings.max_iterations)
+        others = [b for b in range(nb) if b != blade and abs(every.theta[b]) > 3.0 * crb["local_parameters"][
+            f"blade {b + 1}"]]
+        if converged and others:
+            message += ("; every blade fitted together also gives " + ", ".join(
+                f"blade {b + 1} {every.theta[b]:+.3g} deg" for b in others) + " (more than one blade misaligned?)")
+        return Identification(
+            fault=model.kind, blade=blade + 1, element=None, magnitude_name=model.magnitude_name, magnitude=offset,
+            mass_factor=None, added_mass_kg=None, stiffness_fraction=None, cost=float(best.cost),
+            expected_cost=0.5 * n_data, iterations=iterations, simulations=evaluations + 1,
+            jacobian_columns=problem.n_parameters, wall_s=time.perf_counter() - t_start, converged=converged,
+            message=message, crb=crb,
+            poorly_determined=_weak_combinations(fisher, [f"blade {b + 1}" for b in range(nb)] + ["wind"] * len(wind)),
+            localisation=every.theta[:nb].reshape(nb, 1),
+            candidates=[(b + 1, None, float(every.cost), float(every.theta[b])) for b in range(nb)],
+            signals=problem.signals, noise_std=tuple(float(v) for v in np.asarray(problem.noise)),
+            window_s=(float(problem.t0), float(problem.t1)), pitch_offset_deg=offset,
+            wind_speed=_wind(problem, best.theta), history=best.history,
+            localisation_window_s=(float(short.t0), float(short.t1)))
+
+    result = finish(short, best, every.iterations + best.iterations, every.evaluations + best.evaluations)
+    if long is None:
+        return result
+    fit = _levenberg_marquardt((long, zeros, ones, 0.0), best.theta, np.array([blade, *wind]),
+                               settings.max_iterations, columns=np.arange(problem.n_parameters))
+    return _with_localisation_bounds(finish(long, fit, result.iterations + fit.iterations,
+                                            result.simulations + fit.evaluations), result)
 
 
-def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start: float) -> Identification:
+def _with_localisation_bounds(result: Identification, located: Identification) -> Identification:
+    """The long window's ``result`` with the bounds of the localisation's window (``located``)
+    beside its own, in ``crb["localisation_window"]``, and its message saying so."""
+    short = {k: v for k, v in located.crb.items() if k != "local_parameters"}
+    (a, b), (la, lb) = result.window_s, located.window_s
+    gain = located.crb["magnitude"] / result.crb["magnitude"] if result.crb["magnitude"] > 0 else float("inf")
+    return dataclasses.replace(result, crb={**result.crb, "localisation_window": short},
+                               message=result.message + f" (located on {la:g}-{lb:g} s, refined on {a:g}-{b:g} s: "
+                                                        f"the magnitude's bound {gain:.3g} x smaller)")
+
+
+def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start: float,
+                         long: _Problem | None = None) -> Identification:
     r"""A point mass: (1) the ice identification (mass spread over elements) finds the
     blade, the element and the added mass; (2) the mass $m$ and its radius $r$ are refined
     from there. The Fisher information is reported in $(m, r)$ and the weak combination in
     their relative changes $(\delta m / m, \delta r / r)$: with the rotor speed alone it is
-    close to $(1, -1)/\sqrt 2$, the first moment $m r$ held."""
+    close to $(1, -1)/\sqrt 2$, the first moment $m r$ held. With a ``long`` problem
+    (``refine_window``) the mass, the radius and the wind are refined once more on it, and
+    the bounds are its."""
     model = problem.model
     ice = _identify_elementwise(_with_kind(problem, "ice"), settings, t_start)
-    n_data, wind = int(problem.measured.size), problem.wind_index
+    wind = problem.wind_index
     b = ice.blade - 1
     radius0 = float(_element_radii(problem.system)[b, ice.element - 1])
     i_m, i_r = 2 * b, 2 * b + 1
@@ -1133,39 +1230,54 @@ def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start:
     if wind:
         shift = np.clip((ice.wind_speed - problem.wind_speed) / MAX_WIND_SHIFT, -0.999, 0.999)
         th[wind] = MAX_WIND_SHIFT * np.arctanh(shift)
-    best = _levenberg_marquardt((problem, sq, lin, 0.0), th, np.array([i_m, i_r, *wind]), settings.max_iterations)
-    mass = float(model.mass_scale * best.theta[i_m] ** 2)
-    radius = float(model.radius(best.theta[i_r]))
-    x = best.theta.copy()
-    x[i_m] = best.theta[i_m] ** 2
-    fisher_x, _ = _fisher(problem, x, [i_m, i_r, *wind])
-    # to physical units: m = scale x_m, r = r_h + (R - r_h) sigma(u)
-    sig = (radius - model.hub_radius) / (model.tip_radius - model.hub_radius)
-    to_phys = np.r_[model.mass_scale, (model.tip_radius - model.hub_radius) * sig * (1 - sig), np.ones(len(wind))]
-    fisher = fisher_x / np.outer(to_phys, to_phys)
-    cov = _covariance(fisher)
-    std = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    rel = np.r_[mass, radius, np.ones(len(wind))]
-    crb = {"magnitude": float(std[0]), "added_mass_kg": float(std[0]), "radius_m": float(std[1]),
-           "mass_moment_kgm": float(np.sqrt(max(np.array([radius, mass]) @ cov[:2, :2] @ np.array([radius, mass]),
-                                                0.0)))}
-    if wind:
-        crb["wind_speed"] = float(std[2]) * _wind_slope(problem, best.theta)
-    p = problem.system.structure.elements
-    outer = np.asarray(p.hub_radius)[b] + np.arange(1, model.n_elements + 1) * np.asarray(p.element_length)[b]
-    element = int(min(np.searchsorted(outer, radius), model.n_elements - 1)) + 1
-    converged, message = _verdict(best, model.kind, f"blade {b + 1} at r = {radius:.2f} m (element {element})",
-                                  n_data, settings.max_iterations)
-    return Identification(
-        fault=model.kind, blade=b + 1, element=element, magnitude_name=model.magnitude_name, magnitude=mass,
-        mass_factor=None, added_mass_kg=mass, stiffness_fraction=None, cost=float(best.cost),
-        expected_cost=0.5 * n_data, iterations=ice.iterations + best.iterations,
-        simulations=ice.simulations + best.evaluations + 1, jacobian_columns=ice.jacobian_columns,
-        wall_s=time.perf_counter() - t_start, converged=converged, message=message, crb=crb,
-        poorly_determined=_weak_combinations(fisher * np.outer(rel, rel), ["mass", "radius"] + ["wind"] * len(wind)),
-        localisation=ice.localisation, candidates=ice.candidates, signals=problem.signals,
-        noise_std=ice.noise_std, window_s=ice.window_s, radius_m=radius, mass_moment_kgm=mass * radius,
-        wind_speed=_wind(problem, best.theta), history=best.history)
+    free = np.array([i_m, i_r, *wind])
+    best = _levenberg_marquardt((problem, sq, lin, 0.0), th, free, settings.max_iterations)
+
+    def finish(problem, best, iterations, evaluations) -> Identification:
+        """Bounds, verdict and result at the fit ``best`` on ``problem``."""
+        n_data = int(problem.measured.size)
+        mass = float(model.mass_scale * best.theta[i_m] ** 2)
+        radius = float(model.radius(best.theta[i_r]))
+        x = best.theta.copy()
+        x[i_m] = best.theta[i_m] ** 2
+        fisher_x, _ = _fisher(problem, x, [i_m, i_r, *wind])
+        # to physical units: m = scale x_m, r = r_h + (R - r_h) sigma(u)
+        sig = (radius - model.hub_radius) / (model.tip_radius - model.hub_radius)
+        to_phys = np.r_[model.mass_scale, (model.tip_radius - model.hub_radius) * sig * (1 - sig),
+                        np.ones(len(wind))]
+        fisher = fisher_x / np.outer(to_phys, to_phys)
+        cov = _covariance(fisher)
+        std = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        rel = np.r_[mass, radius, np.ones(len(wind))]
+        moment = np.array([radius, mass])
+        crb = {"magnitude": float(std[0]), "added_mass_kg": float(std[0]), "radius_m": float(std[1]),
+               "mass_moment_kgm": float(np.sqrt(max(moment @ cov[:2, :2] @ moment, 0.0)))}
+        if wind:
+            crb["wind_speed"] = float(std[2]) * _wind_slope(problem, best.theta)
+        p = problem.system.structure.elements
+        outer = np.asarray(p.hub_radius)[b] + np.arange(1, model.n_elements + 1) * np.asarray(p.element_length)[b]
+        element = int(min(np.searchsorted(outer, radius), model.n_elements - 1)) + 1
+        converged, message = _verdict(best, model.kind, f"blade {b + 1} at r = {radius:.2f} m (element {element})",
+                                      n_data, settings.max_iterations)
+        return Identification(
+            fault=model.kind, blade=b + 1, element=element, magnitude_name=model.magnitude_name, magnitude=mass,
+            mass_factor=None, added_mass_kg=mass, stiffness_fraction=None, cost=float(best.cost),
+            expected_cost=0.5 * n_data, iterations=iterations, simulations=evaluations + 1,
+            jacobian_columns=ice.jacobian_columns, wall_s=time.perf_counter() - t_start, converged=converged,
+            message=message, crb=crb,
+            poorly_determined=_weak_combinations(fisher * np.outer(rel, rel),
+                                                 ["mass", "radius"] + ["wind"] * len(wind)),
+            localisation=ice.localisation, candidates=ice.candidates, signals=problem.signals,
+            noise_std=ice.noise_std, window_s=(float(problem.t0), float(problem.t1)), radius_m=radius,
+            mass_moment_kgm=mass * radius, wind_speed=_wind(problem, best.theta), history=best.history,
+            localisation_window_s=ice.localisation_window_s)
+
+    result = finish(problem, best, ice.iterations + best.iterations, ice.simulations + best.evaluations)
+    if long is None:
+        return result
+    fit = _levenberg_marquardt((long, sq, lin, 0.0), best.theta, free, settings.max_iterations)
+    return _with_localisation_bounds(finish(long, fit, result.iterations + fit.iterations,
+                                            result.simulations + fit.evaluations), result)
 
 
 #: fault kind -> how it is identified
@@ -1191,9 +1303,9 @@ def _settings(fault, signals, noise_std, **kw) -> IdentifySettings:
 
 
 def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None, onset: float | None = None,
-             window: float = 10.0, sample_rate: float = 10.0, sparsity: float = 1e-3, max_iterations: int = 20,
-             fit_wind: bool = False, turbine=None, case: Case | None = None, start_state=None,
-             sources: dict | None = None) -> Identification:
+             window: float = 10.0, refine_window: float | None = None, sample_rate: float = 10.0,
+             sparsity: float = 1e-3, max_iterations: int = 20, fit_wind: bool = False, turbine=None,
+             case: Case | None = None, start_state=None, sources: dict | None = None) -> Identification:
     r"""Identify a blade fault from measured signals (module docstring).
 
     Args:
@@ -1208,7 +1320,12 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
             ``simulate --noise`` writes, else :data:`DEFAULT_NOISE_STD`).
         onset: time the fault appears, s: the case runs intact up to it (default: the
             record's ``fault_onset`` attribute, else 0, the start of the run).
-        window: the fitted span from the onset, s.
+        window: the fitted span from the onset, s (the localisation: blade and element).
+        refine_window: a longer span from the onset, s, on which the located fault's
+            magnitude (and the wind) are refined last and the bounds computed: each of its
+            solves carries only those parameters' tangents, so that 10 minutes of data cost
+            about as much as the localisation's window with every tangent (default: the
+            window).
         sample_rate: the fitted samples per second, Hz (the record's, decimated).
         sparsity: the L1 weight of the localisation, per fitted sample.
         max_iterations: Levenberg-Marquardt iterations per stage.
@@ -1231,14 +1348,16 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
             value).
     """
     t_start = time.perf_counter()
-    settings = _settings(fault, signals, noise_std, onset=onset, window=window, sample_rate=sample_rate,
-                         sparsity=sparsity, max_iterations=max_iterations, fit_wind=fit_wind,
-                         sources=dict(sources or {}))
+    settings = _settings(fault, signals, noise_std, onset=onset, window=window, refine_window=refine_window,
+                         sample_rate=sample_rate, sparsity=sparsity, max_iterations=max_iterations,
+                         fit_wind=fit_wind, sources=dict(sources or {}))
     ds, where = _load(measured)
     kinds = AUTO_KINDS if settings.fault == "auto" else (settings.fault,)
     problem = _setup(ds, where, kinds[0], settings, turbine, case, start_state)  # input checked first
+    long = _refinement_problem(ds, where, problem, settings)
     _warn_if_multi_cpu()
-    results = [_STRATEGIES[k](_with_kind(problem, k), settings, t_start) for k in kinds]
+    results = [_STRATEGIES[k](_with_kind(problem, k), settings, t_start,
+                              long=None if long is None else _with_kind(long, k)) for k in kinds]
     best = min(results, key=lambda r: r.cost)
     if len(results) > 1:
         best = dataclasses.replace(best, iterations=sum(r.iterations for r in results),

@@ -82,6 +82,9 @@ def run(args) -> int:
         return 0 if res.converged else 1
     print(f"{res.fault} on blade {res.blade}{'' if res.element is None else f', element {res.element}'}: "
           f"{_magnitude(res)}")
+    (a, b), (la, lb) = res.window_s, res.localisation_window_s or res.window_s
+    located = "" if (la, lb) == (a, b) else f"; blade and element located on {la:g}-{lb:g} s"
+    print(f"  fitted {','.join(res.signals)} on {a:g}-{b:g} s{located}")
     if res.wind_speed is not None:
         print(f"  mean wind speed {res.wind_speed:.4g} m/s (+/- {res.crb['wind_speed']:.2g})")
     print(f"  cost {res.cost:.5g} (the noise alone: ~{res.expected_cost:.5g}), {res.iterations} iterations, "

@@ -72,10 +72,10 @@ code = jr.cli.main(["identify", str(noisy_path), "--signals", ",".join(SIGNALS),
                     "--max-iterations", "6", "--json"])
 res["cli_status"] = code
 
-def record(fault, wind_speed):
+def record(fault, wind_speed, t_final=T_FINAL):
     # a noisy record of the fault made at wind_speed (its attributes say 12 m/s)
     c = sy.Case(**{k: v for k, v in vars(case).items() if k not in ("faults", "sources")})
-    c.wind_speed, c.faults = wind_speed, (fault,)
+    c.wind_speed, c.faults, c.t_final = wind_speed, (fault,), t_final
     s, y, _ = sy.system_from_case(c, jr.windpact15())
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -86,8 +86,11 @@ def record(fault, wind_speed):
     return d
 
 # a pitch misalignment with the mean wind 0.3 m/s off the record's attribute, found jointly
-res["pitch"] = an.identify(record(sy.FaultSetting("pitch_offset", 3, offset=1.5), 12.3), "pitch-offset",
-                           fit_wind=True, **kw).to_dict()
+pitch_record = record(sy.FaultSetting("pitch_offset", 3, offset=1.5), 12.3, 2 * T_FINAL)
+res["pitch"] = an.identify(pitch_record, "pitch-offset", fit_wind=True, **kw).to_dict()
+# the same record, the offset and the wind refined on all of it (twice the window)
+res["pitch_long"] = an.identify(pitch_record, "pitch-offset", fit_wind=True, refine_window=2 * WINDOW,
+                                **kw).to_dict()
 res["point_mass"] = an.identify(record(sy.FaultSetting("point_mass", 1, radius=25.0, mass=300.0), 12.0),
                                 "point-mass", **kw).to_dict()
 json.dump(res, open(os.path.join(out, "results.json"), "w"))
@@ -162,6 +165,23 @@ def test_pitch_offset_with_the_mean_wind(runs):
     assert max(others) < 0.1  # every blade fitted together: only blade 3 is misaligned
 
 
+def test_refinement_on_a_longer_window(runs):
+    """``refine_window``: the blade located on the first 2 s, the offset and the wind
+    refined on all 4 s of the record. Both within their bounds, which shrink about as
+    1 / sqrt(samples) (twice the samples: a factor near 1.4), and the cost is the noise's
+    on twice the samples."""
+    short, long = runs["pitch"], runs["pitch_long"]
+    assert long["window_s"] == [0.0, 2 * WINDOW] and long["localisation_window_s"] == [0.0, WINDOW]
+    assert short["window_s"] == short["localisation_window_s"] == [0.0, WINDOW]
+    assert (long["fault"], long["blade"]) == ("pitch-offset", 3) and long["converged"], long["message"]
+    assert abs(long["pitch_offset_deg"] - 1.5) <= max(0.05, 4 * long["crb"]["pitch_offset_deg"])
+    assert abs(long["wind_speed"] - 12.3) <= max(0.01, 4 * long["crb"]["wind_speed"])
+    for key in ("pitch_offset_deg", "wind_speed"):
+        assert 1.15 < short["crb"][key] / long["crb"][key] < 2.5, key
+    assert long["expected_cost"] == pytest.approx(2 * short["expected_cost"], rel=0.05)
+    assert long["cost"] == pytest.approx(long["expected_cost"], rel=0.5)
+
+
 def test_point_mass_radius_and_moment(runs):
     """300 kg at r = 25 m on blade 1: the mass within 5 %, the radius within 1 m, the first
     moment m r better determined than the mass alone (relative bounds)."""
@@ -182,6 +202,10 @@ def test_point_mass_radius_and_moment(runs):
     (["--noise-std", "0.01,0.002"], "--noise-std: one value, or one per signal"),
     (["--onset", "99"], "--onset: the fault onset 99 s must lie in the record's Time 0-2 s"),
     (["--fault", "crack"], "--fault: must be one of"),
+    (["--window", "2", "--refine-window", "1"], "--refine-window: the refinement's window 1 s must be at least the "
+                                                "localisation's window (2 s)"),
+    (["--window", "2", "--refine-window", "5"], "--refine-window: the refinement's window 5 s from the onset 0 s "
+                                                "ends after the record's Time 0-2 s"),
 ])
 def test_cli_bad_input_is_one_line(runs, capsys, flags, message):
     try:
