@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["amplitude_spectrum", "plot_cp_surface", "plot_simulation"]
+__all__ = ["amplitude_spectrum", "plot_cp_surface", "plot_del_curve", "plot_power_curve", "plot_simulation"]
 
 
 def _pyplot():
@@ -120,6 +120,78 @@ def plot_simulation(ds, path: str | os.PathLike, title: str = "", spectrum_from:
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def plot_power_curve(ds, path: str | os.PathLike, title: str = "") -> Path:
+    """The mean electrical power of every member against its mean wind speed, and the bins'
+    means with the seeds' standard deviation (a sweep of :func:`jaxrotor.sweeps.run_load_cases`).
+
+    Args:
+        ds: the sweep's dataset.
+        path: the PNG file.
+        title: the plot title.
+
+    Returns:
+        The path.
+    """
+    from .sweeps import bin_table
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
+    ok = ds.status.values == "ok"
+    ax.plot(ds.wind_speed.values[ok], ds.power_kW_mean.values[ok], "o", ms=3, alpha=0.5, label="members")
+    for a in np.unique(ds.shear_exponent.values):
+        rows = [r for r in bin_table(ds) if r["shear"] == a]
+        ax.errorbar([r["wind"] for r in rows], [r["power_kW_mean"] for r in rows],
+                    yerr=[r["power_kW_std"] for r in rows], marker="s", capsize=3, label=f"bin mean, shear {a:g}")
+    ax.set_xlabel("hub-height mean wind speed (m/s)")
+    ax.set_ylabel("electrical power (kW)")
+    ax.set_title(title or f"Power curve ({ds.attrs['tmax_s'] - ds.attrs['transient_s']:g} s per member after "
+                          f"{ds.attrs['transient_s']:g} s)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def plot_del_curve(ds, path: str | os.PathLike, title: str = "") -> Path:
+    """The bins' 1 Hz damage-equivalent loads of the blade root moments (blade 1, flap and
+    edge) and the rotor torque and thrust against the mean wind speed.
+
+    Args:
+        ds: the sweep's dataset (:func:`jaxrotor.sweeps.run_load_cases`).
+        path: the PNG file.
+        title: the plot title.
+
+    Returns:
+        The path.
+    """
+    from .sweeps import bin_table
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), dpi=120)
+    a0 = float(np.unique(ds.shear_exponent.values)[0])
+    rows = [r for r in bin_table(ds) if r["shear"] == a0]
+    v = [r["wind"] for r in rows]
+    for name in ("RootMyb1", "RootMxb1"):
+        axes[0].plot(v, [r[f"{name}_DEL"] for r in rows], "o-", label=f"{name} (m = 10)")
+    for name in ("RotTorq", "RotThrust"):
+        axes[1].plot(v, [r[f"{name}_DEL"] for r in rows], "s-", label=f"{name} (m = 4)")
+    axes[0].set_ylabel("1 Hz DEL (kN m)")
+    axes[1].set_ylabel("1 Hz DEL (kN m, kN)")
+    for ax in axes:
+        ax.set_xlabel("hub-height mean wind speed (m/s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title or f"Damage-equivalent loads per bin (shear {a0:g}, seeds' mean damage)")
+    fig.tight_layout()
+    path = Path(path)
     fig.savefig(path)
     plt.close(fig)
     return path

@@ -6,11 +6,12 @@ import sys
 
 from .._settings import OneLineParser, markdown_table
 from ..errors import InputError, JaxrotorError
-from . import bem, cp_surface, identify, modes, simulate
+from . import bem, cp_surface, identify, modes, simulate, sweep
 
 #: command name -> module with ``HELP``, ``SETTINGS``, ``add_arguments(parser)``, ``run(args)``
 #: (and ``READS_TOML``, ``extra_markdown_rows()`` where it has them)
-COMMANDS = {"simulate": simulate, "bem": bem, "cp-surface": cp_surface, "modes": modes, "identify": identify}
+COMMANDS = {"simulate": simulate, "bem": bem, "cp-surface": cp_surface, "modes": modes, "identify": identify,
+            "sweep": sweep}
 
 
 def build_parser() -> OneLineParser:

@@ -47,6 +47,7 @@ def sweep(
     atol: float = 1e-4,
     dt0: float = 1e-3,
     max_steps: int = 400_000,
+    y0_batched: bool = False,
 ) -> Simulation:
     """Simulate once per entry of ``values`` (leading axis).
 
@@ -57,7 +58,9 @@ def sweep(
         system: the system (with ``build``: the one whose solver and compiled shape the
             members share; ``build(values[0])`` is a good choice).
         y0: initial state of every member.
-        values: one entry per member (leading axis).
+        values: one entry per member (leading axis): an array, or a pytree of arrays
+            with a common leading axis (e.g. stacked wind fields and pitch schedules
+            for ``where=lambda s: (s.wind, s.pitch)``).
         t_final: end time, s.
         where: a path into the system's primary inputs (``lambda s: s.wind.speed``,
             ``lambda s: s.turbine.aero_blade.chord``, ``lambda s: s.structure.hub_inertia``):
@@ -78,6 +81,7 @@ def sweep(
         atol: absolute tolerance of the step control (traced).
         dt0: first step, s.
         max_steps: step limit.
+        y0_batched: ``y0`` has the members' leading axis (one initial state each).
 
     Returns:
         A :class:`jaxrotor.system.Simulation` whose arrays have a leading batch axis. The batch never
@@ -96,10 +100,13 @@ def sweep(
                                "(value -> RotorSystem)")
     if where is not None:
         _check_where(system, where)
-    if system.blade_break is not None or (build is not None and build(values[0]).blade_break is not None):
+    values = _as_values(values)
+    member = lambda tree, i: jax.tree_util.tree_map(lambda a: a[i], tree)  # noqa: E731
+    n = int(jax.tree_util.tree_leaves(values)[0].shape[0])
+    if system.blade_break is not None or (build is not None and build(member(values, 0)).blade_break is not None):
         raise check.InputError("sweep: a blade break (BrokenBlade) is not supported in a sweep yet: run its members "
                                "with simulate")
-    values = jnp.asarray(values, float)
+    y0s = y0 if y0_batched else jax.tree_util.tree_map(lambda a: jnp.broadcast_to(a, (n, *jnp.shape(a))), y0)
     ts = jnp.asarray(save_times(0.0, t_final, dt_save, dt0, max_steps, owner="sweep"))
     solver = default_solver(system) if solver is None else solver
     settings = SolveSettings(solver=solver, rtol=jnp.asarray(rtol, float), atol=jnp.asarray(atol, float),
@@ -107,16 +114,24 @@ def sweep(
     t1 = jnp.asarray(t_final, float)
     make = _Replace(where) if where is not None else _Build(build)
     if method == "loop":
-        sims = [_one_jit(system, y0, v, ts, t1, make, settings) for v in values]
+        sims = [_one_jit(system, member(y0s, i), member(values, i), ts, t1, make, settings) for i in range(n)]
         batch = jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *sims)
     else:
-        batch = (_map_jit if method == "map" else _vmap_jit)(system, y0, values, ts, t1, make, settings)
+        batch = (_map_jit if method == "map" else _vmap_jit)(system, y0s, values, ts, t1, make, settings)
     status = batch.status
     for i in map(int, np.flatnonzero(np.asarray(status) == RunStatus.step_size_collapse)):
         y_end = jax.tree_util.tree_map(lambda x: x[i], batch.y_end)
-        status = status.at[i].set(refine_status(make(system, values[i]), status[i], batch.t_end[i],
+        status = status.at[i].set(refine_status(make(system, member(values, i)), status[i], batch.t_end[i],
                                                 batch.last_step[i], y_end))
     return eqx.tree_at(lambda b: b.status, batch, status)
+
+
+def _as_values(values):
+    """Numbers as one float array; a pytree (stacked modules) leaf by leaf."""
+    try:
+        return jnp.asarray(np.asarray(values, float))
+    except (TypeError, ValueError):
+        return jax.tree_util.tree_map(jnp.asarray, values)
 
 
 def _check_where(system: RotorSystem, where) -> None:
@@ -158,7 +173,7 @@ def _one(system, y0, v, ts, t1, make, settings):
 
 # module-level compiled functions: the same (where or build, settings' static part) reuses the compilation
 _one_jit = eqx.filter_jit(_one)
-_map_jit = eqx.filter_jit(lambda system, y0, values, ts, t1, make, settings: jax.lax.map(
-    lambda v: _one(system, y0, v, ts, t1, make, settings), values))
-_vmap_jit = eqx.filter_jit(lambda system, y0, values, ts, t1, make, settings: jax.vmap(
-    lambda v: _one(system, y0, v, ts, t1, make, settings))(values))
+_map_jit = eqx.filter_jit(lambda system, y0s, values, ts, t1, make, settings: jax.lax.map(
+    lambda m: _one(system, m[0], m[1], ts, t1, make, settings), (y0s, values)))
+_vmap_jit = eqx.filter_jit(lambda system, y0s, values, ts, t1, make, settings: jax.vmap(
+    lambda y0, v: _one(system, y0, v, ts, t1, make, settings))(y0s, values))

@@ -1,0 +1,354 @@
+r"""Load-case sweeps: the power-production fatigue cases of IEC 61400-1 (DLC 1.2) on one
+machine, the closed-loop baseline controller in every member.
+
+Members are the product of the wind bins (hub-height mean speeds, cut-in to cut-out), the
+shear exponents and the turbulence seeds: member $k$ runs an IEC Kaimal field
+(:func:`jaxrotor.wind.generate_turbulence`, NTM of the chosen turbulence category, seed
+``seed + k``) for ``tmax`` s with the baseline controller
+(:func:`jaxrotor.system.tune_baseline_controller`, tuned once per sweep), from the
+operating schedule's steady rotor speed and pitch at its mean wind. Members run in chunks of
+``chunk`` through one compiled ``lax.map`` (:func:`jaxrotor.sweeps.sweep`: the field and
+the initial pitch are the swept inputs, the initial state is per member), so that the
+sweep compiles once.
+
+Per member, after the first ``transient`` s: the means of the electrical power, the rotor
+speed and the pitch, and the 1 Hz damage-equivalent loads of the blade root moments and the
+rotor torque and thrust (:func:`damage_equivalent_load`, Woehler exponents
+:data:`WOEHLER_EXPONENTS`). Per bin: the seeds' means and scatter, and the DEL of the
+seeds' mean damage rate; over the bins: the lifetime DELs weighted by the IEC wind class's
+Rayleigh distribution (:func:`lifetime_damage_equivalent_load`) and the AEP of the mean
+power curve (:func:`annual_energy_production`). A member that fails (the solver's status,
+a non-finite channel) is recorded with its reason and left out of its bin's statistics.
+
+??? cite "References"
+
+    - IEC 61400-1 ed. 3 (2005), "Wind turbines - Part 1: Design requirements", Table 2
+      (DLC 1.2: NTM, V_in < V_hub < V_out, fatigue) and 6.3.1.3 (the normal turbulence
+      model).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import warnings
+
+import equinox as eqx
+import jax
+import numpy as np
+
+from .. import _validate as check
+from .._settings import Setting, setting, settings_of
+from ..control import PitchSchedule
+from ..system import (Case, RotorSystem, RunStatus, Simulation, initial_state, system_from_case, to_dataset,
+                      tune_baseline_controller)
+from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
+from ._batch import sweep
+from ._fatigue import (IEC_MEAN_WIND_SPEED, annual_energy_production, damage_equivalent_load, damage_rate,
+                       lifetime_damage_equivalent_load, wind_bin_weights, woehler_exponent)
+
+#: the operating range of the bundled WindPACT 1.5 MW (Malcolm & Hansen, NREL/SR-500-32495,
+#: 2006, table 2-1: cut-in 3 m/s, cut-out 25 m/s), the range of the wind bins
+CUT_IN, CUT_OUT = 3.0, 25.0
+
+#: the channels kept as time series (the dataset's ``member x Time`` variables)
+SERIES = ("Wind1VelX", "RotSpeed", "GenPwr", "GenTq", "BldPitch1", "RotTorq", "RotThrust", "RootMyb1", "RootMyb2",
+          "RootMyb3", "RootMxb1", "RootMxb2", "RootMxb3", "OoPDefl1", "IPDefl1")
+
+#: the channels whose damage-equivalent loads are computed (kN m or kN: the channel's unit)
+DEL_CHANNELS = ("RootMyb1", "RootMyb2", "RootMyb3", "RootMxb1", "RootMxb2", "RootMxb3", "RotTorq", "RotThrust")
+
+
+@dataclasses.dataclass
+class LoadCaseSettings:
+    """The settings of a load-case sweep (``jaxrotor sweep`` flags), each declared once.
+
+    Attributes:
+        sources: where each value came from (setting name -> flag or argument), for messages.
+    """
+
+    wind: list = setting(list, "wind bins (hub-height mean speeds), start:stop:count or a comma list, within "
+                               f"cut-in {CUT_IN:g} to cut-out {CUT_OUT:g} m/s", "m/s", "4:24:11", key="")
+    seeds: int = setting(int, "turbulence seeds per wind bin and shear exponent", "", 2, minimum=1, maximum=10000,
+                         key="")
+    tmax: float = setting(float, "simulated time of each member", "s", 600.0, minimum=0.0, exclusive_minimum=True,
+                          maximum=7200.0, key="")
+    shear: list = setting(list, "power-law shear exponents, start:stop:count or a comma list", "", "0.2", key="")
+    turbulence_class: str = setting(str, "IEC turbulence category of the normal turbulence model (none: steady "
+                                         "wind with the shear, one member per bin and shear)", default="A",
+                                    choices=("A+", "A", "B", "C", "none"), key="")
+    wind_class: str = setting(str, "IEC wind class of the lifetime weighting and the AEP (Rayleigh, annual mean "
+                                   "10, 8.5 or 7.5 m/s)", default="I", choices=tuple(IEC_MEAN_WIND_SPEED), key="")
+    transient: float = setting(float, "initial time left out of every statistic and DEL", "s", 30.0, minimum=0.0,
+                               key="")
+    seed: int = setting(int, "seed of the first member's turbulence (member k: seed + k)", "", 1, minimum=0,
+                        key="")
+    chunk: int = setting(int, "members per compiled batch (lax.map)", "", 4, minimum=1, maximum=1024, key="")
+    dt_save: float = setting(float, "output interval of the time series", "s", 0.05, minimum=0.0,
+                             exclusive_minimum=True, maximum=1.0, key="")
+    sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
+
+    def source(self, name: str) -> str:
+        """What the user typed for a setting (its flag), for messages."""
+        return self.sources.get(name, f"sweep.{name}")
+
+    def validate(self) -> LoadCaseSettings:
+        """Check every setting.
+
+        Returns:
+            ``self``, canonical types.
+
+        Raises:
+            InputError: a value out of range, a wind bin outside cut-in..cut-out, a
+                transient not shorter than the run (the message names the flag).
+        """
+        for s in settings_of(LoadCaseSettings):
+            got = getattr(self, s.name)
+            if s.type is list and isinstance(got, str):  # start:stop:count or a comma list
+                got = s.parse_text(got, self.source(s.name))
+            setattr(self, s.name, s.check(got, self.source(s.name)))
+        self.wind = [float(v) for v in np.atleast_1d(self.wind)]
+        self.shear = [float(v) for v in np.atleast_1d(self.shear)]
+        for v in self.wind:
+            if not CUT_IN <= v <= CUT_OUT:
+                raise check.InputError(f"{self.source('wind')}: the wind bin {v:g} m/s is outside the turbine's "
+                                       f"operating range, cut-in {CUT_IN:g} to cut-out {CUT_OUT:g} m/s")
+        if len(set(self.wind)) != len(self.wind) or np.any(np.diff(self.wind) <= 0):
+            raise check.InputError(f"{self.source('wind')}: the wind bins must increase, got {self.wind}")
+        for a in self.shear:
+            if not 0.0 <= a <= 1.0:
+                raise check.InputError(f"{self.source('shear')}: a shear exponent must lie in [0, 1], got {a:g}")
+        if self.turbulence_class == "none" and self.seeds != 1:
+            raise check.InputError(f"{self.source('seeds')}: steady wind ({self.source('turbulence_class')} none) "
+                                   f"has no seeds to vary: give 1, got {self.seeds}")
+        if self.transient >= self.tmax:
+            raise check.InputError(f"{self.source('transient')}: the transient {self.transient:g} s must be shorter "
+                                   f"than the run ({self.source('tmax')} {self.tmax:g} s)")
+        return self
+
+
+def load_case_settings() -> tuple[Setting, ...]:
+    """The declarations of every :class:`LoadCaseSettings` setting (the CLI's flags)."""
+    return settings_of(LoadCaseSettings)
+
+
+@dataclasses.dataclass
+class Member:
+    """One member of the sweep: its mean wind speed (m/s), shear exponent and seed."""
+
+    wind: float
+    shear: float
+    seed: int
+
+
+def members(settings: LoadCaseSettings) -> list[Member]:
+    """The members, bin by bin, then shear, then seed (member ``k`` has seed ``seed + k``)."""
+    combos = [(v, a, j) for v in settings.wind for a in settings.shear for j in range(settings.seeds)]
+    return [Member(float(v), float(a), settings.seed + k) for k, (v, a, _) in enumerate(combos)]
+
+
+def _progress(progress, text: str) -> None:
+    if progress is not None:
+        progress(text)
+
+
+def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None):
+    """Run a load-case sweep (module docstring).
+
+    Args:
+        turbine: the turbine (:func:`jaxrotor.windpact15` or a deck).
+        settings: the sweep's settings (validated here).
+        progress: ``progress(text)`` is called on each stage and each finished member
+            (``print`` on the command line); None: silent.
+
+    Returns:
+        An ``xarray.Dataset`` with dimensions ``member`` and ``Time``: the channels of
+        :data:`SERIES` per member (OpenFAST units), the coordinates ``wind_speed`` (m/s),
+        ``shear_exponent`` and ``seed`` of every member, the per-member statistics
+        (``power_kW_mean``, ``rotor_speed_rpm_mean``, ``pitch_deg_mean``, ``<channel>_DEL``
+        for :data:`DEL_CHANNELS`, ``status`` and ``message``) and the timings in its
+        attributes (``compile_s``, ``wall_s``, ``simulated_s``, ``throughput``).
+
+    Raises:
+        InputError: a bad setting (the message names the flag).
+    """
+    import xarray as xr
+
+    settings.validate()
+    t_start = time.perf_counter()
+    todo = members(settings)
+    _progress(progress, f"sweep: {len(todo)} members ({len(settings.wind)} wind bins x {len(settings.shear)} shear x "
+                        f"{settings.seeds} seeds), {settings.tmax:g} s each; tuning the baseline controller")
+    base_case = Case(wind_speed=settings.wind[0], t_final=settings.tmax, dt_save=settings.dt_save)
+    base, _, _ = system_from_case(base_case, turbine)
+    controller, schedule = tune_baseline_controller(base)
+    system = dataclasses.replace(base, controller=controller)
+    rotor = turbine.rotor
+    n_gear = float(turbine.drivetrain.gearbox_ratio)
+    rated_rotor_speed = float(controller.torque.rated_generator_speed) / n_gear
+    hub = float(rotor.hub_height)
+    if settings.turbulence_class == "none":
+        def wind_of(m):  # (with exponent 0 too: one pytree structure for every member)
+            return PowerLawShear(SteadyWind(m.wind), hub_height=hub, exponent=m.shear)
+    else:
+        make_field = jax.jit(generate_turbulence)
+
+        def wind_of(m):
+            return make_field(TurbulenceParams(m.wind, hub_height=hub, shear_exponent=m.shear,
+                                               turbulence_class=settings.turbulence_class,
+                                               duration=settings.tmax + 10.0), jax.random.key(m.seed))
+    starts = [schedule.pitch_at(m.wind) for m in todo]
+    speeds = [min(rated_rotor_speed, schedule.tsr_opt * m.wind / float(rotor.tip_radius)) for m in todo]
+    where = lambda s: (s.wind, s.pitch)  # noqa: E731
+    sims, compile_s, run_s = [], 0.0, 0.0
+    for lo in range(0, len(todo), settings.chunk):
+        idx = list(range(lo, min(lo + settings.chunk, len(todo))))
+        fields = [wind_of(todo[k]) for k in idx]
+        pitches = [PitchSchedule.constant(starts[k]) for k in idx]
+        stack = lambda xs: jax.tree_util.tree_map(lambda *a: np.stack(a), *xs)  # noqa: E731
+        values = (stack(fields), stack(pitches))
+        y0s = stack([initial_state(_with_inputs(system, fields[j], pitches[j]), speeds[k])
+                     for j, k in enumerate(idx)])
+        if len(idx) < settings.chunk:  # pad the last chunk with its first member: one compiled shape
+            pad = settings.chunk - len(idx)
+            values, y0s = (jax.tree_util.tree_map(lambda a: np.concatenate([a, np.repeat(a[:1], pad, 0)]), t)
+                           for t in (values, y0s))
+        t0 = time.perf_counter()
+        batch = sweep(system, y0s, values, settings.tmax, where=where, y0_batched=True, dt_save=settings.dt_save)
+        jax.block_until_ready(batch.ts)
+        took = time.perf_counter() - t0
+        if lo == 0:
+            compile_s = took  # the first chunk: compilation and its run
+        else:
+            run_s += took
+        for j, k in enumerate(idx):
+            sims.append((k, jax.tree_util.tree_map(lambda a: a[j], batch), fields[j], pitches[j]))
+            _progress(progress, f"  member {k + 1}/{len(todo)}: {todo[k].wind:g} m/s, shear {todo[k].shear:g}, "
+                                f"seed {todo[k].seed}: {batch.messages()[j]}")
+    n_warm = len(todo) - min(settings.chunk, len(todo))
+    _progress(progress, "post-processing: statistics, rainflow counting")
+    rows = [_member_result(_with_inputs(system, field, pitch), sim, settings) for _, sim, field, pitch in sims]
+    wall = time.perf_counter() - t_start
+    ds = xr.Dataset(
+        {name: (("member", "Time"), np.stack([r["series"][name] for r in rows]), {"units": rows[0]["units"][name]})
+         for name in SERIES},
+        coords={"member": np.arange(1, len(todo) + 1), "Time": rows[0]["time"],
+                "wind_speed": ("member", [m.wind for m in todo], {"units": "m/s"}),
+                "shear_exponent": ("member", [m.shear for m in todo]),
+                "seed": ("member", [m.seed for m in todo])})
+    for key in rows[0]["stats"]:
+        ds[key] = ("member", np.array([r["stats"][key] for r in rows]))
+    ds["status"] = ("member", [r["status"] for r in rows])
+    ds["message"] = ("member", [r["message"] for r in rows])
+    per_member = run_s / n_warm if n_warm else float("nan")
+    ds.attrs.update(dict(
+        members=len(todo), failed=int(sum(r["status"] != "ok" for r in rows)), tmax_s=settings.tmax,
+        transient_s=settings.transient, turbulence_class=settings.turbulence_class, wind_class=settings.wind_class,
+        chunk=settings.chunk, wall_s=wall, compile_s=compile_s, simulated_s=settings.tmax * len(todo),
+        throughput=settings.tmax / per_member if n_warm else float("nan"),  # NaN: one chunk, all compiled
+        controller="baseline", rated_wind_speed=float(schedule.rated_wind_speed), cp_max=float(schedule.cp_max),
+        tsr_opt=float(schedule.tsr_opt)))
+    return ds
+
+
+def _with_inputs(system: RotorSystem, wind, pitch) -> RotorSystem:
+    """The system with another wind field and pitch schedule."""
+    return eqx.tree_at(lambda s: (s.wind, s.pitch), system, (wind, pitch))
+
+
+def _member_result(system: RotorSystem, sim: Simulation, settings: LoadCaseSettings) -> dict:
+    """One member's channels, statistics and DELs after the transient."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the validity monitors of each member: in its message
+        ds = to_dataset(system, sim)
+    t = ds.Time.values
+    keep = t >= settings.transient - 1e-9
+    duration = float(t[keep][-1] - t[keep][0]) if keep.sum() > 1 else 0.0
+    ok = int(sim.status) == int(RunStatus.successful)
+    message = sim.messages()[0] if hasattr(sim, "messages") else ""
+    stats = {}
+    series = {name: ds[name].values for name in SERIES}
+    finite = all(np.all(np.isfinite(series[n][keep])) for n in SERIES)
+    if ok and not finite:
+        ok, message = False, "a channel is not finite after the transient"
+    stats["power_kW_mean"] = float(np.mean(series["GenPwr"][keep])) if ok else np.nan
+    stats["rotor_speed_rpm_mean"] = float(np.mean(series["RotSpeed"][keep])) if ok else np.nan
+    stats["pitch_deg_mean"] = float(np.mean(series["BldPitch1"][keep])) if ok else np.nan
+    for name in DEL_CHANNELS:
+        m = woehler_exponent(name)
+        y = series[name][keep]
+        stats[f"{name}_damage_rate"] = damage_rate(y, duration, m) if ok else np.nan
+        stats[f"{name}_DEL"] = damage_equivalent_load(y, duration, m) if ok else np.nan
+    return dict(series=series, units={n: ds[n].attrs.get("units", "") for n in SERIES}, time=t, stats=stats,
+                status="ok" if ok else "failed", message=message)
+
+
+def bin_table(ds, wind_class: str | None = None) -> list[dict]:
+    """Per wind bin (and shear exponent): the seeds' statistics of a sweep's dataset.
+
+    Args:
+        ds: :func:`run_load_cases`'s dataset.
+        wind_class: the IEC class of the bins' weights (default: the sweep's).
+
+    Returns:
+        One dict per bin and shear: ``wind``, ``shear``, ``members``, ``failed``,
+        ``power_kW_mean`` and ``power_kW_std`` (over seeds), ``rotor_speed_rpm_mean``,
+        ``pitch_deg_mean``, ``<channel>_DEL`` (of the seeds' mean damage rate, the
+        channel's unit: kN m, kN), and ``weight`` (the bin's lifetime share).
+    """
+    wind_class = ds.attrs["wind_class"] if wind_class is None else wind_class
+    winds = np.unique(ds.wind_speed.values)
+    weights = dict(zip(winds, wind_bin_weights(winds, IEC_MEAN_WIND_SPEED[wind_class])))
+    rows = []
+    for v in winds:
+        for a in np.unique(ds.shear_exponent.values):
+            sel = (ds.wind_speed.values == v) & (ds.shear_exponent.values == a)
+            good = sel & (ds.status.values == "ok")
+            row = dict(wind=float(v), shear=float(a), members=int(sel.sum()), failed=int(sel.sum() - good.sum()),
+                       weight=float(weights[v]))
+            for key in ("power_kW", "rotor_speed_rpm", "pitch_deg"):
+                vals = ds[f"{key}_mean"].values[good]
+                row[f"{key}_mean"] = float(np.mean(vals)) if vals.size else np.nan
+                if key == "power_kW":
+                    row["power_kW_std"] = float(np.std(vals)) if vals.size else np.nan
+            for name in DEL_CHANNELS:
+                rates = ds[f"{name}_damage_rate"].values[good]
+                m = woehler_exponent(name)
+                row[f"{name}_DEL"] = float(np.mean(rates) ** (1.0 / m)) if rates.size else np.nan
+            rows.append(row)
+    return rows
+
+
+def lifetime_summary(ds, wind_class: str | None = None) -> dict:
+    """Over the bins (the first shear exponent's): the lifetime DELs and the AEP.
+
+    Args:
+        ds: :func:`run_load_cases`'s dataset.
+        wind_class: the IEC class (default: the sweep's).
+
+    Returns:
+        ``{"aep_MWh": ..., "lifetime_DEL": {channel: DEL}, "wind_class": ...,
+        "mean_wind_speed": ...}`` (the 1 Hz lifetime DELs, the channels' units).
+    """
+    wind_class = ds.attrs["wind_class"] if wind_class is None else wind_class
+    vave = IEC_MEAN_WIND_SPEED[wind_class]
+    a0 = float(np.unique(ds.shear_exponent.values)[0])
+    rows = [r for r in bin_table(ds, wind_class) if r["shear"] == a0]
+    winds = np.array([r["wind"] for r in rows])
+    weights = wind_bin_weights(winds, vave)
+    out = {"wind_class": wind_class, "mean_wind_speed": vave, "shear": a0, "lifetime_DEL": {}}
+    power = np.array([r["power_kW_mean"] for r in rows])
+    out["aep_MWh"] = (annual_energy_production(winds, power * 1e3, vave) / 1e6 if np.all(np.isfinite(power))
+                      else None)
+    for name in DEL_CHANNELS:
+        sel = (ds.shear_exponent.values == a0) & (ds.status.values == "ok")
+        rates = [ds[f"{name}_damage_rate"].values[sel & (ds.wind_speed.values == v)] for v in winds]
+        j = max(len(r) for r in rates)
+        table = np.full((len(winds), j), np.nan)
+        for i, r in enumerate(rates):
+            table[i, :len(r)] = r
+        try:
+            out["lifetime_DEL"][name] = lifetime_damage_equivalent_load(table, weights, woehler_exponent(name))
+        except check.InputError:  # a bin whose every member failed
+            out["lifetime_DEL"][name] = None
+    return out

@@ -1,0 +1,106 @@
+"""``jaxrotor sweep`` (jaxrotor.sweeps.run_load_cases): under steady wind the sweep's power
+curve is the controller's steady schedule (rated power above rated, the optimum tip-speed
+ratio and Cp below); under turbulence the seeds differ, the DELs come from the members'
+damage rates and the bins' weights sum to one; the files and the JSON keys; bad input is
+one line naming the flag."""
+
+import json
+
+import numpy as np
+import pytest
+
+import jaxrotor as jr
+from jaxrotor import sweeps
+from jaxrotor.system import read_netcdf
+
+RATED_KW = 1500.0
+
+
+@pytest.fixture(scope="module")
+def steady(tmp_path_factory):
+    """Steady wind without shear at 8 m/s (region 2), 14 and 18 m/s (region 3): 20 s each,
+    the first 10 s left out, through the CLI with --json."""
+    out = tmp_path_factory.mktemp("sweep-steady")
+    return _cli(["--wind", "8,14,18", "--seeds", "1", "--tmax", "20", "--transient", "10", "--chunk", "2",
+                 "--turbulence-class", "none", "--shear", "0", "--out", str(out)], out)
+
+
+def _cli(flags, out):
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        status = jr.cli.main(["sweep", *flags, "--json"])
+    return status, json.loads(buf.getvalue().strip().splitlines()[-1]), out
+
+
+def test_steady_power_curve_is_the_schedule(steady, windpact):
+    status, res, out = steady
+    assert status == 0 and res["members"] == 3 and res["failed"] == 0
+    ds = read_netcdf(out / "sweep.nc")
+    by_wind = {b["wind"]: b for b in res["bins"]}
+    for v in (14.0, 18.0):  # region 3: rated power and speed, the pitch increasing with the wind
+        assert by_wind[v]["power_kW_mean"] == pytest.approx(RATED_KW, rel=0.01)
+    assert by_wind[18.0]["pitch_deg_mean"] > by_wind[14.0]["pitch_deg_mean"] > by_wind[8.0]["pitch_deg_mean"]
+    assert by_wind[14.0]["rotor_speed_rpm_mean"] == pytest.approx(by_wind[18.0]["rotor_speed_rpm_mean"], rel=0.01)
+    # region 2: the optimum tip-speed ratio, and the power of Cp_max (less the generator losses)
+    r_tip = float(windpact.rotor.tip_radius)
+    tsr = by_wind[8.0]["rotor_speed_rpm_mean"] * np.pi / 30.0 * r_tip / 8.0
+    assert tsr == pytest.approx(ds.attrs["tsr_opt"], rel=0.02)
+    eff = float(windpact.controller.generator_efficiency)
+    ideal = 0.5 * float(windpact.environment.air_density) * np.pi * r_tip**2 * ds.attrs["cp_max"] * 8.0**3 * eff
+    assert by_wind[8.0]["power_kW_mean"] * 1e3 == pytest.approx(ideal, rel=0.03)
+
+
+def test_files_and_json_keys(steady):
+    _, res, out = steady
+    for name in ("sweep.nc", "bins.csv", "power_curve.png", "del.png"):
+        assert (out / name).stat().st_size > 0
+    for key in ("members", "failed", "wall_s", "simulated_s", "throughput", "compile_s", "bins", "aep_MWh",
+                "lifetime_DEL", "window_s"):
+        assert key in res
+    assert res["simulated_s"] == 3 * 20.0 and res["window_s"] == [10.0, 20.0]
+    for key in ("wind", "power_kW_mean", "rotor_speed_rpm_mean", "pitch_deg_mean", "RootMyb1_DEL_kNm"):
+        assert all(key in b for b in res["bins"])
+    ds = read_netcdf(out / "sweep.nc")
+    assert ds.RootMyb1.dims == ("member", "Time") and list(ds.wind_speed.values) == [8.0, 14.0, 18.0]
+    rows = sweeps.bin_table(ds)
+    assert sum(r["weight"] for r in rows) == pytest.approx(1.0, abs=1e-12)
+    # a bin's DEL is the 1 Hz DEL of its members' damage rate (one member: its own DEL)
+    assert rows[0]["RootMyb1_DEL"] == pytest.approx(float(ds.RootMyb1_DEL.values[0]), rel=1e-12)
+
+
+def test_turbulent_seeds(tmp_path, windpact):
+    """Two seeds in one bin (12 s, class A): different fields, each a finite run; the bin's
+    DEL lies between the members' (the mean damage rate's)."""
+    status, res, out = _cli(["--wind", "13", "--seeds", "2", "--tmax", "12", "--transient", "2", "--chunk", "1",
+                             "--out", str(tmp_path)], tmp_path)
+    assert status == 0 and res["failed"] == 0 and res["throughput"] > 0
+    ds = read_netcdf(tmp_path / "sweep.nc")
+    u = ds.Wind1VelX.values
+    assert list(ds.seed.values) == [1, 2] and not np.allclose(u[0], u[1])
+    assert 0.3 < np.std(u[0]) < 4.0  # turbulent: class A's sigma at 13 m/s is 2.5 m/s, less over 12 s
+    dels = ds.RootMyb1_DEL.values
+    assert dels.min() <= res["bins"][0]["RootMyb1_DEL_kNm"] <= dels.max()
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--wind", "2:10:3"], "--wind: the wind bin 2 m/s is outside the turbine's operating range, cut-in 3 to "
+                           "cut-out 25 m/s"),
+    (["--wind", "8,30"], "--wind: the wind bin 30 m/s is outside"),
+    (["--seeds", "0"], "--seeds"),
+    (["--shear", "0,1.5"], "--shear: a shear exponent must lie in [0, 1], got 1.5"),
+    (["--turbulence-class", "none", "--seeds", "2"], "--seeds: steady wind (--turbulence-class none) has no seeds"),
+    (["--tmax", "20", "--transient", "30"], "--transient: the transient 30 s must be shorter than the run (--tmax "
+                                            "20 s)"),
+    (["--wind", "8:x:3"], "--wind: must be start:stop:count or a comma list of numbers"),
+])
+def test_bad_input_is_one_line(capsys, flags, message):
+    try:
+        status = jr.cli.main(["sweep", *flags])
+    except SystemExit as exc:
+        status = exc.code
+    assert status == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err
