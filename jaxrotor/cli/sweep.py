@@ -19,7 +19,8 @@ from . import _common as c
 HELP = ("sweep wind bins, shear exponents and turbulence seeds with the baseline controller: per-bin statistics, "
         "damage-equivalent loads, power curve and AEP")
 
-OUT = Setting("out", str, "directory of the results (sweep.nc, bins.csv, power_curve.png, del.png)",
+OUT = Setting("out", str, "directory of the results (sweep.nc, bins.csv, power_curve.png, del.png; members/: the "
+                         "finished chunks, from which a sweep started again resumes)",
               default="out/sweep", metavar="DIR", key="")
 SETTINGS = (*load_case_settings(), *c.TURBINE_SETTINGS, OUT, c.JSON)
 
@@ -60,8 +61,8 @@ def run(args) -> int:
     out = Path(value(args, OUT))
     turbine = c.turbine(args)
     log = (lambda text: print(text, file=sys.stderr, flush=True)) if as_json else (lambda t: print(t, flush=True))
-    ds = run_load_cases(turbine, settings, progress=log)
     out.mkdir(parents=True, exist_ok=True)
+    ds = run_load_cases(turbine, settings, progress=log, store=out / "members")
     write_netcdf(ds, out / "sweep.nc")
     rows = bin_table(ds)
     with open(out / "bins.csv", "w", newline="") as fh:
@@ -75,7 +76,8 @@ def run(args) -> int:
     summary = {
         "members": int(a["members"]), "failed": int(a["failed"]), "wall_s": float(a["wall_s"]),
         "simulated_s": float(a["simulated_s"]), "throughput": float(a["throughput"]),
-        "compile_s": float(a["compile_s"]), "window_s": [float(a["transient_s"]), float(a["tmax_s"])],
+        "compile_s": float(a["compile_s"]), "workers": int(a["workers"]),
+        "resumed_members": int(a["resumed_members"]), "window_s": [float(a["transient_s"]), float(a["tmax_s"])],
         "aep_MWh": life["aep_MWh"], "wind_class": life["wind_class"],
         "lifetime_DEL": life["lifetime_DEL"], "out": str(out),
         "bins": [{"wind": r["wind"], "shear": r["shear"], "members": r["members"], "failed": r["failed"],

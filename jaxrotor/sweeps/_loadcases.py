@@ -30,6 +30,10 @@ a non-finite channel) is recorded with its reason and left out of its bin's stat
 from __future__ import annotations
 
 import dataclasses
+import json
+import os
+import pickle
+import tempfile
 import time
 import warnings
 
@@ -40,6 +44,7 @@ import numpy as np
 from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchSchedule
+from ..errors import SimulationError
 from ..system import (Case, RotorSystem, RunStatus, Simulation, initial_state, system_from_case, to_dataset,
                       tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
@@ -86,6 +91,10 @@ class LoadCaseSettings:
     chunk: int = setting(int, "members per compiled batch (lax.map)", "", 4, minimum=1, maximum=1024, key="")
     dt_save: float = setting(float, "output interval of the time series", "s", 0.05, minimum=0.0,
                              exclusive_minimum=True, maximum=1.0, key="")
+    workers: int = setting(int, "worker processes of an embedded Dask LocalCluster (0: one per CPU; 1: this "
+                                "process, without Dask)", "", 0, minimum=0, maximum=4096, key="")
+    scheduler: str | None = setting(str, "address of a running Dask scheduler to run on instead "
+                                         "(tcp://HOST:PORT)", metavar="ADDR", key="")
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
     def source(self, name: str) -> str:
@@ -121,6 +130,9 @@ class LoadCaseSettings:
         if self.turbulence_class == "none" and self.seeds != 1:
             raise check.InputError(f"{self.source('seeds')}: steady wind ({self.source('turbulence_class')} none) "
                                    f"has no seeds to vary: give 1, got {self.seeds}")
+        if self.scheduler is not None and "workers" in self.sources:
+            raise check.InputError(f"{self.source('workers')}: the workers are the scheduler's "
+                                   f"({self.source('scheduler')} {self.scheduler}): give one of the two")
         if self.transient >= self.tmax:
             raise check.InputError(f"{self.source('transient')}: the transient {self.transient:g} s must be shorter "
                                    f"than the run ({self.source('tmax')} {self.tmax:g} s)")
@@ -152,14 +164,24 @@ def _progress(progress, text: str) -> None:
         progress(text)
 
 
-def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None):
-    """Run a load-case sweep (module docstring).
+def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=None):
+    """Run a load-case sweep (module docstring) in this process or on Dask workers.
+
+    Engines: ``settings.scheduler`` set: the Dask cluster of that scheduler; else
+    ``settings.workers`` worker processes of an embedded ``distributed.LocalCluster`` (0:
+    one per CPU this process may use); one worker: this process, without Dask. A task is
+    a chunk of members (one compiled ``lax.map``); the workers share a persistent JAX
+    compilation cache, so the sweep compiles about once. A task that raises (or whose
+    worker dies more often than Dask retries) records its members as failed with the
+    reason; the others go on.
 
     Args:
         turbine: the turbine (:func:`jaxrotor.windpact15` or a deck).
         settings: the sweep's settings (validated here).
-        progress: ``progress(text)`` is called on each stage and each finished member
+        progress: ``progress(text)`` is called on each stage and each finished chunk
             (``print`` on the command line); None: silent.
+        store: a directory for the finished chunks (``jaxrotor sweep``: ``OUT/members``):
+            a sweep started again with the same settings and store skips them (resumes).
 
     Returns:
         An ``xarray.Dataset`` with dimensions ``member`` and ``Time``: the channels of
@@ -167,87 +189,254 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None):
         ``shear_exponent`` and ``seed`` of every member, the per-member statistics
         (``power_kW_mean``, ``rotor_speed_rpm_mean``, ``pitch_deg_mean``, ``<channel>_DEL``
         for :data:`DEL_CHANNELS`, ``status`` and ``message``) and the timings in its
-        attributes (``compile_s``, ``wall_s``, ``simulated_s``, ``throughput``).
+        attributes (``compile_s``, ``wall_s``, ``simulated_s``, ``throughput``: simulated
+        s per wall s of the chunks run warm, over the workers).
 
     Raises:
-        InputError: a bad setting (the message names the flag).
+        InputError: a bad setting (the message names the flag), an unreachable scheduler,
+            a store holding another sweep.
     """
-    import xarray as xr
-
     settings.validate()
     t_start = time.perf_counter()
     todo = members(settings)
+    chunks = [list(range(lo, min(lo + settings.chunk, len(todo)))) for lo in range(0, len(todo), settings.chunk)]
+    done = _resume(store, settings, progress)
+    engine = _engine(settings, progress)  # an unreachable scheduler is said before any work
     _progress(progress, f"sweep: {len(todo)} members ({len(settings.wind)} wind bins x {len(settings.shear)} shear x "
-                        f"{settings.seeds} seeds), {settings.tmax:g} s each; tuning the baseline controller")
-    base_case = Case(wind_speed=settings.wind[0], t_final=settings.tmax, dt_save=settings.dt_save)
-    base, _, _ = system_from_case(base_case, turbine)
-    controller, schedule = tune_baseline_controller(base)
-    system = dataclasses.replace(base, controller=controller)
+                        f"{settings.seeds} seeds) in {len(chunks)} chunks, {settings.tmax:g} s each; tuning the "
+                        "baseline controller")
+    controller, schedule = tune_baseline_controller(_base_system(turbine, settings))
+    pending = [c for c in chunks if c[0] not in done]
+    cache = os.path.join(tempfile.gettempdir(), "jaxrotor-xla-cache")
+    results = dict(done)
+
+    def finished(lo, out):
+        results[lo] = out
+        if store is not None:
+            with open(os.path.join(store, f"chunk_{lo:06d}.pkl"), "wb") as fh:
+                pickle.dump(out, fh)
+        n_done = sum(len(r["rows"]) for r in results.values())
+        _progress(progress, f"  members {n_done}/{len(todo)} done (chunk of members {lo + 1}-"
+                            f"{lo + len(out['rows'])}: {out['seconds']:.1f} s on {out['worker']}"
+                            f"{', with compilation' if out['first'] else ''}; "
+                            f"{sum(r['status'] != 'ok' for r in out['rows'])} failed)")
+
+    workers = _run(engine, pending, turbine, settings, controller, schedule, cache, finished)
+    _progress(progress, "assembling the dataset")
+    rows = [row for lo in sorted(results) for row in results[lo]["rows"]]
+    ds = _dataset(rows, todo)
+    warm = [r for r in results.values() if not r["first"] and r["lo"] not in done]
+    first = [r for r in results.values() if r["first"] and r["lo"] not in done]
+    per_worker = (settings.tmax * sum(len(r["rows"]) for r in warm) / sum(r["seconds"] for r in warm)
+                  if warm else float("nan"))
+    ds.attrs.update(dict(
+        members=len(todo), failed=int(sum(r["status"] != "ok" for r in rows)), tmax_s=settings.tmax,
+        transient_s=settings.transient, turbulence_class=settings.turbulence_class, wind_class=settings.wind_class,
+        chunk=settings.chunk, workers=workers, resumed_members=sum(len(r["rows"]) for r in done.values()),
+        wall_s=time.perf_counter() - t_start, compile_s=max((r["seconds"] for r in first), default=0.0),
+        simulated_s=settings.tmax * len(todo), throughput=per_worker * workers,
+        throughput_per_worker=per_worker, controller="baseline", rated_wind_speed=float(schedule.rated_wind_speed),
+        cp_max=float(schedule.cp_max), tsr_opt=float(schedule.tsr_opt)))
+    return ds
+
+
+def _base_system(turbine, settings: LoadCaseSettings) -> RotorSystem:
+    return system_from_case(Case(wind_speed=settings.wind[0], t_final=settings.tmax, dt_save=settings.dt_save),
+                            turbine)[0]
+
+
+def _fingerprint(settings: LoadCaseSettings) -> dict:
+    """What makes two sweeps the same (not where they run)."""
+    return {k: v for k, v in dataclasses.asdict(settings).items() if k not in ("sources", "workers", "scheduler")}
+
+
+def _resume(store, settings: LoadCaseSettings, progress) -> dict:
+    """The chunks a store already holds for these settings (lo -> result)."""
+    if store is None:
+        return {}
+    os.makedirs(store, exist_ok=True)
+    meta = os.path.join(store, "sweep.json")
+    want = _fingerprint(settings)
+    if os.path.exists(meta):
+        with open(meta) as fh:
+            have = json.load(fh)
+        if have != json.loads(json.dumps(want)):
+            diff = sorted(k for k in set(have) | set(want) if have.get(k) != json.loads(json.dumps(want)).get(k))
+            raise check.InputError(f"{store}: holds the chunks of another sweep (settings differ in: "
+                                   f"{', '.join(diff)}); remove it or write to another --out")
+    with open(meta, "w") as fh:
+        json.dump(want, fh)
+    done = {}
+    for name in sorted(os.listdir(store)):
+        if name.startswith("chunk_") and name.endswith(".pkl"):
+            with open(os.path.join(store, name), "rb") as fh:
+                out = pickle.load(fh)
+            done[out["lo"]] = out
+    if done:
+        _progress(progress, f"resuming: {sum(len(r['rows']) for r in done.values())} members already done in {store}")
+    return done
+
+
+def _engine(settings: LoadCaseSettings, progress):
+    """``(client, cluster)`` of the Dask engine of the settings, or None for this process."""
+    if settings.scheduler is None and _n_workers(settings) == 1:
+        return None
+    from distributed import Client, LocalCluster
+
+    if settings.scheduler is not None:
+        try:
+            client = Client(settings.scheduler, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError) as err:
+            raise check.InputError(f"{settings.source('scheduler')}: cannot reach the Dask scheduler "
+                                   f"{settings.scheduler!r} within {CONNECT_TIMEOUT_S:g} s ({type(err).__name__}: "
+                                   f"{err})") from None
+        cluster = None
+    else:
+        _progress(progress, f"starting a Dask LocalCluster of {_n_workers(settings)} worker processes")
+        cluster = LocalCluster(n_workers=_n_workers(settings), threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    _progress(progress, f"Dask: {max(len(client.scheduler_info()['workers']), 1)} workers at "
+                        f"{client.scheduler.address}")
+    return client, cluster
+
+
+def _run(engine, chunks, turbine, settings, controller, schedule, cache, finished) -> int:
+    """Run the chunks on the engine (None: this process); ``finished(lo, result)`` as each
+    ends. Returns the number of workers used."""
+    if engine is None:
+        for idx in chunks:
+            finished(idx[0], run_chunk(turbine, settings, controller, schedule, idx, cache))
+        return 1
+    from distributed import as_completed
+
+    client, cluster = engine
+    try:
+        n = max(len(client.scheduler_info()["workers"]), 1)
+        futures = {client.submit(run_chunk, turbine, settings, controller, schedule, idx, cache, pure=False): idx
+                   for idx in chunks}
+        for fut in as_completed(futures):
+            idx = futures[fut]
+            try:
+                out = fut.result()
+            except Exception as err:  # noqa: BLE001 - a task's failure is its members' reason
+                out = _failed_chunk(idx, f"the task failed: {type(err).__name__}: {err}")
+            finished(idx[0], out)
+        return n
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _n_workers(settings: LoadCaseSettings) -> int:
+    if settings.workers:
+        return settings.workers
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def _failed_chunk(idx, reason: str) -> dict:
+    return {"lo": idx[0], "rows": [_failed_row(k, reason) for k in idx], "seconds": 0.0, "first": False,
+            "worker": "-"}
+
+
+def _failed_row(k: int, reason: str) -> dict:
+    return {"member": k, "series": None, "time": None, "units": None, "stats": {}, "status": "failed",
+            "message": reason}
+
+
+#: the seconds the first chunk of each compiled shape took in this process (with compilation)
+_COMPILED: dict = {}
+
+
+def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, cache_dir: str | None = None) -> dict:
+    """Run one chunk of members (a task of the sweep; on a worker or in this process).
+
+    Args:
+        turbine: the turbine.
+        settings: the sweep's settings.
+        controller: the tuned :class:`jaxrotor.control.BaselineController`.
+        schedule: its :class:`jaxrotor.system.OperatingSchedule`.
+        idx: the members' indices (0-based, consecutive).
+        cache_dir: a persistent JAX compilation cache shared with the other workers.
+
+    Returns:
+        ``{"lo", "rows", "seconds", "first", "worker"}``: the first member's index, one
+        result per member (channels, statistics, status, message), the chunk's wall time,
+        whether it compiled, and the process that ran it.
+    """
+    if cache_dir is not None and jax.config.jax_compilation_cache_dir is None:
+        jax.config.update("jax_compilation_cache_dir", cache_dir)
+    todo = members(settings)
+    system = dataclasses.replace(_base_system(turbine, settings), controller=controller)
     rotor = turbine.rotor
-    n_gear = float(turbine.drivetrain.gearbox_ratio)
-    rated_rotor_speed = float(controller.torque.rated_generator_speed) / n_gear
+    rated_rotor_speed = float(controller.torque.rated_generator_speed) / float(turbine.drivetrain.gearbox_ratio)
     hub = float(rotor.hub_height)
     if settings.turbulence_class == "none":
         def wind_of(m):  # (with exponent 0 too: one pytree structure for every member)
             return PowerLawShear(SteadyWind(m.wind), hub_height=hub, exponent=m.shear)
     else:
-        make_field = jax.jit(generate_turbulence)
-
         def wind_of(m):
-            return make_field(TurbulenceParams(m.wind, hub_height=hub, shear_exponent=m.shear,
-                                               turbulence_class=settings.turbulence_class,
-                                               duration=settings.tmax + 10.0), jax.random.key(m.seed))
-    starts = [schedule.pitch_at(m.wind) for m in todo]
-    speeds = [min(rated_rotor_speed, schedule.tsr_opt * m.wind / float(rotor.tip_radius)) for m in todo]
-    where = lambda s: (s.wind, s.pitch)  # noqa: E731
-    sims, compile_s, run_s = [], 0.0, 0.0
-    for lo in range(0, len(todo), settings.chunk):
-        idx = list(range(lo, min(lo + settings.chunk, len(todo))))
-        fields = [wind_of(todo[k]) for k in idx]
-        pitches = [PitchSchedule.constant(starts[k]) for k in idx]
-        stack = lambda xs: jax.tree_util.tree_map(lambda *a: np.stack(a), *xs)  # noqa: E731
-        values = (stack(fields), stack(pitches))
-        y0s = stack([initial_state(_with_inputs(system, fields[j], pitches[j]), speeds[k])
-                     for j, k in enumerate(idx)])
-        if len(idx) < settings.chunk:  # pad the last chunk with its first member: one compiled shape
-            pad = settings.chunk - len(idx)
-            values, y0s = (jax.tree_util.tree_map(lambda a: np.concatenate([a, np.repeat(a[:1], pad, 0)]), t)
-                           for t in (values, y0s))
-        t0 = time.perf_counter()
-        batch = sweep(system, y0s, values, settings.tmax, where=where, y0_batched=True, dt_save=settings.dt_save)
-        jax.block_until_ready(batch.ts)
-        took = time.perf_counter() - t0
-        if lo == 0:
-            compile_s = took  # the first chunk: compilation and its run
-        else:
-            run_s += took
-        for j, k in enumerate(idx):
-            sims.append((k, jax.tree_util.tree_map(lambda a: a[j], batch), fields[j], pitches[j]))
-            _progress(progress, f"  member {k + 1}/{len(todo)}: {todo[k].wind:g} m/s, shear {todo[k].shear:g}, "
-                                f"seed {todo[k].seed}: {batch.messages()[j]}")
-    n_warm = len(todo) - min(settings.chunk, len(todo))
-    _progress(progress, "post-processing: statistics, rainflow counting")
-    rows = [_member_result(_with_inputs(system, field, pitch), sim, settings) for _, sim, field, pitch in sims]
-    wall = time.perf_counter() - t_start
+            return _make_field(TurbulenceParams(m.wind, hub_height=hub, shear_exponent=m.shear,
+                                                turbulence_class=settings.turbulence_class,
+                                                duration=settings.tmax + 10.0), jax.random.key(m.seed))
+    fields = [wind_of(todo[k]) for k in idx]
+    pitches = [PitchSchedule.constant(schedule.pitch_at(todo[k].wind)) for k in idx]
+    speeds = [min(rated_rotor_speed, schedule.tsr_opt * todo[k].wind / float(rotor.tip_radius)) for k in idx]
+    stack = lambda xs: jax.tree_util.tree_map(lambda *a: np.stack(a), *xs)  # noqa: E731
+    values = (stack(fields), stack(pitches))
+    y0s = stack([initial_state(_with_inputs(system, f, p), w) for f, p, w in zip(fields, pitches, speeds)])
+    if len(idx) < settings.chunk:  # pad the last chunk with its first member: one compiled shape
+        pad = settings.chunk - len(idx)
+        values, y0s = (jax.tree_util.tree_map(lambda a: np.concatenate([a, np.repeat(a[:1], pad, 0)]), t)
+                       for t in (values, y0s))
+    t0 = time.perf_counter()
+    batch = sweep(system, y0s, values, settings.tmax, where=_member_inputs, y0_batched=True,
+                  dt_save=settings.dt_save)
+    jax.block_until_ready(batch.ts)
+    seconds = time.perf_counter() - t0
+    shape = (settings.tmax, settings.chunk, settings.dt_save, settings.turbulence_class == "none")
+    first = shape not in _COMPILED
+    _COMPILED.setdefault(shape, seconds)
+    rows = []
+    for j, k in enumerate(idx):
+        sim = jax.tree_util.tree_map(lambda a: a[j], batch)
+        rows.append({"member": k, **_member_result(_with_inputs(system, fields[j], pitches[j]), sim, settings)})
+    return {"lo": idx[0], "rows": rows, "seconds": seconds, "first": first, "worker": f"pid {os.getpid()}"}
+
+
+_make_field = jax.jit(generate_turbulence)
+
+
+def _member_inputs(system: RotorSystem):
+    """What differs between the members: the wind and the pitch schedule (one function, so
+    that every chunk reuses the compilation: ``sweep``'s ``where`` is static)."""
+    return system.wind, system.pitch
+
+#: how long a sweep waits for a Dask scheduler, s
+CONNECT_TIMEOUT_S = 10.0
+
+
+def _dataset(rows, todo):
+    """The sweep's dataset from every member's result (a failed member: NaN channels)."""
+    import xarray as xr
+
+    good = next((r for r in rows if r["series"] is not None), None)
+    if good is None:
+        raise SimulationError("sweep: every member failed: " + rows[0]["message"])
+    nt = len(good["time"])
+    series = {name: np.stack([r["series"][name] if r["series"] is not None else np.full(nt, np.nan) for r in rows])
+              for name in SERIES}
     ds = xr.Dataset(
-        {name: (("member", "Time"), np.stack([r["series"][name] for r in rows]), {"units": rows[0]["units"][name]})
-         for name in SERIES},
-        coords={"member": np.arange(1, len(todo) + 1), "Time": rows[0]["time"],
+        {name: (("member", "Time"), series[name], {"units": good["units"][name]}) for name in SERIES},
+        coords={"member": np.arange(1, len(todo) + 1), "Time": good["time"],
                 "wind_speed": ("member", [m.wind for m in todo], {"units": "m/s"}),
                 "shear_exponent": ("member", [m.shear for m in todo]),
                 "seed": ("member", [m.seed for m in todo])})
-    for key in rows[0]["stats"]:
-        ds[key] = ("member", np.array([r["stats"][key] for r in rows]))
+    for key in good["stats"]:
+        ds[key] = ("member", np.array([r["stats"].get(key, np.nan) for r in rows]))
     ds["status"] = ("member", [r["status"] for r in rows])
     ds["message"] = ("member", [r["message"] for r in rows])
-    per_member = run_s / n_warm if n_warm else float("nan")
-    ds.attrs.update(dict(
-        members=len(todo), failed=int(sum(r["status"] != "ok" for r in rows)), tmax_s=settings.tmax,
-        transient_s=settings.transient, turbulence_class=settings.turbulence_class, wind_class=settings.wind_class,
-        chunk=settings.chunk, wall_s=wall, compile_s=compile_s, simulated_s=settings.tmax * len(todo),
-        throughput=settings.tmax / per_member if n_warm else float("nan"),  # NaN: one chunk, all compiled
-        controller="baseline", rated_wind_speed=float(schedule.rated_wind_speed), cp_max=float(schedule.cp_max),
-        tsr_opt=float(schedule.tsr_opt)))
     return ds
 
 

@@ -21,7 +21,7 @@ def steady(tmp_path_factory):
     """Steady wind without shear at 8 m/s (region 2), 14 and 18 m/s (region 3): 20 s each,
     the first 10 s left out, through the CLI with --json."""
     out = tmp_path_factory.mktemp("sweep-steady")
-    return _cli(["--wind", "8,14,18", "--seeds", "1", "--tmax", "20", "--transient", "10", "--chunk", "2",
+    return _cli(["--workers", "1", "--wind", "8,14,18", "--seeds", "1", "--tmax", "20", "--transient", "10", "--chunk", "2",
                  "--turbulence-class", "none", "--shear", "0", "--out", str(out)], out)
 
 
@@ -71,10 +71,28 @@ def test_files_and_json_keys(steady):
     assert rows[0]["RootMyb1_DEL"] == pytest.approx(float(ds.RootMyb1_DEL.values[0]), rel=1e-12)
 
 
+def test_a_sweep_started_again_resumes(steady):
+    """The same sweep into the same directory: every member from the stored chunks, none
+    run again, the same numbers; another sweep there is refused, naming the difference."""
+    _, first, out = steady
+    flags = ["--workers", "1", "--wind", "8,14,18", "--seeds", "1", "--tmax", "20", "--transient", "10", "--chunk",
+             "2", "--turbulence-class", "none", "--shear", "0", "--out", str(out)]
+    status, again, _ = _cli(flags, out)
+    assert status == 0 and again["resumed_members"] == 3
+    assert [b["power_kW_mean"] for b in again["bins"]] == [b["power_kW_mean"] for b in first["bins"]]
+    import contextlib
+    import io
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        assert jr.cli.main(["sweep", *[f if f != "20" else "25" for f in flags]]) == 2
+    assert "holds the chunks of another sweep (settings differ in: tmax)" in err.getvalue()
+
+
 def test_turbulent_seeds(tmp_path, windpact):
     """Two seeds in one bin (12 s, class A): different fields, each a finite run; the bin's
     DEL lies between the members' (the mean damage rate's)."""
-    status, res, out = _cli(["--wind", "13", "--seeds", "2", "--tmax", "12", "--transient", "2", "--chunk", "1",
+    status, res, out = _cli(["--workers", "1", "--wind", "13", "--seeds", "2", "--tmax", "12", "--transient", "2", "--chunk", "1",
                              "--out", str(tmp_path)], tmp_path)
     assert status == 0 and res["failed"] == 0 and res["throughput"] > 0
     ds = read_netcdf(tmp_path / "sweep.nc")
