@@ -1121,16 +1121,11 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
             wind_speed=_wind(problem, best.theta), history=best.history,
             localisation_window_s=(float(short.t0), float(short.t1)))
 
-    result = finish(short, best, iterations, evaluations)
-    if long is None:
-        return result
-    # 3. the magnitude (and the wind) on the long window, from the localisation's result
+    # 3. with a long window, the magnitude (and the wind) once more on it
     sq = np.zeros(problem.n_parameters)
     sq[i_best] = 1.0
-    fit = _levenberg_marquardt((long, sq, mask_lin, 0.0), best.theta, np.array([i_best, *wind]),
-                               settings.max_iterations, columns=local + wind)
-    return _with_localisation_bounds(finish(long, fit, result.iterations + fit.iterations,
-                                            result.simulations + fit.evaluations), result)
+    return _refined_on(long, finish, finish(short, best, iterations, evaluations), (sq, mask_lin, 0.0), best.theta,
+                       [i_best, *wind], settings, columns=local + wind)
 
 
 def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_start: float,
@@ -1187,12 +1182,21 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
             localisation_window_s=(float(short.t0), float(short.t1)))
 
     result = finish(short, best, every.iterations + best.iterations, every.evaluations + best.evaluations)
+    return _refined_on(long, finish, result, (zeros, ones, 0.0), best.theta, [blade, *wind], settings,
+                       columns=np.arange(problem.n_parameters))
+
+
+def _refined_on(long, finish, located: Identification, masks, theta, free, settings, columns=None) -> Identification:
+    """``located`` (the short window's result) without a ``long`` problem; else its fit
+    ``theta`` refined on ``long`` over ``free`` (``masks``: ``(mask_sq, mask_lin,
+    sqrt_lam)``; ``columns``: the tangents, default ``free``), its result by ``finish``
+    with the short window's bounds beside."""
     if long is None:
-        return result
-    fit = _levenberg_marquardt((long, zeros, ones, 0.0), best.theta, np.array([blade, *wind]),
-                               settings.max_iterations, columns=np.arange(problem.n_parameters))
-    return _with_localisation_bounds(finish(long, fit, result.iterations + fit.iterations,
-                                            result.simulations + fit.evaluations), result)
+        return located
+    fit = _levenberg_marquardt((long, *masks), theta, np.asarray(free, int), settings.max_iterations,
+                               columns=columns)
+    return _with_localisation_bounds(finish(long, fit, located.iterations + fit.iterations,
+                                            located.simulations + fit.evaluations), located)
 
 
 def _with_localisation_bounds(result: Identification, located: Identification) -> Identification:
@@ -1273,11 +1277,7 @@ def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start:
             localisation_window_s=ice.localisation_window_s)
 
     result = finish(problem, best, ice.iterations + best.iterations, ice.simulations + best.evaluations)
-    if long is None:
-        return result
-    fit = _levenberg_marquardt((long, sq, lin, 0.0), best.theta, free, settings.max_iterations)
-    return _with_localisation_bounds(finish(long, fit, result.iterations + fit.iterations,
-                                            result.simulations + fit.evaluations), result)
+    return _refined_on(long, finish, result, (sq, lin, 0.0), best.theta, free, settings)
 
 
 #: fault kind -> how it is identified

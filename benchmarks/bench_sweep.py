@@ -1,0 +1,104 @@
+"""Load-case sweep benchmark (``jaxrotor.sweeps.run_load_cases``): (a) one turbulent
+closed-loop run of ``--tmax`` s (class A, 15 m/s, baseline controller), warm, against
+OpenFAST's 0.27 s of wall time per simulated second for this turbine on this machine (the
+issue's figure); (b) a DLC-1.2-like sweep (``--bins`` wind bins from 4 to 24 m/s x
+``--seeds`` seeds x ``--tmax`` s) on 1 and 2 workers: total wall, throughput (simulated s per
+wall s, compilation excluded), scaling; (c) the same through a real ``dask scheduler`` with
+worker processes (``--cluster``).
+
+Run: ``python benchmarks/bench_sweep.py [--tmax 600] [--bins 11] [--seeds 2] [--workers 1,2]
+[--cluster]``; ``--tmax 60 --bins 3 --seeds 1`` for a quick look.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import jaxrotor as jr
+from jaxrotor import sweeps
+
+OPENFAST_S_PER_S = 0.27  # issue 12: OpenFAST on this machine, wall s per simulated s
+
+
+def one_run(tmax: float) -> dict:
+    """(a): two members of one chunk each at 15 m/s (the second warm)."""
+    s = sweeps.LoadCaseSettings(wind=[15.0], seeds=2, tmax=tmax, transient=min(30.0, tmax / 2), chunk=1, workers=1)
+    ds = sweeps.run_load_cases(jr.windpact15(), s)
+    warm = tmax / ds.attrs["throughput_per_worker"]
+    return dict(tmax=tmax, compile_s=ds.attrs["compile_s"], warm_s=warm, s_per_s=warm / tmax,
+                ratio=OPENFAST_S_PER_S * tmax / warm, failed=ds.attrs["failed"])
+
+
+def dlc(bins: int, seeds: int, tmax: float, workers: int, scheduler: str | None = None) -> dict:
+    """(b), (c): the sweep on ``workers`` workers (or the scheduler's)."""
+    kw = dict(scheduler=scheduler) if scheduler else dict(workers=workers)
+    s = sweeps.LoadCaseSettings(wind=f"4:24:{bins}", seeds=seeds, tmax=tmax, transient=min(30.0, tmax / 2),
+                                chunk=1, **kw)
+    t0 = time.perf_counter()
+    ds = sweeps.run_load_cases(jr.windpact15(), s)
+    return dict(workers=int(ds.attrs["workers"]), members=int(ds.attrs["members"]), failed=int(ds.attrs["failed"]),
+                wall_s=time.perf_counter() - t0, compile_s=float(ds.attrs["compile_s"]),
+                throughput=float(ds.attrs["throughput"]), simulated_s=float(ds.attrs["simulated_s"]))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--tmax", type=float, default=600.0)
+    ap.add_argument("--bins", type=int, default=11)
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--workers", default="1,2")
+    ap.add_argument("--cluster", action="store_true", help="also through a dask scheduler and 2 worker processes")
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args()
+    out = {"one_run": one_run(args.tmax)}
+    a = out["one_run"]
+    print(f"(a) one {args.tmax:g} s turbulent closed-loop run: {a['warm_s']:.1f} s warm ({a['s_per_s']:.3f} s per "
+          f"simulated s; compile {a['compile_s']:.1f} s); OpenFAST {OPENFAST_S_PER_S} s per s: {a['ratio']:.1f} x",
+          flush=True)
+    out["sweeps"] = []
+    for n in (int(w) for w in args.workers.split(",")):
+        r = dlc(args.bins, args.seeds, args.tmax, n)
+        out["sweeps"].append(r)
+        print(f"(b) {r['members']} members x {args.tmax:g} s on {r['workers']} workers: {r['wall_s']:.0f} s wall, "
+              f"throughput {r['throughput']:.1f} simulated s per wall s (compile excluded), {r['failed']} failed",
+              flush=True)
+    if args.cluster:
+        with tempfile.TemporaryDirectory() as d:
+            f = os.path.join(d, "scheduler.json")
+            procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--scheduler-file", f,
+                                       "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+            while not os.path.exists(f):
+                time.sleep(0.2)
+            address = json.load(open(f))["address"]
+            procs += [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                                        "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                      for _ in range(2)]
+            try:
+                from distributed import Client
+
+                with Client(address) as c:
+                    c.wait_for_workers(2, timeout=120)
+                r = dlc(args.bins, args.seeds, args.tmax, 2, scheduler=address)
+                out["cluster"] = r
+                print(f"(c) through dask scheduler {address}, 2 worker processes: {r['wall_s']:.0f} s wall, "
+                      f"throughput {r['throughput']:.1f}", flush=True)
+            finally:
+                for p in procs:
+                    p.kill()
+    base = out["sweeps"][0]
+    for r in out["sweeps"][1:]:
+        print(f"scaling {base['workers']} -> {r['workers']} workers: throughput x {r['throughput'] / base['throughput']:.2f}, "
+              f"wall x {base['wall_s'] / r['wall_s']:.2f}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(out, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
