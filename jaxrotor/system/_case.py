@@ -559,6 +559,15 @@ def system_from_case(case: Case, turbine):
     )
     if case.controller == "baseline":
         controller, schedule = tune_baseline_controller(system)
+        cut_out = float(schedule.wind_speed[-1])
+        if case.wind_speed > cut_out + 1e-9:
+            import warnings
+
+            from ..errors import PlausibilityWarning
+
+            warnings.warn(f"{case.source('wind_speed')} = {case.wind_speed:g} m/s is above the cut-out {cut_out:g} m/s "
+                          f"of the {case.source('controller')} baseline schedule: a turbine would be parked; the run "
+                          f"starts from the schedule's pitch at {cut_out:g} m/s", PlausibilityWarning, stacklevel=2)
         start = np.radians(case.pitch) if "pitch" in case.sources else schedule.pitch_at(case.wind_speed)
         pitch = PitchSchedule.constant(start).with_blade_offset(system.pitch.blade_offset)
         system = dataclasses.replace(system, pitch=pitch, controller=controller)

@@ -118,6 +118,16 @@ def test_bad_input_is_named(windpact, tuned):
         ct.PitchController(100.0, [0.2, 0.1], [0.01, 0.01], [0.01, 0.01], min_pitch=0.0)
 
 
+def test_above_cut_out_is_a_warning(windpact):
+    """A closed-loop case above the schedule's cut-out (25 m/s) runs, and says that a
+    turbine would be parked there."""
+    case = sy.Case(wind_speed=30.0, controller="baseline", sources={"wind_speed": "--wind", "controller": "--controller"})
+    with pytest.warns(jr.errors.PlausibilityWarning, match="--wind = 30 m/s is above the cut-out 25 m/s of the "
+                                                           "--controller baseline schedule"):
+        system, _, _ = sy.system_from_case(case, windpact)
+    assert system.controller is not None
+
+
 def test_pi_law_and_anti_windup():
     """Below the schedule's ends the gains are held; the command is Kp e + I, clipped; the
     integral holds where it would push a saturated command further; the actuator is rate
