@@ -286,6 +286,9 @@ def _engine(settings: LoadCaseSettings, progress):
     if settings.scheduler is not None:
         try:
             client = Client(settings.scheduler, timeout=CONNECT_TIMEOUT_S)
+        except ValueError as err:  # a malformed address
+            raise check.InputError(f"{settings.source('scheduler')}: not a Dask scheduler address (tcp://HOST:PORT), "
+                                   f"got {settings.scheduler!r} ({err})") from None
         except (OSError, TimeoutError) as err:
             raise check.InputError(f"{settings.source('scheduler')}: cannot reach the Dask scheduler "
                                    f"{settings.scheduler!r} within {CONNECT_TIMEOUT_S:g} s ({type(err).__name__}: "

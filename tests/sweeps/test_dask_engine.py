@@ -97,6 +97,12 @@ def test_unreachable_scheduler_is_a_clear_error(capsys):
     assert time.perf_counter() - t0 < 60
 
 
+def test_malformed_scheduler_address_is_named(capsys):
+    assert jr.cli.main(["sweep", *FLAGS, "--scheduler", "foo"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--scheduler: not a Dask scheduler address (tcp://HOST:PORT), got 'foo'" in err and "\n" not in err
+
+
 def test_workers_and_a_scheduler_together_is_an_error(capsys):
     assert jr.cli.main(["sweep", *FLAGS, "--scheduler", "tcp://127.0.0.1:9", "--workers", "2"]) == 2
     assert "--workers: the workers are the scheduler's (--scheduler tcp://127.0.0.1:9)" in capsys.readouterr().err
