@@ -35,7 +35,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=600.0, help="record length, s")
     ap.add_argument("--dt", type=float, default=0.05, help="time step, s")
     ap.add_argument("--grid", type=int, default=7, help="ny = nz")
-    ap.add_argument("--components", type=int, default=1, choices=(1, 3))
+    ap.add_argument("--components", type=int, default=3, choices=(1, 3))
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 

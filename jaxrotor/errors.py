@@ -15,6 +15,8 @@ makes a run strict.
   (a deck value outside the range seen in real turbines).
 * :class:`ValidityWarning`: a run that went outside the model's range of validity (tip
   deflection, tip Mach number, overspeed); the run's result is still returned.
+* :class:`ControlWarning`: a controller input that jaxrotor replaces or does not model
+  (a ROSCO ``DISCON.IN`` mode); the message names the field, its value and what is used.
 * :class:`UndefinedCoefficientsWarning`: an operating point without wind, whose rotor
   coefficients are undefined.
 """
@@ -45,6 +47,11 @@ class PlausibilityWarning(JaxrotorWarning):
 
 class ValidityWarning(JaxrotorWarning):
     """A run left the model's range of validity (large deflection, tip Mach, overspeed)."""
+
+
+class ControlWarning(JaxrotorWarning):
+    """A controller input that jaxrotor replaces or does not model (the message names the
+    field, its value and what is used instead)."""
 
 
 class UndefinedCoefficientsWarning(JaxrotorWarning):

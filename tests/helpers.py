@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -82,3 +83,24 @@ def uniform_ops(n_elements=15, hub_radius=0.0, length=10.0, options=S.StructureO
     ``hub_radius + length`` (m)."""
     return S.blade_fem_operators(uniform_blade(length=length, **kw), hub_radius, hub_radius + length, n_elements,
                                  options)
+
+
+ROSCO_NREL5_DISCON = Path(__file__).parent / "data" / "rosco" / "NREL-5MW_DISCON.IN"
+"""ROSCO's ``DISCON.IN`` of the NREL 5-MW turbine (``rosco`` 2.10.6 wheel,
+``Examples/Test_Cases/NREL-5MW``, Apache-2.0)."""
+
+
+def with_fields(text: str, values: dict) -> str:
+    """A ``DISCON.IN`` text with the value part of each named field's line replaced (numbers
+    or arrays written with 17 digits, a string as it is; ``None``: the line removed)."""
+    import re
+
+    for name, value in values.items():
+        pattern = re.compile(rf"^[^!\n]*(!\s*{re.escape(name)}\b[^\n]*)\n", re.M)
+        assert pattern.search(text), name
+        if value is None:
+            text = pattern.sub("", text, count=1)
+        else:
+            tokens = value if isinstance(value, str) else " ".join(f"{v:.17g}" for v in np.atleast_1d(value))
+            text = pattern.sub(lambda m: f"{tokens}   {m.group(1)}\n", text, count=1)
+    return text

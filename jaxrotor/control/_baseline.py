@@ -19,8 +19,14 @@ $$\beta_c = \mathrm{clip}(K_P(\beta)\, e + \mathrm{clip}(I, \beta_{min}, \beta_{
 -\dot\beta_{max}, \dot\beta_{max}),$$
 
 the last a first-order pitch actuator of bandwidth $\omega_a$ with ROSCO's rate limit
-(``PC_MaxRat``). The gains are scheduled on the actuated pitch $\beta$ (linear
-interpolation, held beyond the ends), as ROSCO schedules them on its pitch command.
+(``PC_MaxRat``). The gains are scheduled (linear interpolation, held beyond the ends) on
+$\bar\beta$, the actuated pitch through ROSCO's second-order low-pass
+(``BlPitchCMeasF``: corner $\omega_s = \omega_f / 4$, damping $\zeta_s = 0.7$,
+``Filters.f90``),
+
+$$\ddot{\bar\beta} = \omega_s^2 (\beta - \bar\beta) - 2 \zeta_s \omega_s \dot{\bar\beta}:$$
+
+in a fast pitch transient the gains lag the pitch, as ROSCO's do.
 Positive error (overspeed) feathers (positive pitch); the gains are positive. ROSCO's
 signs differ (its ``PC_GS_KP`` are negative, its error the other way round); the loop is
 the same.
@@ -72,6 +78,9 @@ class PitchController(eqx.Module):
         max_rate: $\dot\beta_{max}$, rad/s, > 0.
         filter_frequency: $\omega_f$, corner of the speed filter, rad/s, > 0.
         actuator_frequency: $\omega_a$, bandwidth of the pitch actuator, rad/s, > 0.
+        schedule_frequency: $\omega_s$, corner of the gain schedule's pitch filter, rad/s,
+            > 0 (default ROSCO's $\omega_f / 4$).
+        schedule_damping: $\zeta_s$ of that filter, > 0 (default ROSCO's 0.7).
     """
 
     reference_speed: Float[Array, ""]
@@ -83,17 +92,24 @@ class PitchController(eqx.Module):
     max_rate: Float[Array, ""]
     filter_frequency: Float[Array, ""]
     actuator_frequency: Float[Array, ""]
+    schedule_frequency: Float[Array, ""]
+    schedule_damping: Float[Array, ""]
 
     def __init__(self, reference_speed, schedule_pitch, kp, ki, min_pitch, max_pitch=np.pi / 2,
-                 max_rate=8.0 * np.pi / 180.0, filter_frequency=np.pi / 2, actuator_frequency=10.0):
+                 max_rate=8.0 * np.pi / 180.0, filter_frequency=np.pi / 2, actuator_frequency=10.0,
+                 schedule_frequency=None, schedule_damping=0.7):
         f = lambda v: jnp.asarray(v, float)  # noqa: E731
         self.reference_speed, self.schedule_pitch, self.kp, self.ki = f(reference_speed), f(schedule_pitch), f(kp), f(
             ki)
         self.min_pitch, self.max_pitch, self.max_rate = f(min_pitch), f(max_pitch), f(max_rate)
         self.filter_frequency, self.actuator_frequency = f(filter_frequency), f(actuator_frequency)
+        self.schedule_frequency = 0.25 * self.filter_frequency if schedule_frequency is None else f(
+            schedule_frequency)
+        self.schedule_damping = f(schedule_damping)
 
     def __check_init__(self):
-        for name in ("reference_speed", "max_rate", "filter_frequency", "actuator_frequency"):
+        for name in ("reference_speed", "max_rate", "filter_frequency", "actuator_frequency", "schedule_frequency",
+                     "schedule_damping"):
             check.positive("PitchController", name, getattr(self, name))
         for name in ("kp", "ki"):
             check.nonnegative("PitchController", name, getattr(self, name))
@@ -128,16 +144,22 @@ class ControllerState(eqx.Module):
         filtered_speed: $\hat\omega$, the low-passed generator speed, rad/s.
         integral: $I$, the PI's integral term, rad.
         pitch: $\beta$, the actuated collective pitch, rad.
+        schedule_pitch: $\bar\beta$, the pitch the gains are scheduled on (the actuated
+            pitch low-passed), rad.
+        schedule_pitch_rate: $\dot{\bar\beta}$, rad/s.
     """
 
     filtered_speed: Float[Array, ""]
     integral: Float[Array, ""]
     pitch: Float[Array, ""]
+    schedule_pitch: Float[Array, ""]
+    schedule_pitch_rate: Float[Array, ""]
 
     @staticmethod
     def settled(generator_speed, pitch) -> ControllerState:
-        """The state of a settled loop: the filter at the speed, the integral and the
-        actuator at the pitch (ROSCO initialises its integrator at the current pitch).
+        """The state of a settled loop: the filter at the speed, the integral, the actuator
+        and the schedule's filter at the pitch (ROSCO initialises its integrator at the
+        current pitch).
 
         Args:
             generator_speed: rad/s.
@@ -147,7 +169,7 @@ class ControllerState(eqx.Module):
             The :class:`ControllerState`.
         """
         f = lambda v: jnp.asarray(v, float)  # noqa: E731
-        return ControllerState(f(generator_speed), f(pitch), f(pitch))
+        return ControllerState(f(generator_speed), f(pitch), f(pitch), f(pitch), jnp.zeros(()))
 
 
 def pi_gains(controller: PitchController, pitch) -> tuple[Float[Array, ""], Float[Array, ""]]:
@@ -166,7 +188,7 @@ def pi_gains(controller: PitchController, pitch) -> tuple[Float[Array, ""], Floa
 
 def pitch_command(controller: PitchController, state: ControllerState) -> Float[Array, ""]:
     r"""$\beta_c$, the PI's saturated command, rad (module docstring)."""
-    kp, _ = pi_gains(controller, state.pitch)
+    kp, _ = pi_gains(controller, state.schedule_pitch)
     e = state.filtered_speed - controller.reference_speed
     lo, hi = controller.min_pitch, controller.max_pitch
     return jnp.clip(kp * e + jnp.clip(state.integral, lo, hi), lo, hi)
@@ -181,10 +203,10 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
         generator_speed: $\omega$, the measured generator speed, rad/s.
 
     Returns:
-        $d(\text{state})/dt$: rad/s^2, rad/s, rad/s.
+        $d(\text{state})/dt$: rad/s^2, rad/s, rad/s, rad/s, rad/s^2.
     """
     pc = controller.pitch
-    _, ki = pi_gains(pc, state.pitch)
+    _, ki = pi_gains(pc, state.schedule_pitch)
     e = state.filtered_speed - pc.reference_speed
     # conditional integration: hold the integral where it would push a saturated command further
     held = ((state.integral >= pc.max_pitch) & (e > 0)) | ((state.integral <= pc.min_pitch) & (e < 0))
@@ -193,6 +215,9 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
         filtered_speed=pc.filter_frequency * (generator_speed - state.filtered_speed),
         integral=jnp.where(held, 0.0, ki * e),
         pitch=jnp.clip(pc.actuator_frequency * (command - state.pitch), -pc.max_rate, pc.max_rate),
+        schedule_pitch=state.schedule_pitch_rate,
+        schedule_pitch_rate=pc.schedule_frequency**2 * (state.pitch - state.schedule_pitch)
+        - 2.0 * pc.schedule_damping * pc.schedule_frequency * state.schedule_pitch_rate,
     )
 
 

@@ -30,12 +30,14 @@ a non-finite channel) is recorded with its reason and left out of its bin's stat
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import os
 import pickle
 import tempfile
 import time
 import warnings
+from pathlib import Path
 
 import equinox as eqx
 import jax
@@ -45,8 +47,8 @@ from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchSchedule
 from ..errors import SimulationError
-from ..system import (Case, RotorSystem, RunStatus, Simulation, initial_state, system_from_case, to_dataset,
-                      tune_baseline_controller)
+from ..system import (Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
+                      to_dataset, tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
 from ._batch import sweep
 from ._fatigue import (IEC_MEAN_WIND_SPEED, annual_energy_production, damage_equivalent_load, damage_rate,
@@ -95,6 +97,8 @@ class LoadCaseSettings:
                                 "process, without Dask)", "", 0, minimum=0, maximum=4096, key="")
     scheduler: str | None = setting(str, "address of a running Dask scheduler to run on instead "
                                          "(tcp://HOST:PORT)", metavar="ADDR", key="")
+    discon: str | None = setting(str, "ROSCO DISCON.IN whose gains, filter and limits the controller takes "
+                                      "instead of tuning", metavar="FILE", key="", existing_file=True)
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
     def source(self, name: str) -> str:
@@ -206,6 +210,8 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
                         f"{settings.seeds} seeds) in {len(chunks)} chunks, {settings.tmax:g} s each; tuning the "
                         "baseline controller")
     controller, schedule = tune_baseline_controller(_base_system(turbine, settings))
+    if settings.discon is not None:  # the schedule stays the rotor's: the starting pitches
+        controller = discon_controller(settings.discon, controller, settings.source("discon"))
     pending = [c for c in chunks if c[0] not in done]
     cache = os.path.join(tempfile.gettempdir(), "jaxrotor-xla-cache")
     results = dict(done)
@@ -247,7 +253,10 @@ def _base_system(turbine, settings: LoadCaseSettings) -> RotorSystem:
 
 def _fingerprint(settings: LoadCaseSettings) -> dict:
     """What makes two sweeps the same (not where they run)."""
-    return {k: v for k, v in dataclasses.asdict(settings).items() if k not in ("sources", "workers", "scheduler")}
+    out = {k: v for k, v in dataclasses.asdict(settings).items() if k not in ("sources", "workers", "scheduler")}
+    if settings.discon is not None:  # the file's content, not only its name
+        out["discon"] = hashlib.sha256(Path(settings.discon).read_bytes()).hexdigest()
+    return out
 
 
 def _resume(store, settings: LoadCaseSettings, progress) -> dict:

@@ -61,7 +61,7 @@ from ._integrate import initial_state
 from ._outputs import parse_noise
 from ._rotor_system import CouplingOptions
 from ._structural_jacobian import StructuralJacobian
-from ._tuning import tune_baseline_controller
+from ._tuning import discon_controller, tune_baseline_controller
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
 """The choices of ``Case.ode_solver``."""
@@ -275,6 +275,9 @@ class Case:
                                    "baseline (ROSCO-like variable-speed torque and gain-scheduled PI pitch, tuned "
                                    "from the rotor's Cp surface; --pitch is then the initial pitch, by default the "
                                    "steady pitch of the wind)", default="none", choices=CONTROLLERS)
+    discon: str | None = setting(str, "ROSCO DISCON.IN whose gains, filter and limits the baseline controller "
+                                      "takes instead of tuning (relative to the TOML file; needs --controller "
+                                      "baseline)", metavar="FILE", existing_file=True)
     output: str = setting(str, "output path stem (.nc and .png are added)", default="out/simulate", metavar="STEM",
                           flag_aliases=("--out",))
     noise: str | None = setting(str, "seeded Gaussian sensor noise on written channels: CHANNEL=STD,... in the "
@@ -291,9 +294,17 @@ class Case:
             name: the field.
 
         Returns:
-            The flag, file and key, or ``Case.<name>``.
+            The flag, file and key; for a field left at its default, its CLI flag when the
+            case came from the command line (some field has a flag as its source), else
+            ``Case.<name>``.
         """
-        return self.sources.get(name, f"Case.{name}")
+        if name in self.sources:
+            return self.sources[name]
+        if any(str(v).startswith("--") for v in self.sources.values()):
+            flag = next((s.cli_flag for s in case_settings() if s.name == name), "")
+            if flag:
+                return flag
+        return f"Case.{name}"
 
     def validate(self) -> Case:
         """Check every setting and their combination.
@@ -321,6 +332,9 @@ class Case:
                      f"is not used with {self.source(given[0]) if given else ''} (it sets its own wind)")
         self._unused("shear_exponent", self.bts is not None, "is not used with a .bts file (its field has its shear)")
         self._unused("pitch", self.pitch_step is not None, f"is not used with {self.source('pitch_step')}")
+        self._unused("discon", self.controller != "baseline", f"needs the baseline controller "
+                                                              f"({self.source('controller')} baseline), got "
+                                                              f"{self.controller!r}")
         if self.controller != "none" and self.pitch_step is not None:
             raise check.InputError(f"{self.source('pitch_step')}: a prescribed pitch step is not used with "
                                    f"{self.source('controller')} = {self.controller!r} (the controller sets the pitch)")
@@ -374,7 +388,7 @@ def read_case(path: str | os.PathLike) -> Case:
     """Read a TOML case file strictly.
 
     Every key must be a declared setting (or one of its older names), of the right TOML
-    type, at the top level or in a ``[case]`` table; paths (``bts``, ``fst``) are relative
+    type, at the top level or in a ``[case]`` table; paths (``bts``, ``fst``, ``discon``) are relative
     to the file.
 
     Args:
@@ -416,7 +430,7 @@ def read_case(path: str | os.PathLike) -> Case:
     def put(s: Setting, value, source: str):
         if s.name in values:
             raise check.InputError(f"{source}: {s.name} is given twice (also at {sources[s.name]})")
-        if s.name in ("bts", "fst") and isinstance(value, str):
+        if s.name in ("bts", "fst", "discon") and isinstance(value, str):
             value = str((path.parent / value).resolve())
         values[s.name] = toml_value(s, value, source)
         sources[s.name] = source
@@ -558,7 +572,9 @@ def system_from_case(case: Case, turbine):
                       DCGenerator.rated(turbine.controller, coupled=case.generator == "dc")),
     )
     if case.controller == "baseline":
-        controller, schedule = tune_baseline_controller(system)
+        controller, schedule = tune_baseline_controller(system)  # the schedule: the starting pitch, cut-out
+        if case.discon is not None:
+            controller = discon_controller(case.discon, controller, case.source("discon"))
         cut_out = float(schedule.wind_speed[-1])
         if case.wind_speed > cut_out + 1e-9:
             import warnings

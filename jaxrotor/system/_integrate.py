@@ -270,8 +270,8 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
             raise check.InputError(f"initial_state.{name}: must be finite, got {v!r}")
     inflow = None
     if system.inflow_model == "gdw":
-        psi, u = section_wind(system, jnp.asarray(0.0), jnp.asarray(azimuth, float))
-        vy = jnp.asarray(rotor_speed, float) * jnp.broadcast_to(system.radius, u.shape)
+        psi, u, u_t = section_wind(system, jnp.asarray(0.0), jnp.asarray(azimuth, float))
+        vy = jnp.asarray(rotor_speed, float) * jnp.broadcast_to(system.radius, u.shape) + u_t
         inflow = jax.jit(gdw.initial_states, static_argnames="options")(
             system.turbine, u, vy, system.pitch.blade_pitch(0.0), psi, rotor_speed=jnp.asarray(rotor_speed, float),
             wind_normal=jnp.mean(u), options=system.gdw_options, bem_options=system.bem_options)
@@ -690,8 +690,8 @@ def explain_failure(system: RotorSystem, sim: Simulation, *, solver_name: str = 
         if not np.isfinite(pitch):
             causes.append(f"the pitch schedule gives {pitch!r} {at}")
             break
-        _, wind = jax.jit(section_wind)(system, jnp.asarray(tt), jnp.nan_to_num(y_end.azimuth))
-        if not np.all(np.isfinite(np.asarray(wind))):
+        _, wind, in_plane = jax.jit(section_wind)(system, jnp.asarray(tt), jnp.nan_to_num(y_end.azimuth))
+        if not (np.all(np.isfinite(np.asarray(wind))) and np.all(np.isfinite(np.asarray(in_plane)))):
             causes.append(f"the wind field gives a non-finite speed {at}")
             break
         if state_names:

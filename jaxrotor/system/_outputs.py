@@ -10,7 +10,8 @@ by force summation, about ElastoDyn's pitched $x_b$ / $y_b$ axes: ``RootMyb`` po
 downwind loads, ``RootMxb`` for edgewise loads towards the leading edge;
 :func:`jaxrotor.structure.root_moments`),
 ``RotTorq`` [kN m] and ``RotThrust`` [kN] (aerodynamic), ``GenSpeed`` [rpm],
-``GenTq`` [kN m], ``GenPwr`` [kW] (electrical), ``Wind1VelX`` [m/s] (hub-height wind);
+``GenTq`` [kN m], ``GenPwr`` [kW] (electrical), ``Wind1VelX`` / ``Wind1VelY`` /
+``Wind1VelZ`` [m/s] (hub-height wind: downwind, lateral to the left looking downwind, up);
 with a DC generator (:class:`jaxrotor.control.DCGenerator`) ``GenVolt`` [V] and
 ``GenCurr`` [A], and ``GenPwr`` is its $V I$ (else the shaft power times ``GenEff``);
 per blade ``B1AeroTorq`` [kN m], ``B1AeroThrust`` [kN] (no OpenFAST equivalent); per
@@ -35,6 +36,7 @@ import os
 import warnings
 from pathlib import Path
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -55,6 +57,14 @@ follower effects grow past ~10 %), tip Mach number (the polars are incompressibl
 compressibility corrections exceed ~5 % above Mach 0.3, Prandtl-Glauert), and rotor speed
 over rated (overspeed; IEC 61400-1 protection systems typically trip at 1.1-1.25 x rated).
 """
+
+
+@eqx.filter_jit
+def _mechanical_energy(system: RotorSystem, q, qdot, azimuth, rotor_speed, pitch):
+    """The mechanical energy at each of n states (:func:`jaxrotor.structure.energies`), J,
+    shape (n,): one compiled evaluation, not an eager op per array operation."""
+    structure = prepare(system).structure  # with the drivetrain inertia
+    return jax.vmap(lambda *a: energies(structure, *a)["total"])(q, qdot, azimuth, rotor_speed, pitch)
 
 
 def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray]:
@@ -81,11 +91,7 @@ def energy_balance(system: RotorSystem, sim: Simulation) -> dict[str, np.ndarray
         (with ``lost`` added back).
     """
     st = sim.states
-
-    def mechanical(sys_, q, qd, az, w, th):
-        structure = prepare(sys_).structure  # with the drivetrain inertia
-        return jax.vmap(lambda *a: energies(structure, *a)["total"])(q, qd, az, w, th)
-
+    mechanical = _mechanical_energy
     args = (st.q, st.qdot, st.azimuth, st.rotor_speed, sim.loads.pitch)
     work = np.asarray(st.work)
     diss = np.asarray(st.dissipation)
@@ -170,8 +176,11 @@ def to_dataset(system: RotorSystem, sim: Simulation, attrs: dict | None = None):
         add("GenPwr", volt * curr / 1e3, "kW", "electrical generator power (DC generator V I)")
         add("GenVolt", volt, "V", "DC generator terminal voltage")
         add("GenCurr", curr, "A", "DC generator armature current")
-    hub = jax.vmap(lambda tt: system.wind.velocity(tt, 0.0, system.turbine.rotor.hub_height))(sim.ts)
-    add("Wind1VelX", hub, "m/s", "hub-height longitudinal wind")
+    hub = jax.vmap(lambda tt: jnp.stack(system.wind.velocity_uvw(tt, 0.0, system.turbine.rotor.hub_height)))(sim.ts)
+    hub = np.asarray(hub)
+    add("Wind1VelX", hub[:, 0], "m/s", "hub-height longitudinal wind (downwind)")
+    add("Wind1VelY", hub[:, 1], "m/s", "hub-height lateral wind (to the left looking downwind)")
+    add("Wind1VelZ", hub[:, 2], "m/s", "hub-height vertical wind (up)")
     alpha, ax, tn = (np.asarray(v) for v in (ld.angle_of_attack, ld.axial_induction, ld.tangential_induction))
     for j in range(nb):
         for i in range(alpha.shape[-1]):
@@ -365,7 +374,7 @@ def channel_names(system: RotorSystem) -> list[str]:
     names += [n for j in range(nb) for n in (f"RootMxb{j + 1}", f"RootMyb{j + 1}")]
     names += ["RotTorq", "RotThrust"] + [n for j in range(nb) for n in (f"B{j + 1}AeroTorq", f"B{j + 1}AeroThrust")]
     names += ["GenSpeed", "GenTq", "GenPwr"] + (["GenVolt", "GenCurr"] if system.dc_generator is not None else [])
-    names += ["Wind1VelX"]
+    names += ["Wind1VelX", "Wind1VelY", "Wind1VelZ"]
     names += [f"AB{j + 1}N{i + 1:03d}{k}" for j in range(nb) for i in range(p) for k in ("Alpha", "AxInd", "TnInd")]
     return names + ["EnergyMech", "WorkExt", "EnergyDiss", "EnergyResid"]
 

@@ -10,8 +10,10 @@ coordinates $q$, $\dot q$) at time $t$:
    clockwise seen from upwind, InflowWind's $y$ to the left looking downwind);
 2. blade elastic velocities at the sections, out of plane $\dot x$ (downwind) and in plane
    $\dot y$ (direction of rotation), from the shape functions (fluid-structure
-   interaction, thesis Eq. 2.26): relative inflow $v_x = U - \dot x$,
-   $v_y = \Omega r + \dot y$;
+   interaction, thesis Eq. 2.26): relative inflow $v_x = u - \dot x$,
+   $v_y = \Omega r + u_t + \dot y$, with $u$ the wind normal to the rotor plane and
+   $u_t = v \cos\psi_j + w \sin\psi_j$ its lateral and vertical components in the plane
+   against the rotation (:func:`section_wind`; AeroDyn's, not in the thesis);
 3. steady BEMT per blade (:func:`jaxrotor.aero.solve_sections`) or the generalized dynamic
    wake (:func:`jaxrotor.aero.gdw_section_loads`) -> normal and tangential loads per unit
    length, projected to generalized forces and rotor torque by the shape functions (thesis
@@ -450,9 +452,18 @@ class Loads(eqx.Module):
 
 
 def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
-    r"""The free wind at every section's rotating position.
+    r"""The free wind at every section's rotating position, resolved on the rotor axes.
 
-    $y = -r \sin\psi_j$, $z = z_{hub} + r \cos\psi_j$ (module docstring). A non-finite
+    $y = -r \sin\psi_j$, $z = z_{hub} + r \cos\psi_j$ (module docstring). Of the wind
+    components $(u, v, w)$ (downwind, lateral to the left looking downwind, up), $u$ is
+    normal to the rotor plane and
+    $u_t = v \cos\psi_j + w \sin\psi_j = -\mathbf{V} \cdot \mathbf{e}_t$ is the
+    in-plane part against the direction of rotation
+    $\mathbf{e}_t = (0, -\cos\psi_j, -\sin\psi_j)$: it adds to $\Omega r$ in the
+    section's in-plane inflow, as in AeroDyn (which also drops the radial part
+    $-v \sin\psi_j + w \cos\psi_j$ from the BEM). The thesis uses $u$ alone; a field
+    that holds $u$ only (steady, shear, a 1-component turbulence) gives $u_t = 0$. The
+    rotor plane is taken as vertical (no tilt, no cone, as the structure). A non-finite
     wind is not raised here (it would end a whole batch): it makes the derivative
     non-finite, which ends that run with its cause
     (:func:`jaxrotor.system.explain_failure`).
@@ -463,14 +474,17 @@ def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
         azimuth: rotor azimuth $\psi$, rad.
 
     Returns:
-        ``(psi, wind)``: the blade azimuths $\psi_j$, rad, shape (B,), and the wind,
-        m/s, shape (B, P).
+        ``(psi, u, u_t)``: the blade azimuths $\psi_j$, rad, shape (B,), the wind normal
+        to the rotor plane (downwind) and in its plane against the rotation, m/s, shape
+        (B, P) each.
     """
     r = system.radius
     psi = blade_azimuths(azimuth, system.n_blades)
-    y = -r[None, :] * jnp.sin(psi)[:, None]
-    z = system.turbine.rotor.hub_height + r[None, :] * jnp.cos(psi)[:, None]
-    return psi, system.wind.velocity(t, y, z)
+    sin, cos = jnp.sin(psi)[:, None], jnp.cos(psi)[:, None]
+    y = -r[None, :] * sin
+    z = system.turbine.rotor.hub_height + r[None, :] * cos
+    u, v, w = system.wind.velocity_uvw(t, y, z)
+    return psi, u, v * cos + w * sin
 
 
 def _damping_power(system: PreparedSystem, qdot):
@@ -547,10 +561,10 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     law = torque_law(s)
 
     # 1. wind at the rotating sections
-    psi, u = section_wind(s, t, state.azimuth)
+    psi, u, u_t = section_wind(s, t, state.azimuth)
 
     # 2. blade elastic velocities at the sections (FSI)
-    vx, vy = u, omega * jnp.broadcast_to(r, (nb, p))
+    vx, vy = u, omega * jnp.broadcast_to(r, (nb, p)) + u_t
     if s.coupling.fsi:
         sf, se = jnp.sin(th), jnp.cos(th)
         df = jnp.einsum("bpk,bk->bp", s.shape_flap, state.qdot)

@@ -45,6 +45,7 @@ from ..control import (
     BaselineController,
     PitchController,
     pi_gains_for_plant,
+    read_discon,
     region2_gain_from_cp,
 )
 from ..structure import blade_modes_summary
@@ -222,3 +223,39 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     sched = OperatingSchedule(rated_wind_speed=v_rated, wind_speed=winds, pitch=beta, a=a, b=b, kp=kp, ki=ki,
                               inertia=inertia, cp_max=float(cp_max), tsr_opt=float(tsr_opt), fine_pitch=fine)
     return BaselineController(torque_law, pitch), sched
+
+
+def discon_controller(path, tuned: BaselineController, source: str = "discon") -> BaselineController:
+    """The baseline controller of a ROSCO ``DISCON.IN`` (:func:`jaxrotor.control.read_discon`)
+    for a system whose own tuning is ``tuned``: the region 2 1/2 slip is the tuned law's,
+    and a rated generator speed or torque that differs from the turbine's by more than 2 %
+    is a :class:`jaxrotor.errors.PlausibilityWarning` (a file for another turbine?).
+
+    Args:
+        path: the ``DISCON.IN``.
+        tuned: the controller :func:`tune_baseline_controller` gives for the system.
+        source: how the user named the file (a CLI flag or TOML key), for the messages.
+
+    Returns:
+        The :class:`jaxrotor.control.BaselineController` of the file.
+
+    Raises:
+        InputError: as :func:`jaxrotor.control.read_discon`.
+    """
+    import warnings
+
+    from ..errors import PlausibilityWarning
+
+    controller = read_discon(path, slip=float(tuned.torque.slip))
+    for what, mine, theirs, unit in (
+            ("rated generator speed (VS_RefSpd)", tuned.torque.rated_generator_speed,
+             controller.torque.rated_generator_speed, "rad/s"),
+            ("rated generator torque (VS_RtTq)", tuned.torque.rated_generator_torque,
+             controller.torque.rated_generator_torque, "N m"),
+            ("pitch reference speed (PC_RefSpd)", tuned.pitch.reference_speed, controller.pitch.reference_speed,
+             "rad/s")):
+        if abs(float(theirs) / float(mine) - 1.0) > 0.02:
+            warnings.warn(f"{source} = {path}: its {what} {float(theirs):.6g} {unit} differs from the turbine's "
+                          f"{float(mine):.6g} {unit} by more than 2 % (a DISCON.IN of another turbine?)",
+                          PlausibilityWarning, stacklevel=3)
+    return controller

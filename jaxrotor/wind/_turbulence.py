@@ -153,7 +153,9 @@ class TurbulenceParams(eqx.Module):
         nz: static, grid points vertically, >= 2.
         dt: static, time step, s, > 0.
         duration: static, record length, s; $n_t$ = ``round(duration/dt)`` >= 4.
-        components: static, 1 (``u``) or 3 (``u, v, w``).
+        components: static, 3 (``u, v, w``, default: TurbSim's, all of which the rotor's
+            inflow uses, :func:`jaxrotor.system.section_wind`) or 1 (``u`` only, the
+            thesis' inflow).
         variance_correction: static; scale the discrete spectrum so the expected variance
             equals $\sigma_k^2$ exactly (see the module docstring).
         frequency_batch: static, frequencies per batch of Cholesky factorisations
@@ -195,7 +197,7 @@ class TurbulenceParams(eqx.Module):
         nz: int = 7,
         dt: float = 0.05,
         duration: float = 600.0,
-        components: int = 1,
+        components: int = 3,
         variance_correction: bool = False,
         frequency_batch: int | None = None,
     ):

@@ -85,12 +85,10 @@ def record(fault, wind_speed, t_final=T_FINAL):
         d[name] = d[name] + rng.normal(0.0, an.DEFAULT_NOISE_STD[name], d[name].shape)
     return d
 
-# a pitch misalignment with the mean wind 0.3 m/s off the record's attribute, found jointly
+# a pitch misalignment with the mean wind 0.3 m/s off the record's attribute, found jointly:
+# located on the first window, the offset and the wind refined on all of the record
 pitch_record = record(sy.FaultSetting("pitch_offset", 3, offset=1.5), 12.3, 2 * T_FINAL)
-res["pitch"] = an.identify(pitch_record, "pitch-offset", fit_wind=True, **kw).to_dict()
-# the same record, the offset and the wind refined on all of it (twice the window)
-res["pitch_long"] = an.identify(pitch_record, "pitch-offset", fit_wind=True, refine_window=2 * WINDOW,
-                                **kw).to_dict()
+res["pitch"] = an.identify(pitch_record, "pitch-offset", fit_wind=True, refine_window=2 * WINDOW, **kw).to_dict()
 res["point_mass"] = an.identify(record(sy.FaultSetting("point_mass", 1, radius=25.0, mass=300.0), 12.0),
                                 "point-mass", **kw).to_dict()
 json.dump(res, open(os.path.join(out, "results.json"), "w"))
@@ -158,8 +156,8 @@ def test_pitch_offset_with_the_mean_wind(runs):
     res = runs["pitch"]
     assert (res["fault"], res["blade"], res["element"]) == ("pitch-offset", 3, None)
     assert res["converged"], res["message"]
-    assert abs(res["pitch_offset_deg"] - 1.5) <= max(0.1, 4 * res["crb"]["pitch_offset_deg"])
-    assert abs(res["wind_speed"] - 12.3) <= max(0.02, 4 * res["crb"]["wind_speed"])
+    assert abs(res["pitch_offset_deg"] - 1.5) <= max(0.05, 4 * res["crb"]["pitch_offset_deg"])
+    assert abs(res["wind_speed"] - 12.3) <= max(0.01, 4 * res["crb"]["wind_speed"])
     assert res["crb"]["pitch_offset_deg"] < 0.1 and res["crb"]["wind_speed"] < 0.05
     others = [abs(v) for b, _e, _c, v in res["candidates"] if b != 3]
     assert max(others) < 0.1  # every blade fitted together: only blade 3 is misaligned
@@ -167,19 +165,20 @@ def test_pitch_offset_with_the_mean_wind(runs):
 
 def test_refinement_on_a_longer_window(runs):
     """``refine_window``: the blade located on the first 2 s, the offset and the wind
-    refined on all 4 s of the record. Both within their bounds, which shrink about as
-    1 / sqrt(samples) (twice the samples: a factor near 1.4), and the cost is the noise's
-    on twice the samples."""
-    short, long = runs["pitch"], runs["pitch_long"]
-    assert long["window_s"] == [0.0, 2 * WINDOW] and long["localisation_window_s"] == [0.0, WINDOW]
-    assert short["window_s"] == short["localisation_window_s"] == [0.0, WINDOW]
-    assert (long["fault"], long["blade"]) == ("pitch-offset", 3) and long["converged"], long["message"]
-    assert abs(long["pitch_offset_deg"] - 1.5) <= max(0.05, 4 * long["crb"]["pitch_offset_deg"])
-    assert abs(long["wind_speed"] - 12.3) <= max(0.01, 4 * long["crb"]["wind_speed"])
+    refined on all 4 s of the record. The bounds shrink about as 1 / sqrt(samples) (twice
+    the samples: a factor near 1.4) from the localisation window's (reported beside), and
+    the cost is the noise's on the 4 s (N / 2 for N samples of the 4 signals at the
+    fitting rate)."""
+    res = runs["pitch"]
+    assert res["window_s"] == [0.0, 2 * WINDOW] and res["localisation_window_s"] == [0.0, WINDOW]
+    short = res["crb"]["localisation_window"]
     for key in ("pitch_offset_deg", "wind_speed"):
-        assert 1.15 < short["crb"][key] / long["crb"][key] < 2.5, key
-    assert long["expected_cost"] == pytest.approx(2 * short["expected_cost"], rel=0.05)
-    assert long["cost"] == pytest.approx(long["expected_cost"], rel=0.5)
+        assert 1.15 < short[key] / res["crb"][key] < 2.5, key
+    assert "located on 0-2 s, refined on 0-4 s" in res["message"]
+    rate = an.IdentifySettings().sample_rate  # Hz, the fitted samples
+    n_samples = len(SIGNALS) * (round(2 * WINDOW * rate) + 1)
+    assert res["expected_cost"] == 0.5 * n_samples
+    assert res["cost"] == pytest.approx(res["expected_cost"], rel=0.5)
 
 
 def test_point_mass_radius_and_moment(runs):

@@ -61,7 +61,7 @@ CASE_SETTINGS = case_settings()
 def test_every_toml_key_round_trips(tmp_path, setting):
     v = _other_value(setting)
     extra = {}
-    if setting.name in ("bts", "fst"):
+    if setting.name in ("bts", "fst", "discon"):
         (tmp_path / "x").write_text("")
     if setting.name == "turbulence_intensity":
         extra["turbulence_seed"] = 1
@@ -71,6 +71,8 @@ def test_every_toml_key_round_trips(tmp_path, setting):
         v = "RotSpeed=0.02"
     if setting.name == "noise_seed":
         extra["noise"] = "default"
+    if setting.name == "discon":
+        extra["controller"] = "baseline"
     for table, key in _names(setting):
         head = "".join(f"{k} = {_toml(x)}\n" for k, x in extra.items())  # top-level keys before any table
         body = f"[{table}]\n{key} = {_toml(v)}\n" if table else f"{key} = {_toml(v)}\n"
@@ -78,7 +80,7 @@ def test_every_toml_key_round_trips(tmp_path, setting):
         path.write_text(head + body)
         case = read_case(path)
         got = getattr(case, setting.name)
-        if setting.name in ("bts", "fst"):
+        if setting.name in ("bts", "fst", "discon"):
             assert Path(got) == (tmp_path / "x").resolve()
         else:
             assert got == v, (table, key)

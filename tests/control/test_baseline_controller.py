@@ -138,12 +138,19 @@ def test_pi_law_and_anti_windup():
     kp, ki = ct.pi_gains(pc, 0.2)
     assert (float(kp), float(ki)) == pytest.approx((0.015, 0.003))
     assert float(ct.pi_gains(pc, 0.0)[0]) == pytest.approx(0.02)  # held below the first breakpoint
-    state = ct.ControllerState(filtered_speed=102.0, integral=0.2, pitch=0.2)
+    # the gains at the schedule's filtered pitch (0.2 rad), the actuator at 0.25 rad
+    state = ct.ControllerState(filtered_speed=102.0, integral=0.2, pitch=0.25, schedule_pitch=0.2,
+                               schedule_pitch_rate=0.01)
     assert float(ct.pitch_command(pc, state)) == pytest.approx(0.2 + 0.015 * 2.0)
     rates = ct.controller_rates(ctrl, state, 104.0)
     assert float(rates.filtered_speed) == pytest.approx(float(pc.filter_frequency) * 2.0)
     assert float(rates.integral) == pytest.approx(0.003 * 2.0)
-    assert float(rates.pitch) == pytest.approx(0.1)  # 10 x 0.03 rad/s, limited to 0.1 rad/s
-    below = ct.ControllerState(filtered_speed=90.0, integral=0.05, pitch=0.05)
+    assert float(rates.pitch) == pytest.approx(-0.1)  # 10 x (0.23 - 0.25) rad/s, limited to 0.1 rad/s
+    # ROSCO's schedule filter: second order at a quarter of the speed filter's corner, damping 0.7
+    w_s = float(pc.filter_frequency) / 4
+    assert float(pc.schedule_frequency) == pytest.approx(w_s) and float(pc.schedule_damping) == 0.7
+    assert float(rates.schedule_pitch) == 0.01
+    assert float(rates.schedule_pitch_rate) == pytest.approx(w_s**2 * 0.05 - 2 * 0.7 * w_s * 0.01)
+    below = ct.ControllerState.settled(90.0, 0.05)
     assert float(ct.controller_rates(ctrl, below, 90.0).integral) == 0.0  # held at fine pitch
     assert float(ct.pitch_command(pc, below)) == pytest.approx(0.05)

@@ -2,9 +2,21 @@
 curve is the controller's steady schedule (rated power above rated, the optimum tip-speed
 ratio and Cp below); under turbulence the seeds differ, the DELs come from the members'
 damage rates and the bins' weights sum to one; the files and the JSON keys; bad input is
-one line naming the flag."""
+one line naming the flag.
+
+The same steady sweep also runs on a real Dask cluster: a ``dask scheduler`` and two
+``dask worker`` processes on localhost (no nanny: a killed worker stays dead). One worker
+is killed while it runs a task; the sweep still completes with every member's result
+exactly once, the numbers of the in-process sweep (whose compilation the workers load from
+the persistent cache). An unreachable scheduler is a clear error within seconds."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,15 +26,17 @@ from jaxrotor import sweeps
 from jaxrotor.system import read_netcdf
 
 RATED_KW = 1500.0
+STEADY = ["--wind", "8,14,18", "--seeds", "1", "--tmax", "10", "--transient", "5", "--chunk", "2",
+          "--turbulence-class", "none", "--shear", "0"]
 
 
 @pytest.fixture(scope="module")
 def steady(tmp_path_factory):
-    """Steady wind without shear at 8 m/s (region 2), 14 and 18 m/s (region 3): 20 s each,
-    the first 10 s left out, through the CLI with --json."""
+    """Steady wind without shear at 8 m/s (region 2), 14 and 18 m/s (region 3): 10 s each
+    from the bin's steady schedule, the first 5 s left out, through the CLI with --json, in
+    this process."""
     out = tmp_path_factory.mktemp("sweep-steady")
-    return _cli(["--workers", "1", "--wind", "8,14,18", "--seeds", "1", "--tmax", "20", "--transient", "10", "--chunk", "2",
-                 "--turbulence-class", "none", "--shear", "0", "--out", str(out)], out)
+    return _cli(["--workers", "1", *STEADY, "--out", str(out)], out)
 
 
 def _cli(flags, out):
@@ -60,7 +74,7 @@ def test_files_and_json_keys(steady):
     for key in ("members", "failed", "wall_s", "simulated_s", "throughput", "compile_s", "bins", "aep_MWh",
                 "lifetime_DEL", "window_s"):
         assert key in res
-    assert res["simulated_s"] == 3 * 20.0 and res["window_s"] == [10.0, 20.0]
+    assert res["simulated_s"] == 3 * 10.0 and res["window_s"] == [5.0, 10.0]
     for key in ("wind", "power_kW_mean", "rotor_speed_rpm_mean", "pitch_deg_mean", "RootMyb1_DEL_kNm"):
         assert all(key in b for b in res["bins"])
     ds = read_netcdf(out / "sweep.nc")
@@ -75,8 +89,7 @@ def test_a_sweep_started_again_resumes(steady):
     """The same sweep into the same directory: every member from the stored chunks, none
     run again, the same numbers; another sweep there is refused, naming the difference."""
     _, first, out = steady
-    flags = ["--workers", "1", "--wind", "8,14,18", "--seeds", "1", "--tmax", "20", "--transient", "10", "--chunk",
-             "2", "--turbulence-class", "none", "--shear", "0", "--out", str(out)]
+    flags = ["--workers", "1", *STEADY, "--out", str(out)]
     status, again, _ = _cli(flags, out)
     assert status == 0 and again["resumed_members"] == 3
     assert [b["power_kW_mean"] for b in again["bins"]] == [b["power_kW_mean"] for b in first["bins"]]
@@ -85,7 +98,7 @@ def test_a_sweep_started_again_resumes(steady):
 
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
-        assert jr.cli.main(["sweep", *[f if f != "20" else "25" for f in flags]]) == 2
+        assert jr.cli.main(["sweep", *[f if f != "10" else "12" for f in flags]]) == 2
     assert "holds the chunks of another sweep (settings differ in: tmax)" in err.getvalue()
 
 
@@ -122,3 +135,95 @@ def test_bad_input_is_one_line(capsys, flags, message):
     assert status == 2
     err = capsys.readouterr().err.strip()
     assert message in err and "\n" not in err
+
+
+# --- a real Dask cluster
+
+def _env():
+    return dict(os.environ, JAX_PLATFORMS="cpu",
+                PYTHONPATH=os.pathsep.join([str(Path(jr.__file__).parents[1]), os.environ.get("PYTHONPATH", "")]))
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory, steady):
+    """``dask scheduler`` and two ``dask worker --no-nanny`` processes, started after the
+    in-process sweep (``steady``) has filled the compilation cache; yields the address and
+    the worker processes."""
+    pytest.importorskip("distributed")
+    from distributed import Client
+
+    d = tmp_path_factory.mktemp("dask")
+    sched_file = d / "scheduler.json"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [subprocess.Popen([*dask, "--scheduler-file", str(sched_file), "--port", "0", "--no-dashboard"],
+                              env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    deadline = time.time() + 60
+    while not sched_file.exists() and time.time() < deadline:
+        time.sleep(0.2)
+    address = json.loads(sched_file.read_text())["address"]
+    workers = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--no-nanny",
+                                 "--nthreads", "1", "--no-dashboard"], env=_env(), stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL) for _ in range(2)]
+    procs += workers
+    try:
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(2, timeout=120)
+        yield address, workers
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait()
+
+
+def test_a_killed_worker_does_not_lose_or_repeat_members(cluster, steady, tmp_path):
+    """Two tasks (chunks of 2 members) on two workers; the other worker is killed when the
+    first task is done. Every member once, each the in-process sweep's numbers."""
+    address, workers = cluster
+    run = subprocess.Popen([sys.executable, "-m", "jaxrotor.cli", "sweep", *STEADY, "--scheduler", address, "--out",
+                            str(tmp_path), "--json"], env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                           text=True)
+    killed = None
+    log = []
+    for line in run.stderr:  # the progress: kill the other worker when the first chunk is done
+        log.append(line)
+        if killed is None and "done (chunk" in line:
+            pid = int(line.split("on pid ")[1].split(";")[0].split(",")[0])
+            victim = next((w for w in workers if w.pid != pid and w.poll() is None), None)
+            if victim is not None:
+                victim.send_signal(signal.SIGKILL)
+                killed = victim.pid
+    out = run.stdout.read()
+    assert run.wait(timeout=600) == 0, "".join(log)[-3000:]
+    assert killed is not None
+    res = json.loads(out.strip().splitlines()[-1])
+    assert res["members"] == 3 and res["failed"] == 0
+    ds = read_netcdf(tmp_path / "sweep.nc")
+    np.testing.assert_array_equal(ds.member.values, [1, 2, 3])
+    _, here, here_out = steady
+    chunks = sorted(p.name for p in (tmp_path / "members").glob("chunk_*.pkl"))
+    assert len(chunks) == 2 and chunks == sorted(p.name for p in (here_out / "members").glob("chunk_*.pkl"))
+    ref = read_netcdf(here_out / "sweep.nc")
+    for name in ("GenPwr", "RotSpeed", "BldPitch1", "RootMyb1"):
+        np.testing.assert_allclose(ds[name].values, ref[name].values, rtol=1e-9, err_msg=name)
+    assert [b["power_kW_mean"] for b in res["bins"]] == pytest.approx([b["power_kW_mean"] for b in here["bins"]],
+                                                                      rel=1e-9)
+
+
+def test_unreachable_scheduler_is_a_clear_error(capsys, tmp_path):
+    t0 = time.perf_counter()
+    status = jr.cli.main(["sweep", *STEADY, "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path)])
+    assert status == 2
+    err = capsys.readouterr().err.strip()
+    assert "--scheduler: cannot reach the Dask scheduler 'tcp://127.0.0.1:9' within 10 s" in err and "\n" not in err
+    assert time.perf_counter() - t0 < 60
+
+
+def test_malformed_scheduler_address_is_named(capsys, tmp_path):
+    assert jr.cli.main(["sweep", *STEADY, "--scheduler", "foo", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--scheduler: not a Dask scheduler address (tcp://HOST:PORT), got 'foo'" in err and "\n" not in err
+
+
+def test_workers_and_a_scheduler_together_is_an_error(capsys):
+    assert jr.cli.main(["sweep", *STEADY, "--scheduler", "tcp://127.0.0.1:9", "--workers", "2"]) == 2
+    assert "--workers: the workers are the scheduler's (--scheduler tcp://127.0.0.1:9)" in capsys.readouterr().err

@@ -56,5 +56,5 @@ def test_bad_noise_text(text, match):
 def test_unknown_channel(clean):
     with pytest.raises(InputError, match=r"--noise: no channel 'RotSped' in the output \(channels: RotSpeed, "):
         sy.add_sensor_noise(clean, "RotSped=0.1", owner="--noise")
-    with pytest.raises(InputError, match="--noise-seed is not used without Case.noise"):
+    with pytest.raises(InputError, match="--noise-seed is not used without --noise"):  # the flag, as typed
         sy.Case(noise_seed=3, sources={"noise_seed": "--noise-seed"}).validate()

@@ -144,7 +144,7 @@ def test_coherence_follows_iec(params, ensemble_fft, axis, steps):
 
 
 def test_seeding_and_vmap(params, keys, fields, ensemble):
-    assert fields.data.shape == (N_SEEDS, 1, 6000, 7, 7)
+    assert fields.data.shape == (N_SEEDS, 3, 6000, 7, 7)  # u, v, w (the default)
     one = generate(params, keys[5])
     np.testing.assert_allclose(one.data[0], ensemble[5], rtol=1e-12, atol=1e-12)  # vmap == single
     np.testing.assert_array_equal(generate(params, keys[5]).data, one.data)  # same seed, same field

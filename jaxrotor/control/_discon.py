@@ -1,0 +1,206 @@
+r"""Read a ROSCO controller input file (``DISCON.IN``) into a :class:`BaselineController`.
+
+A ``DISCON.IN`` line is ``VALUE [VALUE ...]  ! NAME - description``; lines that start with
+``!`` are headings. The fields read, and what they become (ROSCO v2.x names and units, all
+SI, speeds on the high-speed shaft):
+
+| DISCON.IN | jaxrotor | note |
+|---|---|---|
+| ``PC_GS_angles``, ``PC_GS_KP``, ``PC_GS_KI`` (``PC_GS_n`` entries) | ``PitchController.schedule_pitch``, ``kp``, ``ki`` | the gains with their sign flipped: ROSCO's error is $\omega_{ref} - \omega$, its gains negative |
+| ``PC_RefSpd`` | ``reference_speed`` | |
+| ``PC_FinePit`` (at least ``PC_MinPit``), ``PC_MaxPit`` | ``min_pitch``, ``max_pitch`` | |
+| ``PC_MaxRat`` (``PC_MinRat`` = ``-PC_MaxRat``) | ``max_rate`` | |
+| ``F_LPFCornerFreq`` (``F_LPFType`` = 1) | ``filter_frequency`` | first-order filter only |
+| ``PA_CornerFreq`` (``PA_Mode`` = 1) | ``actuator_frequency`` | ``PA_Mode`` = 0 (ROSCO's ideal actuator): ``actuator_frequency`` given, default 10 rad/s |
+| ``VS_Rgn2K``, ``VS_RefSpd``, ``VS_RtTq``, ``VS_GenEff`` (%) | ``TorqueController`` $k$, rated speed, rated torque, efficiency | |
+
+What the baseline controller does not have is refused or said, never dropped silently:
+``PC_ControlMode`` 0 (no pitch control), ``VS_ControlMode`` 0, ``F_LPFType`` 2, a
+derivative gain (``PC_GS_KD``, ``PC_GS_TF`` not zero), asymmetric rate limits and
+``PA_Mode`` 2 are :class:`InputError`\ s; ``VS_ControlMode`` 2-4 (TSR tracking on ROSCO's
+wind-speed estimator: replaced by its steady equivalent $k\omega^2$ with ``VS_Rgn2K``),
+``VS_ConstPower`` 1 (constant torque is used above rated) and every other active mode
+(set-point smoothing, pitch saturation, IPC, ...) are named in one :class:`ControlWarning`.
+
+??? cite "References"
+
+    - NREL, ROSCO v2.10 documentation, "ROSCO input file" (``DISCON.IN`` fields),
+      https://rosco.readthedocs.io.
+    - N. Abbas et al., "A reference open-source controller for fixed and floating offshore
+      wind turbines", Wind Energy Science 7, 53-73, 2022, doi:10.5194/wes-7-53-2022.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .. import _validate as check
+from ..errors import ControlWarning
+from ..turbine import TorqueController
+from ._baseline import BaselineController, PitchController
+
+#: modes of ROSCO that the baseline controller does not model, with what they do (named in
+#: the warning when active, i.e. not 0)
+UNMODELLED_MODES = {
+    "IPC_ControlMode": "individual pitch control", "VS_FBP": "fixed-blade-pitch torque control",
+    "Y_ControlMode": "yaw control", "SS_Mode": "set-point smoothing", "PRC_Mode": "power reference tracking",
+    "PS_Mode": "pitch saturation (peak shaving)", "SU_Mode": "start-up", "SD_Mode": "shutdown",
+    "Fl_Mode": "floating feedback", "TD_Mode": "tower damper", "TRA_Mode": "tower resonance avoidance",
+    "Flp_Mode": "flap control", "OL_Mode": "open-loop control", "PF_Mode": "pitch faults",
+    "AWC_Mode": "active wake control", "Ext_Mode": "an external controller", "ZMQ_Mode": "ZeroMQ",
+    "CC_Mode": "cable control", "StC_Mode": "structural control", "F_NumNotchFilts": "notch filters",
+}
+
+DEFAULT_ACTUATOR_FREQUENCY = 10.0
+"""rad/s: the pitch actuator's bandwidth where ``DISCON.IN`` has none (``PA_Mode`` 0),
+well above the pitch loop's 0.6-1 rad/s."""
+
+
+def read_discon_fields(path: str | os.PathLike) -> dict[str, tuple[int, list[str]]]:
+    """The fields of a ``DISCON.IN``: name -> (1-based line number, the value tokens).
+
+    Args:
+        path: the file.
+
+    Returns:
+        The fields in file order (the first of a repeated name).
+
+    Raises:
+        InputError: the file does not exist or holds no ROSCO field.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise check.InputError(f"DISCON.IN: no such file {str(p)!r}")
+    fields: dict[str, tuple[int, list[str]]] = {}
+    for n, line in enumerate(p.read_text(errors="replace").splitlines(), start=1):
+        value, sep, comment = line.partition("!")
+        if not sep or not value.strip() or not comment.split():
+            continue
+        name = comment.split()[0]
+        fields.setdefault(name, (n, value.split()))
+    if not fields:
+        raise check.InputError(f"{p}: not a ROSCO DISCON.IN (no line 'VALUE ! NAME - description')")
+    return fields
+
+
+class _Fields:
+    """Typed access to the fields, every error naming the file, line, field and value."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.fields = read_discon_fields(path)
+
+    def _where(self, name):
+        if name not in self.fields:
+            raise check.InputError(f"{self.path}: the field {name} is missing (a ROSCO DISCON.IN has it)")
+        return self.fields[name]
+
+    def numbers(self, name: str, count: int | None = None) -> np.ndarray:
+        line, tokens = self._where(name)
+        try:
+            values = np.array([float(t.strip('"\'').replace("d", "e").replace("D", "e")) for t in tokens])
+        except ValueError:
+            raise check.InputError(f"{self.path}:{line}: {name}: not a number, got {' '.join(tokens)!r}") from None
+        if not np.all(np.isfinite(values)):
+            raise check.InputError(f"{self.path}:{line}: {name}: must be finite, got {' '.join(tokens)!r}")
+        if count is not None and values.size < count:
+            raise check.InputError(f"{self.path}:{line}: {name}: {count} values expected, got {values.size} "
+                                   f"({' '.join(tokens)!r})")
+        return values if count is None else values[:count]
+
+    def number(self, name: str) -> float:
+        return float(self.numbers(name, 1)[0])
+
+    def integer(self, name: str, default: int | None = None) -> int:
+        if default is not None and name not in self.fields:
+            return default
+        v = self.number(name)
+        if v != int(v):
+            line, tokens = self._where(name)
+            raise check.InputError(f"{self.path}:{line}: {name}: must be an integer, got {' '.join(tokens)!r}")
+        return int(v)
+
+    def refuse(self, name: str, why: str):
+        line, tokens = self._where(name)
+        raise check.InputError(f"{self.path}:{line}: {name} = {' '.join(tokens)}: {why}")
+
+
+def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
+                actuator_frequency: float = DEFAULT_ACTUATOR_FREQUENCY) -> BaselineController:
+    r"""The :class:`BaselineController` of a ROSCO ``DISCON.IN`` (module docstring's table).
+
+    Args:
+        path: the ``DISCON.IN``.
+        slip: region 2 1/2 slip of the torque law, fraction (ROSCO has PI transitions
+            instead; default: a sharp corner).
+        actuator_frequency: the pitch actuator's bandwidth, rad/s, where the file has
+            ``PA_Mode`` 0.
+
+    Returns:
+        The controller (torque law and gain-scheduled PI pitch control).
+
+    Raises:
+        InputError: a missing, non-numeric or inconsistent field, or a mode the baseline
+            controller does not have (named with the file and line).
+
+    Warns:
+        ControlWarning: the modes replaced or not modelled, in one message.
+    """
+    f = _Fields(path)
+    if f.integer("PC_ControlMode") != 1:
+        f.refuse("PC_ControlMode", "only active PI pitch control (1) is read: without it, run a fixed pitch "
+                                         "(--controller none --pitch DEG)")
+    if f.integer("F_LPFType") != 1:
+        f.refuse("F_LPFType", "only the first-order generator-speed filter (1) is modelled")
+    n = f.integer("PC_GS_n")
+    if n < 1:
+        f.refuse("PC_GS_n", "at least one gain-schedule entry is needed")
+    angles, kp, ki = f.numbers("PC_GS_angles", n), f.numbers("PC_GS_KP", n), f.numbers("PC_GS_KI", n)
+    for name in ("PC_GS_KD", "PC_GS_TF"):
+        if name in f.fields and np.any(f.numbers(name, n) != 0):
+            f.refuse(name, "the baseline controller is a PI controller: a derivative term is not modelled")
+    if np.any(np.diff(angles) <= 0):
+        f.refuse("PC_GS_angles", "the gain schedule's pitch angles must increase")
+    for name, gains in (("PC_GS_KP", kp), ("PC_GS_KI", ki)):
+        if np.any(gains > 0):
+            f.refuse(name, "ROSCO's pitch gains are negative (its speed error is reference - speed): a "
+                                 "positive gain would pitch to stall")
+    max_rate = f.number("PC_MaxRat")
+    if "PC_MinRat" in f.fields and not np.isclose(f.number("PC_MinRat"), -max_rate, rtol=1e-6):
+        f.refuse("PC_MinRat", f"only symmetric pitch rate limits are modelled (PC_MaxRat = {max_rate:g} rad/s)")
+    pa_mode = f.integer("PA_Mode", default=0)
+    if pa_mode == 2:
+        f.refuse("PA_Mode", "only a first-order pitch actuator (1) or none (0) is modelled")
+    actuator = f.number("PA_CornerFreq") if pa_mode == 1 else actuator_frequency
+    fine = max(f.number("PC_FinePit"), f.number("PC_MinPit"))
+    pitch = PitchController(
+        reference_speed=f.number("PC_RefSpd"), schedule_pitch=angles, kp=-kp, ki=-ki, min_pitch=fine,
+        max_pitch=f.number("PC_MaxPit"), max_rate=max_rate, filter_frequency=f.number("F_LPFCornerFreq"),
+        actuator_frequency=actuator)
+
+    notes = []
+    vs_mode = f.integer("VS_ControlMode")
+    if vs_mode == 0:
+        f.refuse("VS_ControlMode", "no torque control: the baseline controller needs a torque law (1: k w^2)")
+    if vs_mode in (2, 3, 4):
+        notes.append(f"VS_ControlMode = {vs_mode} (TSR tracking on the wind-speed estimator): its steady "
+                     f"equivalent k w^2 with VS_Rgn2K = {f.number('VS_Rgn2K'):g} N m/(rad/s)^2 is used")
+    if f.integer("VS_ConstPower", default=0) == 1:
+        notes.append("VS_ConstPower = 1: constant torque (VS_RtTq) is used above rated, not constant power")
+    if pa_mode == 0:
+        notes.append(f"PA_Mode = 0 (an ideal actuator): a first-order actuator of {actuator:g} rad/s is used")
+    active = [f"{name} = {f.integer(name)} ({what})" for name, what in UNMODELLED_MODES.items()
+              if name in f.fields and f.integer(name) != 0]
+    if active:
+        notes.append("not modelled: " + ", ".join(active))
+    efficiency = f.number("VS_GenEff") / 100.0 if "VS_GenEff" in f.fields else 1.0
+    torque = TorqueController(region2_gain=f.number("VS_Rgn2K"), rated_generator_speed=f.number("VS_RefSpd"),
+                              rated_generator_torque=f.number("VS_RtTq"), slip=slip,
+                              generator_efficiency=efficiency)
+    if notes:
+        warnings.warn(f"{f.path}: " + "; ".join(notes), ControlWarning, stacklevel=2)
+    return BaselineController(torque, pitch)

@@ -1,0 +1,141 @@
+"""A ROSCO ``DISCON.IN`` read into the baseline controller (jaxrotor.control.read_discon):
+ROSCO's own NREL 5-MW file (``tests/data/rosco``, from the ``rosco`` 2.10.6 wheel's
+``Examples/Test_Cases``, Apache-2.0) field by field with ROSCO's signs flipped, what is
+replaced or not modelled named in one warning; a file written from jaxrotor's own tuning
+for WindPACT gives back that controller exactly; ``--discon`` on a case; bad fields named
+with the file, line and value."""
+
+import warnings
+from pathlib import Path
+
+import jax
+import numpy as np
+import pytest
+
+import jaxrotor as jr
+from jaxrotor import system as sy
+from jaxrotor.control import read_discon, read_discon_fields
+from jaxrotor.errors import ControlWarning, PlausibilityWarning
+
+from helpers import ROSCO_NREL5_DISCON as NREL5
+from helpers import with_fields
+
+def read_quietly(path, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ControlWarning)
+        return read_discon(path, **kw)
+
+
+def test_rosco_nrel_5mw_file_field_by_field():
+    fields = read_discon_fields(NREL5)
+    assert fields["PC_GS_n"] == (57, ["30"])
+    with pytest.warns(ControlWarning) as record:
+        c = read_discon(NREL5)
+    message = str(record[0].message)
+    for said in ("VS_ControlMode = 2", "VS_Rgn2K = 2.31055", "VS_ConstPower = 1", "PA_Mode = 0",
+                 "SS_Mode = 1 (set-point smoothing)", "PS_Mode = 1"):
+        assert said in message, said
+    p, t = c.pitch, c.torque
+    assert p.schedule_pitch.shape == (30,) and float(p.schedule_pitch[0]) == 0.057
+    assert float(p.kp[0]) == 2.075e-02 and float(p.ki[0]) == 8.417e-03  # ROSCO's -2.075e-02, -8.417e-03
+    assert float(p.kp[-1]) == 2.155e-03 and float(p.ki[-1]) == 1.917e-03
+    assert (float(p.reference_speed), float(p.min_pitch), float(p.max_pitch)) == (122.90967, 0.0, 1.57)
+    assert (float(p.max_rate), float(p.filter_frequency)) == (0.1745, 1.5708)
+    assert float(p.actuator_frequency) == jr.control.DEFAULT_ACTUATOR_FREQUENCY
+    assert (float(t.region2_gain), float(t.rated_generator_speed), float(t.rated_generator_torque)) == (
+        2.31055, 122.90967, 43093.5)
+    assert float(t.generator_efficiency) == pytest.approx(0.944)
+    # a first-order actuator is read (PA_Mode 1: PA_CornerFreq)
+    assert float(read_quietly(_written(NREL5.read_text(), {"PA_Mode": 1}, "pa")).pitch.actuator_frequency) == 3.14
+
+
+_TMP: dict = {}
+
+
+def _written(text, values, name) -> Path:
+    path = _TMP["dir"] / f"{name}.IN"
+    path.write_text(with_fields(text, values))
+    return path
+
+
+@pytest.fixture(autouse=True)
+def _tmp_dir(tmp_path):
+    _TMP["dir"] = tmp_path
+
+
+@pytest.fixture(scope="module")
+def tuned(windpact):
+    """jaxrotor's own tuning for WindPACT (the case's baseline controller) and its system."""
+    system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0), windpact)
+    return system
+
+
+def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
+    """jaxrotor's tuned gains, filter and limits written into ROSCO's file (signs flipped,
+    PA_Mode 1 for the actuator, VS_ControlMode 1): the controller read equals the tuned one,
+    and ``--discon`` with that file gives the case the same controller, without a warning of
+    another turbine."""
+    c = tuned.controller
+    p, t = c.pitch, c.torque
+    values = {"PC_GS_n": len(p.kp), "PC_GS_angles": np.asarray(p.schedule_pitch), "PC_GS_KP": -np.asarray(p.kp),
+              "PC_GS_KI": -np.asarray(p.ki), "PC_GS_KD": np.zeros(len(p.kp)), "PC_GS_TF": np.zeros(len(p.kp)),
+              "PC_RefSpd": p.reference_speed, "PC_FinePit": p.min_pitch, "PC_MinPit": p.min_pitch,
+              "PC_MaxPit": p.max_pitch, "PC_MaxRat": p.max_rate, "PC_MinRat": -p.max_rate,
+              "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 1, "PA_CornerFreq": p.actuator_frequency,
+              "VS_ControlMode": 1, "VS_Rgn2K": t.region2_gain, "VS_RefSpd": t.rated_generator_speed,
+              "VS_RtTq": t.rated_generator_torque, "VS_GenEff": 100 * t.generator_efficiency, "VS_ConstPower": 0,
+              "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0}
+    path = _written(NREL5.read_text(), values, "windpact")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing replaced, nothing unmodelled, the turbine's ratings
+        back = read_discon(path, slip=float(t.slip))
+        system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", discon=str(path),
+                                                   t_final=1.0), jr.windpact15())
+    for got in (back, system.controller):
+        for a, b in zip(jax.tree_util.tree_leaves(got), jax.tree_util.tree_leaves(c), strict=True):
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-15)
+
+
+def test_a_file_of_another_turbine_is_said(tuned):
+    """ROSCO's NREL 5-MW file on WindPACT: the controller is the file's, and its rated
+    speed and torque (5 MW) are named beside the turbine's."""
+    with pytest.warns(PlausibilityWarning, match=r"rated generator speed \(VS_RefSpd\) 122.91 rad/s differs from "
+                                                 r"the turbine's 188.496 rad/s"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ControlWarning)
+            system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", discon=str(NREL5),
+                                                       t_final=1.0), jr.windpact15())
+    assert float(system.controller.pitch.kp[0]) == 2.075e-02
+
+
+def test_discon_needs_the_baseline_controller(capsys):
+    assert jr.cli.main(["simulate", "--discon", str(NREL5), "--tmax", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--discon needs the baseline controller (--controller baseline), got 'none'" in err and "\n" not in err
+
+
+@pytest.mark.parametrize("values, message", [
+    ({"PC_GS_KI": None}, "the field PC_GS_KI is missing"),
+    ({"PC_GS_KP": "-0.02 abc"}, ":59: PC_GS_KP: not a number, got '-0.02 abc'"),
+    ({"PC_GS_KP": "-0.02 -0.01"}, ":59: PC_GS_KP: 30 values expected, got 2"),
+    ({"PC_GS_KI": np.full(30, 1e-3)}, "PC_GS_KI = 0.001"),
+    ({"PC_GS_KD": np.full(30, -1e-3)}, "a derivative term is not modelled"),
+    ({"F_LPFType": 2}, "F_LPFType = 2: only the first-order generator-speed filter"),
+    ({"PC_ControlMode": 0}, "PC_ControlMode = 0: only active PI pitch control"),
+    ({"VS_ControlMode": 0}, "VS_ControlMode = 0: no torque control"),
+    ({"PC_MinRat": -0.1}, "PC_MinRat = -0.10000000000000001: only symmetric pitch rate limits"),
+    ({"PC_RefSpd": "nan"}, "PC_RefSpd: must be finite, got 'nan'"),
+])
+def test_bad_fields_are_named_with_file_and_line(values, message):
+    path = _written(NREL5.read_text(), values, "bad")
+    with pytest.raises(jr.InputError) as err:
+        read_quietly(path)
+    assert message in str(err.value) and str(path) in str(err.value)
+
+
+def test_not_a_discon_file(tmp_path):
+    with pytest.raises(jr.InputError, match="no such file"):
+        read_discon(tmp_path / "missing.IN")
+    (tmp_path / "empty.IN").write_text("# nothing\n")
+    with pytest.raises(jr.InputError, match="not a ROSCO DISCON.IN"):
+        read_discon(tmp_path / "empty.IN")

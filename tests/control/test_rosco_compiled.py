@@ -1,0 +1,199 @@
+"""The baseline controller against ROSCO's own compiled controller (``libdiscon.so`` of the
+``rosco`` wheel, called through the Bladed-style swap array, as
+``rosco.toolbox.control_interface.ControllerInterface`` does): both driven by one generator
+speed series, with jaxrotor's tuned WindPACT gains written into ROSCO's ``DISCON.IN``
+(k w^2 torque, constant torque above rated, PI pitch, no set-point smoothing or peak
+shaving, an ideal actuator). Their pitch and torque commands agree.
+
+Runs where ROSCO's library is installed (``pip install --no-deps rosco``: the compiled
+controller only, without the toolbox's dependencies); skipped otherwise, saying so."""
+
+import ctypes
+import importlib.util
+import os
+import warnings
+from pathlib import Path
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jaxrotor import system as sy
+from jaxrotor.control import ControllerState, controller_rates, generator_torque, pitch_command, read_discon
+
+from helpers import ROSCO_NREL5_DISCON as NREL5
+from helpers import with_fields
+
+
+def _libdiscon() -> Path | None:
+    path = os.environ.get("ROSCO_LIBDISCON")
+    if path:
+        return Path(path)
+    spec = importlib.util.find_spec("rosco")
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    lib = Path(list(spec.submodule_search_locations)[0]) / "lib" / "libdiscon.so"
+    return lib if lib.is_file() else None
+
+
+LIB = _libdiscon()
+pytestmark = pytest.mark.skipif(LIB is None, reason="ROSCO's compiled controller is not installed "
+                                                    "(pip install --no-deps rosco, or ROSCO_LIBDISCON=path)")
+DT = 0.01  # s, ROSCO's sampling period
+
+
+class Rosco:
+    """ROSCO's ``DISCON`` through the swap array (the fields OpenFAST's ServoDyn fills)."""
+
+    def __init__(self, lib: Path, discon: Path, n_gear: float, efficiency: float):
+        self.f = ctypes.cdll.LoadLibrary(str(lib)).DISCON
+        self.f.argtypes = [ctypes.POINTER(ctypes.c_float), ctypes.POINTER(ctypes.c_int32), ctypes.c_char_p,
+                           ctypes.c_char_p, ctypes.c_char_p]
+        self.swap = np.zeros(500, np.float32)
+        self.fail = ctypes.c_int32(0)
+        self.infile, self.outname = str(discon).encode(), str(discon.with_suffix("")).encode()
+        self.msg = ctypes.create_string_buffer(1000)
+        self.n_gear, self.efficiency = n_gear, efficiency
+
+    def __call__(self, status: int, t: float, gen_speed: float, pitch: float, torque: float):
+        s = self.swap
+        s[0], s[1], s[2] = status, t, DT
+        s[3] = s[32] = s[33] = pitch
+        s[19], s[20] = gen_speed, gen_speed / self.n_gear
+        s[22], s[14] = torque, gen_speed * torque * self.efficiency
+        s[26] = 12.0  # the hub wind: used by no mode switched on here
+        s[60], s[48], s[49], s[50], s[51] = 3, 500, len(self.infile), len(self.outname), 500
+        self.f(s.ctypes.data_as(ctypes.POINTER(ctypes.c_float)), ctypes.byref(self.fail), self.infile,
+               self.outname, self.msg)
+        if self.fail.value < 0:
+            raise RuntimeError(self.msg.value.decode(errors="replace").strip())
+        return float(s[46]), float(s[41])  # generator torque, collective pitch commands
+
+
+@pytest.fixture(scope="module")
+def controllers(windpact, tmp_path_factory):
+    """jaxrotor's tuned WindPACT controller and the same written into ROSCO's file."""
+    system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0), windpact)
+    c = system.controller
+    p, t = c.pitch, c.torque
+    n = len(p.kp)
+    values = {"PC_GS_n": n, "PC_GS_angles": np.asarray(p.schedule_pitch), "PC_GS_KP": -np.asarray(p.kp),
+              "PC_GS_KI": -np.asarray(p.ki), "PC_GS_KD": np.zeros(n), "PC_GS_TF": np.zeros(n),
+              "PC_RefSpd": p.reference_speed, "PC_FinePit": p.min_pitch, "PC_MinPit": p.min_pitch,
+              "PC_MaxPit": p.max_pitch, "PC_MaxRat": p.max_rate, "PC_MinRat": -p.max_rate,
+              "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 0, "VS_ControlMode": 1, "VS_ConstPower": 0,
+              "VS_Rgn2K": t.region2_gain, "VS_RefSpd": t.rated_generator_speed, "VS_RtTq": t.rated_generator_torque,
+              "VS_ArSatTq": t.rated_generator_torque, "VS_MaxTq": 1.1 * t.rated_generator_torque,
+              "VS_RtPwr": t.rated_generator_torque * t.rated_generator_speed * t.generator_efficiency,
+              "VS_MinOMSpd": 0.3 * t.rated_generator_speed, "VS_GenEff": 100 * t.generator_efficiency,
+              "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0, "SU_Mode": 0, "SD_Mode": 0, "LoggingLevel": 0}
+    d = tmp_path_factory.mktemp("rosco")
+    path = d / "DISCON.IN"
+    path.write_text(with_fields(NREL5.read_text(), values))
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        read_discon(path, slip=float(t.slip))
+    # nothing jaxrotor would replace but ROSCO's ideal actuator (made fast in _ours)
+    assert [str(w.message).split(": ", 1)[1] for w in said] == [
+        "PA_Mode = 0 (an ideal actuator): a first-order actuator of 10 rad/s is used"]
+    return c, path, float(system.turbine.drivetrain.gearbox_ratio)
+
+
+def _ours(controller, ts, speed):
+    """jaxrotor's controller states integrated along the speed series (RK4 at DT/10, the
+    actuator fast so that the actuated pitch is the command, as ROSCO's ideal actuator):
+    the pitch and torque commands at the samples."""
+    pc = controller.pitch
+    fast = eqx.tree_at(lambda c: c.pitch.actuator_frequency, controller, jnp.asarray(200.0))
+    h, sub = DT / 10, 10
+
+    def rates(y, w):
+        return controller_rates(fast, y, w)
+
+    def step(y, w01):
+        w0, w1 = w01
+
+        def one(y, k):
+            a = k / sub
+            w = lambda s: w0 + (w1 - w0) * (a + s / sub)  # noqa: E731
+            k1 = rates(y, w(0.0))
+            k2 = rates(jax.tree_util.tree_map(lambda u, v: u + 0.5 * h * v, y, k1), w(0.5))
+            k3 = rates(jax.tree_util.tree_map(lambda u, v: u + 0.5 * h * v, y, k2), w(0.5))
+            k4 = rates(jax.tree_util.tree_map(lambda u, v: u + h * v, y, k3), w(1.0))
+            return jax.tree_util.tree_map(lambda u, a1, a2, a3, a4: u + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4),
+                                          y, k1, k2, k3, k4), None
+
+        y, _ = jax.lax.scan(one, y, jnp.arange(sub, dtype=float))
+        return y, (pitch_command(pc, y), generator_torque(controller.torque, w1))
+
+    y0 = ControllerState.settled(speed[0], pc.min_pitch)
+    _, (pitch, torque) = jax.jit(lambda s: jax.lax.scan(step, y0, (s[:-1], s[1:])))(jnp.asarray(speed))
+    return np.r_[float(pitch_command(pc, y0)), np.asarray(pitch)], np.r_[float(generator_torque(
+        controller.torque, speed[0])), np.asarray(torque)]
+
+
+def rosco_and_ours(controllers):
+    """Both controllers along one generator speed series: 85 % of rated for 10 s (region 2),
+    a ramp to 102 % over 15 s and 5 s there (the pitch loop takes over), then rated +- 2 %
+    at 0.1 Hz for 50 s. Returns the times, ROSCO's and jaxrotor's pitch and torque commands."""
+    controller, path, n_gear = controllers
+    w_rated = float(controller.torque.rated_generator_speed)
+    ts = np.arange(0.0, 80.0 + DT / 2, DT)
+    ramp = 0.85 + 0.17 * np.clip((ts - 10.0) / 15.0, 0.0, 1.0)
+    speed = w_rated * np.where(ts < 30.0, ramp, 1.0 + 0.02 * np.sin(2 * np.pi * 0.1 * (ts - 30.0)))
+    rosco = Rosco(LIB, path, n_gear, float(controller.torque.generator_efficiency))
+    r_torque, r_pitch = np.zeros_like(ts), np.zeros_like(ts)
+    torque, pitch = rosco(0, 0.0, speed[0], float(controller.pitch.min_pitch), 0.0)
+    for i, t in enumerate(ts):
+        torque, pitch = rosco(1, t, speed[i], pitch, torque)
+        r_torque[i], r_pitch[i] = torque, pitch
+    o_pitch, o_torque = _ours(controller, ts, speed)
+    return ts, speed / w_rated, r_pitch, o_pitch, r_torque, o_torque
+
+
+def test_pitch_and_torque_commands_agree_with_rosco(controllers):
+    """Region 2: the torque k w^2 within 0.1 % (after ROSCO's start-up, its torque rate
+    limit from its initial guess; measured 1e-8). Above rated: the pitch commands within
+    0.05 deg of a 9.4 deg swing (measured 0.024 deg), and the torque at rated in both. (With
+    the gains scheduled on the pitch itself rather than through ROSCO's second-order filter
+    of it, the commands drifted 3 deg apart on a pitch ramp.)
+
+    The one difference of structure, asserted so that it is not forgotten: when the speed
+    dips below rated with the pitch up, ROSCO holds rated torque (its region 3 follows the
+    pitch controller's state), while jaxrotor's ServoDyn law follows its region-2 1/2 line
+    (measured 6534-8365 N m against ROSCO's 8377 N m)."""
+    ts, ratio, r_pitch, o_pitch, r_torque, o_torque = rosco_and_ours(controllers)
+    region2, above = (ts > 2.0) & (ts < 10.0), ts > 25.0
+    np.testing.assert_allclose(o_torque[region2], r_torque[region2], rtol=1e-3)
+    over = (ratio > 1.0) & (ts > 35.0)  # after ROSCO's region-2 1/2 PI transition
+    np.testing.assert_allclose(o_torque[over], r_torque[over], rtol=1e-6)
+    swing = np.degrees(np.ptp(r_pitch[above]))
+    assert swing > 1.0  # the pitch loop is at work
+    assert np.degrees(np.abs(o_pitch[above] - r_pitch[above])).max() < 0.05
+    dips = (ratio < 1.0) & (ts > 35.0)
+    rated = float(controllers[0].torque.rated_generator_torque)
+    np.testing.assert_allclose(r_torque[dips], rated, rtol=1e-6)
+    assert o_torque[dips].min() < 0.9 * rated
+
+
+if __name__ == "__main__":  # the numbers: PYTHONPATH=tests python tests/control/test_rosco_compiled.py
+    import sys
+    import tempfile
+
+    import jaxrotor as jr
+
+    class _Tmp:
+        def mktemp(self, name):
+            return Path(tempfile.mkdtemp(prefix=name))
+
+    warnings.simplefilter("ignore")
+    ts, ratio, r_pitch, o_pitch, r_torque, o_torque = rosco_and_ours(controllers.__wrapped__(jr.windpact15(), _Tmp()))
+    above, region2 = ts > 25.0, (ts > 2.0) & (ts < 10.0)
+    print(f"pitch swing above rated {np.degrees(np.ptp(r_pitch[above])):.3f} deg; largest difference "
+          f"{np.degrees(np.abs(o_pitch - r_pitch)[above]).max():.4f} deg; region-2 torque difference "
+          f"{np.max(np.abs(o_torque / r_torque - 1)[region2]):.2e}", file=sys.stderr)
+    dips = (ratio < 1.0) & (ts > 35.0)
+    print(f"torque in the dips below rated speed: ROSCO {r_torque[dips].min():.1f}-{r_torque[dips].max():.1f} N m, "
+          f"jaxrotor {o_torque[dips].min():.1f}-{o_torque[dips].max():.1f} N m", file=sys.stderr)
