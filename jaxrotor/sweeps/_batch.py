@@ -13,6 +13,13 @@ from its value (a fault magnitude, a structural property). Three strategies, sam
   do not batch well on CPU (measured about 2x slower than ``map`` here, see
   ``benchmarks/bench_simulate.py``); on a GPU this is the one to use.
 * ``"loop"``: a Python loop over compiled single runs (same compile as one run).
+
+With several local devices (GPUs, or CPU devices made with XLA's
+``--xla_force_host_platform_device_count``) ``"map"`` and ``"vmap"`` shard the members
+across them (``jax.shard_map`` on a one-axis mesh ``("member",)``: each device maps or
+vmaps its own members, the system replicated; the batch padded with copies of its first
+member to a multiple of the device count, the copies dropped after). On one device the
+path is the unsharded one.
 """
 
 from __future__ import annotations
@@ -48,6 +55,7 @@ def sweep(
     dt0: float = 1e-3,
     max_steps: int = 400_000,
     y0_batched: bool = False,
+    devices=None,
 ) -> Simulation:
     """Simulate once per entry of ``values`` (leading axis).
 
@@ -82,6 +90,8 @@ def sweep(
         dt0: first step, s.
         max_steps: step limit.
         y0_batched: ``y0`` has the members' leading axis (one initial state each).
+        devices: the devices to shard the members across (default
+            ``jax.local_devices()``; one device: no sharding; module docstring).
 
     Returns:
         A :class:`jaxrotor.system.Simulation` whose arrays have a leading batch axis. The batch never
@@ -113,9 +123,12 @@ def sweep(
                              dt0=jnp.asarray(dt0, float), max_steps=int(max_steps))
     t1 = jnp.asarray(t_final, float)
     make = _Replace(where) if where is not None else _Build(build)
+    devices = jax.local_devices() if devices is None else list(devices)
     if method == "loop":
         sims = [_one_jit(system, member(y0s, i), member(values, i), ts, t1, make, settings) for i in range(n)]
         batch = jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *sims)
+    elif len(devices) > 1:
+        batch = _sharded(system, y0s, values, ts, t1, make, settings, method, devices)
     else:
         batch = (_map_jit if method == "map" else _vmap_jit)(system, y0s, values, ts, t1, make, settings)
     status = batch.status
@@ -124,6 +137,20 @@ def sweep(
         status = status.at[i].set(refine_status(make(system, member(values, i)), status[i], batch.t_end[i],
                                                 batch.last_step[i], y_end))
     return eqx.tree_at(lambda b: b.status, batch, status)
+
+
+def _sharded(system, y0s, values, ts, t1, make, settings, method, devices) -> Simulation:
+    """The batch with its members sharded across ``devices`` (module docstring)."""
+    from jax.sharding import Mesh, NamedSharding, PartitionSpec
+
+    n, k = int(jax.tree_util.tree_leaves(values)[0].shape[0]), len(devices)
+    pad = -n % k
+    grow = lambda a: jnp.concatenate([a, jnp.repeat(a[:1], pad, axis=0)]) if pad else a  # noqa: E731
+    mesh = Mesh(np.asarray(devices), ("member",))
+    spread = NamedSharding(mesh, PartitionSpec("member"))
+    y0s, values = (jax.device_put(jax.tree_util.tree_map(grow, t), spread) for t in (y0s, values))
+    batch = _shard_jit(system, y0s, values, ts, t1, make, settings, method, mesh)
+    return jax.tree_util.tree_map(lambda a: a[:n], batch) if pad else batch
 
 
 def _as_values(values):
@@ -177,3 +204,17 @@ _map_jit = eqx.filter_jit(lambda system, y0s, values, ts, t1, make, settings: ja
     lambda m: _one(system, m[0], m[1], ts, t1, make, settings), (y0s, values)))
 _vmap_jit = eqx.filter_jit(lambda system, y0s, values, ts, t1, make, settings: jax.vmap(
     lambda y0, v: _one(system, y0, v, ts, t1, make, settings))(y0s, values))
+
+
+@eqx.filter_jit
+def _shard_jit(system, y0s, values, ts, t1, make, settings, method, mesh):
+    """Each device's members by ``lax.map`` or ``vmap`` (``method``), under ``shard_map``."""
+    from jax.sharding import PartitionSpec
+
+    def local(y, v):
+        if method == "map":
+            return jax.lax.map(lambda m: _one(system, m[0], m[1], ts, t1, make, settings), (y, v))
+        return jax.vmap(lambda y0, vv: _one(system, y0, vv, ts, t1, make, settings))(y, v)
+
+    spec = PartitionSpec("member")
+    return jax.shard_map(local, mesh=mesh, in_specs=(spec, spec), out_specs=spec, check_vma=False)(y0s, values)

@@ -204,7 +204,7 @@ def test_gradient_of_mean_rotor_speed(windpact):
     y0 = sy.initial_state(base_sys, jr.units.rpm_to_rad_s(16.0))
 
     def mean_speed(pitch, ice):
-        fem = st.build_rotor_model(windpact, options=base_sys.structure.options,
+        fem = st.build_rotor_model(windpact, n_elements=8, options=base_sys.structure.options,
                                    faults=(st.IceAccretion(2, (5,), mass_factor=ice),))
         red = st.modal_reduction(fem, 2, 1, rotor_speed=1.9, pitch=PITCH)
         system = sy.RotorSystem(windpact, red, base_sys.wind, jr.control.PitchSchedule([0.0], jnp.reshape(pitch, (1,))))
