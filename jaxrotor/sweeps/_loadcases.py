@@ -204,14 +204,23 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
     t_start = time.perf_counter()
     todo = members(settings)
     chunks = [list(range(lo, min(lo + settings.chunk, len(todo)))) for lo in range(0, len(todo), settings.chunk)]
-    done = _resume(store, settings, progress)
+    done = _resume(store, settings, turbine, progress)
     engine = _engine(settings, progress)  # an unreachable scheduler is said before any work
+    tuning = None if store is None else os.path.join(store, "controller.pkl")
+    stored = tuning is not None and os.path.exists(tuning)
     _progress(progress, f"sweep: {len(todo)} members ({len(settings.wind)} wind bins x {len(settings.shear)} shear x "
-                        f"{settings.seeds} seeds) in {len(chunks)} chunks, {settings.tmax:g} s each; tuning the "
-                        "baseline controller")
-    controller, schedule = tune_baseline_controller(_base_system(turbine, settings))
-    if settings.discon is not None:  # the schedule stays the rotor's: the starting pitches
-        controller = discon_controller(settings.discon, controller, settings.source("discon"))
+                        f"{settings.seeds} seeds) in {len(chunks)} chunks, {settings.tmax:g} s each; "
+                        + ("the stored sweep's controller" if stored else "tuning the baseline controller"))
+    if stored:  # the same settings and turbine (the store's fingerprint): the same tuning
+        with open(tuning, "rb") as fh:
+            controller, schedule = pickle.load(fh)
+    else:
+        controller, schedule = tune_baseline_controller(_base_system(turbine, settings))
+        if settings.discon is not None:  # the schedule stays the rotor's: the starting pitches
+            controller = discon_controller(settings.discon, controller, settings.source("discon"))
+        if tuning is not None:
+            with open(tuning, "wb") as fh:
+                pickle.dump((controller, schedule), fh)
     pending = [c for c in chunks if c[0] not in done]
     cache = os.path.join(tempfile.gettempdir(), "jaxrotor-xla-cache")
     results = dict(done)
@@ -251,21 +260,27 @@ def _base_system(turbine, settings: LoadCaseSettings) -> RotorSystem:
                             turbine)[0]
 
 
-def _fingerprint(settings: LoadCaseSettings) -> dict:
-    """What makes two sweeps the same (not where they run)."""
+def _fingerprint(settings: LoadCaseSettings, turbine) -> dict:
+    """What makes two sweeps the same (not where they run): the settings, the DISCON.IN's
+    content and the turbine's (a hash of its arrays and structure)."""
     out = {k: v for k, v in dataclasses.asdict(settings).items() if k not in ("sources", "workers", "scheduler")}
     if settings.discon is not None:  # the file's content, not only its name
         out["discon"] = hashlib.sha256(Path(settings.discon).read_bytes()).hexdigest()
+    leaves, treedef = jax.tree_util.tree_flatten(turbine)
+    h = hashlib.sha256(str(treedef).encode())
+    for leaf in leaves:
+        h.update(np.ascontiguousarray(np.asarray(leaf)).tobytes())
+    out["turbine"] = h.hexdigest()
     return out
 
 
-def _resume(store, settings: LoadCaseSettings, progress) -> dict:
-    """The chunks a store already holds for these settings (lo -> result)."""
+def _resume(store, settings: LoadCaseSettings, turbine, progress) -> dict:
+    """The chunks a store already holds for these settings and turbine (lo -> result)."""
     if store is None:
         return {}
     os.makedirs(store, exist_ok=True)
     meta = os.path.join(store, "sweep.json")
-    want = _fingerprint(settings)
+    want = _fingerprint(settings, turbine)
     if os.path.exists(meta):
         with open(meta) as fh:
             have = json.load(fh)

@@ -87,19 +87,25 @@ def test_files_and_json_keys(steady):
 
 def test_a_sweep_started_again_resumes(steady):
     """The same sweep into the same directory: every member from the stored chunks, none
-    run again, the same numbers; another sweep there is refused, naming the difference."""
+    run again, the controller not tuned again, the same numbers; another sweep there (other
+    settings, or another turbine: the CCBlade polars) is refused, naming the difference."""
     _, first, out = steady
-    flags = ["--workers", "1", *STEADY, "--out", str(out)]
-    status, again, _ = _cli(flags, out)
-    assert status == 0 and again["resumed_members"] == 3
-    assert [b["power_kW_mean"] for b in again["bins"]] == [b["power_kW_mean"] for b in first["bins"]]
     import contextlib
     import io
 
+    flags = ["--workers", "1", *STEADY, "--out", str(out)]
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
-        assert jr.cli.main(["sweep", *[f if f != "10" else "12" for f in flags]]) == 2
-    assert "holds the chunks of another sweep (settings differ in: tmax)" in err.getvalue()
+        status, again, _ = _cli(flags, out)
+    assert status == 0 and again["resumed_members"] == 3
+    assert [b["power_kW_mean"] for b in again["bins"]] == [b["power_kW_mean"] for b in first["bins"]]
+    assert "the stored sweep's controller" in err.getvalue()  # not tuned again
+    for changed, what in ((["sweep", *[f if f != "10" else "12" for f in flags]], "tmax"),
+                          (["sweep", *flags, "--polars", "ccblade"], "turbine")):  # another turbine model
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            assert jr.cli.main(changed) == 2
+        assert f"holds the chunks of another sweep (settings differ in: {what})" in err.getvalue()
 
 
 def test_turbulent_seeds(tmp_path, windpact):
