@@ -18,7 +18,6 @@ import os
 import time
 
 import equinox as eqx
-import numpy as np
 
 import jaxrotor as jr
 from jaxrotor import system as sy

@@ -80,7 +80,6 @@ def modal_reduction(model: RotorModel, n_flap: int = 4, n_edge: int = 4, cutoff_
     Raises:
         InputError: no mode lies below ``cutoff_hz``.
     """
-    nb = model.n_blades
     if cutoff_hz is not None:
         res = _all_blade_modes(model, jnp.asarray(rotor_speed, float), jnp.asarray(pitch, float))
         n = int(np.max(np.sum(np.asarray(res.frequencies_hz) < cutoff_hz, axis=-1)))

@@ -4,7 +4,6 @@
 import equinox as eqx
 import pytest
 
-import jaxrotor as jr
 from jaxrotor import structure as S
 
 

@@ -5,7 +5,6 @@ coupling and FSI switches, energy balance, gradients, bad input.
 All runs in this module share one set-up (15 m/s, pitch 15 deg, 40 s from 10 rpm, reduced
 structure) so that each variant compiles once."""
 
-import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp

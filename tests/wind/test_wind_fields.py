@@ -1,7 +1,6 @@
 """Uniform, time-series, sheared and gridded wind fields: values, continuity, gradients,
 out-of-grid behaviour and input validation."""
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
