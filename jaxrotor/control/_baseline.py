@@ -4,7 +4,15 @@ generator torque below rated, gain-scheduled PI collective pitch above rated.
 Torque: the ServoDyn law of :func:`jaxrotor.control.generator_torque` (region 2
 $k\omega^2$, a linear region 2 1/2 of a stated slip, region 3 constant rated torque), with
 $k$ from the rotor's own optimum (:func:`jaxrotor.control.region2_gain_from_cp`) when tuned
-by :func:`jaxrotor.system.tune_baseline_controller`.
+by :func:`jaxrotor.system.tune_baseline_controller`. With a ``switch_pitch`` (ROSCO's
+``PC_Switch``, set by :func:`jaxrotor.control.read_discon`) also ROSCO's region 3
+(``VS_ControlMode`` 1, ``VS_ConstPower`` 0: constant torque once the pitch is more than
+``PC_Switch`` above fine pitch): rated torque while the pitch is up, whatever the speed
+(:func:`loop_torque`; blended over the switch $\pm 50\,\%$ by a smoothstep, where ROSCO
+switches at once, so that the right-hand side stays continuous). The tuned controller
+leaves it out: after a sudden 10 -> 18 m/s step (peak 128 % of rated speed, the integral
+wound up to 80 deg) the held torque stalled the rotor into a limit cycle between 6 and
+24 rpm, where the ServoDyn law lets the rotor recover.
 
 Pitch, in continuous time (the states of :class:`ControllerState`):
 
@@ -61,6 +69,7 @@ from jaxtyping import Array, Float
 
 from .. import _validate as check
 from ..turbine import TorqueController
+from ._torque import generator_torque
 
 
 class PitchController(eqx.Module):
@@ -81,6 +90,9 @@ class PitchController(eqx.Module):
         schedule_frequency: $\omega_s$, corner of the gain schedule's pitch filter, rad/s,
             > 0 (default ROSCO's $\omega_f / 4$).
         schedule_damping: $\zeta_s$ of that filter, > 0 (default ROSCO's 0.7).
+        switch_pitch: how far above ``min_pitch`` the pitch must be for region 3's rated
+            torque (ROSCO's ``PC_Switch``, 1 deg in its examples), rad, > 0; None (the
+            default): no such hold, the torque law alone (module docstring).
     """
 
     reference_speed: Float[Array, ""]
@@ -94,10 +106,11 @@ class PitchController(eqx.Module):
     actuator_frequency: Float[Array, ""]
     schedule_frequency: Float[Array, ""]
     schedule_damping: Float[Array, ""]
+    switch_pitch: Float[Array, ""] | None
 
     def __init__(self, reference_speed, schedule_pitch, kp, ki, min_pitch, max_pitch=np.pi / 2,
                  max_rate=8.0 * np.pi / 180.0, filter_frequency=np.pi / 2, actuator_frequency=10.0,
-                 schedule_frequency=None, schedule_damping=0.7):
+                 schedule_frequency=None, schedule_damping=0.7, switch_pitch=None):
         f = lambda v: jnp.asarray(v, float)  # noqa: E731
         self.reference_speed, self.schedule_pitch, self.kp, self.ki = f(reference_speed), f(schedule_pitch), f(kp), f(
             ki)
@@ -106,10 +119,11 @@ class PitchController(eqx.Module):
         self.schedule_frequency = 0.25 * self.filter_frequency if schedule_frequency is None else f(
             schedule_frequency)
         self.schedule_damping = f(schedule_damping)
+        self.switch_pitch = None if switch_pitch is None else f(switch_pitch)
 
     def __check_init__(self):
         for name in ("reference_speed", "max_rate", "filter_frequency", "actuator_frequency", "schedule_frequency",
-                     "schedule_damping"):
+                     "schedule_damping") + (() if self.switch_pitch is None else ("switch_pitch",)):
             check.positive("PitchController", name, getattr(self, name))
         for name in ("kp", "ki"):
             check.nonnegative("PitchController", name, getattr(self, name))
@@ -184,6 +198,32 @@ def pi_gains(controller: PitchController, pitch) -> tuple[Float[Array, ""], Floa
     """
     xs = controller.schedule_pitch
     return jnp.interp(pitch, xs, controller.kp), jnp.interp(pitch, xs, controller.ki)
+
+
+def loop_torque(controller: BaselineController, pitch, generator_speed) -> Float[Array, ""]:
+    r"""The closed loop's generator torque (module docstring): the ServoDyn law, and with a
+    ``switch_pitch`` rated torque while the pitch is up (ROSCO's region 3).
+
+    $T = T_{law}(\omega) + h\,(T_{rated} - T_{law}(\omega))$ with
+    $h = $ smoothstep of $(\beta - \beta_{min} - s/2) / s$ clipped to [0, 1], $s$ the
+    switch (``PitchController.switch_pitch``): 0 at fine pitch, 1 from $1.5 s$ above it
+    ($h = 0$ without a switch).
+
+    Args:
+        controller: the :class:`BaselineController`.
+        pitch: $\beta$, the actuated collective pitch, rad.
+        generator_speed: $\omega$, rad/s.
+
+    Returns:
+        N m on the high-speed shaft.
+    """
+    law, pc = controller.torque, controller.pitch
+    servo = generator_torque(law, generator_speed)
+    if pc.switch_pitch is None:
+        return servo
+    x = jnp.clip((pitch - pc.min_pitch - 0.5 * pc.switch_pitch) / pc.switch_pitch, 0.0, 1.0)
+    h = x * x * (3.0 - 2.0 * x)
+    return servo + h * (law.rated_generator_torque - servo)
 
 
 def pitch_command(controller: PitchController, state: ControllerState) -> Float[Array, ""]:

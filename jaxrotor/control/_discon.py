@@ -10,6 +10,7 @@ SI, speeds on the high-speed shaft):
 | ``PC_RefSpd`` | ``reference_speed`` | |
 | ``PC_FinePit`` (at least ``PC_MinPit``), ``PC_MaxPit`` | ``min_pitch``, ``max_pitch`` | |
 | ``PC_MaxRat`` (``PC_MinRat`` = ``-PC_MaxRat``) | ``max_rate`` | |
+| ``PC_Switch`` | ``switch_pitch`` | ROSCO's region 3: rated torque from this far above fine pitch (:func:`jaxrotor.control.loop_torque`) |
 | ``F_LPFCornerFreq`` (``F_LPFType`` = 1) | ``filter_frequency`` | first-order filter only |
 | ``PA_CornerFreq`` (``PA_Mode`` = 1) | ``actuator_frequency`` | ``PA_Mode`` = 0 (ROSCO's ideal actuator): ``actuator_frequency`` given, default 10 rad/s |
 | ``VS_Rgn2K``, ``VS_RefSpd``, ``VS_RtTq``, ``VS_GenEff`` (%) | ``TorqueController`` $k$, rated speed, rated torque, efficiency | |
@@ -177,10 +178,13 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
         f.refuse("PA_Mode", "only a first-order pitch actuator (1) or none (0) is modelled")
     actuator = f.number("PA_CornerFreq") if pa_mode == 1 else actuator_frequency
     fine = max(f.number("PC_FinePit"), f.number("PC_MinPit"))
+    switch = f.number("PC_Switch") if "PC_Switch" in f.fields else 0.01745
+    if not switch > 0:
+        f.refuse("PC_Switch", "must be > 0 rad (how far above fine pitch region 3's rated torque begins)")
     pitch = PitchController(
         reference_speed=f.number("PC_RefSpd"), schedule_pitch=angles, kp=-kp, ki=-ki, min_pitch=fine,
         max_pitch=f.number("PC_MaxPit"), max_rate=max_rate, filter_frequency=f.number("F_LPFCornerFreq"),
-        actuator_frequency=actuator)
+        actuator_frequency=actuator, switch_pitch=switch)
 
     notes = []
     vs_mode = f.integer("VS_ControlMode")

@@ -19,7 +19,9 @@ coordinates $q$, $\dot q$) at time $t$:
    length, projected to generalized forces and rotor torque by the shape functions (thesis
    Eq. 3.31, :func:`jaxrotor.structure.project_distributed_loads`, precomputed as matrices
    by :func:`prepare`);
-4. generator torque (ServoDyn simple variable-speed law) on the high-speed shaft, referred
+4. generator torque (ServoDyn simple variable-speed law; with the closed-loop controller
+   also rated torque while the pitch is up, :func:`jaxrotor.control.loop_torque`) on the
+   high-speed shaft, referred
    to the rotor through the gearbox ratio $N$: $T_{lss} = N T_{gen}$; the generator
    inertia enters the rotor inertia as $N^2 J_{gen}$ (rigid drivetrain, as in the thesis);
    with a DC generator (:class:`jaxrotor.control.DCGenerator`, thesis Eqs. 6.1-6.2) its
@@ -49,7 +51,7 @@ from .. import _validate as check
 from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket, gdw_section_loads, load_radii,
                     loads_at_load_radii, section_radius, solve_sections)
 from ..control import (BaselineController, DCGenerator, PitchSchedule, controller_rates, current_rate,
-                       current_reference, dc_generator_outputs, dc_generator_torque, generator_torque,
+                       current_reference, dc_generator_outputs, dc_generator_torque, generator_torque, loop_torque,
                        terminal_voltage)
 from ..structure import (BrokenBlade, RotorModel, accelerations, blade_azimuths, element_shape_at,
                          project_distributed_loads, root_moments, tip_deflection)
@@ -604,17 +606,27 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     if two_way and state.current_lag is None:
         raise check.InputError("evaluate: the two-way DC generator needs its current lag in the state "
                                "(SystemState.current_lag), got None: start from jaxrotor.system.initial_state")
+    if s.controller is None:
+        def torque_of(w, beta):  # the generator's torque law (the fixed pitch does not enter)
+            return generator_torque(law, w)
+        beta, beta_rate, control_rate = jnp.zeros(()), jnp.zeros(()), None
+    else:  # the closed loop's: rated torque while the pitch is up (ROSCO's region 3)
+        def torque_of(w, beta):
+            return loop_torque(s.controller, beta, w)
+        beta = state.control.pitch
+        control_rate = controller_rates(s.controller, state.control, w_gen)
+        beta_rate = control_rate.pitch
     if s.coupling.generator:
-        t_gen = generator_torque(law, w_gen)
+        t_gen = torque_of(w_gen, beta)
     else:
         t_gen = jnp.zeros_like(w_gen)
 
-    def reference(w):  # the current loop's reference I_ref(w)
-        return current_reference(dc, generator_torque(law, w), w)
+    def reference(w, beta):  # the current loop's reference I_ref(w, beta)
+        return current_reference(dc, torque_of(w, beta), w)
 
     current = voltage = lag_rate = None
     if two_way:
-        i_ref = reference(w_gen)
+        i_ref = reference(w_gen, beta)
         current = i_ref + state.current_lag
         current_deriv = current_rate(dc, current, i_ref)  # (I_ref - I) / tau
         t_gen = dc_generator_torque(dc, current, w_gen)
@@ -628,8 +640,8 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     aero_power = jnp.sum(blade_torque) * omega + jnp.sum(forces * state.qdot)
     gen_power = torque_lss * omega
     damp = _damping_power(s, state.qdot)
-    if two_way:  # d(I - I_ref)/dt = dI/dt - I_ref'(w) dw/dt
-        _, ref_rate = jax.jvp(reference, (w_gen,), (n_gear * acc_r,))
+    if two_way:  # d(I - I_ref)/dt = dI/dt - dI_ref/dw dw/dt - dI_ref/dbeta dbeta/dt
+        _, ref_rate = jax.jvp(reference, (w_gen, beta), (n_gear * acc_r, beta_rate))
         lag_rate = current_deriv - ref_rate
         voltage = terminal_voltage(dc, w_gen, current, current_deriv)
     elif state.current_lag is not None:
@@ -643,11 +655,11 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         dissipation=damp,
         inflow=inflow_rate,
         current_lag=lag_rate,
-        control=None if s.controller is None else controller_rates(s.controller, state.control, w_gen),
+        control=control_rate,
     )
     if dc is not None and not two_way:  # one-way (thesis ch. 6.3): from the torque, speed and acceleration
         acc_gen = n_gear * acc_r
-        _, torque_rate = jax.jvp(lambda w: generator_torque(law, w), (w_gen,), (acc_gen,))
+        _, torque_rate = jax.jvp(torque_of, (w_gen, beta), (acc_gen, beta_rate))
         out = dc_generator_outputs(dc, w_gen, acc_gen, t_gen, torque_rate)
         current, voltage = out.current, out.voltage
     oop, ip = tip_deflection(s.structure, state.q, theta)

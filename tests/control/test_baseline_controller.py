@@ -6,6 +6,8 @@ optimum tip-speed ratio below rated, a wind step without overspeed.
 One tuning and one compiled simulation (the wind as a two-level time series) serve every
 run."""
 
+import equinox as eqx
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -154,3 +156,30 @@ def test_pi_law_and_anti_windup():
     below = ct.ControllerState.settled(90.0, 0.05)
     assert float(ct.controller_rates(ctrl, below, 90.0).integral) == 0.0  # held at fine pitch
     assert float(ct.pitch_command(pc, below)) == pytest.approx(0.05)
+
+
+def test_region_3_holds_rated_torque_while_the_pitch_is_up(tuned):
+    """ROSCO's region 3 (VS_ControlMode 1, constant torque), with a switch_pitch (as a
+    DISCON.IN's PC_Switch gives): with the pitch more than PC_Switch (1 deg) above fine pitch the torque is rated even where the speed dips below
+    rated; at fine pitch it is the ServoDyn law; half-way at the switch (a smoothstep over
+    it +- 50 %), continuous in the pitch."""
+    tuned_controller, _ = tuned
+    w = 0.93 * float(tuned_controller.torque.rated_generator_speed)
+    # the tuned controller has no switch: the torque law alone, pitched or not
+    assert tuned_controller.pitch.switch_pitch is None
+    assert float(ct.loop_torque(tuned_controller, np.radians(20.0), w)) == float(
+        ct.generator_torque(tuned_controller.torque, w))
+    controller = ct.BaselineController(tuned_controller.torque, eqx.tree_at(
+        lambda p: p.switch_pitch, tuned_controller.pitch, jnp.asarray(np.radians(1.0)), is_leaf=lambda x: x is None))
+    law, pc = controller.torque, controller.pitch
+    rated, servo = float(law.rated_generator_torque), float(ct.generator_torque(law, w))
+    fine, switch = float(pc.min_pitch), float(pc.switch_pitch)
+    assert switch == pytest.approx(np.radians(1.0), rel=1e-3) and servo < 0.8 * rated
+    assert float(ct.loop_torque(controller, fine, w)) == servo
+    assert float(ct.loop_torque(controller, fine + 0.5 * switch, w)) == servo
+    assert float(ct.loop_torque(controller, fine + switch, w)) == pytest.approx(0.5 * (servo + rated))
+    assert float(ct.loop_torque(controller, fine + 1.5 * switch, w)) == rated
+    assert float(ct.loop_torque(controller, fine + np.radians(10.0), w)) == rated
+    betas = fine + np.linspace(0.0, 2.0 * switch, 201)
+    torque = np.array([float(ct.loop_torque(controller, b, w)) for b in betas])
+    assert np.all(np.diff(torque) >= 0) and np.max(np.diff(torque)) < 0.02 * (rated - servo)

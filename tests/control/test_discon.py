@@ -8,7 +8,9 @@ with the file, line and value."""
 import warnings
 from pathlib import Path
 
+import equinox as eqx
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -72,7 +74,8 @@ def tuned(windpact):
 
 def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
     """jaxrotor's tuned gains, filter and limits written into ROSCO's file (signs flipped,
-    PA_Mode 1 for the actuator, VS_ControlMode 1): the controller read equals the tuned one,
+    PA_Mode 1 for the actuator, VS_ControlMode 1): the controller read equals the tuned one
+    (with the file's PC_Switch: ROSCO's region 3),
     and ``--discon`` with that file gives the case the same controller, without a warning of
     another turbine."""
     c = tuned.controller
@@ -91,8 +94,10 @@ def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
         back = read_discon(path, slip=float(t.slip))
         system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", discon=str(path),
                                                    t_final=1.0), jr.windpact15())
+    # the file's PC_Switch (1 deg) adds ROSCO's region 3 to the tuned controller
+    with_switch = eqx.tree_at(lambda k: k.pitch.switch_pitch, c, jnp.asarray(0.01745), is_leaf=lambda x: x is None)
     for got in (back, system.controller):
-        for a, b in zip(jax.tree_util.tree_leaves(got), jax.tree_util.tree_leaves(c), strict=True):
+        for a, b in zip(jax.tree_util.tree_leaves(got), jax.tree_util.tree_leaves(with_switch), strict=True):
             np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-15)
 
 

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from jaxrotor import system as sy
-from jaxrotor.control import ControllerState, controller_rates, generator_torque, pitch_command, read_discon
+from jaxrotor.control import ControllerState, controller_rates, loop_torque, pitch_command, read_discon
 
 from helpers import ROSCO_NREL5_DISCON as NREL5
 from helpers import with_fields
@@ -74,7 +74,8 @@ class Rosco:
 
 @pytest.fixture(scope="module")
 def controllers(windpact, tmp_path_factory):
-    """jaxrotor's tuned WindPACT controller and the same written into ROSCO's file."""
+    """jaxrotor's tuned WindPACT controller written into ROSCO's file, and jaxrotor's
+    reading of that file (the tuned controller with ROSCO's region 3)."""
     system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0), windpact)
     c = system.controller
     p, t = c.pitch, c.torque
@@ -94,11 +95,12 @@ def controllers(windpact, tmp_path_factory):
     path.write_text(with_fields(NREL5.read_text(), values))
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always")
-        read_discon(path, slip=float(t.slip))
+        ours = read_discon(path, slip=float(t.slip))  # the tuned gains, and ROSCO's region 3 (PC_Switch)
     # nothing jaxrotor would replace but ROSCO's ideal actuator (made fast in _ours)
     assert [str(w.message).split(": ", 1)[1] for w in said] == [
         "PA_Mode = 0 (an ideal actuator): a first-order actuator of 10 rad/s is used"]
-    return c, path, float(system.turbine.drivetrain.gearbox_ratio)
+    np.testing.assert_allclose(ours.pitch.kp, p.kp, rtol=1e-15)
+    return ours, path, float(system.turbine.drivetrain.gearbox_ratio)
 
 
 def _ours(controller, ts, speed):
@@ -126,12 +128,12 @@ def _ours(controller, ts, speed):
                                           y, k1, k2, k3, k4), None
 
         y, _ = jax.lax.scan(one, y, jnp.arange(sub, dtype=float))
-        return y, (pitch_command(pc, y), generator_torque(controller.torque, w1))
+        return y, (pitch_command(pc, y), loop_torque(controller, y.pitch, w1))
 
     y0 = ControllerState.settled(speed[0], pc.min_pitch)
     _, (pitch, torque) = jax.jit(lambda s: jax.lax.scan(step, y0, (s[:-1], s[1:])))(jnp.asarray(speed))
-    return np.r_[float(pitch_command(pc, y0)), np.asarray(pitch)], np.r_[float(generator_torque(
-        controller.torque, speed[0])), np.asarray(torque)]
+    return np.r_[float(pitch_command(pc, y0)), np.asarray(pitch)], np.r_[float(loop_torque(
+        controller, y0.pitch, speed[0])), np.asarray(torque)]
 
 
 def rosco_and_ours(controllers):
@@ -160,22 +162,23 @@ def test_pitch_and_torque_commands_agree_with_rosco(controllers):
     the gains scheduled on the pitch itself rather than through ROSCO's second-order filter
     of it, the commands drifted 3 deg apart on a pitch ramp.)
 
-    The one difference of structure, asserted so that it is not forgotten: when the speed
-    dips below rated with the pitch up, ROSCO holds rated torque (its region 3 follows the
-    pitch controller's state), while jaxrotor's ServoDyn law follows its region-2 1/2 line
-    (measured 6534-8365 N m against ROSCO's 8377 N m)."""
+    When the speed dips below rated with the pitch up, both hold rated torque (ROSCO's
+    region 3 follows the pitch: jaxrotor.control.loop_torque with the file's PC_Switch; the
+    ServoDyn law alone, the tuned controller's, follows its region-2 1/2 line down to 6534
+    N m against ROSCO's 8377 N m)."""
     ts, ratio, r_pitch, o_pitch, r_torque, o_torque = rosco_and_ours(controllers)
     region2, above = (ts > 2.0) & (ts < 10.0), ts > 25.0
     np.testing.assert_allclose(o_torque[region2], r_torque[region2], rtol=1e-3)
     over = (ratio > 1.0) & (ts > 35.0)  # after ROSCO's region-2 1/2 PI transition
     np.testing.assert_allclose(o_torque[over], r_torque[over], rtol=1e-6)
+    assert np.all(np.degrees(o_pitch[ts > 35.0] - float(controllers[0].pitch.min_pitch)) > 1.5)  # pitched
     swing = np.degrees(np.ptp(r_pitch[above]))
     assert swing > 1.0  # the pitch loop is at work
     assert np.degrees(np.abs(o_pitch[above] - r_pitch[above])).max() < 0.05
     dips = (ratio < 1.0) & (ts > 35.0)
     rated = float(controllers[0].torque.rated_generator_torque)
     np.testing.assert_allclose(r_torque[dips], rated, rtol=1e-6)
-    assert o_torque[dips].min() < 0.9 * rated
+    np.testing.assert_allclose(o_torque[dips], rated, rtol=1e-6)
 
 
 if __name__ == "__main__":  # the numbers: PYTHONPATH=tests python tests/control/test_rosco_compiled.py
