@@ -99,7 +99,7 @@ def test_below_rated_tracks_the_optimum_tip_speed_ratio(run, tuned):
 
 def test_wind_step_settles_without_overspeed(run, tuned):
     """10 -> 18 m/s over 10 s (the rise of IEC 61400-1's extreme coherent gust with direction
-    change) from 10 s: the peak rotor speed stays below 110 % of rated (measured 107 %) and
+    change) from 10 s: the peak rotor speed stays below 110 % of rated (measured 104.6 %) and
     the speed settles back to rated. (A sudden step cannot stay below 110 % with an 8 deg/s
     pitch rate: the 17 deg to feather take 2.1 s, in which the surplus torque of ~1.4 MN m
     on 3.4e6 kg m^2 adds ~25 %; measured 127 %.)"""
