@@ -19,9 +19,9 @@ coordinates $q$, $\dot q$) at time $t$:
    length, projected to generalized forces and rotor torque by the shape functions (thesis
    Eq. 3.31, :func:`jaxrotor.structure.project_distributed_loads`, precomputed as matrices
    by :func:`prepare`);
-4. generator torque (ServoDyn simple variable-speed law; with the closed-loop controller
-   also rated torque while the pitch is up, :func:`jaxrotor.control.loop_torque`) on the
-   high-speed shaft, referred
+4. generator torque (ServoDyn simple variable-speed law; with a closed-loop controller
+   that has ROSCO's region 3, one read from a ``DISCON.IN``, rated torque while the pitch
+   is up: :func:`jaxrotor.control.loop_torque`) on the high-speed shaft, referred
    to the rotor through the gearbox ratio $N$: $T_{lss} = N T_{gen}$; the generator
    inertia enters the rotor inertia as $N^2 J_{gen}$ (rigid drivetrain, as in the thesis);
    with a DC generator (:class:`jaxrotor.control.DCGenerator`, thesis Eqs. 6.1-6.2) its
