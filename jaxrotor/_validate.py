@@ -209,3 +209,12 @@ def same_shape(owner: str, **arrays) -> None:
     if len(set(shapes.values())) > 1:
         desc = ", ".join(f"{k} {s}" for k, s in shapes.items())
         raise InputError(f"{owner}: arrays must have matching lengths, got {desc}")
+
+
+def fortran_number(token: str) -> float | None:
+    """The number a text token spells, Fortran ``D`` exponents too (``1.5D-3``), or None
+    (the input files of OpenFAST and ROSCO are read by Fortran)."""
+    try:
+        return float(token.replace("D", "E").replace("d", "e"))
+    except ValueError:
+        return None

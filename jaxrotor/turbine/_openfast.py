@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validate import InputError, one_of
+from .._validate import InputError, fortran_number, one_of
 from ..errors import PlausibilityWarning
 from . import plausibility as plaus
 from ._airfoil import Airfoil, PolarTable, spline_smoothed
@@ -74,14 +74,6 @@ def _split_lines(text: str) -> list[str]:
     if lines[-1] == "":
         lines.pop()
     return [line.rstrip("\r") for line in lines]
-
-
-def _number(token: str) -> float | None:
-    """The number a token spells (Fortran ``D`` exponents too), or None."""
-    try:
-        return float(token.replace("D", "E").replace("d", "e"))
-    except ValueError:
-        return None
 
 
 def _is_separator(line: str) -> bool:
@@ -341,10 +333,9 @@ class FastFile:
             if default is None:
                 raise InputError(f"{self._where(line)}: field {label!r} is 'default' and has no default here")
             return float(default)
-        try:
-            value = float(token.replace("D", "E").replace("d", "e"))
-        except ValueError:
-            raise InputError(f"{self._where(line)}: field {label!r} must be a number, got {token!r}") from None
+        value = fortran_number(token)
+        if value is None:
+            raise InputError(f"{self._where(line)}: field {label!r} must be a number, got {token!r}")
         if not np.isfinite(value):
             raise InputError(f"{self._where(line)}: field {label!r} must be finite, got {token!r}")
         return value
@@ -515,7 +506,7 @@ class FastFile:
             if not line or line.startswith("!"):
                 continue
             tok = line.split()
-            vals = [_number(t) for t in tok]
+            vals = [fortran_number(t) for t in tok]
             bad = [j for j, v in enumerate(vals) if v is None]
             if not bad:
                 for j, v in enumerate(vals):
@@ -549,7 +540,7 @@ class FastFile:
                 apart = apart or not extra
                 continue
             tok = line.split()
-            if len(tok) != width or any(_number(t) is None for t in tok):
+            if len(tok) != width or any(fortran_number(t) is None for t in tok):
                 break
             extra.append(m + 1)
         if not extra:
