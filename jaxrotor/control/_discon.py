@@ -102,10 +102,10 @@ class _Fields:
 
     def numbers(self, name: str, count: int | None = None) -> np.ndarray:
         line, tokens = self._where(name)
-        try:
-            values = np.array([float(t.strip('"\'').replace("d", "e").replace("D", "e")) for t in tokens])
-        except ValueError:
-            raise check.InputError(f"{self.path}:{line}: {name}: not a number, got {' '.join(tokens)!r}") from None
+        values = [check.fortran_number(t.strip('"\'')) for t in tokens]
+        if any(v is None for v in values):
+            raise check.InputError(f"{self.path}:{line}: {name}: not a number, got {' '.join(tokens)!r}")
+        values = np.array(values, float)
         if not np.all(np.isfinite(values)):
             raise check.InputError(f"{self.path}:{line}: {name}: must be finite, got {' '.join(tokens)!r}")
         if count is not None and values.size < count:
@@ -124,6 +124,11 @@ class _Fields:
             line, tokens = self._where(name)
             raise check.InputError(f"{self.path}:{line}: {name}: must be an integer, got {' '.join(tokens)!r}")
         return int(v)
+
+    def require(self, name: str, ok: bool, why: str):
+        """Refuse the field unless ``ok`` (a range check in the file's terms)."""
+        if not ok:
+            self.refuse(name, why)
 
     def refuse(self, name: str, why: str):
         line, tokens = self._where(name)
@@ -171,13 +176,19 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
             f.refuse(name, "ROSCO's pitch gains are negative (its speed error is reference - speed): a "
                                  "positive gain would pitch to stall")
     max_rate = f.number("PC_MaxRat")
+    f.require("PC_MaxRat", max_rate > 0, "must be > 0 rad/s")
     if "PC_MinRat" in f.fields and not np.isclose(f.number("PC_MinRat"), -max_rate, rtol=1e-6):
         f.refuse("PC_MinRat", f"only symmetric pitch rate limits are modelled (PC_MaxRat = {max_rate:g} rad/s)")
     pa_mode = f.integer("PA_Mode", default=0)
-    if pa_mode == 2:
-        f.refuse("PA_Mode", "only a first-order pitch actuator (1) or none (0) is modelled")
+    f.require("PA_Mode", pa_mode in (0, 1), "only a first-order pitch actuator (1) or none (0) is modelled")
     actuator = f.number("PA_CornerFreq") if pa_mode == 1 else actuator_frequency
+    if pa_mode == 1:
+        f.require("PA_CornerFreq", actuator > 0, "must be > 0 rad/s")
     fine = max(f.number("PC_FinePit"), f.number("PC_MinPit"))
+    f.require("PC_MaxPit", f.number("PC_MaxPit") > fine,
+              f"must be above the fine pitch max(PC_FinePit, PC_MinPit) = {fine:g} rad")
+    f.require("PC_RefSpd", f.number("PC_RefSpd") > 0, "must be > 0 rad/s")
+    f.require("F_LPFCornerFreq", f.number("F_LPFCornerFreq") > 0, "must be > 0 rad/s")
     switch = f.number("PC_Switch") if "PC_Switch" in f.fields else 0.01745
     if not switch > 0:
         f.refuse("PC_Switch", "must be > 0 rad (how far above fine pitch region 3's rated torque begins)")
@@ -190,6 +201,7 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     vs_mode = f.integer("VS_ControlMode")
     if vs_mode == 0:
         f.refuse("VS_ControlMode", "no torque control: the baseline controller needs a torque law (1: k w^2)")
+    f.require("VS_ControlMode", vs_mode in (1, 2, 3, 4), "not one of ROSCO's modes 0-4")
     if vs_mode in (2, 3, 4):
         notes.append(f"VS_ControlMode = {vs_mode} (TSR tracking on the wind-speed estimator): its steady "
                      f"equivalent k w^2 with VS_Rgn2K = {f.number('VS_Rgn2K'):g} N m/(rad/s)^2 is used")
@@ -202,6 +214,11 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     if active:
         notes.append("not modelled: " + ", ".join(active))
     efficiency = f.number("VS_GenEff") / 100.0 if "VS_GenEff" in f.fields else 1.0
+    if "VS_GenEff" in f.fields:
+        f.require("VS_GenEff", 0 < efficiency <= 1, "must lie in (0, 100] %")
+    f.require("VS_Rgn2K", f.number("VS_Rgn2K") >= 0, "must be >= 0 N m/(rad/s)^2")
+    f.require("VS_RefSpd", f.number("VS_RefSpd") > 0, "must be > 0 rad/s")
+    f.require("VS_RtTq", f.number("VS_RtTq") >= 0, "must be >= 0 N m")
     torque = TorqueController(region2_gain=f.number("VS_Rgn2K"), rated_generator_speed=f.number("VS_RefSpd"),
                               rated_generator_torque=f.number("VS_RtTq"), slip=slip,
                               generator_efficiency=efficiency)

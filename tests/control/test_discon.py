@@ -130,6 +130,16 @@ def test_discon_needs_the_baseline_controller(capsys):
     ({"VS_ControlMode": 0}, "VS_ControlMode = 0: no torque control"),
     ({"PC_MinRat": -0.1}, "PC_MinRat = -0.10000000000000001: only symmetric pitch rate limits"),
     ({"PC_RefSpd": "nan"}, "PC_RefSpd: must be finite, got 'nan'"),
+    ({"PC_RefSpd": 0.0}, ":67: PC_RefSpd = 0: must be > 0 rad/s"),
+    ({"PC_MaxRat": 0.0, "PC_MinRat": 0.0}, "PC_MaxRat = 0: must be > 0 rad/s"),
+    ({"F_LPFCornerFreq": -1.0}, "F_LPFCornerFreq = -1: must be > 0 rad/s"),
+    ({"PC_MaxPit": -0.1}, "PC_MaxPit = -0.10000000000000001: must be above the fine pitch"),
+    ({"PA_Mode": 1, "PA_CornerFreq": 0.0}, "PA_CornerFreq = 0: must be > 0 rad/s"),
+    ({"PA_Mode": 3}, "PA_Mode = 3: only a first-order pitch actuator"),
+    ({"VS_ControlMode": 7}, "VS_ControlMode = 7: not one of ROSCO's modes 0-4"),
+    ({"VS_GenEff": 150}, "VS_GenEff = 150: must lie in (0, 100] %"),
+    ({"VS_RefSpd": 0.0}, "VS_RefSpd = 0: must be > 0 rad/s"),
+    ({"VS_RtTq": -1.0}, "VS_RtTq = -1: must be >= 0 N m"),
 ])
 def test_bad_fields_are_named_with_file_and_line(values, message):
     path = _written(NREL5.read_text(), values, "bad")
