@@ -12,7 +12,11 @@ by :func:`jaxrotor.system.tune_baseline_controller`. With a ``switch_pitch`` (RO
 switches at once, so that the right-hand side stays continuous). The tuned controller
 leaves it out: after a sudden 10 -> 18 m/s step (peak 128 % of rated speed, the integral
 wound up to 80 deg) the held torque stalled the rotor into a limit cycle between 6 and
-24 rpm, where the ServoDyn law lets the rotor recover.
+24 rpm, where the ServoDyn law lets the rotor recover. Region 3 at constant power
+(``BaselineController.rated_power``, ROSCO's ``VS_ConstPower`` 1) instead of constant torque:
+$T = P_r / (\eta\hat\omega)$ on the filtered generator speed, as ROSCO
+(:func:`loop_torque`); its tuning adds the torque's speed sensitivity to the plant
+(:func:`jaxrotor.system.tune_baseline_controller`).
 
 Pitch, in continuous time (the states of :class:`ControllerState`):
 
@@ -140,15 +144,31 @@ class PitchController(eqx.Module):
 
 
 class BaselineController(eqx.Module):
-    """The torque law and the pitch controller together (module docstring).
+    r"""The torque law and the pitch controller together (module docstring).
 
     Attributes:
         torque: the generator torque law (:class:`jaxrotor.turbine.TorqueController`).
         pitch: the :class:`PitchController`.
+        rated_power: region 3 at constant power (ROSCO's ``VS_ConstPower`` 1): the rated
+            electrical power $P_r$, W, > 0; the generator torque is then capped by
+            $P_r / (\eta \hat\omega)$ on the filtered speed (:func:`loop_torque`). None
+            (the default): constant torque above rated.
+        max_torque: with ``rated_power``, a cap on that torque (ROSCO's ``VS_MaxTq``), N m,
+            > 0; None: no cap.
     """
 
     torque: TorqueController
     pitch: PitchController
+    rated_power: Float[Array, ""] | None = None
+    max_torque: Float[Array, ""] | None = None
+
+    def __check_init__(self):
+        for name in ("rated_power", "max_torque"):
+            if getattr(self, name) is not None:
+                check.positive("BaselineController", name, getattr(self, name))
+        if self.max_torque is not None and self.rated_power is None:
+            raise check.InputError("BaselineController.max_torque: caps the constant-power torque, so it needs "
+                                   "rated_power (constant torque above rated is capped at the rated torque)")
 
 
 class ControllerState(eqx.Module):
@@ -200,30 +220,47 @@ def pi_gains(controller: PitchController, pitch) -> tuple[Float[Array, ""], Floa
     return jnp.interp(pitch, xs, controller.kp), jnp.interp(pitch, xs, controller.ki)
 
 
-def loop_torque(controller: BaselineController, pitch, generator_speed) -> Float[Array, ""]:
-    r"""The closed loop's generator torque (module docstring): the ServoDyn law, and with a
-    ``switch_pitch`` rated torque while the pitch is up (ROSCO's region 3).
+def loop_torque(controller: BaselineController, pitch, generator_speed, filtered_speed=None) -> Float[Array, ""]:
+    r"""The closed loop's generator torque (module docstring): the ServoDyn law; with a
+    ``switch_pitch`` the region-3 torque while the pitch is up (ROSCO's region 3); with a
+    ``rated_power`` region 3 at constant power.
 
-    $T = T_{law}(\omega) + h\,(T_{rated} - T_{law}(\omega))$ with
-    $h = $ smoothstep of $(\beta - \beta_{min} - s/2) / s$ clipped to [0, 1], $s$ the
-    switch (``PitchController.switch_pitch``): 0 at fine pitch, 1 from $1.5 s$ above it
-    ($h = 0$ without a switch).
+    $T = T_{law}(\omega) + h\,(T_3 - T_{law}(\omega))$ with $h = $ smoothstep of
+    $(eta - eta_{min} - s/2) / s$ clipped to [0, 1], $s$ the switch
+    (``PitchController.switch_pitch``): 0 at fine pitch, 1 from $1.5 s$ above it ($h = 0$
+    without a switch). Region 3's torque $T_3$ is the rated torque, or at constant power
+    ROSCO's ``VS_ConstPwr_GenTq`` $= P_r / (\eta \hat\omega)$ (capped by ``max_torque``), and
+    then, as ROSCO's saturation of every torque command by it, $T \le T_3$: with the
+    ServoDyn law, $\min(T_{law}(\omega), P_r / (\eta\hat\omega))$, the law below rated and
+    constant electrical power $P_r$ once the filtered speed is above rated (continuous in
+    both speeds).
 
     Args:
         controller: the :class:`BaselineController`.
-        pitch: $\beta$, the actuated collective pitch, rad.
+        pitch: $eta$, the actuated collective pitch, rad.
         generator_speed: $\omega$, rad/s.
+        filtered_speed: $\hat\omega$, the low-passed generator speed (the
+            :class:`ControllerState`'s), rad/s; default ``generator_speed`` (a settled
+            filter). Used at constant power only.
 
     Returns:
         N m on the high-speed shaft.
     """
     law, pc = controller.torque, controller.pitch
     servo = generator_torque(law, generator_speed)
-    if pc.switch_pitch is None:
-        return servo
-    x = jnp.clip((pitch - pc.min_pitch - 0.5 * pc.switch_pitch) / pc.switch_pitch, 0.0, 1.0)
-    h = x * x * (3.0 - 2.0 * x)
-    return servo + h * (law.rated_generator_torque - servo)
+    if controller.rated_power is None:
+        region3 = law.rated_generator_torque
+    else:  # ROSCO Controllers.f90: VS_ConstPwr_GenTq = VS_RtPwr / VS_GenEff / GenSpeedF
+        w_f = generator_speed if filtered_speed is None else filtered_speed
+        region3 = controller.rated_power / (law.generator_efficiency * w_f)
+        if controller.max_torque is not None:
+            region3 = jnp.minimum(region3, controller.max_torque)
+    torque = servo
+    if pc.switch_pitch is not None:
+        x = jnp.clip((pitch - pc.min_pitch - 0.5 * pc.switch_pitch) / pc.switch_pitch, 0.0, 1.0)
+        h = x * x * (3.0 - 2.0 * x)
+        torque = servo + h * (region3 - servo)
+    return torque if controller.rated_power is None else jnp.minimum(torque, region3)
 
 
 def pitch_command(controller: PitchController, state: ControllerState) -> Float[Array, ""]:

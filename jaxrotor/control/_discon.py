@@ -14,13 +14,14 @@ SI, speeds on the high-speed shaft):
 | ``F_LPFCornerFreq`` (``F_LPFType`` = 1) | ``filter_frequency`` | first-order filter only |
 | ``PA_CornerFreq`` (``PA_Mode`` = 1) | ``actuator_frequency`` | ``PA_Mode`` = 0 (ROSCO's ideal actuator): ``actuator_frequency`` given, default 10 rad/s |
 | ``VS_Rgn2K``, ``VS_RefSpd``, ``VS_RtTq``, ``VS_GenEff`` (%) | ``TorqueController`` $k$, rated speed, rated torque, efficiency | |
+| ``VS_ConstPower`` 1: ``VS_RtPwr``, ``VS_MaxTq`` | ``BaselineController.rated_power``, ``max_torque`` | region 3 at constant power $P_r / (\eta\hat\omega)$ (:func:`jaxrotor.control.loop_torque`) |
 
 What the baseline controller does not have is refused or said, never dropped silently:
 ``PC_ControlMode`` 0 (no pitch control), ``VS_ControlMode`` 0, ``F_LPFType`` 2, a
 derivative gain (``PC_GS_KD``, ``PC_GS_TF`` not zero), asymmetric rate limits and
 ``PA_Mode`` 2 are :class:`InputError`\ s; ``VS_ControlMode`` 2-4 (TSR tracking on ROSCO's
-wind-speed estimator: replaced by its steady equivalent $k\omega^2$ with ``VS_Rgn2K``),
-``VS_ConstPower`` 1 (constant torque is used above rated) and every other active mode
+wind-speed estimator: replaced by its steady equivalent $k\omega^2$ with ``VS_Rgn2K``)
+and every other active mode
 (set-point smoothing, pitch saturation, IPC, ...) are named in one :class:`ControlWarning`.
 
 ??? cite "References"
@@ -205,8 +206,11 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     if vs_mode in (2, 3, 4):
         notes.append(f"VS_ControlMode = {vs_mode} (TSR tracking on the wind-speed estimator): its steady "
                      f"equivalent k w^2 with VS_Rgn2K = {f.number('VS_Rgn2K'):g} N m/(rad/s)^2 is used")
-    if f.integer("VS_ConstPower", default=0) == 1:
-        notes.append("VS_ConstPower = 1: constant torque (VS_RtTq) is used above rated, not constant power")
+    const_power = f.integer("VS_ConstPower", default=0)
+    f.require("VS_ConstPower", const_power in (0, 1), "0 (constant torque) or 1 (constant power) above rated")
+    if const_power == 1:
+        for name in ("VS_RtPwr", "VS_MaxTq"):
+            f.require(name, f.number(name) > 0, "must be > 0 with VS_ConstPower = 1")
     if pa_mode == 0:
         notes.append(f"PA_Mode = 0 (an ideal actuator): a first-order actuator of {actuator:g} rad/s is used")
     active = [f"{name} = {f.integer(name)} ({what})" for name, what in UNMODELLED_MODES.items()
@@ -224,4 +228,6 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
                               generator_efficiency=efficiency)
     if notes:
         warnings.warn(f"{f.path}: " + "; ".join(notes), ControlWarning, stacklevel=2)
+    if const_power == 1:
+        return BaselineController(torque, pitch, rated_power=f.number("VS_RtPwr"), max_torque=f.number("VS_MaxTq"))
     return BaselineController(torque, pitch)

@@ -47,7 +47,7 @@ from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchSchedule
 from ..errors import SimulationError
-from ..system import (Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
+from ..system import (REGION3_MODES, Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
                       to_dataset, tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
 from ._batch import sweep
@@ -97,6 +97,9 @@ class LoadCaseSettings:
                                 "process, without Dask)", "", 0, minimum=0, maximum=4096, key="")
     scheduler: str | None = setting(str, "address of a running Dask scheduler to run on instead "
                                          "(tcp://HOST:PORT)", metavar="ADDR", key="")
+    region3: str = setting(str, "the controller above rated: constant generator torque (torque) or constant power "
+                                "(power, ROSCO's VS_ConstPower 1; a --discon file's VS_ConstPower decides for it)",
+                           default="torque", choices=REGION3_MODES, key="")
     discon: str | None = setting(str, "ROSCO DISCON.IN whose gains, filter and limits the controller takes "
                                       "instead of tuning", metavar="FILE", key="", existing_file=True)
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
@@ -137,6 +140,9 @@ class LoadCaseSettings:
         if self.scheduler is not None and "workers" in self.sources:
             raise check.InputError(f"{self.source('workers')}: the workers are the scheduler's "
                                    f"({self.source('scheduler')} {self.scheduler}): give one of the two")
+        if self.discon is not None and "region3" in self.sources:
+            raise check.InputError(f"{self.source('region3')} is not used with {self.source('discon')} (the file's "
+                                   "VS_ConstPower sets region 3)")
         if self.transient >= self.tmax:
             raise check.InputError(f"{self.source('transient')}: the transient {self.transient:g} s must be shorter "
                                    f"than the run ({self.source('tmax')} {self.tmax:g} s)")
@@ -215,7 +221,8 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
         with open(tuning, "rb") as fh:
             controller, schedule = pickle.load(fh)
     else:
-        controller, schedule = tune_baseline_controller(_base_system(turbine, settings))
+        controller, schedule = tune_baseline_controller(_base_system(turbine, settings),
+                                                        constant_power=settings.region3 == "power")
         if settings.discon is not None:  # the schedule stays the rotor's: the starting pitches
             controller = discon_controller(settings.discon, controller, settings.source("discon"))
         if tuning is not None:

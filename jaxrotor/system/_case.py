@@ -72,6 +72,8 @@ POLARS = ("linear", "ccblade")
 GENERATOR_MODELS = ("torque", "dc", "dc-output")
 #: the ``controller`` choices of a :class:`Case`
 CONTROLLERS = ("none", "baseline")
+#: the ``region3`` choices of a :class:`Case`: the baseline controller's torque above rated
+REGION3_MODES = ("torque", "power")
 """The choices of ``Case.generator``: the torque law alone, the two-way DC generator (its
 current a state, its torque on the rotor), the thesis' one-way DC output model
 (:class:`jaxrotor.control.DCGenerator`, sized by :meth:`~jaxrotor.control.DCGenerator.rated`)."""
@@ -275,6 +277,9 @@ class Case:
                                    "baseline (ROSCO-like variable-speed torque and gain-scheduled PI pitch, tuned "
                                    "from the rotor's Cp surface; --pitch is then the initial pitch, by default the "
                                    "steady pitch of the wind)", default="none", choices=CONTROLLERS)
+    region3: str = setting(str, "baseline controller above rated: constant generator torque (torque) or constant "
+                                "power on the filtered speed (power, ROSCO's VS_ConstPower 1; a --discon file's "
+                                "VS_ConstPower decides for it)", default="torque", choices=REGION3_MODES)
     discon: str | None = setting(str, "ROSCO DISCON.IN whose gains, filter and limits the baseline controller "
                                       "takes instead of tuning (relative to the TOML file; needs --controller "
                                       "baseline)", metavar="FILE", existing_file=True)
@@ -335,6 +340,11 @@ class Case:
         self._unused("discon", self.controller != "baseline", f"needs the baseline controller "
                                                               f"({self.source('controller')} baseline), got "
                                                               f"{self.controller!r}")
+        self._unused("region3", self.controller != "baseline", f"needs the baseline controller "
+                                                               f"({self.source('controller')} baseline), got "
+                                                               f"{self.controller!r}")
+        self._unused("region3", self.discon is not None, f"is not used with {self.source('discon')} (the file's "
+                                                         "VS_ConstPower sets region 3)")
         if self.controller != "none" and self.pitch_step is not None:
             raise check.InputError(f"{self.source('pitch_step')}: a prescribed pitch step is not used with "
                                    f"{self.source('controller')} = {self.controller!r} (the controller sets the pitch)")
@@ -572,7 +582,8 @@ def system_from_case(case: Case, turbine):
                       DCGenerator.rated(turbine.controller, coupled=case.generator == "dc")),
     )
     if case.controller == "baseline":
-        controller, schedule = tune_baseline_controller(system)  # the schedule: the starting pitch, cut-out
+        controller, schedule = tune_baseline_controller(  # the schedule: the starting pitch, cut-out
+            system, constant_power=case.region3 == "power")
         if case.discon is not None:
             controller = discon_controller(case.discon, controller, case.source("discon"))
         cut_out = float(schedule.wind_speed[-1])

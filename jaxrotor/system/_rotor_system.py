@@ -21,7 +21,8 @@ coordinates $q$, $\dot q$) at time $t$:
    by :func:`prepare`);
 4. generator torque (ServoDyn simple variable-speed law; with a closed-loop controller
    that has ROSCO's region 3, one read from a ``DISCON.IN``, rated torque while the pitch
-   is up: :func:`jaxrotor.control.loop_torque`) on the high-speed shaft, referred
+   is up; at constant power above rated on the filtered speed:
+   :func:`jaxrotor.control.loop_torque`) on the high-speed shaft, referred
    to the rotor through the gearbox ratio $N$: $T_{lss} = N T_{gen}$; the generator
    inertia enters the rotor inertia as $N^2 J_{gen}$ (rigid drivetrain, as in the thesis);
    with a DC generator (:class:`jaxrotor.control.DCGenerator`, thesis Eqs. 6.1-6.2) its
@@ -606,27 +607,29 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     if two_way and state.current_lag is None:
         raise check.InputError("evaluate: the two-way DC generator needs its current lag in the state "
                                "(SystemState.current_lag), got None: start from jaxrotor.system.initial_state")
+    # torque_of(w, beta, w_f): on the generator speed, the pitch and the filtered speed
     if s.controller is None:
-        def torque_of(w, beta):  # the generator's torque law (the fixed pitch does not enter)
+        def torque_of(w, beta, w_f):  # the generator's torque law (the fixed pitch does not enter)
             return generator_torque(law, w)
         beta, beta_rate, control_rate = jnp.zeros(()), jnp.zeros(()), None
-    else:  # the closed loop's: rated torque while the pitch is up (ROSCO's region 3)
-        def torque_of(w, beta):
-            return loop_torque(s.controller, beta, w)
-        beta = state.control.pitch
+        w_filt, w_filt_rate = w_gen, jnp.zeros(())
+    else:  # the closed loop's: region 3's torque while the pitch is up (ROSCO's), constant power
+        def torque_of(w, beta, w_f):
+            return loop_torque(s.controller, beta, w, w_f)
+        beta, w_filt = state.control.pitch, state.control.filtered_speed
         control_rate = controller_rates(s.controller, state.control, w_gen)
-        beta_rate = control_rate.pitch
+        beta_rate, w_filt_rate = control_rate.pitch, control_rate.filtered_speed
     if s.coupling.generator:
-        t_gen = torque_of(w_gen, beta)
+        t_gen = torque_of(w_gen, beta, w_filt)
     else:
         t_gen = jnp.zeros_like(w_gen)
 
-    def reference(w, beta):  # the current loop's reference I_ref(w, beta)
-        return current_reference(dc, torque_of(w, beta), w)
+    def reference(w, beta, w_f):  # the current loop's reference I_ref(w, beta, w_f)
+        return current_reference(dc, torque_of(w, beta, w_f), w)
 
     current = voltage = lag_rate = None
     if two_way:
-        i_ref = reference(w_gen, beta)
+        i_ref = reference(w_gen, beta, w_filt)
         current = i_ref + state.current_lag
         current_deriv = current_rate(dc, current, i_ref)  # (I_ref - I) / tau
         t_gen = dc_generator_torque(dc, current, w_gen)
@@ -641,7 +644,7 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     gen_power = torque_lss * omega
     damp = _damping_power(s, state.qdot)
     if two_way:  # d(I - I_ref)/dt = dI/dt - dI_ref/dw dw/dt - dI_ref/dbeta dbeta/dt
-        _, ref_rate = jax.jvp(reference, (w_gen, beta), (n_gear * acc_r, beta_rate))
+        _, ref_rate = jax.jvp(reference, (w_gen, beta, w_filt), (n_gear * acc_r, beta_rate, w_filt_rate))
         lag_rate = current_deriv - ref_rate
         voltage = terminal_voltage(dc, w_gen, current, current_deriv)
     elif state.current_lag is not None:
@@ -659,7 +662,7 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     )
     if dc is not None and not two_way:  # one-way (thesis ch. 6.3): from the torque, speed and acceleration
         acc_gen = n_gear * acc_r
-        _, torque_rate = jax.jvp(torque_of, (w_gen, beta), (acc_gen, beta_rate))
+        _, torque_rate = jax.jvp(torque_of, (w_gen, beta, w_filt), (acc_gen, beta_rate, w_filt_rate))
         out = dc_generator_outputs(dc, w_gen, acc_gen, t_gen, torque_rate)
         current, voltage = out.current, out.voltage
     oop, ip = tip_deflection(s.structure, state.q, theta)

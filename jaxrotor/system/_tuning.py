@@ -136,7 +136,8 @@ def _surface_splines(system: RotorSystem):
 def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 0.8, damping: float = 0.7,
                              slip: float = 0.1, max_pitch_deg: float = 90.0, max_rate_deg_s: float = 8.0,
                              filter_frequency: float | None = None, actuator_frequency: float = 10.0,
-                             cut_out: float = 25.0, n_wind: int = 30) -> tuple[BaselineController, OperatingSchedule]:
+                             cut_out: float = 25.0, n_wind: int = 30,
+                             constant_power: bool = False) -> tuple[BaselineController, OperatingSchedule]:
     r"""The baseline controller tuned from the system's rotor and drivetrain (module docstring).
 
     Defaults: $\zeta$ 0.7 as ROSCO's NREL 5-MW example (``zeta_pc``); $\omega_n$ 0.8 rad/s
@@ -160,6 +161,13 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
         actuator_frequency: the pitch actuator's bandwidth, rad/s.
         cut_out: the highest wind of the schedule, m/s.
         n_wind: schedule points between rated and cut-out.
+        constant_power: region 3 at constant power $P_r = \eta T_{rated} \omega_{rated}$
+            (``BaselineController.rated_power``) instead of constant torque. The generator
+            torque $P_r / (\eta \omega)$ then falls with the speed: on the rotor,
+            $\partial (N T) / \partial \Omega = -N T_{rated} / \Omega_{rated}$ at the
+            operating point, added (negated) to the plant's $A J$, so that the PI keeps
+            the chosen $\omega_n$ and $\zeta$ (quasi-static: the speed filter's lag left
+            out).
 
     Returns:
         ``(controller, schedule)``: the :class:`jaxrotor.control.BaselineController` and the
@@ -213,7 +221,9 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
         modes = blade_modes_summary(turbine, omega_r * 30.0 / np.pi, n_modes=1)
         filter_frequency = 2.0 * np.pi * modes["edge_hz"][0] / 4.0
     inertia = rotor_inertia(system)
-    a, b = dq_dw / inertia, dq_db / inertia
+    # constant power: J dOmega/dt = Q_a - N P_r / (eta N Omega), d/dOmega of -N T = + N T_rated / Omega_r
+    dgen_dw = need / omega_r if constant_power else 0.0
+    a, b = (dq_dw + dgen_dw) / inertia, dq_db / inertia
     kp, ki = (np.asarray(g) for g in pi_gains_for_plant(a, b, n_gear, natural_frequency, damping))
     torque_law = TorqueController(k, w_rated, t_rated, slip=slip,
                                   generator_efficiency=turbine.controller.generator_efficiency)
@@ -222,7 +232,8 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
                             actuator_frequency=actuator_frequency)
     sched = OperatingSchedule(rated_wind_speed=v_rated, wind_speed=winds, pitch=beta, a=a, b=b, kp=kp, ki=ki,
                               inertia=inertia, cp_max=float(cp_max), tsr_opt=float(tsr_opt), fine_pitch=fine)
-    return BaselineController(torque_law, pitch), sched
+    rated_power = float(torque_law.generator_efficiency) * t_rated * w_rated if constant_power else None
+    return BaselineController(torque_law, pitch, rated_power=rated_power), sched
 
 
 def discon_controller(path, tuned: BaselineController, source: str = "discon") -> BaselineController:

@@ -16,6 +16,8 @@ from jaxrotor import control as ct
 from jaxrotor import system as sy
 from jaxrotor.wind import WindTimeSeries
 
+from helpers import ROSCO_NREL5_DISCON
+
 RPM = 30.0 / np.pi
 
 
@@ -116,6 +118,16 @@ def test_bad_input_is_named(windpact, tuned):
     with pytest.raises(jr.InputError, match="a prescribed pitch step is not used with --controller"):
         sy.Case(controller="baseline", pitch_step=(5.0, 10.0, 12.0),
                 sources={"controller": "--controller", "pitch_step": "--pitch-step"}).validate()
+    with pytest.raises(jr.InputError, match="--region3 needs the baseline controller .--controller baseline., got 'none'"):
+        sy.Case(region3="power", sources={"region3": "--region3"}).validate()
+    with pytest.raises(jr.InputError, match="--region3 is not used with --discon .the file's VS_ConstPower"):
+        sy.Case(region3="power", controller="baseline", discon=str(ROSCO_NREL5_DISCON),
+                sources={"region3": "--region3", "discon": "--discon"}).validate()
+    with pytest.raises(jr.InputError, match="--region3"):
+        sy.Case(region3="watts", controller="baseline", sources={"region3": "--region3"}).validate()
+    with pytest.raises(jr.InputError, match="--region3 is not used with --discon"):
+        jr.sweeps.LoadCaseSettings(region3="power", discon=str(ROSCO_NREL5_DISCON),
+                                   sources={"region3": "--region3", "discon": "--discon"}).validate()
     with pytest.raises(jr.InputError, match="schedule_pitch: must increase"):
         ct.PitchController(100.0, [0.2, 0.1], [0.01, 0.01], [0.01, 0.01], min_pitch=0.0)
 
@@ -183,3 +195,60 @@ def test_region_3_holds_rated_torque_while_the_pitch_is_up(tuned):
     betas = fine + np.linspace(0.0, 2.0 * switch, 201)
     torque = np.array([float(ct.loop_torque(controller, b, w)) for b in betas])
     assert np.all(np.diff(torque) >= 0) and np.max(np.diff(torque)) < 0.02 * (rated - servo)
+
+
+@pytest.fixture(scope="module")
+def constant_power(windpact):
+    """The controller tuned for region 3 at constant power, and its schedule."""
+    system, _, _ = sy.system_from_case(sy.Case(wind_speed=12.0), windpact)
+    return sy.tune_baseline_controller(system, constant_power=True)
+
+
+def test_constant_power_law_and_its_tuning(tuned, constant_power):
+    """Region 3 at constant power (ROSCO's VS_ConstPower 1): the torque is min(T_law(w),
+    P_r / (eta w_f)) on the filtered speed w_f, P_r = eta T_rated w_rated: the law below
+    rated, P_r / (eta w_f) above, continuous through rated. The tuning adds the falling
+    torque's + N T_rated / Omega_r to the plant's A J and keeps the poles."""
+    ct_controller, ct_schedule = tuned
+    controller, s = constant_power
+    law = controller.torque
+    w_r, t_r, eta = (float(law.rated_generator_speed), float(law.rated_generator_torque),
+                     float(law.generator_efficiency))
+    assert float(controller.rated_power) == pytest.approx(eta * t_r * w_r, rel=1e-15)
+    for w, w_f in ((0.9 * w_r, 0.9 * w_r), (1.05 * w_r, 1.05 * w_r), (1.05 * w_r, 1.02 * w_r), (0.99 * w_r, 1.03 * w_r)):
+        want = min(float(ct.generator_torque(law, w)), t_r * w_r / w_f)
+        assert float(ct.loop_torque(controller, 0.3, w, w_f)) == pytest.approx(want, rel=1e-14)
+    assert float(ct.loop_torque(controller, 0.3, 1.1 * w_r, 1.1 * w_r)) * eta * 1.1 * w_r == pytest.approx(
+        float(controller.rated_power), rel=1e-14)  # constant electrical power
+    near = [float(ct.loop_torque(controller, 0.3, w_r * (1 + d), w_r * (1 + d))) for d in (-1e-9, 1e-9)]
+    assert near == pytest.approx([t_r, t_r], rel=1e-7)  # (the 2 1/2 line slope below)
+    n, omega_r = 87.965, w_r / 87.965
+    np.testing.assert_allclose((s.a - ct_schedule.a) * s.inertia, n * t_r / omega_r, rtol=1e-6)
+    np.testing.assert_allclose(s.b, ct_schedule.b, rtol=1e-12)
+    for a, b, kp, ki in zip(s.a, s.b, s.kp, s.ki):
+        c1, c0 = -(a + b * n * kp), -b * n * ki
+        assert np.sqrt(c0) == pytest.approx(0.8, rel=1e-9) and c1 / (2 * np.sqrt(c0)) == pytest.approx(0.7, rel=1e-9)
+    assert np.all(s.kp > ct_schedule.kp)  # the destabilising torque asks for more proportional gain
+    with pytest.raises(jr.InputError, match="max_torque: caps the constant-power torque, so it needs rated_power"):
+        ct.BaselineController(law, controller.pitch, max_torque=1e4)
+
+
+def test_constant_power_holds_rated_power_through_a_wind_step(windpact, constant_power):
+    """14 -> 20 m/s over 5 s at constant power: the electrical power eta T w is rated within
+    0.2 % before and after, within 2 % through the step (measured 1.0 %; at constant torque
+    it rises with the overspeed, measured 4.7 %), the rotor speed within 1 % of rated, and
+    the torque moves against the speed."""
+    controller, schedule = constant_power
+    wind = WindTimeSeries.step(20.0, 14.0, 20.0, rise_time=5.0)
+    system = sy.build_system(windpact, wind=wind, pitch=schedule.pitch_at(14.0), controller=controller)
+    sim = sy.simulate(system, 60.0, sy.initial_state(system, 20.463 / RPM), dt_save=0.25)
+    ts = np.asarray(sim.ts)
+    eta = float(controller.torque.generator_efficiency)
+    power = np.asarray(sim.loads.generator_torque * sim.loads.generator_speed) * eta
+    rpm = np.asarray(sim.states.rotor_speed) * RPM
+    for window in ((ts >= 10.0) & (ts < 20.0), ts >= 50.0):
+        assert power[window].mean() == pytest.approx(1.5e6, rel=2e-3)
+        assert rpm[window].mean() == pytest.approx(20.463, rel=0.01)
+    assert np.abs(power[ts >= 5.0] / 1.5e6 - 1).max() < 0.02
+    torque = np.asarray(sim.loads.generator_torque)
+    assert np.corrcoef(torque[ts > 20.0], rpm[ts > 20.0])[0, 1] < -0.9

@@ -34,9 +34,11 @@ def test_rosco_nrel_5mw_file_field_by_field():
     with pytest.warns(ControlWarning) as record:
         c = read_discon(NREL5)
     message = str(record[0].message)
-    for said in ("VS_ControlMode = 2", "VS_Rgn2K = 2.31055", "VS_ConstPower = 1", "PA_Mode = 0",
+    for said in ("VS_ControlMode = 2", "VS_Rgn2K = 2.31055", "PA_Mode = 0",
                  "SS_Mode = 1 (set-point smoothing)", "PS_Mode = 1"):
         assert said in message, said
+    assert "VS_ConstPower" not in message  # modelled: region 3 at constant power
+    assert (float(c.rated_power), float(c.max_torque)) == (5.0e6, 4.74029e4)
     p, t = c.pitch, c.torque
     assert p.schedule_pitch.shape == (30,) and float(p.schedule_pitch[0]) == 0.057
     assert float(p.kp[0]) == 2.075e-02 and float(p.ki[0]) == 8.417e-03  # ROSCO's -2.075e-02, -8.417e-03
@@ -140,6 +142,9 @@ def test_discon_needs_the_baseline_controller(capsys):
     ({"VS_GenEff": 150}, "VS_GenEff = 150: must lie in (0, 100] %"),
     ({"VS_RefSpd": 0.0}, "VS_RefSpd = 0: must be > 0 rad/s"),
     ({"VS_RtTq": -1.0}, "VS_RtTq = -1: must be >= 0 N m"),
+    ({"VS_ConstPower": 2}, "VS_ConstPower = 2: 0 (constant torque) or 1 (constant power)"),
+    ({"VS_RtPwr": 0.0}, "VS_RtPwr = 0: must be > 0 with VS_ConstPower = 1"),
+    ({"VS_MaxTq": None}, "the field VS_MaxTq is missing"),
 ])
 def test_bad_fields_are_named_with_file_and_line(values, message):
     path = _written(NREL5.read_text(), values, "bad")

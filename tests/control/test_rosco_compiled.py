@@ -2,7 +2,7 @@
 ``rosco`` wheel, called through the Bladed-style swap array, as
 ``rosco.toolbox.control_interface.ControllerInterface`` does): both driven by one generator
 speed series, with jaxrotor's tuned WindPACT gains written into ROSCO's ``DISCON.IN``
-(k w^2 torque, constant torque above rated, PI pitch, no set-point smoothing or peak
+(k w^2 torque, constant torque or constant power above rated, PI pitch, no set-point smoothing or peak
 shaving, an ideal actuator). Their pitch and torque commands agree.
 
 Runs where ROSCO's library is installed (``pip install --no-deps rosco``: the compiled
@@ -11,6 +11,7 @@ controller only, without the toolbox's dependencies); skipped otherwise, saying 
 import ctypes
 import importlib.util
 import os
+import shutil
 import warnings
 from pathlib import Path
 
@@ -48,7 +49,15 @@ class Rosco:
     """ROSCO's ``DISCON`` through the swap array (the fields OpenFAST's ServoDyn fills)."""
 
     def __init__(self, lib: Path, discon: Path, n_gear: float, efficiency: float):
-        self.f = ctypes.cdll.LoadLibrary(str(lib)).DISCON
+        # a copy of the library per instance (ROSCO refuses a second start in one loaded
+        # copy), where its RPATH $ORIGIN/../../rosco.libs finds the wheel's libraries
+        own = discon.parent / "rosco" / "lib" / "libdiscon.so"
+        own.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(lib, own)
+        libs = lib.parent.parent.parent / "rosco.libs"
+        if libs.is_dir() and not (discon.parent / "rosco.libs").exists():
+            (discon.parent / "rosco.libs").symlink_to(libs)
+        self.f = ctypes.cdll.LoadLibrary(str(own)).DISCON
         self.f.argtypes = [ctypes.POINTER(ctypes.c_float), ctypes.POINTER(ctypes.c_int32), ctypes.c_char_p,
                            ctypes.c_char_p, ctypes.c_char_p]
         self.swap = np.zeros(500, np.float32)
@@ -72,10 +81,15 @@ class Rosco:
         return float(s[46]), float(s[41])  # generator torque, collective pitch commands
 
 
-@pytest.fixture(scope="module")
-def controllers(windpact, tmp_path_factory):
+@pytest.fixture(scope="module", params=[0, 1], ids=["constant-torque", "constant-power"])
+def controllers(windpact, tmp_path_factory, request):
     """jaxrotor's tuned WindPACT controller written into ROSCO's file, and jaxrotor's
-    reading of that file (the tuned controller with ROSCO's region 3)."""
+    reading of that file (the tuned controller with ROSCO's region 3), region 3 at constant
+    torque or (``VS_ConstPower`` 1) constant power."""
+    return _controllers(windpact, tmp_path_factory, request.param)
+
+
+def _controllers(windpact, tmp_path_factory, const_power: int):
     system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0), windpact)
     c = system.controller
     p, t = c.pitch, c.torque
@@ -84,7 +98,7 @@ def controllers(windpact, tmp_path_factory):
               "PC_GS_KI": -np.asarray(p.ki), "PC_GS_KD": np.zeros(n), "PC_GS_TF": np.zeros(n),
               "PC_RefSpd": p.reference_speed, "PC_FinePit": p.min_pitch, "PC_MinPit": p.min_pitch,
               "PC_MaxPit": p.max_pitch, "PC_MaxRat": p.max_rate, "PC_MinRat": -p.max_rate,
-              "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 0, "VS_ControlMode": 1, "VS_ConstPower": 0,
+              "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 0, "VS_ControlMode": 1, "VS_ConstPower": const_power,
               "VS_Rgn2K": t.region2_gain, "VS_RefSpd": t.rated_generator_speed, "VS_RtTq": t.rated_generator_torque,
               "VS_ArSatTq": t.rated_generator_torque, "VS_MaxTq": 1.1 * t.rated_generator_torque,
               "VS_RtPwr": t.rated_generator_torque * t.rated_generator_speed * t.generator_efficiency,
@@ -128,12 +142,12 @@ def _ours(controller, ts, speed):
                                           y, k1, k2, k3, k4), None
 
         y, _ = jax.lax.scan(one, y, jnp.arange(sub, dtype=float))
-        return y, (pitch_command(pc, y), loop_torque(controller, y.pitch, w1))
+        return y, (pitch_command(pc, y), loop_torque(controller, y.pitch, w1, y.filtered_speed))
 
     y0 = ControllerState.settled(speed[0], pc.min_pitch)
     _, (pitch, torque) = jax.jit(lambda s: jax.lax.scan(step, y0, (s[:-1], s[1:])))(jnp.asarray(speed))
     return np.r_[float(pitch_command(pc, y0)), np.asarray(pitch)], np.r_[float(loop_torque(
-        controller, y0.pitch, speed[0])), np.asarray(torque)]
+        controller, y0.pitch, speed[0], y0.filtered_speed)), np.asarray(torque)]
 
 
 def rosco_and_ours(controllers):
@@ -158,30 +172,37 @@ def rosco_and_ours(controllers):
 def test_pitch_and_torque_commands_agree_with_rosco(controllers):
     """Region 2: the torque k w^2 within 0.1 % (after ROSCO's start-up, its torque rate
     limit from its initial guess; measured 1e-8). Above rated: the pitch commands within
-    0.05 deg of a 9.4 deg swing (measured 0.024 deg), and the torque at rated in both. (With
-    the gains scheduled on the pitch itself rather than through ROSCO's second-order filter
-    of it, the commands drifted 3 deg apart on a pitch ramp.)
+    0.05 deg of a 9.4 deg swing (measured 0.024 deg), and the torque at rated in both, or at
+    constant power VS_RtPwr / (VS_GenEff w_f) on the filtered speed (within 1e-5: ROSCO's
+    filter is discrete; measured 1.2e-7). (With the gains scheduled on the pitch itself
+    rather than through ROSCO's second-order filter of it, the commands drifted 3 deg
+    apart on a pitch ramp.)
 
-    When the speed dips below rated with the pitch up, both hold rated torque (ROSCO's
+    When the speed dips below rated with the pitch up, both hold region 3's torque (ROSCO's
     region 3 follows the pitch: jaxrotor.control.loop_torque with the file's PC_Switch; the
     ServoDyn law alone, the tuned controller's, follows its region-2 1/2 line down to 6534
     N m against ROSCO's 8377 N m)."""
     ts, ratio, r_pitch, o_pitch, r_torque, o_torque = rosco_and_ours(controllers)
+    constant_power = controllers[0].rated_power is not None
     region2, above = (ts > 2.0) & (ts < 10.0), ts > 25.0
     np.testing.assert_allclose(o_torque[region2], r_torque[region2], rtol=1e-3)
     over = (ratio > 1.0) & (ts > 35.0)  # after ROSCO's region-2 1/2 PI transition
-    np.testing.assert_allclose(o_torque[over], r_torque[over], rtol=1e-6)
+    np.testing.assert_allclose(o_torque[over], r_torque[over], rtol=1e-5 if constant_power else 1e-6)
     assert np.all(np.degrees(o_pitch[ts > 35.0] - float(controllers[0].pitch.min_pitch)) > 1.5)  # pitched
     swing = np.degrees(np.ptp(r_pitch[above]))
     assert swing > 1.0  # the pitch loop is at work
     assert np.degrees(np.abs(o_pitch[above] - r_pitch[above])).max() < 0.05
     dips = (ratio < 1.0) & (ts > 35.0)
     rated = float(controllers[0].torque.rated_generator_torque)
-    np.testing.assert_allclose(r_torque[dips], rated, rtol=1e-6)
-    np.testing.assert_allclose(o_torque[dips], rated, rtol=1e-6)
+    if constant_power:  # the torque follows the filtered speed: above rated in the dips, below over it
+        np.testing.assert_allclose(o_torque[dips], r_torque[dips], rtol=1e-5)
+        assert r_torque[dips].max() > 1.005 * rated and r_torque[over].min() < 0.995 * rated
+    else:
+        np.testing.assert_allclose(r_torque[dips], rated, rtol=1e-6)
+        np.testing.assert_allclose(o_torque[dips], rated, rtol=1e-6)
 
 
-if __name__ == "__main__":  # the numbers: PYTHONPATH=tests python tests/control/test_rosco_compiled.py
+if __name__ == "__main__":  # the numbers: PYTHONPATH=tests python tests/control/test_rosco_compiled.py [VS_ConstPower]
     import sys
     import tempfile
 
@@ -192,11 +213,13 @@ if __name__ == "__main__":  # the numbers: PYTHONPATH=tests python tests/control
             return Path(tempfile.mkdtemp(prefix=name))
 
     warnings.simplefilter("ignore")
-    ts, ratio, r_pitch, o_pitch, r_torque, o_torque = rosco_and_ours(controllers.__wrapped__(jr.windpact15(), _Tmp()))
+    mode = int(sys.argv[1]) if len(sys.argv) > 1 else 0  # VS_ConstPower
+    ts, ratio, r_pitch, o_pitch, r_torque, o_torque = rosco_and_ours(_controllers(jr.windpact15(), _Tmp(), mode))
     above, region2 = ts > 25.0, (ts > 2.0) & (ts < 10.0)
     print(f"pitch swing above rated {np.degrees(np.ptp(r_pitch[above])):.3f} deg; largest difference "
           f"{np.degrees(np.abs(o_pitch - r_pitch)[above]).max():.4f} deg; region-2 torque difference "
-          f"{np.max(np.abs(o_torque / r_torque - 1)[region2]):.2e}", file=sys.stderr)
+          f"{np.max(np.abs(o_torque / r_torque - 1)[region2]):.2e}; above rated "
+          f"{np.max(np.abs(o_torque / r_torque - 1)[ts > 35.0]):.2e}", file=sys.stderr)
     dips = (ratio < 1.0) & (ts > 35.0)
     print(f"torque in the dips below rated speed: ROSCO {r_torque[dips].min():.1f}-{r_torque[dips].max():.1f} N m, "
           f"jaxrotor {o_torque[dips].min():.1f}-{o_torque[dips].max():.1f} N m", file=sys.stderr)
