@@ -134,19 +134,24 @@ def onset_state(turbine, case, wind_speed):
     return sy.simulate(system, ONSET, y0, dt_save=ONSET).y_end
 
 
-def baseline(ds, y_onset, args, kind, signals, scenario, truth):
+def baseline(ds, y_onset, args, kind, signals, scenario, truth, lm_cost):
     """Nelder-Mead on the same parameters and the same cost (data misfit, plus the L1
-    penalty for the per-element kinds), until every criterion of :data:`BASELINE` holds at
-    a point it evaluates or its budget of simulations is spent."""
+    penalty for the per-element kinds), until its budget of simulations is spent. Two
+    marks: when every criterion of :data:`BASELINE` first holds at a point it evaluates
+    (``reached``), and when its data misfit first comes within 1 of Levenberg-Marquardt's
+    final cost ``lm_cost`` (``reached_cost``: the same fit, a change of the misfit of 1
+    being about one standard deviation of one parameter). For the stiffness loss, whose
+    criteria (a blade and an element within 2) the first simplex points can hit by chance,
+    ``reached_cost`` is the mark."""
     problem = an.identification_problem(ds, kind, signals=signals, window=args.window, sample_rate=args.sample_rate,
                                         start_state=y_onset, fit_wind=args.wind_error > 0)
     n_data = int(problem.measured.size)
     elementwise = kind in ("ice", "stiffness")
     lam = 1e-3 * n_data if elementwise else 0.0
     nb, npar = problem.model.n_blades, problem.model.n_parameters
-    cost_fn = jax.jit(lambda x: 0.5 * jnp.sum(((an.model_signals(problem, x) - problem.measured)
-                                               / problem.noise) ** 2) + lam * jnp.sum(x[:nb * npar]))
-    calls, reached, t0 = [0], [None], time.perf_counter()
+    misfit_and_cost = jax.jit(lambda x: (lambda m: (m, m + lam * jnp.sum(x[:nb * npar])))(
+        0.5 * jnp.sum(((an.model_signals(problem, x) - problem.measured) / problem.noise) ** 2)))
+    calls, reached, reached_cost, t0 = [0], [None], [None], time.perf_counter()
     n = problem.n_parameters
 
     def to_x(theta):
@@ -161,16 +166,20 @@ def baseline(ds, y_onset, args, kind, signals, scenario, truth):
         if reached[0] is None and all(test(_as_result(x, problem, kind), truth) for name, test in
                                       CRITERIA[scenario] if name in BASELINE[scenario]):
             reached[0] = (calls[0], time.perf_counter() - t0)
-        return float(cost_fn(jnp.asarray(x)))
+        misfit, cost = (float(v) for v in misfit_and_cost(jnp.asarray(x)))
+        if reached_cost[0] is None and misfit <= lm_cost + 1.0:
+            reached_cost[0] = (calls[0], time.perf_counter() - t0)
+        return cost
 
     start = np.zeros(n)
     if elementwise:
         start[:nb * npar] = np.sqrt(0.02)
     f(start)  # compile outside the clock
-    calls[0], t0 = 0, time.perf_counter()
+    calls[0], reached[0], reached_cost[0], t0 = 0, None, None, time.perf_counter()
     scipy.optimize.minimize(f, start, method="Nelder-Mead",
                             options={"maxfev": args.baseline_budget, "xatol": 1e-4, "fatol": 1e-6})
-    return dict(simulations=calls[0], wall_s=time.perf_counter() - t0, reached=reached[0])
+    return dict(simulations=calls[0], wall_s=time.perf_counter() - t0, reached=reached[0],
+                reached_cost=reached_cost[0], lm_cost=lm_cost)
 
 
 class _Point:
@@ -250,10 +259,10 @@ def main():
             with open(args.json, "w") as fh:
                 json.dump(dict(args=vars(args), criteria=names, rows=rows, baseline=base_rows), fh, default=float)
         if k < args.baseline and kind != "point-mass":  # (its baseline: not written)
-            b = baseline(ds, y_onset, args, kind, signals, args.scenario, truth)
+            b = baseline(ds, y_onset, args, kind, signals, args.scenario, truth, res.cost)
             base_rows.append(dict(b, lm_simulations=res.simulations, lm_wall_s=res.wall_s))
             print(f"          Nelder-Mead: {b['simulations']} simulations, {b['wall_s']:.1f} s, reached the same "
-                  f"accuracy: {b['reached'] or 'no'}", flush=True)
+                  f"accuracy: {b['reached'] or 'no'}, LM's cost: {b['reached_cost'] or 'no'}", flush=True)
     n = len(rows)
     ok = np.array([r["ok"] for r in rows])
     accepted = np.array([[o for o, nm in zip(r["ok"], names) if nm in ACCEPTED[args.scenario]] for r in rows])
@@ -273,10 +282,12 @@ def main():
           f"(first, with compilation: {walls[0]:.1f} s), simulations {np.median(sims):.0f} median, each with "
           f"{rows[0]['columns']} tangents")
     for b in base_rows:
-        reached = ("after %d simulations, %.1f s" % b["reached"]) if b["reached"] else "not within the budget"
-        ratio = (f"; ratio of simulations {b['reached'][0] / b['lm_simulations']:.0f} x, of wall time "
-                 f"{b['reached'][1] / b['lm_wall_s']:.1f} x" if b["reached"] else "")
-        print(f"Nelder-Mead: {b['simulations']} simulations, {b['wall_s']:.1f} s, same accuracy reached "
+        mark = b["reached_cost"] if args.scenario == "stiffness" else b["reached"]  # (baseline's docstring)
+        what = "LM's cost" if args.scenario == "stiffness" else "same accuracy"
+        reached = ("after %d simulations, %.1f s" % tuple(mark)) if mark else "not within the budget"
+        ratio = (f"; ratio of simulations {mark[0] / b['lm_simulations']:.0f} x, of wall time "
+                 f"{mark[1] / b['lm_wall_s']:.1f} x" if mark else "")
+        print(f"Nelder-Mead: {b['simulations']} simulations, {b['wall_s']:.1f} s, {what} reached "
               f"{reached} (LM: {b['lm_simulations']} simulations, {b['lm_wall_s']:.1f} s){ratio}")
     if args.json:
         with open(args.json, "w") as fh:

@@ -9,13 +9,13 @@
 """
 
 from ._batch import METHODS, sweep
-from ._loadcases import (CUT_IN, CUT_OUT, DEL_CHANNELS, SERIES, LoadCaseSettings, Member, bin_table,
+from ._loadcases import (CUT_IN, CUT_OUT, DEL_CHANNELS, LOAD_CASE_TOLERANCES, SERIES, LoadCaseSettings, Member, bin_table,
                           lifetime_summary, load_case_settings, members, run_load_cases)
 from ._fatigue import (HOURS_PER_YEAR, IEC_MEAN_WIND_SPEED, WOEHLER_EXPONENTS, annual_energy_production,
                        damage_equivalent_load, damage_rate, lifetime_damage_equivalent_load, rainflow_cycles,
                        rayleigh_cdf, wind_bin_probabilities, wind_bin_weights, woehler_exponent)
 
-__all__ = ["CUT_IN", "CUT_OUT", "DEL_CHANNELS", "SERIES", "LoadCaseSettings", "Member", "bin_table",
+__all__ = ["CUT_IN", "CUT_OUT", "DEL_CHANNELS", "LOAD_CASE_TOLERANCES", "SERIES", "LoadCaseSettings", "Member", "bin_table",
            "lifetime_summary", "load_case_settings", "members", "run_load_cases", "HOURS_PER_YEAR", "IEC_MEAN_WIND_SPEED", "METHODS", "WOEHLER_EXPONENTS", "annual_energy_production",
            "damage_equivalent_load", "damage_rate", "lifetime_damage_equivalent_load", "rainflow_cycles",
            "rayleigh_cdf", "sweep", "wind_bin_probabilities", "wind_bin_weights", "woehler_exponent"]

@@ -66,6 +66,14 @@ SERIES = ("Wind1VelX", "RotSpeed", "GenPwr", "GenTq", "BldPitch1", "RotTorq", "R
 DEL_CHANNELS = ("RootMyb1", "RootMyb2", "RootMyb3", "RootMxb1", "RootMxb2", "RootMxb3", "RotTorq", "RotThrust")
 
 
+#: ``(rtol, atol)`` of a load-case member's step control. 150 s class A runs at 5, 11, 15
+#: and 24 m/s (``benchmarks/bench_tolerance.py``): the means and standard deviations of
+#: speed, power, pitch and deflections within 0.1 % of a solve at 1e-5 / 1e-6 and the root
+#: moments' DELs within 0.7 % (m = 10), with 42-58 % of the steps of
+#: :func:`jaxrotor.system.simulate`'s default 1e-3 / 1e-4 (which is within 0.05 %).
+LOAD_CASE_TOLERANCES = (1e-2, 1e-2)
+
+
 @dataclasses.dataclass
 class LoadCaseSettings:
     """The settings of a load-case sweep (``jaxrotor sweep`` flags), each declared once.
@@ -100,6 +108,11 @@ class LoadCaseSettings:
     region3: str = setting(str, "the controller above rated: constant generator torque (torque) or constant power "
                                 "(power, ROSCO's VS_ConstPower 1; a --discon file's VS_ConstPower decides for it)",
                            default="torque", choices=REGION3_MODES, key="")
+    rtol: float = setting(float, "relative tolerance of the step control (the load-case default: statistics within "
+                                 "0.1 % and DELs within 0.7 % of a 1e-5 solve, half the steps of simulate's 1e-3)", "",
+                          LOAD_CASE_TOLERANCES[0], minimum=0.0, exclusive_minimum=True, maximum=0.1, key="")
+    atol: float = setting(float, "absolute tolerance of the step control", "", LOAD_CASE_TOLERANCES[1], minimum=0.0,
+                          exclusive_minimum=True, maximum=0.1, key="")
     discon: str | None = setting(str, "ROSCO DISCON.IN whose gains, filter and limits the controller takes "
                                       "instead of tuning", metavar="FILE", key="", existing_file=True)
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
@@ -425,7 +438,8 @@ def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, ca
         values, y0s = (jax.tree_util.tree_map(lambda a: np.concatenate([a, np.repeat(a[:1], pad, 0)]), t)
                        for t in (values, y0s))
     t0 = time.perf_counter()
-    batch = sweep(system, y0s, values, settings.tmax, where=_member_inputs, y0_batched=True,
+    batch = sweep(system, y0s, values, settings.tmax, where=_member_inputs, y0_batched=True, rtol=settings.rtol,
+                  atol=settings.atol,
                   dt_save=settings.dt_save)
     jax.block_until_ready(batch.ts)
     seconds = time.perf_counter() - t0

@@ -162,7 +162,10 @@ class PolarTable(eqx.Module):
         """
         a = wrap_angle(alpha)
         n = self.alpha.shape[0]
-        j = jnp.clip(jnp.searchsorted(self.alpha, a, side="right") - 1, 0, n - 2)
+        # compare_all: one vectorised comparison against the ~60 breakpoints, half the time of
+        # the default binary-search loop in a right-hand side (measured 0.68 vs 1.5 us per
+        # 51 sections on CPU)
+        j = jnp.clip(jnp.searchsorted(self.alpha, a, side="right", method="compare_all") - 1, 0, n - 2)
         a0 = self.alpha[j]
         t = (a - a0) / (self.alpha[j + 1] - a0)
         rows = jnp.arange(self.cl.shape[0]) if section is None else section
