@@ -239,3 +239,16 @@ def test_test_files_have_unique_names():
     names = sorted(p.name for p in Path(__file__).parent.rglob("test_*.py"))
     doubles = sorted({n for n in names if names.count(n) > 1})
     assert not doubles, f"test files with the same name in two folders: {doubles}"
+
+
+def test_no_control_characters_in_the_sources():
+    r"""A docstring's ``\beta`` written through a non-raw string becomes a backspace: no
+    source file holds a control character but newline and tab."""
+    root = PACKAGE.parent
+    bad = []
+    for path in [*PACKAGE.rglob("*.py"), *(root / "tests").rglob("*.py"), *(root / "benchmarks").rglob("*.py"),
+                 root / "README.md"]:
+        text = path.read_text()
+        bad += [f"{path.relative_to(root)}:{text.count(chr(10), 0, i) + 1}: {ascii(c)}"
+                for i, c in enumerate(text) if ord(c) < 32 and c not in "\n\t"]
+    assert not bad, bad

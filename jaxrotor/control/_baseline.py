@@ -226,7 +226,7 @@ def loop_torque(controller: BaselineController, pitch, generator_speed, filtered
     ``rated_power`` region 3 at constant power.
 
     $T = T_{law}(\omega) + h\,(T_3 - T_{law}(\omega))$ with $h = $ smoothstep of
-    $(eta - eta_{min} - s/2) / s$ clipped to [0, 1], $s$ the switch
+    $(\beta - \beta_{min} - s/2) / s$ clipped to [0, 1], $s$ the switch
     (``PitchController.switch_pitch``): 0 at fine pitch, 1 from $1.5 s$ above it ($h = 0$
     without a switch). Region 3's torque $T_3$ is the rated torque, or at constant power
     ROSCO's ``VS_ConstPwr_GenTq`` $= P_r / (\eta \hat\omega)$ (capped by ``max_torque``), and
@@ -237,7 +237,7 @@ def loop_torque(controller: BaselineController, pitch, generator_speed, filtered
 
     Args:
         controller: the :class:`BaselineController`.
-        pitch: $eta$, the actuated collective pitch, rad.
+        pitch: $\beta$, the actuated collective pitch, rad.
         generator_speed: $\omega$, rad/s.
         filtered_speed: $\hat\omega$, the low-passed generator speed (the
             :class:`ControllerState`'s), rad/s; default ``generator_speed`` (a settled
