@@ -153,7 +153,7 @@ class LoadCaseSettings:
         if self.scheduler is not None and "workers" in self.sources:
             raise check.InputError(f"{self.source('workers')}: the workers are the scheduler's "
                                    f"({self.source('scheduler')} {self.scheduler}): give one of the two")
-        if self.discon is not None and "region3" in self.sources:
+        if self.discon is not None and "region3" in self.sources and self.region3 != "torque":
             raise check.InputError(f"{self.source('region3')} is not used with {self.source('discon')} (the file's "
                                    "VS_ConstPower sets region 3)")
         if self.transient >= self.tmax:

@@ -340,11 +340,13 @@ class Case:
         self._unused("discon", self.controller != "baseline", f"needs the baseline controller "
                                                               f"({self.source('controller')} baseline), got "
                                                               f"{self.controller!r}")
-        self._unused("region3", self.controller != "baseline", f"needs the baseline controller "
-                                                               f"({self.source('controller')} baseline), got "
-                                                               f"{self.controller!r}")
-        self._unused("region3", self.discon is not None, f"is not used with {self.source('discon')} (the file's "
-                                                         "VS_ConstPower sets region 3)")
+        # (the default, constant torque, is the torque law's own region 3: harmless anywhere, and
+        # what a record's attributes carry)
+        power = self.region3 != "torque"
+        self._unused("region3", power and self.controller != "baseline",
+                     f"needs the baseline controller ({self.source('controller')} baseline), got {self.controller!r}")
+        self._unused("region3", power and self.discon is not None,
+                     f"is not used with {self.source('discon')} (the file's VS_ConstPower sets region 3)")
         if self.controller != "none" and self.pitch_step is not None:
             raise check.InputError(f"{self.source('pitch_step')}: a prescribed pitch step is not used with "
                                    f"{self.source('controller')} = {self.controller!r} (the controller sets the pitch)")
