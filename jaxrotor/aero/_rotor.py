@@ -242,6 +242,22 @@ class CpOptimum(eqx.Module):
     ct: Float[Array, ""]
 
 
+@eqx.filter_jit
+def _bfgs_optimum(turbine, wind, start, options, solver):
+    """BFGS on -Cp over (TSR, pitch) from ``start`` (compiled once per turbine layout)."""
+
+    def perf(x):
+        op = OperatingPoint(wind, x[0] * wind / turbine.rotor.tip_radius, x[1])
+        return rotor_performance(turbine, op, options=options, solver=solver)
+
+    def loss(x, _):
+        return -perf(x).cp
+
+    sol = optx.minimise(loss, optx.BFGS(rtol=1e-9, atol=1e-9), start, max_steps=100, throw=False)
+    p = perf(sol.value)
+    return sol.value, p.cp, p.ct, p.converged
+
+
 def optimum_cp(
     turbine: Turbine,
     surface: CpSurface,
@@ -270,19 +286,8 @@ def optimum_cp(
     best = CpOptimum(surface.cp[i, j], surface.tsr[i], surface.pitch[j], surface.ct[i, j])
     if not refine:
         return best
-    wind = surface.wind_speed
-
-    def perf(x):
-        op = OperatingPoint(wind, x[0] * wind / turbine.rotor.tip_radius, x[1])
-        return rotor_performance(turbine, op, options=options, solver=solver)
-
-    def loss(x, _):
-        return -perf(x).cp
-
-    sol = optx.minimise(
-        loss, optx.BFGS(rtol=1e-9, atol=1e-9), jnp.stack([best.tsr, best.pitch]), max_steps=100, throw=False
-    )
-    p = perf(sol.value)
-    if bool(p.cp > best.cp) and bool(p.converged):
-        return CpOptimum(p.cp, sol.value[0], sol.value[1], p.ct)
+    x, cp, ct, converged = _bfgs_optimum(turbine, surface.wind_speed, jnp.stack([best.tsr, best.pitch]), options,
+                                         solver)
+    if bool(cp > best.cp) and bool(converged):
+        return CpOptimum(cp, x[0], x[1], ct)
     return best

@@ -21,6 +21,10 @@ from .. import _validate as check
 
 _FULL_CIRCLE_TOL = 1e-6  # rad: how close the table ends must be to -pi and +pi
 
+COMPARE_ALL_MAX_BREAKPOINTS = 128
+"""The longest angle grid :meth:`PolarTable.coefficients` searches by comparing against every
+breakpoint at once; a longer one is searched by bisection."""
+
 
 def wrap_angle(alpha: Float[Array, "..."]) -> Float[Array, "..."]:
     r"""Wrap an angle into $[-\pi, \pi)$.
@@ -162,10 +166,13 @@ class PolarTable(eqx.Module):
         """
         a = wrap_angle(alpha)
         n = self.alpha.shape[0]
-        # compare_all: one vectorised comparison against the ~60 breakpoints, half the time of
-        # the default binary-search loop in a right-hand side (measured 0.68 vs 1.5 us per
-        # 51 sections on CPU)
-        j = jnp.clip(jnp.searchsorted(self.alpha, a, side="right", method="compare_all") - 1, 0, n - 2)
+        # compare_all (one vectorised comparison against every breakpoint) for a short table:
+        # half the time of the binary-search loop in a right-hand side on the 57 breakpoints
+        # of the bundled polars (0.68 vs 1.5 us per 51 sections on CPU); its cost grows with
+        # the table, so a long one (CCBlade's 7201-point resampled splines: 120 against
+        # 2.4 us) takes the binary search
+        method = "compare_all" if n <= COMPARE_ALL_MAX_BREAKPOINTS else "scan"
+        j = jnp.clip(jnp.searchsorted(self.alpha, a, side="right", method=method) - 1, 0, n - 2)
         a0 = self.alpha[j]
         t = (a - a0) / (self.alpha[j + 1] - a0)
         rows = jnp.arange(self.cl.shape[0]) if section is None else section

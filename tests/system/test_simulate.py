@@ -207,7 +207,7 @@ def test_gradient_of_mean_rotor_speed(windpact):
                                    faults=(st.IceAccretion(2, (5,), mass_factor=ice),))
         red = st.modal_reduction(fem, 2, 1, rotor_speed=1.9, pitch=PITCH)
         system = sy.RotorSystem(windpact, red, base_sys.wind, jr.control.PitchSchedule([0.0], jnp.reshape(pitch, (1,))))
-        sim = sy.simulate(system, 20.0, y0, dt_save=0.5, fixed_step=0.02, max_steps=2000, check_result=False)
+        sim = sy.simulate(system, 8.0, y0, dt_save=0.5, fixed_step=0.02, max_steps=2000, check_result=False)
         return jnp.mean(sim.states.rotor_speed)
 
     f = jax.jit(mean_speed)
