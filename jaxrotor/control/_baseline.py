@@ -74,6 +74,9 @@ from jaxtyping import Array, Float
 from .. import _validate as check
 from ..turbine import TorqueController
 from ._torque import generator_torque
+from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, PeakShaving, SetpointSmoothing, TorqueTracking,
+                        peak_shaving_pitch, raw_reference_speed, raw_setpoint_shift, saturated_pi,
+                        saturated_pi_integral_rate, tracked_speed, wind_estimate_rates)
 
 
 class PitchController(eqx.Module):
@@ -97,6 +100,9 @@ class PitchController(eqx.Module):
         switch_pitch: how far above ``min_pitch`` the pitch must be for region 3's rated
             torque (ROSCO's ``PC_Switch``, 1 deg in its examples), rad, > 0; None (the
             default): no such hold, the torque law alone (module docstring).
+        peak_shaving: a :class:`jaxrotor.control.PeakShaving` table that raises the lower
+            limit to $\max(\beta_{min}, \beta_{ps}(\hat V_f))$ on the estimated wind
+            (ROSCO's ``PS_Mode`` 1); None (the default): ``min_pitch``.
     """
 
     reference_speed: Float[Array, ""]
@@ -111,10 +117,11 @@ class PitchController(eqx.Module):
     schedule_frequency: Float[Array, ""]
     schedule_damping: Float[Array, ""]
     switch_pitch: Float[Array, ""] | None
+    peak_shaving: PeakShaving | None
 
     def __init__(self, reference_speed, schedule_pitch, kp, ki, min_pitch, max_pitch=np.pi / 2,
                  max_rate=8.0 * np.pi / 180.0, filter_frequency=np.pi / 2, actuator_frequency=10.0,
-                 schedule_frequency=None, schedule_damping=0.7, switch_pitch=None):
+                 schedule_frequency=None, schedule_damping=0.7, switch_pitch=None, peak_shaving=None):
         f = lambda v: jnp.asarray(v, float)  # noqa: E731
         self.reference_speed, self.schedule_pitch, self.kp, self.ki = f(reference_speed), f(schedule_pitch), f(kp), f(
             ki)
@@ -124,6 +131,7 @@ class PitchController(eqx.Module):
             schedule_frequency)
         self.schedule_damping = f(schedule_damping)
         self.switch_pitch = None if switch_pitch is None else f(switch_pitch)
+        self.peak_shaving = peak_shaving
 
     def __check_init__(self):
         for name in ("reference_speed", "max_rate", "filter_frequency", "actuator_frequency", "schedule_frequency",
@@ -155,20 +163,48 @@ class BaselineController(eqx.Module):
             (the default): constant torque above rated.
         max_torque: with ``rated_power``, a cap on that torque (ROSCO's ``VS_MaxTq``), N m,
             > 0; None: no cap.
+        tracking: TSR-tracking torque control (:class:`jaxrotor.control.TorqueTracking`,
+            ROSCO's ``VS_ControlMode`` 2-4) in place of the torque law's $k\omega^2$ and
+            region 2 1/2; None (the default): the torque law.
+        wind_filter_frequency: $\omega_{we}$ of the wind-speed estimate (ROSCO's
+            ``F_WECornerFreq``), rad/s, > 0; used by the wind reference of ``tracking``
+            and by the pitch controller's ``peak_shaving``
+            (:mod:`jaxrotor.control._tracking`).
+        setpoint_smoothing: ROSCO's set-point smoother (``SS_Mode`` 1,
+            :class:`jaxrotor.control.SetpointSmoothing`): the pitch loop's reference raised
+            and the TSR-tracking torque loop's lowered by a filtered shift; None (the
+            default): none.
     """
 
     torque: TorqueController
     pitch: PitchController
     rated_power: Float[Array, ""] | None = None
     max_torque: Float[Array, ""] | None = None
+    tracking: TorqueTracking | None = None
+    wind_filter_frequency: float = DEFAULT_WIND_FILTER_FREQUENCY
+    setpoint_smoothing: SetpointSmoothing | None = None
 
     def __check_init__(self):
         for name in ("rated_power", "max_torque"):
             if getattr(self, name) is not None:
                 check.positive("BaselineController", name, getattr(self, name))
+        check.positive("BaselineController", "wind_filter_frequency", self.wind_filter_frequency)
         if self.max_torque is not None and self.rated_power is None:
             raise check.InputError("BaselineController.max_torque: caps the constant-power torque, so it needs "
                                    "rated_power (constant torque above rated is capped at the rated torque)")
+        if self.tracking is not None and self.tracking.reference != "wind" and check.is_concrete(
+                self.torque.region2_gain) and not float(self.torque.region2_gain) > 0:
+            raise check.InputError(f"BaselineController.tracking: the {self.tracking.reference!r} reference "
+                                   f"(k w^2 inverted) needs a region-2 gain k > 0, got "
+                                   f"{float(self.torque.region2_gain):g} N m/(rad/s)^2")
+
+
+def needs_wind_estimate(controller: BaselineController) -> bool:
+    """Whether the controller uses the estimated wind (the wind reference of TSR tracking,
+    or peak shaving): its :class:`ControllerState` then carries the estimate and
+    :func:`controller_rates` needs the hub wind."""
+    return (controller.tracking is not None and controller.tracking.reference == "wind") or (
+        controller.pitch.peak_shaving is not None)
 
 
 class ControllerState(eqx.Module):
@@ -181,6 +217,15 @@ class ControllerState(eqx.Module):
         schedule_pitch: $\bar\beta$, the pitch the gains are scheduled on (the actuated
             pitch low-passed), rad.
         schedule_pitch_rate: $\dot{\bar\beta}$, rad/s.
+        wind_estimate: $\hat V$, the estimated wind, m/s; None unless the controller needs
+            it (:func:`needs_wind_estimate`).
+        filtered_wind_estimate: $\hat V_f$, m/s; as ``wind_estimate``.
+        torque_integral: the TSR-tracking torque PI's integral, N m; None without
+            ``BaselineController.tracking``.
+        reference_speed: $\omega^*$, its filtered generator-speed reference (before the
+            clip to $[\omega_{min}, \omega_{rated}]$), rad/s; as ``torque_integral``.
+        setpoint_shift: $\Delta\omega$, the set-point smoother's shift, rad/s; None
+            without ``BaselineController.setpoint_smoothing``.
     """
 
     filtered_speed: Float[Array, ""]
@@ -188,22 +233,59 @@ class ControllerState(eqx.Module):
     pitch: Float[Array, ""]
     schedule_pitch: Float[Array, ""]
     schedule_pitch_rate: Float[Array, ""]
+    wind_estimate: Float[Array, ""] | None = None
+    filtered_wind_estimate: Float[Array, ""] | None = None
+    torque_integral: Float[Array, ""] | None = None
+    reference_speed: Float[Array, ""] | None = None
+    setpoint_shift: Float[Array, ""] | None = None
 
     @staticmethod
-    def settled(generator_speed, pitch) -> ControllerState:
+    def settled(generator_speed, pitch, controller: BaselineController | None = None,
+                hub_wind=None) -> ControllerState:
         """The state of a settled loop: the filter at the speed, the integral, the actuator
         and the schedule's filter at the pitch (ROSCO initialises its integrator at the
-        current pitch).
+        current pitch); with a ``controller`` that estimates the wind, the estimates at
+        ``hub_wind``; with TSR tracking, the torque integral at the torque law's
+        $k\\omega^2$ (capped by region 3's torque; ROSCO starts it at the measured torque)
+        and the reference filter at its input.
 
         Args:
             generator_speed: rad/s.
             pitch: rad.
+            controller: the :class:`BaselineController` (default: the pitch loop's states
+                only).
+            hub_wind: the hub-height horizontal wind, m/s (needed where the controller
+                estimates the wind).
 
         Returns:
             The :class:`ControllerState`.
+
+        Raises:
+            InputError: an estimating controller without ``hub_wind``.
         """
         f = lambda v: jnp.asarray(v, float)  # noqa: E731
-        return ControllerState(f(generator_speed), f(pitch), f(pitch), f(pitch), jnp.zeros(()))
+        w = f(generator_speed)
+        state = ControllerState(w, f(pitch), f(pitch), f(pitch), jnp.zeros(()))
+        if controller is None:
+            return state
+        if needs_wind_estimate(controller):
+            if hub_wind is None:
+                raise check.InputError("ControllerState.settled: the controller estimates the wind (TSR tracking on "
+                                       "the wind, or peak shaving): give the hub wind")
+            state = eqx.tree_at(lambda s: (s.wind_estimate, s.filtered_wind_estimate), state, (f(hub_wind), f(hub_wind)),
+                                is_leaf=lambda x: x is None)
+        tracking = controller.tracking
+        if tracking is not None:
+            law = controller.torque
+            torque = jnp.clip(law.region2_gain * w * w, tracking.min_torque, torque_ceiling(controller, w))
+            ref = raw_reference_speed(tracking, law.region2_gain, state.wind_estimate, torque, w)
+            state = eqx.tree_at(lambda s: (s.torque_integral, s.reference_speed), state, (torque, ref),
+                                is_leaf=lambda x: x is None)
+        if controller.setpoint_smoothing is not None:
+            state = eqx.tree_at(lambda s: s.setpoint_shift, state, jnp.zeros(()), is_leaf=lambda x: x is None)
+            shift = _raw_shift(controller, state, w)
+            state = eqx.tree_at(lambda s: s.setpoint_shift, state, shift)
+        return state
 
 
 def pi_gains(controller: PitchController, pitch) -> tuple[Float[Array, ""], Float[Array, ""]]:
@@ -220,82 +302,158 @@ def pi_gains(controller: PitchController, pitch) -> tuple[Float[Array, ""], Floa
     return jnp.interp(pitch, xs, controller.kp), jnp.interp(pitch, xs, controller.ki)
 
 
-def loop_torque(controller: BaselineController, pitch, generator_speed, filtered_speed=None) -> Float[Array, ""]:
+def torque_ceiling(controller: BaselineController, filtered_speed) -> Float[Array, ""]:
+    r"""Region 3's torque $T_3$: the rated torque, or at constant power ROSCO's
+    ``VS_ConstPwr_GenTq`` $= P_r / (\eta \hat\omega)$ capped by ``max_torque``, N m.
+
+    Args:
+        controller: the :class:`BaselineController`.
+        filtered_speed: $\hat\omega$, rad/s.
+    """
+    law = controller.torque
+    if controller.rated_power is None:
+        return law.rated_generator_torque
+    # ROSCO Controllers.f90: VS_ConstPwr_GenTq = VS_RtPwr / VS_GenEff / GenSpeedF
+    region3 = controller.rated_power / (law.generator_efficiency * filtered_speed)
+    return region3 if controller.max_torque is None else jnp.minimum(region3, controller.max_torque)
+
+
+def loop_torque(controller: BaselineController, state: ControllerState, generator_speed) -> Float[Array, ""]:
     r"""The closed loop's generator torque (module docstring): the ServoDyn law; with a
     ``switch_pitch`` the region-3 torque while the pitch is up (ROSCO's region 3); with a
-    ``rated_power`` region 3 at constant power.
+    ``rated_power`` region 3 at constant power; with ``tracking`` the TSR-tracking PI
+    (:mod:`jaxrotor.control._tracking`).
 
     $T = T_{law}(\omega) + h\,(T_3 - T_{law}(\omega))$ with $h = $ smoothstep of
     $(\beta - \beta_{min} - s/2) / s$ clipped to [0, 1], $s$ the switch
     (``PitchController.switch_pitch``): 0 at fine pitch, 1 from $1.5 s$ above it ($h = 0$
-    without a switch). Region 3's torque $T_3$ is the rated torque, or at constant power
-    ROSCO's ``VS_ConstPwr_GenTq`` $= P_r / (\eta \hat\omega)$ (capped by ``max_torque``), and
-    then, as ROSCO's saturation of every torque command by it, $T \le T_3$: with the
-    ServoDyn law, $\min(T_{law}(\omega), P_r / (\eta\hat\omega))$, the law below rated and
-    constant electrical power $P_r$ once the filtered speed is above rated (continuous in
-    both speeds).
+    without a switch). Region 3's torque $T_3$ is :func:`torque_ceiling`; at constant power,
+    as ROSCO's saturation of every torque command by it, $T \le T_3$: with the ServoDyn
+    law, $\min(T_{law}(\omega), P_r / (\eta\hat\omega))$, the law below rated and constant
+    electrical power $P_r$ once the filtered speed is above rated (continuous in both
+    speeds). With TSR tracking: $\mathrm{sat}_{[T_{min}, T_3]}(K_P(\hat\omega - \omega^*)
+    + I_T)$ (ROSCO's ``VS_State`` 6: no switch, no region 2 1/2).
 
     Args:
         controller: the :class:`BaselineController`.
-        pitch: $\beta$, the actuated collective pitch, rad.
+        state: the :class:`ControllerState` (the actuated pitch, the filtered speed, the
+            TSR-tracking states).
         generator_speed: $\omega$, rad/s.
-        filtered_speed: $\hat\omega$, the low-passed generator speed (the
-            :class:`ControllerState`'s), rad/s; default ``generator_speed`` (a settled
-            filter). Used at constant power only.
 
     Returns:
         N m on the high-speed shaft.
     """
     law, pc = controller.torque, controller.pitch
+    w_f = state.filtered_speed
+    region3 = torque_ceiling(controller, w_f)
+    if controller.tracking is not None:
+        tr = controller.tracking
+        error = w_f - tracked_speed(tr, state.reference_speed, law.rated_generator_speed, state.setpoint_shift)
+        return saturated_pi(tr.kp, error, state.torque_integral, tr.min_torque, region3)
     servo = generator_torque(law, generator_speed)
-    if controller.rated_power is None:
-        region3 = law.rated_generator_torque
-    else:  # ROSCO Controllers.f90: VS_ConstPwr_GenTq = VS_RtPwr / VS_GenEff / GenSpeedF
-        w_f = generator_speed if filtered_speed is None else filtered_speed
-        region3 = controller.rated_power / (law.generator_efficiency * w_f)
-        if controller.max_torque is not None:
-            region3 = jnp.minimum(region3, controller.max_torque)
     torque = servo
     if pc.switch_pitch is not None:
-        x = jnp.clip((pitch - pc.min_pitch - 0.5 * pc.switch_pitch) / pc.switch_pitch, 0.0, 1.0)
+        x = jnp.clip((state.pitch - pc.min_pitch - 0.5 * pc.switch_pitch) / pc.switch_pitch, 0.0, 1.0)
         h = x * x * (3.0 - 2.0 * x)
         torque = servo + h * (region3 - servo)
     return torque if controller.rated_power is None else jnp.minimum(torque, region3)
 
 
+def lower_pitch_limit(controller: PitchController, state: ControllerState) -> Float[Array, ""]:
+    r"""The pitch loop's lower limit, rad: $\beta_{min}$, or with peak shaving
+    $\max(\beta_{min}, \beta_{ps}(\hat V_f))$ (ROSCO's ``PC_MinPit``)."""
+    if controller.peak_shaving is None:
+        return controller.min_pitch
+    return jnp.maximum(controller.min_pitch, peak_shaving_pitch(controller.peak_shaving, state.filtered_wind_estimate))
+
+
+def pitch_speed_error(controller: PitchController, state: ControllerState) -> Float[Array, ""]:
+    r"""$e = \hat\omega - \omega_{ref}$, the pitch loop's speed error, rad/s; with set-point
+    smoothing the reference raised by a negative shift, $\omega_{ref} - \min(\Delta\omega,
+    0)$ (ROSCO's ``PC_RefSpd_SS``)."""
+    reference = controller.reference_speed
+    if state.setpoint_shift is not None:
+        reference = reference - jnp.minimum(state.setpoint_shift, 0.0)
+    return state.filtered_speed - reference
+
+
 def pitch_command(controller: PitchController, state: ControllerState) -> Float[Array, ""]:
     r"""$\beta_c$, the PI's saturated command, rad (module docstring)."""
     kp, _ = pi_gains(controller, state.schedule_pitch)
-    e = state.filtered_speed - controller.reference_speed
-    lo, hi = controller.min_pitch, controller.max_pitch
-    return jnp.clip(kp * e + jnp.clip(state.integral, lo, hi), lo, hi)
+    e = pitch_speed_error(controller, state)
+    return saturated_pi(kp, e, state.integral, lower_pitch_limit(controller, state), controller.max_pitch)
 
 
-def controller_rates(controller: BaselineController, state: ControllerState, generator_speed) -> ControllerState:
+def _raw_shift(controller: BaselineController, state: ControllerState, generator_speed):
+    """The set-point smoother's unfiltered shift at a state (electrical power from the torque)."""
+    power = controller.torque.generator_efficiency * loop_torque(controller, state, generator_speed) * generator_speed
+    return raw_setpoint_shift(controller.setpoint_smoothing, state.pitch, lower_pitch_limit(controller.pitch, state),
+                              power, controller.pitch.reference_speed)
+
+
+def controller_rates(controller: BaselineController, state: ControllerState, generator_speed,
+                     hub_wind=None) -> ControllerState:
     r"""The time derivative of the controller's states (module docstring).
 
     Args:
         controller: the :class:`BaselineController`.
         state: the :class:`ControllerState`.
         generator_speed: $\omega$, the measured generator speed, rad/s.
+        hub_wind: the hub-height horizontal wind, m/s (ROSCO's ``HorWindV``), where the
+            controller estimates the wind (:func:`needs_wind_estimate`).
 
     Returns:
-        $d(\text{state})/dt$: rad/s^2, rad/s, rad/s, rad/s, rad/s^2.
+        $d(\text{state})/dt$: rad/s^2, rad/s, rad/s, rad/s, rad/s^2 (and m/s^2, m/s^2,
+        N m/s, rad/s^2 for the estimate and the TSR tracking).
+
+    Raises:
+        InputError: an estimating controller without ``hub_wind``, or a state without the
+            estimate or the tracking's states (:meth:`ControllerState.settled` with the
+            controller makes them).
     """
     pc = controller.pitch
     _, ki = pi_gains(pc, state.schedule_pitch)
-    e = state.filtered_speed - pc.reference_speed
-    # conditional integration: hold the integral where it would push a saturated command further
-    held = ((state.integral >= pc.max_pitch) & (e > 0)) | ((state.integral <= pc.min_pitch) & (e < 0))
+    e = pitch_speed_error(pc, state)
     command = pitch_command(pc, state)
-    return ControllerState(
+    rates = ControllerState(
         filtered_speed=pc.filter_frequency * (generator_speed - state.filtered_speed),
-        integral=jnp.where(held, 0.0, ki * e),
+        integral=saturated_pi_integral_rate(ki, e, state.integral, lower_pitch_limit(pc, state), pc.max_pitch),
         pitch=jnp.clip(pc.actuator_frequency * (command - state.pitch), -pc.max_rate, pc.max_rate),
         schedule_pitch=state.schedule_pitch_rate,
         schedule_pitch_rate=pc.schedule_frequency**2 * (state.pitch - state.schedule_pitch)
         - 2.0 * pc.schedule_damping * pc.schedule_frequency * state.schedule_pitch_rate,
     )
+    if needs_wind_estimate(controller):
+        if hub_wind is None or state.wind_estimate is None:
+            raise check.InputError("controller_rates: the controller estimates the wind (TSR tracking on the wind, or "
+                                   "peak shaving): give the hub wind, and a state with the estimate "
+                                   "(ControllerState.settled with the controller)")
+        v_rate, vf_rate = wind_estimate_rates(controller.wind_filter_frequency, hub_wind, state.wind_estimate,
+                                              state.filtered_wind_estimate)
+        rates = eqx.tree_at(lambda s: (s.wind_estimate, s.filtered_wind_estimate), rates, (v_rate, vf_rate),
+                            is_leaf=lambda x: x is None)
+    tr = controller.tracking
+    if tr is not None:
+        if state.torque_integral is None:
+            raise check.InputError("controller_rates: TSR tracking needs its states (ControllerState.settled with the "
+                                   "controller)")
+        law, w_f = controller.torque, state.filtered_speed
+        torque = loop_torque(controller, state, generator_speed)
+        raw = raw_reference_speed(tr, law.region2_gain, state.wind_estimate, torque, generator_speed)
+        error = w_f - tracked_speed(tr, state.reference_speed, law.rated_generator_speed, state.setpoint_shift)
+        integral_rate = saturated_pi_integral_rate(tr.ki, error, state.torque_integral, tr.min_torque,
+                                                   torque_ceiling(controller, w_f))
+        rates = eqx.tree_at(lambda s: (s.torque_integral, s.reference_speed), rates,
+                            (integral_rate, tr.reference_frequency * (raw - state.reference_speed)),
+                            is_leaf=lambda x: x is None)
+    ss = controller.setpoint_smoothing
+    if ss is not None:
+        if state.setpoint_shift is None:
+            raise check.InputError("controller_rates: set-point smoothing needs its shift in the state "
+                                   "(ControllerState.settled with the controller)")
+        shift_rate = ss.frequency * (_raw_shift(controller, state, generator_speed) - state.setpoint_shift)
+        rates = eqx.tree_at(lambda s: s.setpoint_shift, rates, shift_rate, is_leaf=lambda x: x is None)
+    return rates
 
 
 def pi_gains_for_plant(a, b, gearbox_ratio, natural_frequency, damping):

@@ -15,13 +15,16 @@ SI, speeds on the high-speed shaft):
 | ``PA_CornerFreq`` (``PA_Mode`` = 1) | ``actuator_frequency`` | ``PA_Mode`` = 0 (ROSCO's ideal actuator): ``actuator_frequency`` given, default 10 rad/s |
 | ``VS_Rgn2K``, ``VS_RefSpd``, ``VS_RtTq``, ``VS_GenEff`` (%) | ``TorqueController`` $k$, rated speed, rated torque, efficiency | |
 | ``VS_ConstPower`` 1: ``VS_RtPwr``, ``VS_MaxTq`` | ``BaselineController.rated_power``, ``max_torque`` | region 3 at constant power $P_r / (\eta\hat\omega)$ (:func:`jaxrotor.control.loop_torque`) |
+| ``VS_ControlMode`` 2, 3, 4: ``VS_KP``, ``VS_KI``, ``VS_TSRopt``, ``VS_MinOMSpd``, ``VS_MinTq``, ``F_VSRefSpdCornerFreq``, ``WE_BladeRadius``, ``WE_GearboxRatio`` | ``BaselineController.tracking`` (:class:`jaxrotor.control.TorqueTracking`, reference ``"wind"``, ``"power"``, ``"torque"``) | TSR tracking; the gains with their sign flipped |
+| ``PS_Mode`` 1-3: ``PS_BldPitchMin_N``, ``PS_WindSpeeds``, ``PS_BldPitchMin`` | ``PitchController.peak_shaving`` (:class:`jaxrotor.control.PeakShaving`) | the minimum pitch over the estimated wind (the controller uses the table the same way in all three modes) |
+| ``SS_Mode`` 1: ``SS_VSGain``, ``SS_PCGain``, ``F_SSCornerFreq``, ``VS_RtPwr`` | ``BaselineController.setpoint_smoothing`` (:class:`jaxrotor.control.SetpointSmoothing`) | the two loops' references shifted apart |
+| ``F_WECornerFreq`` (``WE_Mode`` 0) | ``BaselineController.wind_filter_frequency`` | the estimate: the hub wind low-passed twice; ``WE_Mode`` 1, 2 (ROSCO's estimators from the rotor's signals) are replaced by it, saying so |
 
 What the baseline controller does not have is refused or said, never dropped silently:
 ``PC_ControlMode`` 0 (no pitch control), ``VS_ControlMode`` 0, ``F_LPFType`` 2, a
 derivative gain (``PC_GS_KD``, ``PC_GS_TF`` not zero), asymmetric rate limits and
-``PA_Mode`` 2 are :class:`InputError`\ s; ``VS_ControlMode`` 2-4 (TSR tracking on ROSCO's
-wind-speed estimator: replaced by its steady equivalent $k\omega^2$ with ``VS_Rgn2K``)
-and every other active mode
+``PA_Mode`` 2 are :class:`InputError`\ s; ``WE_Mode`` 1 and 2 (replaced by the filtered
+hub wind) and every other active mode
 (set-point smoothing, pitch saturation, IPC, ...) are named in one :class:`ControlWarning`.
 
 ??? cite "References"
@@ -38,19 +41,22 @@ import os
 import warnings
 from pathlib import Path
 
+import equinox as eqx
 import numpy as np
 
 from .. import _validate as check
 from ..errors import ControlWarning
 from ..turbine import TorqueController
 from ._baseline import BaselineController, PitchController
+from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, TRACKING_REFERENCES, PeakShaving, SetpointSmoothing,
+                        TorqueTracking)
 
 #: modes of ROSCO that the baseline controller does not model, with what they do (named in
 #: the warning when active, i.e. not 0)
 UNMODELLED_MODES = {
     "IPC_ControlMode": "individual pitch control", "VS_FBP": "fixed-blade-pitch torque control",
-    "Y_ControlMode": "yaw control", "SS_Mode": "set-point smoothing", "PRC_Mode": "power reference tracking",
-    "PS_Mode": "pitch saturation (peak shaving)", "SU_Mode": "start-up", "SD_Mode": "shutdown",
+    "Y_ControlMode": "yaw control", "PRC_Mode": "power reference tracking",
+    "SU_Mode": "start-up", "SD_Mode": "shutdown",
     "Fl_Mode": "floating feedback", "TD_Mode": "tower damper", "TRA_Mode": "tower resonance avoidance",
     "Flp_Mode": "flap control", "OL_Mode": "open-loop control", "PF_Mode": "pitch faults",
     "AWC_Mode": "active wake control", "Ext_Mode": "an external controller", "ZMQ_Mode": "ZeroMQ",
@@ -203,9 +209,55 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     if vs_mode == 0:
         f.refuse("VS_ControlMode", "no torque control: the baseline controller needs a torque law (1: k w^2)")
     f.require("VS_ControlMode", vs_mode in (1, 2, 3, 4), "not one of ROSCO's modes 0-4")
+    ps_mode = f.integer("PS_Mode", default=0)
+    f.require("PS_Mode", ps_mode in (0, 1, 2, 3), "not one of ROSCO's modes 0-3")
+    estimates = vs_mode == 2 or ps_mode > 0
+    wind_frequency = DEFAULT_WIND_FILTER_FREQUENCY
+    if estimates:
+        wind_frequency = f.number("F_WECornerFreq")
+        f.require("F_WECornerFreq", wind_frequency > 0, "must be > 0 rad/s")
+        we_mode = f.integer("WE_Mode", default=0)
+        f.require("WE_Mode", we_mode in (0, 1, 2), "not one of ROSCO's modes 0-2")
+        if we_mode != 0:
+            notes.append(f"WE_Mode = {we_mode} (ROSCO's {'immersion-and-invariance' if we_mode == 1 else 'Kalman'} "
+                         f"wind-speed estimator): the filtered hub-height wind (WE_Mode 0) is used")
+    tracking = None
     if vs_mode in (2, 3, 4):
-        notes.append(f"VS_ControlMode = {vs_mode} (TSR tracking on the wind-speed estimator): its steady "
-                     f"equivalent k w^2 with VS_Rgn2K = {f.number('VS_Rgn2K'):g} N m/(rad/s)^2 is used")
+        for name in ("VS_KP", "VS_KI"):
+            f.require(name, f.number(name) <= 0, "ROSCO's torque gains are negative (its speed error is reference - "
+                                                 "speed)")
+        for name in ("VS_MinOMSpd", "VS_MinTq"):
+            f.require(name, f.number(name) >= 0, "must be >= 0")
+        for name in ("F_VSRefSpdCornerFreq", "WE_BladeRadius", "WE_GearboxRatio") + (
+                ("VS_TSRopt",) if vs_mode == 2 else ()):
+            f.require(name, f.number(name) > 0, "must be > 0")
+        if vs_mode in (3, 4):
+            f.require("VS_Rgn2K", f.number("VS_Rgn2K") > 0, f"must be > 0 with VS_ControlMode = {vs_mode} (the "
+                                                            "reference inverts k w^2)")
+        tracking = TorqueTracking(
+            TRACKING_REFERENCES[vs_mode - 2], kp=-f.number("VS_KP"), ki=-f.number("VS_KI"),
+            tsr=f.number("VS_TSRopt") if "VS_TSRopt" in f.fields else 1.0, radius=f.number("WE_BladeRadius"),
+            gearbox_ratio=f.number("WE_GearboxRatio"), min_speed=f.number("VS_MinOMSpd"),
+            min_torque=f.number("VS_MinTq"), reference_frequency=f.number("F_VSRefSpdCornerFreq"))
+    smoothing = None
+    ss_mode = f.integer("SS_Mode", default=0)
+    f.require("SS_Mode", ss_mode in (0, 1), "0 (none) or 1 (set-point smoothing)")
+    if ss_mode == 1:
+        for name in ("VS_RtPwr", "F_SSCornerFreq"):
+            f.require(name, f.number(name) > 0, "must be > 0 with SS_Mode = 1")
+        for name in ("SS_VSGain", "SS_PCGain"):
+            f.require(name, f.number(name) >= 0, "must be >= 0")
+        smoothing = SetpointSmoothing(f.number("VS_RtPwr"), torque_gain=f.number("SS_VSGain"),
+                                      pitch_gain=f.number("SS_PCGain"), frequency=f.number("F_SSCornerFreq"))
+    if ps_mode > 0:
+        m = f.integer("PS_BldPitchMin_N")
+        if m < 1:
+            f.refuse("PS_BldPitchMin_N", "at least one entry is needed with PS_Mode > 0")
+        winds = f.numbers("PS_WindSpeeds", m)
+        if np.any(np.diff(winds) <= 0):
+            f.refuse("PS_WindSpeeds", "the peak-shaving table's winds must increase")
+        pitch = eqx.tree_at(lambda c: c.peak_shaving, pitch, PeakShaving(winds, f.numbers("PS_BldPitchMin", m)),
+                            is_leaf=lambda x: x is None)
     const_power = f.integer("VS_ConstPower", default=0)
     f.require("VS_ConstPower", const_power in (0, 1), "0 (constant torque) or 1 (constant power) above rated")
     if const_power == 1:
@@ -228,6 +280,6 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
                               generator_efficiency=efficiency)
     if notes:
         warnings.warn(f"{f.path}: " + "; ".join(notes), ControlWarning, stacklevel=2)
-    if const_power == 1:
-        return BaselineController(torque, pitch, rated_power=f.number("VS_RtPwr"), max_torque=f.number("VS_MaxTq"))
-    return BaselineController(torque, pitch)
+    power = dict(rated_power=f.number("VS_RtPwr"), max_torque=f.number("VS_MaxTq")) if const_power == 1 else {}
+    return BaselineController(torque, pitch, tracking=tracking, wind_filter_frequency=wind_frequency,
+                              setpoint_smoothing=smoothing, **power)

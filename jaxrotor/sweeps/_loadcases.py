@@ -47,7 +47,7 @@ from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchSchedule
 from ..errors import SimulationError
-from ..system import (REGION3_MODES, Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
+from ..system import (REGION2_MODES, REGION3_MODES, Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
                       to_dataset, tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
 from ._batch import sweep
@@ -108,6 +108,14 @@ class LoadCaseSettings:
     region3: str = setting(str, "the controller above rated: constant generator torque (torque) or constant power "
                                 "(power, ROSCO's VS_ConstPower 1; a --discon file's VS_ConstPower decides for it)",
                            default="torque", choices=REGION3_MODES, key="")
+    region2: str = setting(str, "the controller below rated: the torque law k w^2 (kw2) or ROSCO's TSR tracking on "
+                                "the estimated wind, the power or the torque (tsr-wind, tsr-power, tsr-torque; a "
+                                "--discon file's VS_ControlMode decides for it)", default="kw2", choices=REGION2_MODES,
+                           key="")
+    peak_shaving: float | None = setting(float, "peak shaving: the steady thrust capped at this fraction of its "
+                                                "unshaved peak (ROSCO's PS_Mode 1, ps_percent; a --discon file's "
+                                                "PS_Mode decides for it)", "", None, minimum=0.0,
+                                         exclusive_minimum=True, maximum=1.0, metavar="FRACTION", key="")
     rtol: float = setting(float, "relative tolerance of the step control (the load-case default: statistics within "
                                  "0.1 % and DELs within 0.7 % of a 1e-5 solve, half the steps of simulate's 1e-3)", "",
                           LOAD_CASE_TOLERANCES[0], minimum=0.0, exclusive_minimum=True, maximum=0.1, key="")
@@ -153,9 +161,12 @@ class LoadCaseSettings:
         if self.scheduler is not None and "workers" in self.sources:
             raise check.InputError(f"{self.source('workers')}: the workers are the scheduler's "
                                    f"({self.source('scheduler')} {self.scheduler}): give one of the two")
-        if self.discon is not None and "region3" in self.sources and self.region3 != "torque":
-            raise check.InputError(f"{self.source('region3')} is not used with {self.source('discon')} (the file's "
-                                   "VS_ConstPower sets region 3)")
+        for name, given, field in (("region3", self.region3 != "torque", "VS_ConstPower"),
+                                   ("region2", self.region2 != "kw2", "VS_ControlMode"),
+                                   ("peak_shaving", self.peak_shaving is not None, "PS_Mode")):
+            if self.discon is not None and name in self.sources and given:
+                raise check.InputError(f"{self.source(name)} is not used with {self.source('discon')} (the file's "
+                                       f"{field} decides)")
         if self.transient >= self.tmax:
             raise check.InputError(f"{self.source('transient')}: the transient {self.transient:g} s must be shorter "
                                    f"than the run ({self.source('tmax')} {self.tmax:g} s)")
@@ -235,7 +246,8 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
             controller, schedule = pickle.load(fh)
     else:
         controller, schedule = tune_baseline_controller(_base_system(turbine, settings),
-                                                        constant_power=settings.region3 == "power")
+                                                        constant_power=settings.region3 == "power",
+                                                        region2=settings.region2, peak_shaving=settings.peak_shaving)
         if settings.discon is not None:  # the schedule stays the rotor's: the starting pitches
             controller = discon_controller(settings.discon, controller, settings.source("discon"))
         if tuning is not None:

@@ -11,22 +11,23 @@ from ._outputs import (SENSOR_NOISE, VALIDITY_LIMITS, add_sensor_noise, channel_
                        energy_balance, parse_noise, read_netcdf, summary,
                        to_dataset, validity, write_netcdf)
 from ._rotor_system import (BladeBreak, CouplingOptions, Loads, PreparedSystem, RotorSystem, after_break, before_break,
-                            blade_pitch, evaluate, prepare, section_shapes, section_wind, torque_law, vector_field)
+                            blade_pitch, evaluate, hub_wind, prepare, section_shapes, section_wind, torque_law,
+                            vector_field)
 from ._state import SystemState
 from ._structural_jacobian import StructuralJacobian
-from ._tuning import OperatingSchedule, discon_controller, rotor_inertia, tune_baseline_controller
+from ._tuning import REGION2_MODES, OperatingSchedule, discon_controller, rotor_inertia, tune_baseline_controller
 
 __all__ = [
     "STRUCTURAL_MODELS", "VALIDITY_LIMITS", "validity", "build_system", "energy_balance", "read_netcdf", "summary", "to_dataset", "write_netcdf",
     "CouplingOptions", "Loads", "RotorSystem", "Simulation", "SimulationError", "StructuralJacobian", "SystemState",
     "DT_MIN", "STIFF_FREQUENCY_HZ", "highest_frequency_hz", "RunStatus", "SolveSettings", "explain_failure",
     "default_solver", "evaluate", "initial_state", "loads_at", "PreparedSystem", "prepare", "section_shapes",
-    "section_wind",
+    "hub_wind", "section_wind",
     "simulate", "vector_field",
     "Run", "refine_status", "save_times", "solve",
     "BladeBreak", "after_break", "before_break", "break_state",
     "SENSOR_NOISE", "add_sensor_noise", "channel_names", "parse_noise", "resolve_noise",
-    "Case", "FAULT_FLAGS", "REGION3_MODES", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
+    "Case", "FAULT_FLAGS", "REGION2_MODES", "REGION3_MODES", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
     "system_from_case",
     "OperatingSchedule", "blade_pitch", "discon_controller", "rotor_inertia", "torque_law", "tune_baseline_controller",
 ]

@@ -61,7 +61,7 @@ from ._integrate import initial_state
 from ._outputs import parse_noise
 from ._rotor_system import CouplingOptions
 from ._structural_jacobian import StructuralJacobian
-from ._tuning import discon_controller, tune_baseline_controller
+from ._tuning import REGION2_MODES, discon_controller, tune_baseline_controller
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
 """The choices of ``Case.ode_solver``."""
@@ -280,6 +280,16 @@ class Case:
     region3: str = setting(str, "baseline controller above rated: constant generator torque (torque) or constant "
                                 "power on the filtered speed (power, ROSCO's VS_ConstPower 1; a --discon file's "
                                 "VS_ConstPower decides for it)", default="torque", choices=REGION3_MODES)
+    region2: str = setting(str, "baseline controller below rated: the torque law k w^2 with its region 2 1/2 (kw2), "
+                                "or ROSCO's tip-speed-ratio tracking PI with the speed reference from the estimated "
+                                "wind (tsr-wind, VS_ControlMode 2), the power (tsr-power, 3) or the torque "
+                                "(tsr-torque, 4); a --discon file's VS_ControlMode decides for it", default="kw2",
+                           choices=REGION2_MODES)
+    peak_shaving: float | None = setting(float, "baseline controller's peak shaving: a minimum pitch over the "
+                                                "estimated wind that caps the steady thrust at this fraction of its "
+                                                "unshaved peak (ROSCO's PS_Mode 1 and ps_percent, 0.8 in its "
+                                                "examples; a --discon file's PS_Mode decides for it)", "", None,
+                                         minimum=0.0, exclusive_minimum=True, maximum=1.0, metavar="FRACTION")
     discon: str | None = setting(str, "ROSCO DISCON.IN whose gains, filter and limits the baseline controller "
                                       "takes instead of tuning (relative to the TOML file; needs --controller "
                                       "baseline)", metavar="FILE", existing_file=True)
@@ -347,6 +357,13 @@ class Case:
                      f"needs the baseline controller ({self.source('controller')} baseline), got {self.controller!r}")
         self._unused("region3", power and self.discon is not None,
                      f"is not used with {self.source('discon')} (the file's VS_ConstPower sets region 3)")
+        for name, given, field in (("region2", self.region2 != "kw2", "VS_ControlMode"),
+                                   ("peak_shaving", self.peak_shaving is not None, "PS_Mode")):
+            self._unused(name, given and self.controller != "baseline", f"needs the baseline controller "
+                                                                         f"({self.source('controller')} baseline), got "
+                                                                         f"{self.controller!r}")
+            self._unused(name, given and self.discon is not None,
+                         f"is not used with {self.source('discon')} (the file's {field} decides)")
         if self.controller != "none" and self.pitch_step is not None:
             raise check.InputError(f"{self.source('pitch_step')}: a prescribed pitch step is not used with "
                                    f"{self.source('controller')} = {self.controller!r} (the controller sets the pitch)")
@@ -585,7 +602,7 @@ def system_from_case(case: Case, turbine):
     )
     if case.controller == "baseline":
         controller, schedule = tune_baseline_controller(  # the schedule: the starting pitch, cut-out
-            system, constant_power=case.region3 == "power")
+            system, constant_power=case.region3 == "power", region2=case.region2, peak_shaving=case.peak_shaving)
         if case.discon is not None:
             controller = discon_controller(case.discon, controller, case.source("discon"))
         cut_out = float(schedule.wind_speed[-1])

@@ -44,11 +44,11 @@ from jaxtyping import Array, Float, Int
 
 from .. import _validate as check
 from ..aero import gdw
-from ..control import ControllerState
+from ..control import ControllerState, needs_wind_estimate
 from ..errors import SimulationError
 from ..numerics import RosenbrockW
 from ._rotor_system import (Loads, PreparedSystem, RotorSystem, after_break, before_break, evaluate, load_field,
-                           prepare, section_wind, structural_field, vector_field)
+                           hub_wind, prepare, section_wind, structural_field, vector_field)
 from ._state import SystemState
 from ._structural_jacobian import StructuralJacobian
 
@@ -252,7 +252,8 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
     $I_{ref}(N \Omega_0)$ (:func:`jaxrotor.control.current_reference`; zero lag): the
     current loop settled, the generator torque the torque law's. With a closed-loop
     controller (``system.controller``) its states start settled at the initial speed and
-    the schedule's initial pitch (:meth:`jaxrotor.control.ControllerState.settled`).
+    the schedule's initial pitch (:meth:`jaxrotor.control.ControllerState.settled`; a wind
+    estimate at the hub wind at $t = 0$, :func:`hub_wind`).
 
     Args:
         system: the system.
@@ -280,7 +281,9 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
     control = None
     if system.controller is not None:
         n_gear = system.turbine.drivetrain.gearbox_ratio
-        control = ControllerState.settled(n_gear * jnp.asarray(rotor_speed, float), system.pitch.pitch[0])
+        wind = hub_wind(system, 0.0) if needs_wind_estimate(system.controller) else None
+        control = ControllerState.settled(n_gear * jnp.asarray(rotor_speed, float), system.pitch.pitch[0],
+                                          system.controller, wind)
     return SystemState.at_rest(system.n_blades, system.n_dof, rotor_speed, azimuth, inflow=inflow, current_lag=lag,
                                control=control)
 

@@ -53,7 +53,7 @@ from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngle
                     loads_at_load_radii, section_radius, solve_sections)
 from ..control import (BaselineController, DCGenerator, PitchSchedule, controller_rates, current_rate,
                        current_reference, dc_generator_outputs, dc_generator_torque, generator_torque, loop_torque,
-                       terminal_voltage)
+                       needs_wind_estimate, terminal_voltage)
 from ..structure import (BrokenBlade, RotorModel, accelerations, blade_azimuths, element_shape_at,
                          project_distributed_loads, root_moments, tip_deflection)
 from ..turbine import Turbine
@@ -490,6 +490,20 @@ def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
     return psi, u, v * cos + w * sin
 
 
+def hub_wind(system: RotorSystem | PreparedSystem, t) -> Float[Array, ""]:
+    r"""The free wind's horizontal speed at the hub, $\sqrt{u^2 + v^2}$ at $(y, z) = (0,
+    z_{hub})$, m/s: what OpenFAST's ServoDyn hands a controller (``HorWindV``, swap-array
+    entry 27), for the baseline controller's wind-speed estimate
+    (:mod:`jaxrotor.control._tracking`).
+
+    Args:
+        system: the system.
+        t: time, s.
+    """
+    u, v, _ = system.wind.velocity_uvw(t, jnp.zeros(()), jnp.asarray(system.turbine.rotor.hub_height, float))
+    return jnp.sqrt(u * u + v * v)
+
+
 def _damping_power(system: PreparedSystem, qdot):
     """Power dissipated by the Rayleigh damping, ``sum_j qdot_j^T C qdot_j``, W."""
     if not system.structure.options.damping:
@@ -607,29 +621,27 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     if two_way and state.current_lag is None:
         raise check.InputError("evaluate: the two-way DC generator needs its current lag in the state "
                                "(SystemState.current_lag), got None: start from jaxrotor.system.initial_state")
-    # torque_of(w, beta, w_f): on the generator speed, the pitch and the filtered speed
+    # torque_of(w, control): on the generator speed and the controller's states
     if s.controller is None:
-        def torque_of(w, beta, w_f):  # the generator's torque law (the fixed pitch does not enter)
+        def torque_of(w, control):  # the generator's torque law (the fixed pitch does not enter)
             return generator_torque(law, w)
-        beta, beta_rate, control_rate = jnp.zeros(()), jnp.zeros(()), None
-        w_filt, w_filt_rate = w_gen, jnp.zeros(())
-    else:  # the closed loop's: region 3's torque while the pitch is up (ROSCO's), constant power
-        def torque_of(w, beta, w_f):
-            return loop_torque(s.controller, beta, w, w_f)
-        beta, w_filt = state.control.pitch, state.control.filtered_speed
-        control_rate = controller_rates(s.controller, state.control, w_gen)
-        beta_rate, w_filt_rate = control_rate.pitch, control_rate.filtered_speed
+        control_rate = None
+    else:  # the closed loop's: region 3's torque while the pitch is up (ROSCO's), constant power, TSR tracking
+        def torque_of(w, control):
+            return loop_torque(s.controller, control, w)
+        wind_hub = hub_wind(s, t) if needs_wind_estimate(s.controller) else None
+        control_rate = controller_rates(s.controller, state.control, w_gen, wind_hub)
     if s.coupling.generator:
-        t_gen = torque_of(w_gen, beta, w_filt)
+        t_gen = torque_of(w_gen, state.control)
     else:
         t_gen = jnp.zeros_like(w_gen)
 
-    def reference(w, beta, w_f):  # the current loop's reference I_ref(w, beta, w_f)
-        return current_reference(dc, torque_of(w, beta, w_f), w)
+    def reference(w, control):  # the current loop's reference I_ref(w, control)
+        return current_reference(dc, torque_of(w, control), w)
 
     current = voltage = lag_rate = None
     if two_way:
-        i_ref = reference(w_gen, beta, w_filt)
+        i_ref = reference(w_gen, state.control)
         current = i_ref + state.current_lag
         current_deriv = current_rate(dc, current, i_ref)  # (I_ref - I) / tau
         t_gen = dc_generator_torque(dc, current, w_gen)
@@ -643,8 +655,8 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     aero_power = jnp.sum(blade_torque) * omega + jnp.sum(forces * state.qdot)
     gen_power = torque_lss * omega
     damp = _damping_power(s, state.qdot)
-    if two_way:  # d(I - I_ref)/dt = dI/dt - dI_ref/dw dw/dt - dI_ref/dbeta dbeta/dt
-        _, ref_rate = jax.jvp(reference, (w_gen, beta, w_filt), (n_gear * acc_r, beta_rate, w_filt_rate))
+    if two_way:  # d(I - I_ref)/dt = dI/dt - dI_ref/dw dw/dt - dI_ref/dcontrol dcontrol/dt
+        _, ref_rate = jax.jvp(reference, (w_gen, state.control), (n_gear * acc_r, control_rate))
         lag_rate = current_deriv - ref_rate
         voltage = terminal_voltage(dc, w_gen, current, current_deriv)
     elif state.current_lag is not None:
@@ -662,7 +674,7 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     )
     if dc is not None and not two_way:  # one-way (thesis ch. 6.3): from the torque, speed and acceleration
         acc_gen = n_gear * acc_r
-        _, torque_rate = jax.jvp(torque_of, (w_gen, beta, w_filt), (acc_gen, beta_rate, w_filt_rate))
+        _, torque_rate = jax.jvp(torque_of, (w_gen, state.control), (acc_gen, control_rate))
         out = dc_generator_outputs(dc, w_gen, acc_gen, t_gen, torque_rate)
         current, voltage = out.current, out.voltage
     oop, ip = tip_deflection(s.structure, state.q, theta)

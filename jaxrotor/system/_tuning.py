@@ -20,6 +20,19 @@ steady aerodynamics and drivetrain, by ROSCO's method.
    J_g$). The gains of :func:`jaxrotor.control.pi_gains_for_plant` at $\beta_{op}(V)$ make
    the schedule.
 
+4. TSR tracking (``region2``): the torque PI on the rotor-speed plant at rated wind,
+   $J\delta\dot\Omega = A J \delta\Omega - N \delta T$ with $A$ at
+   $\lambda = \min(\lambda_{opt}, \Omega_r R / V_r)$ and fine pitch (ROSCO's
+   ``vs_gain_schedule`` at its last wind below rated):
+   :func:`jaxrotor.control.pi_gains_for_plant` with $B = -N / J$, so
+   $K_P = J (2\zeta\omega_n + A) / N^2$, $K_I = J \omega_n^2 / N^2$.
+5. Peak shaving (``peak_shaving`` $= f$): the steady thrust
+   $T(V) = \tfrac12\rho\pi R^2 V^2 C_T(\lambda_{op}, \beta_{op})$ along the schedule
+   ($\lambda_{op} = \min(\lambda_{opt}, \Omega_r R / V)$) is capped at $f \max_V T$:
+   where it exceeds the cap, the minimum pitch is the one at which
+   $\tfrac12\rho\pi R^2 V^2 C_T(\lambda_{op}, \beta) = f \max T$ (Brent's method on the
+   $C_T$ spline; ROSCO's ``peak_shaving`` interpolates its table), else fine pitch.
+
 The steady rotor is rigid, in uniform axial wind (:func:`jaxrotor.aero.rotor_performance`);
 the elastic blades change the operating pitch by a fraction of a degree, which the PI's
 integral absorbs.
@@ -43,7 +56,10 @@ from .. import _validate as check
 from ..aero import cp_surface
 from ..control import (
     BaselineController,
+    PeakShaving,
     PitchController,
+    SetpointSmoothing,
+    TorqueTracking,
     pi_gains_for_plant,
     read_discon,
     region2_gain_from_cp,
@@ -114,6 +130,10 @@ def rotor_inertia(system: RotorSystem) -> float:
     return blades + float(system.structure.hub_inertia) + float(dt.gearbox_ratio**2 * dt.generator_inertia)
 
 
+REGION2_MODES = ("kw2", "tsr-wind", "tsr-power", "tsr-torque")
+r"""The torque control below rated (:func:`tune_baseline_controller`'s ``region2``): the
+torque law $k\omega^2$, or ROSCO's TSR tracking on the wind, the power or the torque."""
+
 #: the Cp surface's grid: tip-speed ratios and pitch angles (deg)
 TUNING_TSR = np.arange(2.0, 14.01, 0.2)
 TUNING_PITCH_DEG = np.arange(-4.0, 45.01, 0.5)
@@ -126,18 +146,19 @@ def _surface_splines(system: RotorSystem):
     surf = eqx.filter_jit(cp_surface)(system.turbine, jnp.asarray(TUNING_TSR),
                                       jnp.deg2rad(jnp.asarray(TUNING_PITCH_DEG)), options=system.bem_options,
                                       solver=system.bem_solver)
-    cp, cq = np.asarray(surf.cp), np.asarray(surf.cq)
-    if not (np.all(np.isfinite(cp)) and np.all(np.isfinite(cq))):
+    cp, cq, ct = np.asarray(surf.cp), np.asarray(surf.cq), np.asarray(surf.ct)
+    if not (np.all(np.isfinite(cp)) and np.all(np.isfinite(cq)) and np.all(np.isfinite(ct))):
         raise check.InputError("tune_baseline_controller: the rotor's Cp surface is not finite on the tuning grid")
     pitch = np.deg2rad(TUNING_PITCH_DEG)
-    return RectBivariateSpline(TUNING_TSR, pitch, cp), RectBivariateSpline(TUNING_TSR, pitch, cq)
+    return tuple(RectBivariateSpline(TUNING_TSR, pitch, c) for c in (cp, cq, ct))
 
 
 def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 0.8, damping: float = 0.7,
                              slip: float = 0.1, max_pitch_deg: float = 90.0, max_rate_deg_s: float = 8.0,
                              filter_frequency: float | None = None, actuator_frequency: float = 10.0,
-                             cut_out: float = 25.0, n_wind: int = 30,
-                             constant_power: bool = False) -> tuple[BaselineController, OperatingSchedule]:
+                             cut_out: float = 25.0, n_wind: int = 30, constant_power: bool = False,
+                             region2: str = "kw2", torque_natural_frequency: float = 0.2, torque_damping: float = 0.7,
+                             peak_shaving: float | None = None) -> tuple[BaselineController, OperatingSchedule]:
     r"""The baseline controller tuned from the system's rotor and drivetrain (module docstring).
 
     Defaults: $\zeta$ 0.7 as ROSCO's NREL 5-MW example (``zeta_pc``); $\omega_n$ 0.8 rad/s
@@ -168,6 +189,22 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
             operating point, added (negated) to the plant's $A J$, so that the PI keeps
             the chosen $\omega_n$ and $\zeta$ (quasi-static: the speed filter's lag left
             out).
+        region2: the torque control below rated (:data:`REGION2_MODES`): ``"kw2"`` the
+            torque law $k\omega^2$ with region 2 1/2 (ROSCO's ``VS_ControlMode`` 1, with
+            ServoDyn's line for ROSCO's PI transitions), or TSR tracking
+            (:class:`jaxrotor.control.TorqueTracking`) on the estimated wind
+            (``"tsr-wind"``, ``VS_ControlMode`` 2), the power (``"tsr-power"``, 3) or the
+            torque (``"tsr-torque"``, 4). Its PI is tuned as ROSCO's (module docstring,
+            step 4), and with it ROSCO's set-point smoothing separates the torque and pitch
+            loops (:class:`jaxrotor.control.SetpointSmoothing`, the gains of ROSCO's NREL
+            5-MW example).
+        torque_natural_frequency: $\omega_n$ of the TSR-tracking torque loop, rad/s
+            (ROSCO's ``omega_vs``; 0.2 in its examples).
+        torque_damping: its $\zeta$ (``zeta_vs``, 0.7).
+        peak_shaving: the peak thrust allowed, as a fraction of the unshaved steady peak
+            (ROSCO's ``ps_percent``, 0.8 in its examples), in (0, 1]: a minimum pitch
+            over the estimated wind (:class:`jaxrotor.control.PeakShaving`, module
+            docstring, step 5); None (the default): no peak shaving.
 
     Returns:
         ``(controller, schedule)``: the :class:`jaxrotor.control.BaselineController` and the
@@ -181,8 +218,13 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     if turbine.controller is None or turbine.drivetrain is None:
         raise check.InputError(f"tune_baseline_controller: the turbine {turbine.name!r} needs a torque controller "
                                "(rated generator speed and torque) and a drivetrain")
-    for name, v in (("natural_frequency", natural_frequency), ("damping", damping), ("slip", slip)):
+    for name, v in (("natural_frequency", natural_frequency), ("damping", damping), ("slip", slip),
+                    ("torque_natural_frequency", torque_natural_frequency), ("torque_damping", torque_damping)):
         check.positive("tune_baseline_controller", name, v)
+    check.one_of("tune_baseline_controller.region2", region2, REGION2_MODES)
+    if peak_shaving is not None and not 0.0 < float(peak_shaving) <= 1.0:
+        raise check.InputError(f"tune_baseline_controller.peak_shaving: the allowed fraction of the peak thrust must "
+                               f"lie in (0, 1], got {peak_shaving!r}")
     from scipy.optimize import brentq, minimize
 
     n_gear = float(turbine.drivetrain.gearbox_ratio)
@@ -191,7 +233,7 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     omega_r, need = w_rated / n_gear, n_gear * t_rated
     radius = float(turbine.rotor.tip_radius)
     scale = 0.5 * float(turbine.environment.air_density) * np.pi * radius**3  # Q = scale v^2 C_Q
-    cp_spline, cq_spline = _surface_splines(system)
+    cp_spline, cq_spline, ct_spline = _surface_splines(system)
     # 1. the optimum: the grid's best, polished on the spline
     grid = cp_spline(TUNING_TSR, np.deg2rad(TUNING_PITCH_DEG))
     i, j = np.unravel_index(int(np.argmax(grid)), grid.shape)
@@ -233,7 +275,50 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     sched = OperatingSchedule(rated_wind_speed=v_rated, wind_speed=winds, pitch=beta, a=a, b=b, kp=kp, ki=ki,
                               inertia=inertia, cp_max=float(cp_max), tsr_opt=float(tsr_opt), fine_pitch=fine)
     rated_power = float(torque_law.generator_efficiency) * t_rated * w_rated if constant_power else None
-    return BaselineController(torque_law, pitch, rated_power=rated_power), sched
+    tracking = None
+    if region2 != "kw2":  # 4. ROSCO's torque PI on the plant at rated wind, the TSR at most the optimum
+        tsr_r = min(tsr_opt, omega_r * radius / v_rated)
+        a_vs = scale * v_rated**2 * float(cq_spline(tsr_r, fine, dx=1)[0, 0]) * radius / v_rated / inertia
+        kt, it = pi_gains_for_plant(a_vs, -n_gear / inertia, n_gear, torque_natural_frequency, torque_damping)
+        if not kt > 0:
+            raise check.InputError(
+                f"tune_baseline_controller: the TSR-tracking torque loop at {torque_natural_frequency:g} rad/s, "
+                f"damping {torque_damping:g}, needs a negative proportional gain on this rotor (A = {a_vs:.4g} 1/s "
+                f"at rated wind): choose a faster torque_natural_frequency")
+        tracking = TorqueTracking(region2.removeprefix("tsr-"), kp=float(kt), ki=float(it), tsr=tsr_opt, radius=radius,
+                                  gearbox_ratio=n_gear)
+    if peak_shaving is not None:  # 5. the minimum pitch that caps the steady thrust
+        pitch = eqx.tree_at(lambda c: c.peak_shaving, pitch, _peak_shaving_table(
+            system, ct_spline, sched, omega_r, float(peak_shaving), cut_out), is_leaf=lambda x: x is None)
+    # TSR tracking shares the speed error with the pitch loop near rated: ROSCO's examples
+    # separate the two by set-point smoothing (its NREL 5-MW gains)
+    smoothing = None if tracking is None else SetpointSmoothing(
+        float(torque_law.generator_efficiency) * t_rated * w_rated)
+    return BaselineController(torque_law, pitch, rated_power=rated_power, tracking=tracking,
+                              setpoint_smoothing=smoothing), sched
+
+
+def _peak_shaving_table(system: RotorSystem, ct_spline, sched: OperatingSchedule, omega_r: float, fraction: float,
+                        cut_out: float) -> PeakShaving:
+    """ROSCO's peak shaving (module docstring, step 5) over 60 winds from 3 m/s to cut-out."""
+    from scipy.optimize import brentq
+
+    turbine = system.turbine
+    radius = float(turbine.rotor.tip_radius)
+    v = np.linspace(3.0, cut_out, 60)
+    tsr = np.minimum(sched.tsr_opt, omega_r * radius / v)
+    beta_op = np.array([sched.pitch_at(x) for x in v])
+    q = 0.5 * float(turbine.environment.air_density) * np.pi * radius**2 * v**2  # thrust = q C_T
+    thrust = q * ct_spline(tsr, beta_op, grid=False)
+    t_max = fraction * float(np.max(thrust))
+    top = np.deg2rad(TUNING_PITCH_DEG[-1])
+    min_pitch = np.full_like(v, sched.fine_pitch)
+    for i in np.flatnonzero(thrust > t_max):
+        def excess(b, i=i):
+            return q[i] * float(ct_spline(tsr[i], b)[0, 0]) - t_max
+        if excess(top) < 0:
+            min_pitch[i] = brentq(excess, beta_op[i], top, xtol=1e-10)
+    return PeakShaving(v, min_pitch)
 
 
 def discon_controller(path, tuned: BaselineController, source: str = "discon") -> BaselineController:

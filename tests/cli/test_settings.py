@@ -71,7 +71,7 @@ def test_every_toml_key_round_trips(tmp_path, setting):
         v = "RotSpeed=0.02"
     if setting.name == "noise_seed":
         extra["noise"] = "default"
-    if setting.name in ("discon", "region3"):
+    if setting.name in ("discon", "region3", "region2", "peak_shaving"):
         extra["controller"] = "baseline"
     for table, key in _names(setting):
         head = "".join(f"{k} = {_toml(x)}\n" for k, x in extra.items())  # top-level keys before any table

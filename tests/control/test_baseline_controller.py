@@ -170,6 +170,11 @@ def test_pi_law_and_anti_windup():
     assert float(ct.pitch_command(pc, below)) == pytest.approx(0.05)
 
 
+def _at(pitch, filtered_speed):
+    """A settled controller state at a pitch (rad) and filtered generator speed (rad/s)."""
+    return ct.ControllerState.settled(filtered_speed, pitch)
+
+
 def test_region_3_holds_rated_torque_while_the_pitch_is_up(tuned):
     """ROSCO's region 3 (VS_ControlMode 1, constant torque), with a switch_pitch (as a
     DISCON.IN's PC_Switch gives): with the pitch more than PC_Switch (1 deg) above fine pitch the torque is rated even where the speed dips below
@@ -179,7 +184,7 @@ def test_region_3_holds_rated_torque_while_the_pitch_is_up(tuned):
     w = 0.93 * float(tuned_controller.torque.rated_generator_speed)
     # the tuned controller has no switch: the torque law alone, pitched or not
     assert tuned_controller.pitch.switch_pitch is None
-    assert float(ct.loop_torque(tuned_controller, np.radians(20.0), w)) == float(
+    assert float(ct.loop_torque(tuned_controller, _at(np.radians(20.0), w), w)) == float(
         ct.generator_torque(tuned_controller.torque, w))
     controller = ct.BaselineController(tuned_controller.torque, eqx.tree_at(
         lambda p: p.switch_pitch, tuned_controller.pitch, jnp.asarray(np.radians(1.0)), is_leaf=lambda x: x is None))
@@ -187,13 +192,13 @@ def test_region_3_holds_rated_torque_while_the_pitch_is_up(tuned):
     rated, servo = float(law.rated_generator_torque), float(ct.generator_torque(law, w))
     fine, switch = float(pc.min_pitch), float(pc.switch_pitch)
     assert switch == pytest.approx(np.radians(1.0), rel=1e-3) and servo < 0.8 * rated
-    assert float(ct.loop_torque(controller, fine, w)) == servo
-    assert float(ct.loop_torque(controller, fine + 0.5 * switch, w)) == servo
-    assert float(ct.loop_torque(controller, fine + switch, w)) == pytest.approx(0.5 * (servo + rated))
-    assert float(ct.loop_torque(controller, fine + 1.5 * switch, w)) == rated
-    assert float(ct.loop_torque(controller, fine + np.radians(10.0), w)) == rated
+    assert float(ct.loop_torque(controller, _at(fine, w), w)) == servo
+    assert float(ct.loop_torque(controller, _at(fine + 0.5 * switch, w), w)) == servo
+    assert float(ct.loop_torque(controller, _at(fine + switch, w), w)) == pytest.approx(0.5 * (servo + rated))
+    assert float(ct.loop_torque(controller, _at(fine + 1.5 * switch, w), w)) == rated
+    assert float(ct.loop_torque(controller, _at(fine + np.radians(10.0), w), w)) == rated
     betas = fine + np.linspace(0.0, 2.0 * switch, 201)
-    torque = np.array([float(ct.loop_torque(controller, b, w)) for b in betas])
+    torque = np.array([float(ct.loop_torque(controller, _at(b, w), w)) for b in betas])
     assert np.all(np.diff(torque) >= 0) and np.max(np.diff(torque)) < 0.02 * (rated - servo)
 
 
@@ -217,10 +222,10 @@ def test_constant_power_law_and_its_tuning(tuned, constant_power):
     assert float(controller.rated_power) == pytest.approx(eta * t_r * w_r, rel=1e-15)
     for w, w_f in ((0.9 * w_r, 0.9 * w_r), (1.05 * w_r, 1.05 * w_r), (1.05 * w_r, 1.02 * w_r), (0.99 * w_r, 1.03 * w_r)):
         want = min(float(ct.generator_torque(law, w)), t_r * w_r / w_f)
-        assert float(ct.loop_torque(controller, 0.3, w, w_f)) == pytest.approx(want, rel=1e-14)
-    assert float(ct.loop_torque(controller, 0.3, 1.1 * w_r, 1.1 * w_r)) * eta * 1.1 * w_r == pytest.approx(
+        assert float(ct.loop_torque(controller, _at(0.3, w_f), w)) == pytest.approx(want, rel=1e-14)
+    assert float(ct.loop_torque(controller, _at(0.3, 1.1 * w_r), 1.1 * w_r)) * eta * 1.1 * w_r == pytest.approx(
         float(controller.rated_power), rel=1e-14)  # constant electrical power
-    near = [float(ct.loop_torque(controller, 0.3, w_r * (1 + d), w_r * (1 + d))) for d in (-1e-9, 1e-9)]
+    near = [float(ct.loop_torque(controller, _at(0.3, w_r * (1 + d)), w_r * (1 + d))) for d in (-1e-9, 1e-9)]
     assert near == pytest.approx([t_r, t_r], rel=1e-7)  # (the 2 1/2 line slope below)
     n, omega_r = 87.965, w_r / 87.965
     np.testing.assert_allclose((s.a - ct_schedule.a) * s.inertia, n * t_r / omega_r, rtol=1e-6)

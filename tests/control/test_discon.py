@@ -34,10 +34,17 @@ def test_rosco_nrel_5mw_file_field_by_field():
     with pytest.warns(ControlWarning) as record:
         c = read_discon(NREL5)
     message = str(record[0].message)
-    for said in ("VS_ControlMode = 2", "VS_Rgn2K = 2.31055", "PA_Mode = 0",
-                 "SS_Mode = 1 (set-point smoothing)", "PS_Mode = 1"):
+    for said in ("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): the filtered hub-height wind", "PA_Mode = 0"):
         assert said in message, said
-    assert "VS_ConstPower" not in message  # modelled: region 3 at constant power
+    for modelled in ("VS_ConstPower", "VS_ControlMode", "SS_Mode", "PS_Mode"):
+        assert modelled not in message, modelled
+    # TSR tracking on the wind (VS_ControlMode 2), set-point smoothing, peak shaving: the file's values
+    tr, ss, ps = c.tracking, c.setpoint_smoothing, c.pitch.peak_shaving
+    assert tr.reference == "wind" and (float(tr.kp), float(tr.ki), float(tr.tsr)) == (697.771, 104.507, 7.5)
+    assert (float(tr.radius), float(tr.gearbox_ratio), float(tr.min_speed)) == (63.0, 97.0, 34.64286)
+    assert float(tr.reference_frequency) == 0.20944 and c.wind_filter_frequency == 0.20944
+    assert (float(ss.torque_gain), float(ss.pitch_gain), float(ss.frequency)) == (1.0, 0.05, 0.6283)
+    assert ps.wind_speed.shape == (60,) and float(ps.min_pitch[-1]) == 0.3265 and float(ps.wind_speed[0]) == 3.0
     assert (float(c.rated_power), float(c.max_torque)) == (5.0e6, 4.74029e4)
     p, t = c.pitch, c.torque
     assert p.schedule_pitch.shape == (30,) and float(p.schedule_pitch[0]) == 0.057
@@ -143,7 +150,7 @@ def test_discon_needs_the_baseline_controller(capsys):
     ({"VS_RefSpd": 0.0}, "VS_RefSpd = 0: must be > 0 rad/s"),
     ({"VS_RtTq": -1.0}, "VS_RtTq = -1: must be >= 0 N m"),
     ({"VS_ConstPower": 2}, "VS_ConstPower = 2: 0 (constant torque) or 1 (constant power)"),
-    ({"VS_RtPwr": 0.0}, "VS_RtPwr = 0: must be > 0 with VS_ConstPower = 1"),
+    ({"VS_RtPwr": 0.0}, "VS_RtPwr = 0: must be > 0 with "),  # SS_Mode = 1 and VS_ConstPower = 1 need it
     ({"VS_MaxTq": None}, "the field VS_MaxTq is missing"),
 ])
 def test_bad_fields_are_named_with_file_and_line(values, message):

@@ -21,6 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from jaxrotor import control as ct
 from jaxrotor import system as sy
 from jaxrotor.control import ControllerState, controller_rates, loop_torque, pitch_command, read_discon
 
@@ -66,13 +67,13 @@ class Rosco:
         self.msg = ctypes.create_string_buffer(1000)
         self.n_gear, self.efficiency = n_gear, efficiency
 
-    def __call__(self, status: int, t: float, gen_speed: float, pitch: float, torque: float):
+    def __call__(self, status: int, t: float, gen_speed: float, pitch: float, torque: float, wind: float = 12.0):
         s = self.swap
         s[0], s[1], s[2] = status, t, DT
         s[3] = s[32] = s[33] = pitch
         s[19], s[20] = gen_speed, gen_speed / self.n_gear
         s[22], s[14] = torque, gen_speed * torque * self.efficiency
-        s[26] = 12.0  # the hub wind: used by no mode switched on here
+        s[26] = wind  # the hub-height horizontal wind (HorWindV): the WE_Mode 0 estimate's input
         s[60], s[48], s[49], s[50], s[51] = 3, 500, len(self.infile), len(self.outname), 500
         self.f(s.ctypes.data_as(ctypes.POINTER(ctypes.c_float)), ctypes.byref(self.fail), self.infile,
                self.outname, self.msg)
@@ -89,8 +90,22 @@ def controllers(windpact, tmp_path_factory, request):
     return _controllers(windpact, tmp_path_factory, request.param)
 
 
-def _controllers(windpact, tmp_path_factory, const_power: int):
-    system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0), windpact)
+#: the TSR-tracking cases: (the Case's region2, its peak shaving, DISCON.IN's VS_ControlMode)
+TRACKING = {"tsr-wind-peak-shaving": ("tsr-wind", 0.8, 2), "tsr-power": ("tsr-power", None, 3)}
+
+
+@pytest.fixture(scope="module", params=list(TRACKING))
+def tracking_controllers(windpact, tmp_path_factory, request):
+    """As ``controllers``, with jaxrotor's tuned TSR-tracking torque PI (ROSCO's
+    ``VS_ControlMode`` 2 on the WE_Mode 0 wind estimate, with the tuned peak-shaving table,
+    ``PS_Mode`` 1; or 3, on the power) and region 3 at constant torque."""
+    region2, shaving, mode = TRACKING[request.param]
+    return _controllers(windpact, tmp_path_factory, 0, region2=region2, peak_shaving=shaving, vs_mode=mode)
+
+
+def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", peak_shaving=None, vs_mode=1):
+    case = sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0, region2=region2, peak_shaving=peak_shaving)
+    system, _, _ = sy.system_from_case(case, windpact)
     c = system.controller
     p, t = c.pitch, c.torque
     n = len(p.kp)
@@ -98,12 +113,28 @@ def _controllers(windpact, tmp_path_factory, const_power: int):
               "PC_GS_KI": -np.asarray(p.ki), "PC_GS_KD": np.zeros(n), "PC_GS_TF": np.zeros(n),
               "PC_RefSpd": p.reference_speed, "PC_FinePit": p.min_pitch, "PC_MinPit": p.min_pitch,
               "PC_MaxPit": p.max_pitch, "PC_MaxRat": p.max_rate, "PC_MinRat": -p.max_rate,
-              "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 0, "VS_ControlMode": 1, "VS_ConstPower": const_power,
-              "VS_Rgn2K": t.region2_gain, "VS_RefSpd": t.rated_generator_speed, "VS_RtTq": t.rated_generator_torque,
-              "VS_ArSatTq": t.rated_generator_torque, "VS_MaxTq": 1.1 * t.rated_generator_torque,
+              "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 0, "VS_ControlMode": vs_mode,
+              "VS_ConstPower": const_power, "VS_Rgn2K": t.region2_gain, "VS_RefSpd": t.rated_generator_speed,
+              "VS_RtTq": t.rated_generator_torque, "VS_ArSatTq": t.rated_generator_torque,
+              "VS_MaxTq": 1.1 * t.rated_generator_torque,
               "VS_RtPwr": t.rated_generator_torque * t.rated_generator_speed * t.generator_efficiency,
               "VS_MinOMSpd": 0.3 * t.rated_generator_speed, "VS_GenEff": 100 * t.generator_efficiency,
               "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0, "SU_Mode": 0, "SD_Mode": 0, "LoggingLevel": 0}
+    if c.tracking is not None:
+        tr = c.tracking
+        values.update({"VS_KP": -tr.kp, "VS_KI": -tr.ki, "VS_TSRopt": tr.tsr, "WE_BladeRadius": tr.radius,
+                       "WE_GearboxRatio": tr.gearbox_ratio, "VS_MinOMSpd": tr.min_speed, "VS_MinTq": tr.min_torque,
+                       "F_VSRefSpdCornerFreq": tr.reference_frequency,
+                       # a faster estimate than ROSCO's 0.209 rad/s, so that it moves within the run
+                       "F_WECornerFreq": 3.0})
+    if c.setpoint_smoothing is not None:
+        ss = c.setpoint_smoothing
+        values.update({"SS_Mode": 1, "SS_VSGain": ss.torque_gain, "SS_PCGain": ss.pitch_gain,
+                       "F_SSCornerFreq": ss.frequency, "VS_RtPwr": ss.rated_power})
+    if p.peak_shaving is not None:
+        table = p.peak_shaving
+        assert table.wind_speed.size == 60  # as the file's PS_BldPitchMin_N
+        values.update({"PS_Mode": 1, "PS_WindSpeeds": table.wind_speed, "PS_BldPitchMin": table.min_pitch})
     d = tmp_path_factory.mktemp("rosco")
     path = d / "DISCON.IN"
     path.write_text(with_fields(NREL5.read_text(), values))
@@ -114,58 +145,67 @@ def _controllers(windpact, tmp_path_factory, const_power: int):
     assert [str(w.message).split(": ", 1)[1] for w in said] == [
         "PA_Mode = 0 (an ideal actuator): a first-order actuator of 10 rad/s is used"]
     np.testing.assert_allclose(ours.pitch.kp, p.kp, rtol=1e-15)
+    if c.tracking is not None:
+        assert ours.tracking.reference == c.tracking.reference
+        np.testing.assert_allclose([ours.tracking.kp, ours.tracking.ki], [c.tracking.kp, c.tracking.ki], rtol=1e-15)
     return ours, path, float(system.turbine.drivetrain.gearbox_ratio)
 
 
-def _ours(controller, ts, speed):
-    """jaxrotor's controller states integrated along the speed series (RK4 at DT/10, the
-    actuator fast so that the actuated pitch is the command, as ROSCO's ideal actuator):
-    the pitch and torque commands at the samples."""
+def _ours(controller, ts, speed, wind):
+    """jaxrotor's controller states integrated along the speed and hub-wind series (RK4 at
+    DT/10, both linear in between; the actuator fast so that the actuated pitch is the
+    command, as ROSCO's ideal actuator, and rate limited as ROSCO's command): the actuated pitch
+    and the torque command at the samples."""
     pc = controller.pitch
     fast = eqx.tree_at(lambda c: c.pitch.actuator_frequency, controller, jnp.asarray(200.0))
     h, sub = DT / 10, 10
 
-    def rates(y, w):
-        return controller_rates(fast, y, w)
-
-    def step(y, w01):
-        w0, w1 = w01
+    def step(y, inputs):
+        w0, w1, v0, v1 = inputs
 
         def one(y, k):
             a = k / sub
             w = lambda s: w0 + (w1 - w0) * (a + s / sub)  # noqa: E731
-            k1 = rates(y, w(0.0))
-            k2 = rates(jax.tree_util.tree_map(lambda u, v: u + 0.5 * h * v, y, k1), w(0.5))
-            k3 = rates(jax.tree_util.tree_map(lambda u, v: u + 0.5 * h * v, y, k2), w(0.5))
-            k4 = rates(jax.tree_util.tree_map(lambda u, v: u + h * v, y, k3), w(1.0))
+            v = lambda s: v0 + (v1 - v0) * (a + s / sub)  # noqa: E731
+            k1 = controller_rates(fast, y, w(0.0), v(0.0))
+            k2 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + 0.5 * h * d, y, k1), w(0.5), v(0.5))
+            k3 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + 0.5 * h * d, y, k2), w(0.5), v(0.5))
+            k4 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + h * d, y, k3), w(1.0), v(1.0))
             return jax.tree_util.tree_map(lambda u, a1, a2, a3, a4: u + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4),
                                           y, k1, k2, k3, k4), None
 
         y, _ = jax.lax.scan(one, y, jnp.arange(sub, dtype=float))
-        return y, (pitch_command(pc, y), loop_torque(controller, y.pitch, w1, y.filtered_speed))
+        return y, (y.pitch, loop_torque(controller, y, w1))
 
-    y0 = ControllerState.settled(speed[0], pc.min_pitch)
-    _, (pitch, torque) = jax.jit(lambda s: jax.lax.scan(step, y0, (s[:-1], s[1:])))(jnp.asarray(speed))
+    y0 = ControllerState.settled(speed[0], pc.min_pitch, controller, wind[0])
+    run = jax.jit(lambda s, v: jax.lax.scan(step, y0, (s[:-1], s[1:], v[:-1], v[1:])))
+    _, (pitch, torque) = run(jnp.asarray(speed), jnp.asarray(wind))
     return np.r_[float(pitch_command(pc, y0)), np.asarray(pitch)], np.r_[float(loop_torque(
-        controller, y0.pitch, speed[0], y0.filtered_speed)), np.asarray(torque)]
+        controller, y0, speed[0])), np.asarray(torque)]
 
 
-def rosco_and_ours(controllers):
-    """Both controllers along one generator speed series: 85 % of rated for 10 s (region 2),
-    a ramp to 102 % over 15 s and 5 s there (the pitch loop takes over), then rated +- 2 %
-    at 0.1 Hz for 50 s. Returns the times, ROSCO's and jaxrotor's pitch and torque commands."""
+def rosco_and_ours(controllers, wind=None, speed_ratio=None, t_final=80.0):
+    """Both controllers along one generator speed series (default: 85 % of rated for 10 s,
+    region 2; a ramp to 102 % over 15 s and 5 s there, the pitch loop takes over; then rated
+    +- 2 % at 0.1 Hz for 50 s; or ``speed_ratio(ts)`` times rated) and the hub wind
+    ``wind(ts)`` (default 12 m/s). Both start from their settled states. Returns the times,
+    the speed over rated, ROSCO's and jaxrotor's pitch and torque commands."""
     controller, path, n_gear = controllers
     w_rated = float(controller.torque.rated_generator_speed)
-    ts = np.arange(0.0, 80.0 + DT / 2, DT)
-    ramp = 0.85 + 0.17 * np.clip((ts - 10.0) / 15.0, 0.0, 1.0)
-    speed = w_rated * np.where(ts < 30.0, ramp, 1.0 + 0.02 * np.sin(2 * np.pi * 0.1 * (ts - 30.0)))
+    ts = np.arange(0.0, t_final + DT / 2, DT)
+    if speed_ratio is None:
+        ramp = 0.85 + 0.17 * np.clip((ts - 10.0) / 15.0, 0.0, 1.0)
+        speed = w_rated * np.where(ts < 30.0, ramp, 1.0 + 0.02 * np.sin(2 * np.pi * 0.1 * (ts - 30.0)))
+    else:
+        speed = w_rated * speed_ratio(ts)
+    hub = np.full_like(ts, 12.0) if wind is None else wind(ts)
+    o_pitch, o_torque = _ours(controller, ts, speed, hub)
     rosco = Rosco(LIB, path, n_gear, float(controller.torque.generator_efficiency))
     r_torque, r_pitch = np.zeros_like(ts), np.zeros_like(ts)
-    torque, pitch = rosco(0, 0.0, speed[0], float(controller.pitch.min_pitch), 0.0)
+    torque, pitch = rosco(0, 0.0, speed[0], float(controller.pitch.min_pitch), 0.0, hub[0])
     for i, t in enumerate(ts):
-        torque, pitch = rosco(1, t, speed[i], pitch, torque)
+        torque, pitch = rosco(1, t, speed[i], pitch, torque, hub[i])
         r_torque[i], r_pitch[i] = torque, pitch
-    o_pitch, o_torque = _ours(controller, ts, speed)
     return ts, speed / w_rated, r_pitch, o_pitch, r_torque, o_torque
 
 
@@ -200,6 +240,59 @@ def test_pitch_and_torque_commands_agree_with_rosco(controllers):
     else:
         np.testing.assert_allclose(r_torque[dips], rated, rtol=1e-6)
         np.testing.assert_allclose(o_torque[dips], rated, rtol=1e-6)
+
+
+WARM_UP = 15.0
+"""s: the TSR-tracking comparison's first phase, in which the pitch PIs rest at fine pitch
+and the torque PIs wind up to rated torque on the wind (the speed above the TSR
+reference, below rated) or rest on k w^2 on the power: the integrals of an open loop keep any difference of their start (ROSCO's first
+call shifts its set points by an uninitialised pitch limit and power), so the comparison
+starts from where both are clamped."""
+
+
+def tracking_wind(ts):
+    """The hub wind of the TSR-tracking comparison: 6 m/s during the warm-up, then a ramp to
+    13 m/s over 20 s, +- 1 m/s at 0.05 Hz on top."""
+    t = np.maximum(ts - WARM_UP, 0.0)
+    return 6.0 + 7.0 * np.clip(t / 20.0, 0.0, 1.0) + np.sin(2 * np.pi * 0.05 * t)
+
+
+def tracking_speed(ts):
+    """Its generator speed over rated: 85 % to the end of the warm-up and 25 s on (the TSR
+    reference rises above it: the torque falls), a ramp to 102 % over 15 s, then rated
+    +- 2 % at 0.1 Hz."""
+    t = ts - WARM_UP - 25.0
+    ramp = 0.85 + 0.17 * np.clip(t / 15.0, 0.0, 1.0)
+    return np.where(t < 20.0, ramp, 1.0 + 0.02 * np.sin(2 * np.pi * 0.1 * (t - 20.0)))
+
+
+def test_tsr_tracking_and_peak_shaving_agree_with_rosco(tracking_controllers):
+    """ROSCO's TSR-tracking torque PI (VS_ControlMode 2 on the WE_Mode 0 estimate of the hub
+    wind, or 3 on the power) with its set-point smoothing (SS_Mode 1) and its peak shaving
+    (PS_Mode 1, jaxrotor's tuned table), both driven by one speed and hub-wind series: after
+    the warm-up, the torque commands within 1 % of rated torque (measured 0.03 % on the
+    wind, 0.6 % on the power, where the set-point shift moves fast), the pitch within
+    0.1 deg (measured 0.09 and 0.06 deg, while the peak-shaving floor rises under it).
+    Where the modes matter: the torque leaves k w^2 by more than 5 % of rated, and
+    with peak shaving the pitch sits on the table's minimum, more than 0.5 deg above fine
+    pitch, while the speed dips below rated."""
+    controller, _, _ = tracking_controllers
+    ts, ratio, r_pitch, o_pitch, r_torque, o_torque = rosco_and_ours(tracking_controllers, tracking_wind,
+                                                                     tracking_speed, t_final=WARM_UP + 95.0)
+    rated = float(controller.torque.rated_generator_torque)
+    after = ts >= WARM_UP
+    warm = (ts > 5.0) & ~after  # ROSCO's start-up has settled: both PIs at rest (wound up on the wind)
+    np.testing.assert_allclose(o_torque[warm], r_torque[warm], rtol=1e-3)
+    assert np.abs(o_torque - r_torque)[after].max() < 1e-2 * rated
+    assert np.degrees(np.abs(o_pitch - r_pitch)[after]).max() < 0.1
+    if controller.tracking.reference == "wind":  # not the k w^2 law (the power reference's equilibrium)
+        law = np.asarray(ct.generator_torque(controller.torque, jnp.asarray(ratio * float(
+            controller.torque.rated_generator_speed))))
+        assert np.abs(r_torque - law)[after & (ratio < 0.95)].max() > 0.05 * rated
+    fine = float(controller.pitch.min_pitch)
+    if controller.pitch.peak_shaving is not None:
+        shaved = np.degrees(r_pitch - fine) > 0.5
+        assert np.any(shaved & (ratio < 0.995) & after)
 
 
 if __name__ == "__main__":  # the numbers: PYTHONPATH=tests python tests/control/test_rosco_compiled.py [VS_ConstPower]
