@@ -4,7 +4,7 @@ tuned by jaxrotor or read from a ROSCO ``DISCON.IN``."""
 
 from ._baseline import (BaselineController, ControllerState, PitchController, controller_rates, loop_torque,
                         lower_pitch_limit, needs_wind_estimate, pi_gains, pi_gains_for_plant, pitch_command,
-                        pitch_speed_error, torque_ceiling)
+                        pitch_speed_error, torque_ceiling, torque_speed_error)
 from ._discon import DEFAULT_ACTUATOR_FREQUENCY, read_discon, read_discon_fields
 from ._generator import (DCGenerator, DCOutputs, current_rate, current_reference, dc_generator_outputs,
                          dc_generator_torque, region2_gain_from_cp, terminal_voltage)
@@ -22,5 +22,5 @@ __all__ = [
     "PitchController", "PitchOffset", "PitchSchedule", "pitch_speed_error", "raw_reference_speed",
     "raw_setpoint_shift", "read_discon", "read_discon_fields", "SetpointSmoothing",
     "TRACKING_REFERENCES", "region2_gain_from_cp", "saturated_pi", "saturated_pi_integral_rate", "terminal_voltage",
-    "torque_ceiling", "TorqueTracking", "tracked_speed", "wind_estimate_rates", "with_pitch_offsets",
+    "torque_ceiling", "torque_speed_error", "TorqueTracking", "tracked_speed", "wind_estimate_rates", "with_pitch_offsets",
 ]

@@ -348,8 +348,8 @@ def loop_torque(controller: BaselineController, state: ControllerState, generato
     region3 = torque_ceiling(controller, w_f)
     if controller.tracking is not None:
         tr = controller.tracking
-        error = w_f - tracked_speed(tr, state.reference_speed, law.rated_generator_speed, state.setpoint_shift)
-        return saturated_pi(tr.kp, error, state.torque_integral, tr.min_torque, region3)
+        return saturated_pi(tr.kp, torque_speed_error(controller, state), state.torque_integral, tr.min_torque,
+                            region3)
     servo = generator_torque(law, generator_speed)
     torque = servo
     if pc.switch_pitch is not None:
@@ -357,6 +357,15 @@ def loop_torque(controller: BaselineController, state: ControllerState, generato
         h = x * x * (3.0 - 2.0 * x)
         torque = servo + h * (region3 - servo)
     return torque if controller.rated_power is None else jnp.minimum(torque, region3)
+
+
+def torque_speed_error(controller: BaselineController, state: ControllerState) -> Float[Array, ""]:
+    r"""$\hat\omega - \omega^*$, the TSR-tracking torque loop's speed error, rad/s: its
+    reference clipped and less a positive set-point shift
+    (:func:`jaxrotor.control.tracked_speed`)."""
+    tr = controller.tracking
+    reference = tracked_speed(tr, state.reference_speed, controller.torque.rated_generator_speed, state.setpoint_shift)
+    return state.filtered_speed - reference
 
 
 def lower_pitch_limit(controller: PitchController, state: ControllerState) -> Float[Array, ""]:
@@ -440,9 +449,8 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
         law, w_f = controller.torque, state.filtered_speed
         torque = loop_torque(controller, state, generator_speed)
         raw = raw_reference_speed(tr, law.region2_gain, state.wind_estimate, torque, generator_speed)
-        error = w_f - tracked_speed(tr, state.reference_speed, law.rated_generator_speed, state.setpoint_shift)
-        integral_rate = saturated_pi_integral_rate(tr.ki, error, state.torque_integral, tr.min_torque,
-                                                   torque_ceiling(controller, w_f))
+        integral_rate = saturated_pi_integral_rate(tr.ki, torque_speed_error(controller, state), state.torque_integral,
+                                                   tr.min_torque, torque_ceiling(controller, w_f))
         rates = eqx.tree_at(lambda s: (s.torque_integral, s.reference_speed), rates,
                             (integral_rate, tr.reference_frequency * (raw - state.reference_speed)),
                             is_leaf=lambda x: x is None)
