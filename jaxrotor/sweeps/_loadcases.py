@@ -333,6 +333,15 @@ def _resume(store, settings: LoadCaseSettings, turbine, progress) -> dict:
     return done
 
 
+WORKER_ON_ERROR = "nan"
+"""``EQX_ON_ERROR`` of the embedded cluster's worker processes (:func:`run_load_cases`): an
+``equinox.error_if`` check compiles to a host callback in the default ``raise`` mode, and
+JAX does not store a program with host callbacks in its persistent compilation cache; with
+``nan`` the members' compiled solve is stored and shared by the workers. Workers of a
+user's own scheduler share it when started with ``EQX_ON_ERROR=nan`` in their
+environment."""
+
+
 def _engine(settings: LoadCaseSettings, progress):
     """``(client, cluster)`` of the Dask engine of the settings, or None for this process."""
     if settings.scheduler is None and _n_workers(settings) == 1:
@@ -352,8 +361,11 @@ def _engine(settings: LoadCaseSettings, progress):
         cluster = None
     else:
         _progress(progress, f"starting a Dask LocalCluster of {_n_workers(settings)} worker processes")
+        # EQX_ON_ERROR=nan: a check inside a member's compiled solve makes NaN (the member fails
+        # with its cause) instead of a host callback, which JAX never writes to the shared
+        # persistent compilation cache: so a worker that starts later loads the compilation
         cluster = LocalCluster(n_workers=_n_workers(settings), threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+                               dashboard_address=None, env={"EQX_ON_ERROR": WORKER_ON_ERROR})
         client = Client(cluster)
     _progress(progress, f"Dask: {max(len(client.scheduler_info()['workers']), 1)} workers at "
                         f"{client.scheduler.address}")
