@@ -2,8 +2,10 @@
 ``rosco`` wheel, called through the Bladed-style swap array, as
 ``rosco.toolbox.control_interface.ControllerInterface`` does): both driven by one generator
 speed series, with jaxrotor's tuned WindPACT gains written into ROSCO's ``DISCON.IN``
-(k w^2 torque, constant torque or constant power above rated, PI pitch, no set-point smoothing or peak
-shaving, an ideal actuator). Their pitch and torque commands agree.
+(k w^2 torque, constant torque or constant power above rated, PI pitch, an ideal actuator;
+and TSR-tracking torque control on the hub-wind estimate or on the power, with set-point
+smoothing and peak shaving, driven by a hub-wind series too). Their pitch and torque
+commands agree.
 
 Runs where ROSCO's library is installed (``pip install --no-deps rosco``: the compiled
 controller only, without the toolbox's dependencies); skipped otherwise, saying so."""
