@@ -13,6 +13,12 @@ import tempfile
 os.environ["XLA_FLAGS"] = " ".join(filter(None, (os.environ.get("XLA_FLAGS"), "--xla_backend_optimization_level=0",
                                                  "--xla_llvm_disable_expensive_passes=true")))
 os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", os.path.join(tempfile.gettempdir(), "jaxrotor-tests-xla-cache"))
+# equinox's checks as NaN, not as host callbacks: JAX never stores a program with host
+# callbacks in the persistent cache, and every compiled solve has checks. The tests that
+# check a raise inside a compiled function run it in a fresh interpreter in raise mode
+# (helpers.run_python); the others see a failed check as the NaN it would otherwise hide
+# behind the raise.
+os.environ.setdefault("EQX_ON_ERROR", "nan")
 
 import equinox as eqx  # noqa: E402
 import jax  # noqa: E402

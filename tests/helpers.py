@@ -60,7 +60,7 @@ def run_python(code: str, timeout: float = 300.0) -> subprocess.CompletedProcess
     later computation of the same process, cf. jax-ml/jax#25861). Asserts a zero exit
     status and returns the completed process (``stdout``)."""
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout,
-                         env=dict(os.environ, JAX_PLATFORMS="cpu"))
+                         env=dict(os.environ, JAX_PLATFORMS="cpu", EQX_ON_ERROR="raise"))
     assert run.returncode == 0, run.stderr[-3000:]
     return run
 
