@@ -10,6 +10,8 @@ import pytest
 
 from jaxrotor import structure as S
 
+from helpers import run_python
+
 
 @pytest.fixture(scope="module")
 def state(small):
@@ -109,9 +111,18 @@ def test_load_radii_must_increase(wp_model):
 
     with pytest.raises(InputError, match="radii"):
         S.project_distributed_loads(wp_model, jnp.array([5.0, 3.0]), jnp.ones(2), jnp.ones(2), 0.0)
-    with pytest.raises(Exception, match="radii"):
-        jax.jit(lambda r: S.project_distributed_loads(wp_model, r, jnp.ones(2), jnp.ones(2), 0.0))(
-            jnp.array([5.0, 3.0]))
+    # traced radii: equinox's runtime error, raised in a fresh interpreter (helpers.run_python)
+    out = run_python("""
+import jax, jax.numpy as jnp
+import jaxrotor as jr
+from jaxrotor import structure as S
+model = S.build_rotor_model(jr.windpact15(), 15)
+try:
+    jax.jit(lambda r: S.project_distributed_loads(model, r, jnp.ones(2), jnp.ones(2), 0.0))(jnp.array([5.0, 3.0]))
+except Exception as err:
+    print("raised:", "radii: must be strictly increasing" in str(err))
+""")
+    assert out.stdout.strip() == "raised: True", out.stdout
 
 
 def test_gravity_load_and_torque_of_an_iced_blade(small, dyn_fn):
