@@ -216,6 +216,7 @@ class PeakShaving(eqx.Module):
         if self.wind_speed.ndim != 1 or self.min_pitch.shape != self.wind_speed.shape or self.wind_speed.size < 1:
             raise check.InputError(f"PeakShaving: wind_speed and min_pitch of one shape (n,), n >= 1, got "
                                    f"{self.wind_speed.shape} and {self.min_pitch.shape}")
+        check.finite("PeakShaving", "wind_speed", self.wind_speed)  # a NaN would pass the order test below
         check.finite("PeakShaving", "min_pitch", self.min_pitch)
         if check.is_concrete(self.wind_speed) and np.any(np.diff(np.asarray(self.wind_speed)) <= 0):
             raise check.InputError(f"PeakShaving.wind_speed: must increase, got "

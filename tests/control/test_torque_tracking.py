@@ -82,6 +82,8 @@ def test_peak_shaving_raises_the_lower_pitch_limit():
     assert float(ct.lower_pitch_limit(pc, low)) == 0.01  # fine pitch where the table is below it
     with pytest.raises(jr.InputError, match="PeakShaving.wind_speed: must increase"):
         ct.PeakShaving([5.0, 5.0], [0.0, 0.1])
+    with pytest.raises(jr.InputError, match="PeakShaving.wind_speed: must be finite, got nan"):
+        ct.PeakShaving([5.0, np.nan], [0.0, 0.1])
 
 
 def test_tuned_torque_loop_and_peak_shaving_table(windpact, tuned, performance):
