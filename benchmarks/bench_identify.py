@@ -26,8 +26,10 @@ are located on its first ``--window`` s and the magnitude (and the wind) refined
 ``--wind-error STD``: the record is made at 12 m/s + N(0, STD) while its attributes say
 12 m/s, and the mean wind speed is identified jointly (``fit_wind``); the state at the
 onset is taken as known (the record's own: what a state estimate of the pre-fault record
-gives). ``--turbulence TI``: a seeded IEC Kaimal field of that intensity (the same for the
-record and the model: its seed is in the record's attributes).
+gives). ``--turbulence TI``: a seeded IEC Kaimal field of that intensity, by default the same
+for the record and the model (its seed is in the record's attributes); with ``--field
+unknown`` the model does not know it and runs on the record's rotor-effective wind instead
+(identify's ``inflow="estimated"``).
 
 Run: ``python benchmarks/bench_identify.py --scenario ice [--trials 20] [--baseline 2]``
 (``--trials 3 --baseline 1`` for a quick look).
@@ -144,10 +146,10 @@ def baseline(ds, y_onset, args, kind, signals, scenario, truth, lm_cost):
     criteria (a blade and an element within 2) the first simplex points can hit by chance,
     ``reached_cost`` is the mark."""
     problem = an.identification_problem(ds, kind, signals=signals, window=args.window, sample_rate=args.sample_rate,
-                                        start_state=y_onset, fit_wind=args.wind_error > 0)
-    n_data = int(problem.measured.size)
+                                        start_state=y_onset, fit_wind=args.wind_error > 0,
+                                        inflow="estimated" if args.field == "unknown" else "record")
     elementwise = kind in ("ice", "stiffness")
-    lam = 1e-3 * n_data if elementwise else 0.0
+    lam = 1e-3 * 2.0 * an._identify._expected_cost(problem) if elementwise else 0.0  # identify's
     nb, npar = problem.model.n_blades, problem.model.n_parameters
     misfit_and_cost = jax.jit(lambda x: (lambda m: (m, m + lam * jnp.sum(x[:nb * npar])))(
         0.5 * jnp.sum(((an.model_signals(problem, x) - problem.measured) / problem.noise) ** 2)))
@@ -214,12 +216,18 @@ def main():
     ap.add_argument("--wind-error", type=float, default=0.0,
                     help="std of the record's wind about the nominal 12 m/s, m/s (> 0: fit_wind)")
     ap.add_argument("--turbulence", type=float, default=None, help="turbulence intensity of a seeded field")
+    ap.add_argument("--field", choices=("known", "unknown"), default="known",
+                    help="with --turbulence: the model knows the field (its seed) or runs on the record's "
+                         "rotor-effective wind (identify's inflow='estimated')")
     ap.add_argument("--baseline", type=int, default=0, help="trials that also run the gradient-free baseline")
     ap.add_argument("--baseline-budget", type=int, default=1500, help="simulations the baseline may use")
     ap.add_argument("--max-iterations", type=int, default=15)
     ap.add_argument("--signals", default=None, help="the fitted channels (noise added)")
     ap.add_argument("--json", default=None, help="write the trials to this JSON file")
     args = ap.parse_args()
+    if args.field == "unknown" and args.turbulence is None:
+        ap.error("--field unknown needs --turbulence (a steady record's field is its attributes' wind)")
+    inflow = "estimated" if args.field == "unknown" else "record"
     kind, default_signals, default_range = SCENARIOS[args.scenario]
     signals = tuple(args.signals.split(",")) if args.signals else default_signals
     value_range = tuple(args.range) if args.range else default_range
@@ -241,7 +249,7 @@ def main():
         ds = record(turbine, case, y_onset, fault, record_s, rng, signals, wind)
         res = jr.identify(ds, kind, signals=signals, window=args.window, sample_rate=args.sample_rate,
                           start_state=y_onset, max_iterations=args.max_iterations, fit_wind=args.wind_error > 0,
-                          refine_window=args.refine_window)
+                          refine_window=args.refine_window, inflow=inflow)
         ok = tuple(bool(test(res, truth)) for _, test in CRITERIA[args.scenario])
         rows.append(dict(trial=k, truth=truth, wind=wind, ok=ok, cost=res.cost, expected=res.expected_cost,
                          iterations=res.iterations, simulations=res.simulations, wall_s=res.wall_s,
@@ -272,7 +280,7 @@ def main():
           f"{','.join(signals)}), {n} trials, range {value_range[0]:g}-{value_range[1]:g}, window {args.window:g} s "
           f"{'' if args.refine_window is None else f'(refined on {args.refine_window:g} s) '}"
           f"at {args.sample_rate:g} Hz, seed {args.seed}, wind error {args.wind_error:g} m/s"
-          f"{'' if args.turbulence is None else f', turbulence {args.turbulence:g}'}")
+          f"{'' if args.turbulence is None else f', turbulence {args.turbulence:g} (field {args.field})'}")
     print(f"{'':<40}{'rate':>8}")
     for j, name in enumerate(names):
         print(f"{name:<40}{ok[:, j].mean():>8.0%}")

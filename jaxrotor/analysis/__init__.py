@@ -1,13 +1,15 @@
 """What users do with a model, on top of :mod:`jaxrotor.system`: gradient-based fault
 identification from measured signals (:func:`identify`), with the Fisher information and
-Cramer-Rao bounds of the identified parameters."""
+Cramer-Rao bounds of the identified parameters, and the rotor-effective wind speed of a
+record (:func:`rotor_effective_wind`), which stands in for a turbulent field nobody knows."""
 
 from ._identify import (CHANNELS, DEFAULT_NOISE_STD, DEFAULT_SIGNALS, FAULT_MODELS, FaultModel, IceModel,
                         SINGLE_CPU_NOTE, Identification, IdentifySettings, StiffnessModel, identification_problem,
-                        identify, identify_settings, measured_signals, model_signals)
+                        identify, identify_settings, measured_signals, model_signals, residual_correlation_time)
+from ._wind_estimate import rotor_effective_wind
 
 __all__ = [
     "CHANNELS", "DEFAULT_NOISE_STD", "DEFAULT_SIGNALS", "FAULT_MODELS", "FaultModel", "IceModel", "Identification",
     "IdentifySettings", "SINGLE_CPU_NOTE", "StiffnessModel", "identification_problem", "identify",
-    "identify_settings", "measured_signals", "model_signals",
+    "identify_settings", "measured_signals", "model_signals", "residual_correlation_time", "rotor_effective_wind",
 ]

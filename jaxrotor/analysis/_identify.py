@@ -104,7 +104,8 @@ from ..system import (
     system_from_case,
     vector_field,
 )
-from ..wind import ShiftedWind
+from ..wind import PowerLawShear, ShiftedWind
+from ._wind_estimate import rotor_effective_wind
 
 _RPM = 30.0 / np.pi
 
@@ -293,6 +294,10 @@ AUTO_KINDS = ("ice", "stiffness", "pitch-offset")
 
 
 # --- settings -----------------------------------------------------------------------------------
+#: where the model's wind comes from (:class:`IdentifySettings` ``inflow``)
+INFLOWS = ("record", "estimated")
+
+
 @dataclasses.dataclass
 class IdentifySettings:
     """The settings of an identification (``jaxrotor identify`` flags, :func:`identify`
@@ -326,6 +331,10 @@ class IdentifySettings:
                                   maximum=1000, key="")
     fit_wind: bool = setting(bool, "identify the mean wind speed jointly with the fault (the record's wind as the "
                                    "start: an anemometer's bias, a nacelle-transfer error)", default=False, key="")
+    inflow: str = setting(str, "the model's wind: the record's (its attributes: steady, shear, a turbulence seed or "
+                               "file) or estimated from its RotSpeed, GenTq and BldPitch (the rotor-effective wind of "
+                               "the torque balance, with the record's shear: a turbulent field nobody knows)",
+                          default="record", choices=INFLOWS, key="")
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
     def validate(self) -> IdentifySettings:
@@ -504,6 +513,9 @@ class _Problem(eqx.Module):
     #: the Jacobian's solves carry only the tangents a stage needs (a long refinement
     #: window), not every parameter's (one compilation for every stage of a short one)
     sparse_tangents: bool = eqx.field(static=True, default=False)
+    #: with an estimated inflow: the intact model's cost and the expected cost in the
+    #: measured residual's scale, shape (2,) (:func:`_with_residual_noise`); else None
+    inflow_costs: jax.Array | None = None
 
     @property
     def n_fault(self) -> int:
@@ -760,7 +772,8 @@ class Identification:
         added_mass_kg: ice: the added mass, kg (else None).
         stiffness_fraction: stiffness: the bending stiffness lost (else None).
         cost: final $\\tfrac12 \\lVert r \\rVert^2$ of the noise-normalised residuals.
-        expected_cost: $\\tfrac12 N$, the cost the stated noise alone gives (N samples).
+        expected_cost: $\\tfrac12 N$, the cost the stated noise alone gives (N samples;
+            with an estimated inflow, the measured residual's: :func:`_expected_cost`).
         iterations: Levenberg-Marquardt iterations, all stages.
         simulations: forward solves, each carrying the Jacobian's tangents, all stages
             and the Fisher information.
@@ -790,6 +803,9 @@ class Identification:
         history: the cost after each accepted step of the final fit.
         localisation_window_s: the time span the blade and element were located on, s
             (``window_s`` is the final refinement's: longer with ``refine_window``).
+        inflow: the model's wind (:data:`INFLOWS`): ``"record"``, or ``"estimated"``
+            (``noise_std`` is then the measured residual's scale and ``expected_cost`` the
+            cost that residual alone gives).
     """
 
     fault: str
@@ -821,6 +837,7 @@ class Identification:
     wind_speed: float | None = None
     history: list = dataclasses.field(default_factory=list)
     localisation_window_s: tuple = ()
+    inflow: str = "record"
 
     def to_dict(self) -> dict:
         """The result as JSON-ready values (what ``jaxrotor identify --json`` prints)."""
@@ -877,6 +894,11 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     recorded = {n: ds[n].attrs["noise_std"] for n in names if n in ds and "noise_std" in ds[n].attrs}
     noise = _noise(settings.noise_std, names, settings.sources.get("noise_std", "identify.noise_std"), recorded)
     case = _case_from_attrs(dict(ds.attrs), where, case)
+    if settings.inflow == "estimated":  # the record's field is replaced: not generated or read
+        case = dataclasses.replace(case, turbulence_seed=None, turbulence_intensity=None, bts=None, wind_step=None,
+                                   wind_ramp=None, sources={k: v for k, v in case.sources.items()
+                                                            if k not in ("turbulence_seed", "turbulence_intensity")})
+        case.validate()
     if case.structural_model == "fem":
         raise check.InputError(f"{case.source('structural_model')}: identify runs the modal models ('reduced', "
                                "'elastodyn'), got 'fem' (stiff: too slow to differentiate many times)")
@@ -898,6 +920,8 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     if turbine is None:
         turbine = load_openfast(case.fst, polar_smoothing=case.polars) if case.fst else windpact15(case.polars)
     system, y0, _ = system_from_case(case, turbine)
+    if settings.inflow == "estimated":
+        system = _with_estimated_inflow(system, ds, where)
     if start_state is not None:
         y_onset = start_state
     elif onset > 0:
@@ -912,7 +936,69 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
                        max_steps=int(min(case.max_steps, MAX_STEPS_PER_SECOND * (ts[-1] - onset) + 1000)),
                        fit_wind=bool(settings.fit_wind),
                        wind_speed=float(case.wind_speed))
+    if settings.inflow == "estimated":
+        problem = _with_residual_noise(problem)
     return _with_kind(problem, kind)
+
+
+def _with_estimated_inflow(system: RotorSystem, ds, where: str) -> RotorSystem:
+    """The system with the record's rotor-effective wind (:func:`rotor_effective_wind`)
+    in place of its hub-height wind, under the case's shear."""
+    t = _time_base(ds, where)
+    pitch_names = [f"BldPitch{b + 1}" for b in range(system.n_blades)]
+    for name in ("RotSpeed", "GenTq", *pitch_names):
+        if name not in ds:
+            raise check.InputError(f"{where}: the estimated inflow needs the channel {name}, which the record lacks")
+    pitch = np.deg2rad(np.mean([np.asarray(ds[n].values, float) for n in pitch_names], axis=0))
+    wind = rotor_effective_wind(system, t, np.asarray(ds["RotSpeed"].values, float) * np.pi / 30.0,
+                                np.asarray(ds["GenTq"].values, float) * 1e3, pitch, where=where)
+    if isinstance(system.wind, PowerLawShear):
+        return eqx.tree_at(lambda s: s.wind.base, system, wind)
+    return eqx.tree_at(lambda s: s.wind, system, wind)
+
+
+#: the intact model's signals, compiled once per problem layout (the residual's scale of an
+#: estimated inflow)
+_signals_jit = eqx.filter_jit(lambda problem, x: model_signals(problem, x))
+
+
+def residual_correlation_time(e: np.ndarray) -> np.ndarray:
+    r"""The integrated correlation time of each column of a residual, in samples:
+    $\tau = 1 + 2 \sum_{l=1}^{L} \rho_l$, $\rho_l$ its autocorrelation at lag $l$ (mean
+    removed) and $L$ the last lag before the first $\rho_l \le 0$ (the initial positive
+    sequence). The variance of a mean of $n$ correlated samples is $\tau$ times the white
+    one's: $n / \tau$ samples are independent.
+
+    Args:
+        e: residuals, shape (n, k).
+
+    Returns:
+        $\tau$, shape (k,), in $[1, n]$.
+    """
+    e = e - e.mean(axis=0)
+    n = e.shape[0]
+    spec = np.fft.rfft(e, 2 * n, axis=0)
+    acf = np.fft.irfft(np.abs(spec) ** 2, axis=0)[:n]
+    rho = acf / np.where(acf[:1] > 0, acf[:1], 1.0)
+    positive = np.cumprod(rho[1:] > 0, axis=0).astype(bool)
+    return np.clip(1.0 + 2.0 * np.sum(np.where(positive, rho[1:], 0.0), axis=0), 1.0, float(n))
+
+
+def _with_residual_noise(problem: _Problem) -> _Problem:
+    r"""An estimated inflow leaves a residual the sensor noise does not explain (what the
+    disc-averaged wind cannot say about each blade's inflow): each signal's weight becomes
+    that of the intact model's residual $e_k$, $\sigma_k = \operatorname{std}(e_k)
+    \sqrt{\tau_k}$ with $\tau_k$ its correlation time (:func:`residual_correlation_time`),
+    so that the costs are likelihoods of the coloured residual and the Cramer-Rao bounds
+    hold for it. (The residual holds the fault's own signature too, which inflates its
+    signal's $\sigma_k$: the bounds err on the wide side.) One solve."""
+    e = np.asarray(_signals_jit(problem, jnp.zeros(problem.n_parameters))) - np.asarray(problem.measured)
+    if not np.all(np.isfinite(e)):
+        raise SimulationError("identify: the intact model with the estimated inflow did not run over the window")
+    tau = residual_correlation_time(e)
+    sigma = np.maximum(e.std(axis=0) * np.sqrt(tau), 1e-12)
+    costs = np.array([0.5 * np.sum((e / sigma) ** 2), 0.5 * np.sum(e.shape[0] / tau)])
+    return dataclasses.replace(problem, noise=jnp.asarray(sigma), inflow_costs=jnp.asarray(costs))
 
 
 def _refinement_problem(ds, where: str, problem: _Problem, settings: IdentifySettings) -> _Problem | None:
@@ -924,9 +1010,10 @@ def _refinement_problem(ds, where: str, problem: _Problem, settings: IdentifySet
     ts, values = measured_signals(ds, problem.signals, onset, onset + settings.refine_window, settings.sample_rate,
                                   where)
     steps = int(MAX_STEPS_PER_SECOND * (ts[-1] - onset) + 1000)
-    return dataclasses.replace(problem, t1=jnp.asarray(ts[-1], float), ts=jnp.asarray(ts),
+    long = dataclasses.replace(problem, t1=jnp.asarray(ts[-1], float), ts=jnp.asarray(ts),
                                measured=jnp.asarray(values), max_steps=max(problem.max_steps, steps),
                                sparse_tangents=True)
+    return long if problem.inflow_costs is None else _with_residual_noise(long)
 
 
 def _with_kind(problem: _Problem, kind: str) -> _Problem:
@@ -938,21 +1025,47 @@ def _with_kind(problem: _Problem, kind: str) -> _Problem:
     return eqx.tree_at(lambda p: p.model, problem, FAULT_MODELS[kind](n_blades=nb, n_elements=m, **extra))
 
 
-def _noise_bound(n_data: int) -> float:
-    """The largest cost the stated noise explains: 4 x its expectation N/2, plus 5 sigma."""
-    return 4.0 * 0.5 * n_data + 5.0 * np.sqrt(0.5 * n_data)
+def _expected_cost(problem: _Problem) -> float:
+    r"""The cost the noise alone gives: $\tfrac12 N$ for $N$ samples of white noise of the
+    stated $\sigma_k$; with an estimated inflow, $\sum_k \tfrac12 N_k / \tau_k$, the
+    residual's scale and correlation time having been measured (:func:`_with_residual_noise`)."""
+    if problem.inflow_costs is not None:
+        return float(problem.inflow_costs[1])
+    return 0.5 * int(problem.measured.size)
 
 
-def _verdict(fit: _Fit, kind: str, where: str, n_data: int, max_iterations: int) -> tuple[bool, str]:
-    """``(converged, message)`` of a final fit: converged and consistent with the noise."""
-    consistent = fit.cost <= _noise_bound(n_data)
-    expected = 0.5 * n_data
+def _noise_bound(problem: _Problem) -> float:
+    """The largest cost the noise explains: 4 x its expectation, plus 5 sigma."""
+    expected = _expected_cost(problem)
+    return 4.0 * expected + 5.0 * np.sqrt(expected)
+
+
+#: with an estimated inflow a fault is detected where it lowers the intact model's cost by
+#: at least this much: a likelihood ratio of a 5-sigma change of one parameter
+DETECTION_COST_DROP = 12.5
+
+
+def _verdict(fit: _Fit, problem: _Problem, kind: str, where: str, max_iterations: int) -> tuple[bool, str]:
+    """``(converged, message)`` of a final fit: converged and consistent with the noise
+    (with an estimated inflow: converged, consistent with the measured residual and
+    lowering the intact model's cost by :data:`DETECTION_COST_DROP`)."""
+    consistent = fit.cost <= _noise_bound(problem)
+    expected = _expected_cost(problem)
     if not fit.converged:
         return False, f"the refinement did not converge in {max_iterations} iterations (cost {fit.cost:.4g})"
     if not consistent:
         return False, (f"the best {kind} fault leaves a cost of {fit.cost:.4g}, more than the noise explains "
                        f"(~{expected:.4g}): another fault kind, a wrong case or a noise level set too low")
-    return True, f"{kind} on {where}: cost {fit.cost:.4g} (noise ~{expected:.4g})"
+    if problem.inflow_costs is None:
+        return True, f"{kind} on {where}: cost {fit.cost:.4g} (noise ~{expected:.4g})"
+    intact = float(problem.inflow_costs[0])
+    note = (f"inflow estimated from the record: the residual's scale and correlation from the intact model's "
+            f"fit, whose cost is {intact:.4g}")
+    if intact - fit.cost < DETECTION_COST_DROP:
+        return False, (f"the best {kind} fault ({where}) lowers the cost only from {intact:.4g} to {fit.cost:.4g}, "
+                       f"less than {DETECTION_COST_DROP:g}: no fault the signals can tell from the unmodelled "
+                       "inflow")
+    return True, f"{kind} on {where}: cost {fit.cost:.4g} (noise and unmodelled inflow ~{expected:.4g}; {note})"
 
 
 def _fisher(problem: _Problem, x, index) -> tuple[np.ndarray, np.ndarray]:
@@ -1006,7 +1119,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
     mask_sq = np.r_[np.ones(nf), np.zeros(len(wind))]
     mask_lin = 1.0 - mask_sq
     # 1. localisation: every blade and element, the L1 penalty lam * sum(x) = lam * sum(theta^2)
-    sqrt_lam = jnp.sqrt(settings.sparsity * n_data)
+    sqrt_lam = jnp.sqrt(settings.sparsity * 2.0 * _expected_cost(problem))
     theta0 = np.r_[np.full(nf, np.sqrt(0.02)), np.zeros(len(wind))]
     fit = _levenberg_marquardt((problem, mask_sq, mask_lin, sqrt_lam), theta0, np.arange(problem.n_parameters),
                                settings.max_iterations)
@@ -1045,7 +1158,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
             iterations, evaluations = iterations + f.iterations, evaluations + f.evaluations
             if best_f is None or f.cost < best_f.cost:
                 best_f = f
-            if best_f.cost <= _noise_bound(n_data):
+            if best_f.cost <= _noise_bound(problem):
                 break
         candidates.append(((b, e), best_f))
 
@@ -1064,11 +1177,10 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
     # other locations the noise cannot rule out (e.g. a heavier root element for a mass
     # further out: rotor speed sees the first moment), on the localisation's window
     rivals = [(b, e, f.cost) for (b, e), f in candidates
-              if (b != blade or abs(e - e_best) > 1) and f.cost <= best.cost + 2.0 * np.sqrt(2.0 * n_data)]
+              if (b != blade or abs(e - e_best) > 1) and f.cost <= best.cost + 4.0 * np.sqrt(_expected_cost(problem))]
 
     def finish(problem, best, iterations, evaluations) -> Identification:
         """Bounds, verdict and result at the fit ``best`` on ``problem``."""
-        n_data = int(problem.measured.size)
         x_best = float(best.theta[i_best] ** 2)
         # Fisher information in x at the result (linear parametrisation: J = dr/dx), over
         # the element and its neighbours, and the wind
@@ -1086,7 +1198,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
         labels = [int(i % m) + 1 for i in local] + ["wind"] * len(wind)
         weak = _weak_combinations(fisher, labels)
         mag = float(model.magnitudes(np.array(x_best)))
-        converged, message = _verdict(best, model.kind, f"blade {blade + 1}, element {e_best + 1}", n_data,
+        converged, message = _verdict(best, problem, model.kind, f"blade {blade + 1}, element {e_best + 1}",
                                       settings.max_iterations)
         if converged and rivals:
             message += ("; also consistent with the noise" + (" of the localisation's window" if long else "") + ": "
@@ -1110,7 +1222,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
         return Identification(
             fault=model.kind, blade=blade + 1, element=e_best + 1, magnitude_name=model.magnitude_name, magnitude=mag,
             mass_factor=mag if ice else None, added_mass_kg=extra.get("added_mass_kg"),
-            stiffness_fraction=None if ice else mag, cost=float(best.cost), expected_cost=0.5 * n_data,
+            stiffness_fraction=None if ice else mag, cost=float(best.cost), expected_cost=_expected_cost(problem),
             iterations=iterations, simulations=evaluations, jacobian_columns=problem.n_parameters,
             wall_s=time.perf_counter() - t_start, converged=converged, message=message, crb=crb,
             poorly_determined=weak, localisation=x_loc,
@@ -1150,7 +1262,6 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
 
     def finish(problem, best, iterations, evaluations) -> Identification:
         """Bounds, verdict and result at the fit ``best`` on ``problem``."""
-        n_data = int(problem.measured.size)
         fisher, _ = _fisher(problem, best.theta, list(range(problem.n_parameters)))
         known = [blade, *wind]
         cov_known = _covariance(fisher[np.ix_(known, known)])
@@ -1161,7 +1272,7 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
         crb["pitch_offset_deg"] = crb["magnitude"]
         if wind:
             crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0))) * _wind_slope(problem, best.theta)
-        converged, message = _verdict(best, model.kind, f"blade {blade + 1}", n_data, settings.max_iterations)
+        converged, message = _verdict(best, problem, model.kind, f"blade {blade + 1}", settings.max_iterations)
         others = [b for b in range(nb) if b != blade and abs(every.theta[b]) > 3.0 * crb["local_parameters"][
             f"blade {b + 1}"]]
         if converged and others:
@@ -1170,7 +1281,7 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
         return Identification(
             fault=model.kind, blade=blade + 1, element=None, magnitude_name=model.magnitude_name, magnitude=offset,
             mass_factor=None, added_mass_kg=None, stiffness_fraction=None, cost=float(best.cost),
-            expected_cost=0.5 * n_data, iterations=iterations, simulations=evaluations + 1,
+            expected_cost=_expected_cost(problem), iterations=iterations, simulations=evaluations + 1,
             jacobian_columns=problem.n_parameters, wall_s=time.perf_counter() - t_start, converged=converged,
             message=message, crb=crb,
             poorly_determined=_weak_combinations(fisher, [f"blade {b + 1}" for b in range(nb)] + ["wind"] * len(wind)),
@@ -1239,7 +1350,6 @@ def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start:
 
     def finish(problem, best, iterations, evaluations) -> Identification:
         """Bounds, verdict and result at the fit ``best`` on ``problem``."""
-        n_data = int(problem.measured.size)
         mass = float(model.mass_scale * best.theta[i_m] ** 2)
         radius = float(model.radius(best.theta[i_r]))
         x = best.theta.copy()
@@ -1261,12 +1371,12 @@ def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start:
         p = problem.system.structure.elements
         outer = np.asarray(p.hub_radius)[b] + np.arange(1, model.n_elements + 1) * np.asarray(p.element_length)[b]
         element = int(min(np.searchsorted(outer, radius), model.n_elements - 1)) + 1
-        converged, message = _verdict(best, model.kind, f"blade {b + 1} at r = {radius:.2f} m (element {element})",
-                                      n_data, settings.max_iterations)
+        converged, message = _verdict(best, problem, model.kind,
+                                      f"blade {b + 1} at r = {radius:.2f} m (element {element})", settings.max_iterations)
         return Identification(
             fault=model.kind, blade=b + 1, element=element, magnitude_name=model.magnitude_name, magnitude=mass,
             mass_factor=None, added_mass_kg=mass, stiffness_fraction=None, cost=float(best.cost),
-            expected_cost=0.5 * n_data, iterations=iterations, simulations=evaluations + 1,
+            expected_cost=_expected_cost(problem), iterations=iterations, simulations=evaluations + 1,
             jacobian_columns=ice.jacobian_columns, wall_s=time.perf_counter() - t_start, converged=converged,
             message=message, crb=crb,
             poorly_determined=_weak_combinations(fisher * np.outer(rel, rel),
@@ -1304,8 +1414,8 @@ def _settings(fault, signals, noise_std, **kw) -> IdentifySettings:
 
 def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None, onset: float | None = None,
              window: float = 10.0, refine_window: float | None = None, sample_rate: float = 10.0,
-             sparsity: float = 1e-3, max_iterations: int = 20, fit_wind: bool = False, turbine=None,
-             case: Case | None = None, start_state=None, sources: dict | None = None) -> Identification:
+             sparsity: float = 1e-3, max_iterations: int = 20, fit_wind: bool = False, inflow: str = "record",
+             turbine=None, case: Case | None = None, start_state=None, sources: dict | None = None) -> Identification:
     r"""Identify a blade fault from measured signals (module docstring).
 
     Args:
@@ -1331,6 +1441,14 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
         max_iterations: Levenberg-Marquardt iterations per stage.
         fit_wind: identify the mean wind speed jointly (a :class:`jaxrotor.wind.ShiftedWind`
             of the case's field, from the case's speed); the result's ``wind_speed``.
+        inflow: ``"record"``: the model's wind is the case's (steady, shear, the turbulence
+            seed or ``.bts`` file of the record's attributes: a field known to the model);
+            ``"estimated"``: a field nobody knows, replaced by the record's rotor-effective
+            wind (:func:`rotor_effective_wind` of its ``RotSpeed``, ``GenTq`` and
+            ``BldPitch``) under the case's shear; each signal is then weighted by the intact
+            model's residual (its scale and correlation time), the bounds hold for that
+            residual, and a fault must lower the intact cost by :data:`DETECTION_COST_DROP`
+            to count as found.
         turbine: the turbine (default: the record's ``fst`` deck or the bundled WindPACT
             1.5 MW).
         case: the case the record was made in (default: the record's attributes, which
@@ -1350,7 +1468,7 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
     t_start = time.perf_counter()
     settings = _settings(fault, signals, noise_std, onset=onset, window=window, refine_window=refine_window,
                          sample_rate=sample_rate, sparsity=sparsity, max_iterations=max_iterations,
-                         fit_wind=fit_wind, sources=dict(sources or {}))
+                         fit_wind=fit_wind, inflow=inflow, sources=dict(sources or {}))
     ds, where = _load(measured)
     kinds = AUTO_KINDS if settings.fault == "auto" else (settings.fault,)
     problem = _setup(ds, where, kinds[0], settings, turbine, case, start_state)  # input checked first
@@ -1358,7 +1476,7 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
     _warn_if_multi_cpu()
     results = [_STRATEGIES[k](_with_kind(problem, k), settings, t_start,
                               long=None if long is None else _with_kind(long, k)) for k in kinds]
-    best = min(results, key=lambda r: r.cost)
+    best = dataclasses.replace(min(results, key=lambda r: r.cost), inflow=settings.inflow)
     if len(results) > 1:
         best = dataclasses.replace(best, iterations=sum(r.iterations for r in results),
                                    simulations=sum(r.simulations for r in results),
@@ -1370,7 +1488,8 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
 
 def identification_problem(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None,
                            onset: float | None = None, window: float = 10.0, sample_rate: float = 10.0,
-                           fit_wind: bool = False, turbine=None, case: Case | None = None, start_state=None):
+                           fit_wind: bool = False, inflow: str = "record", turbine=None, case: Case | None = None,
+                           start_state=None):
     """The least-squares problem :func:`identify` solves, for other optimisers (the
     benchmark's gradient-free baseline) and for checks.
 
@@ -1383,6 +1502,7 @@ def identification_problem(measured, fault: str = "ice", *, signals=DEFAULT_SIGN
         window: as :func:`identify`.
         sample_rate: as :func:`identify`.
         fit_wind: as :func:`identify`.
+        inflow: as :func:`identify`.
         turbine: as :func:`identify`.
         case: as :func:`identify`.
         start_state: as :func:`identify`.
@@ -1397,7 +1517,7 @@ def identification_problem(measured, fault: str = "ice", *, signals=DEFAULT_SIGN
         InputError: as :func:`identify`.
     """
     settings = _settings(fault, signals, noise_std, onset=onset, window=window, sample_rate=sample_rate,
-                         fit_wind=fit_wind)
+                         fit_wind=fit_wind, inflow=inflow)
     if settings.fault == "auto":
         raise check.InputError(f"identification_problem.fault: one kind ({', '.join(map(repr, FAULT_MODELS))}), "
                                "got 'auto'")

@@ -85,9 +85,13 @@ def run(args) -> int:
     (a, b), (la, lb) = res.window_s, res.localisation_window_s or res.window_s
     located = "" if (la, lb) == (a, b) else f"; blade and element located on {la:g}-{lb:g} s"
     print(f"  fitted {','.join(res.signals)} on {a:g}-{b:g} s{located}")
+    if res.inflow == "estimated":
+        print("  inflow: the record's rotor-effective wind (torque balance); signals weighted by the intact model's "
+              "residual (" + ", ".join(f"{n} {v:.3g}" for n, v in zip(res.signals, res.noise_std)) + ")")
     if res.wind_speed is not None:
         print(f"  mean wind speed {res.wind_speed:.4g} m/s (+/- {res.crb['wind_speed']:.2g})")
-    print(f"  cost {res.cost:.5g} (the noise alone: ~{res.expected_cost:.5g}), {res.iterations} iterations, "
+    alone = "the noise alone" if res.inflow == "record" else "the noise and the unmodelled inflow"
+    print(f"  cost {res.cost:.5g} ({alone}: ~{res.expected_cost:.5g}), {res.iterations} iterations, "
           f"{res.simulations} simulations with {res.jacobian_columns} tangents, {res.wall_s:.1f} s")
     for w in res.poorly_determined:
         combo = " ".join(f"{v:+.2f} x[{f'e{e}' if isinstance(e, int) else e}]" for e, v in w["combination"].items())

@@ -15,7 +15,8 @@ from ._rotor_system import (BladeBreak, CouplingOptions, Loads, PreparedSystem, 
                             vector_field)
 from ._state import SystemState
 from ._structural_jacobian import StructuralJacobian
-from ._tuning import REGION2_MODES, OperatingSchedule, discon_controller, rotor_inertia, tune_baseline_controller
+from ._tuning import (REGION2_MODES, OperatingSchedule, discon_controller, performance_splines, rotor_inertia,
+                      tune_baseline_controller)
 
 __all__ = [
     "STRUCTURAL_MODELS", "VALIDITY_LIMITS", "validity", "build_system", "energy_balance", "read_netcdf", "summary", "to_dataset", "write_netcdf",
@@ -29,5 +30,5 @@ __all__ = [
     "SENSOR_NOISE", "add_sensor_noise", "channel_names", "parse_noise", "resolve_noise",
     "Case", "FAULT_FLAGS", "REGION2_MODES", "REGION3_MODES", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
     "system_from_case",
-    "OperatingSchedule", "blade_pitch", "discon_controller", "rotor_inertia", "torque_law", "tune_baseline_controller",
+    "OperatingSchedule", "blade_pitch", "discon_controller", "performance_splines", "rotor_inertia", "torque_law", "tune_baseline_controller",
 ]

@@ -139,8 +139,22 @@ TUNING_TSR = np.arange(2.0, 14.01, 0.2)
 TUNING_PITCH_DEG = np.arange(-4.0, 45.01, 0.5)
 
 
-def _surface_splines(system: RotorSystem):
-    """Bicubic splines of $C_P$ and $C_Q$ over (TSR, pitch rad) from one compiled Cp surface."""
+def performance_splines(system: RotorSystem):
+    r"""The rotor's steady performance as bicubic splines (SciPy ``RectBivariateSpline``) of
+    $C_P$, $C_Q$ and $C_T$ over (tip-speed ratio, collective pitch in rad), from one compiled
+    Cp surface of the rigid rotor (:func:`jaxrotor.aero.cp_surface`) on :data:`TUNING_TSR`
+    x :data:`TUNING_PITCH_DEG`: what the controller tuning and the rotor-effective wind
+    estimate (:func:`jaxrotor.analysis.rotor_effective_wind`) read the rotor from.
+
+    Args:
+        system: the system (its turbine, BEM options and solver).
+
+    Returns:
+        ``(cp, cq, ct)``: three splines, each called as ``spline.ev(tsr, pitch_rad)``.
+
+    Raises:
+        InputError: the surface is not finite on the grid.
+    """
     from scipy.interpolate import RectBivariateSpline
 
     surf = eqx.filter_jit(cp_surface)(system.turbine, jnp.asarray(TUNING_TSR),
@@ -148,7 +162,7 @@ def _surface_splines(system: RotorSystem):
                                       solver=system.bem_solver)
     cp, cq, ct = np.asarray(surf.cp), np.asarray(surf.cq), np.asarray(surf.ct)
     if not (np.all(np.isfinite(cp)) and np.all(np.isfinite(cq)) and np.all(np.isfinite(ct))):
-        raise check.InputError("tune_baseline_controller: the rotor's Cp surface is not finite on the tuning grid")
+        raise check.InputError("the rotor's Cp surface is not finite on the tuning grid (TSR 2-14, pitch -4 to 45 deg)")
     pitch = np.deg2rad(TUNING_PITCH_DEG)
     return tuple(RectBivariateSpline(TUNING_TSR, pitch, c) for c in (cp, cq, ct))
 
@@ -233,7 +247,7 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     omega_r, need = w_rated / n_gear, n_gear * t_rated
     radius = float(turbine.rotor.tip_radius)
     scale = 0.5 * float(turbine.environment.air_density) * np.pi * radius**3  # Q = scale v^2 C_Q
-    cp_spline, cq_spline, ct_spline = _surface_splines(system)
+    cp_spline, cq_spline, ct_spline = performance_splines(system)
     # 1. the optimum: the grid's best, polished on the spline
     grid = cp_spline(TUNING_TSR, np.deg2rad(TUNING_PITCH_DEG))
     i, j = np.unravel_index(int(np.argmax(grid)), grid.shape)

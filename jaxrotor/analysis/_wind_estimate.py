@@ -1,0 +1,128 @@
+r"""The rotor-effective wind speed of a measured record, from the rotor's torque balance:
+what a model needs for a record whose turbulent field nobody knows.
+
+The shaft of the rigid drivetrain (the model's, :func:`jaxrotor.system.rotor_inertia`)
+balances
+
+$$ J \dot\Omega = T_a - N T_g, \qquad
+T_a = \tfrac12 \rho \pi R^3 v^2 \, C_Q\!\left(\frac{\Omega R}{v}, \beta\right), $$
+
+with $J$ the rotor's inertia about the shaft including the generator's $N^2 J_g$, $N$ the
+gearbox ratio, $T_g$ the generator torque (``GenTq``, high-speed shaft), $\beta$ the
+collective pitch and $C_Q$ the rigid rotor's steady torque coefficient
+(:func:`jaxrotor.system.performance_splines`). Given the measured $\Omega(t)$, $T_g(t)$ and
+$\beta(t)$, the aerodynamic torque follows from the first equation and the wind speed $v$
+from the second: the speed of a uniform steady wind that gives that torque, the
+*rotor-effective* wind (Oestergaard, Brath and Poulsen, "Estimation of effective wind
+speed", J. Phys. Conf. Ser. 75, 2007; ROSCO's immersion-and-invariance estimator,
+``WE_Mode`` 1, solves the same balance on line, with a gain instead of the derivative).
+
+Off line the derivative need not be causal: $\Omega$, $T_g$ and $\beta$ are low-passed
+forwards and backwards (a zero-phase Butterworth, ``scipy.signal.filtfilt``) below the
+blade-passing frequency, and $\dot\Omega$ is the filtered speed's central difference. The
+speed $v$ is the first crossing, from low winds, of $T_a$ by $v \mapsto T_a(v)$ on a grid
+(where the rotor is not stalled this curve rises and the crossing is unique).
+
+What it leaves out: the blades' elastic deformation and the induction's dynamics (the
+steady rigid-rotor $C_Q$), drivetrain losses, and everything the disc does not average:
+shear, the turbulence's spatial variation over the disc, the lateral and vertical
+components. A model driven by the estimate sees the common-mode inflow, not what each blade
+samples on its way round.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _validate as check
+from ..system import RotorSystem, performance_splines, rotor_inertia
+from ..wind import WindTimeSeries
+
+#: the low-pass of the estimate, Hz: below the blade passing of a three-bladed rotor in its
+#: operating range (3P = 0.5-1.1 Hz for WindPACT's 11-22 rpm)
+DEFAULT_CUTOFF_HZ = 0.4
+
+#: the estimate's samples per second, per Hz of the cutoff (the filtered signals decimated)
+SAMPLES_PER_CUTOFF = 10
+
+#: the wind speeds searched, m/s (a grid of 0.05 m/s)
+WIND_GRID = np.arange(1.0, 40.0 + 1e-9, 0.05)
+
+
+def _low_pass(x: np.ndarray, fs: float, cutoff: float) -> np.ndarray:
+    from scipy.signal import butter, filtfilt
+
+    b, a = butter(2, cutoff, fs=fs)
+    return filtfilt(b, a, x, padlen=min(3 * max(len(a), len(b)), len(x) - 1))
+
+
+def rotor_effective_wind(system: RotorSystem, time, rotor_speed, generator_torque, pitch, *,
+                         cutoff: float = DEFAULT_CUTOFF_HZ, where: str = "rotor_effective_wind") -> WindTimeSeries:
+    r"""The rotor-effective wind speed $v(t)$ of measured signals (module docstring).
+
+    Args:
+        system: the turbine's system (its rotor, drivetrain and BEM set-up).
+        time: sample times, s, shape (n,), uniformly spaced, n >= 16.
+        rotor_speed: $\Omega$, rad/s, shape (n,).
+        generator_torque: $T_g$ on the high-speed shaft, N m, shape (n,).
+        pitch: collective pitch $\beta$, rad, shape (n,) (the blades' mean).
+        cutoff: the zero-phase low-pass's corner frequency, Hz, below the Nyquist frequency.
+        where: what the signals are, for messages (the record's file).
+
+    Returns:
+        A :class:`jaxrotor.wind.WindTimeSeries` of $v$, m/s, at the given times decimated
+        to :data:`SAMPLES_PER_CUTOFF` x ``cutoff`` per second (linear in between).
+
+    Raises:
+        InputError: signals of different lengths, too short, not finite or not uniformly
+            sampled; a cutoff at or above the Nyquist frequency; a sample whose torque no
+            wind speed on :data:`WIND_GRID` gives (the message names its time).
+    """
+    t = np.asarray(time, float)
+    signals = {"rotor_speed": np.asarray(rotor_speed, float), "generator_torque": np.asarray(generator_torque, float),
+               "pitch": np.asarray(pitch, float)}
+    if t.ndim != 1 or t.size < 16:
+        raise check.InputError(f"{where}: the wind estimate needs at least 16 samples, got {t.size}")
+    for name, v in signals.items():
+        if v.shape != t.shape:
+            raise check.InputError(f"{where}: {name} has shape {v.shape}, the time {t.shape}")
+        if not np.all(np.isfinite(v)):
+            raise check.InputError(f"{where}: {name} at Time = {t[np.flatnonzero(~np.isfinite(v))[0]]:g} s must "
+                                   "be finite")
+    dt = np.diff(t)
+    if not np.allclose(dt, dt[0], rtol=1e-6, atol=1e-9) or dt[0] <= 0:
+        raise check.InputError(f"{where}: the wind estimate needs uniformly spaced samples, got steps "
+                               f"{dt.min():g}-{dt.max():g} s")
+    fs = 1.0 / dt[0]
+    if not 0 < cutoff < 0.5 * fs:
+        raise check.InputError(f"{where}: the wind estimate's cutoff {cutoff:g} Hz must lie in (0, {0.5 * fs:g}) Hz "
+                               "(the record's Nyquist frequency)")
+    omega, tg, beta = (_low_pass(v, fs, cutoff) for v in signals.values())
+    omega_dot = np.gradient(omega, t)
+    keep = slice(None, None, max(1, int(fs / (SAMPLES_PER_CUTOFF * cutoff))))  # what the low-pass leaves
+    t, omega, omega_dot, tg, beta = t[keep], omega[keep], omega_dot[keep], tg[keep], beta[keep]
+    aero_torque = rotor_inertia(system) * omega_dot + float(system.turbine.drivetrain.gearbox_ratio) * tg
+    _, cq, _ = performance_splines(system)
+    radius = float(system.turbine.rotor.tip_radius)
+    rho = float(system.turbine.environment.air_density)
+    v = WIND_GRID[None, :]
+    tsr = omega[:, None] * radius / v
+    lo, hi = cq.get_knots()[0][[0, -1]]
+    curve = 0.5 * rho * np.pi * radius**3 * v**2 * cq.ev(np.clip(tsr, lo, hi), np.broadcast_to(beta[:, None],
+                                                                                                tsr.shape))
+    curve = np.where((tsr >= lo) & (tsr <= hi), curve, np.nan)
+    below = curve[:, :-1] <= aero_torque[:, None]
+    crossing = below & (curve[:, 1:] > aero_torque[:, None])
+    found = crossing.any(axis=1)
+    if not found.all():
+        i = int(np.flatnonzero(~found)[0])
+        raise check.InputError(
+            f"{where}: at Time = {t[i]:g} s no wind speed of {WIND_GRID[0]:g}-{WIND_GRID[-1]:g} m/s gives the "
+            f"aerodynamic torque {aero_torque[i] / 1e3:.4g} kN m of the torque balance (rotor speed "
+            f"{omega[i] * 30 / np.pi:.4g} rpm, pitch {np.rad2deg(beta[i]):.3g} deg): not this turbine's record, or a "
+            "stalled or parked rotor")
+    k = np.argmax(crossing, axis=1)
+    rows = np.arange(t.size)
+    c0, c1 = curve[rows, k], curve[rows, k + 1]
+    speed = WIND_GRID[k] + (aero_torque - c0) / (c1 - c0) * (WIND_GRID[k + 1] - WIND_GRID[k])
+    return WindTimeSeries(t, speed)

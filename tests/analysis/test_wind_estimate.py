@@ -1,0 +1,158 @@
+"""The rotor-effective wind of a record (jaxrotor.analysis.rotor_effective_wind) and the
+identification that runs on it when the turbulent field is unknown (identify's
+``inflow="estimated"``).
+
+The estimate inverts the shaft's torque balance, so the checks are the balance's: a record
+made in a known uniform wind gives that wind back while the rotor accelerates (where the
+inertia term carries a large part of the torque) and across a step; the correlation time
+of the residual weighting has its analytic values; and a pitch misalignment in a turbulent
+field the model never sees is still found, with bounds that say how much less certain it is.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import jaxrotor as jr
+from jaxrotor import analysis as an
+from jaxrotor import system as sy
+
+STEP_TIME, BEFORE, AFTER = 15.0, 10.0, 13.0  # s, m/s: the step record's wind
+
+
+@pytest.fixture(scope="module")
+def step_record():
+    """A record from 10 rpm in 10 m/s uniform wind, stepping to 13 m/s at 15 s (pitch
+    15 deg, reduced model on 6 elements), and its system."""
+    case = sy.Case(wind_step=(STEP_TIME, BEFORE, AFTER), rpm=10.0, t_final=35.0, dt_save=0.05, n_elements=6)
+    system, y0, _ = sy.system_from_case(case, jr.windpact15())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = sy.to_dataset(system, sy.simulate(system, case.t_final, y0, dt_save=case.dt_save))
+    return system, ds
+
+
+def _estimate(system, ds, **kw):
+    pitch = np.deg2rad(np.mean([ds[f"BldPitch{b}"].values for b in (1, 2, 3)], axis=0))
+    return an.rotor_effective_wind(system, ds.Time.values, ds.RotSpeed.values * np.pi / 30.0,
+                                   ds.GenTq.values * 1e3, pitch, **kw)
+
+
+def test_uniform_wind_is_recovered_while_the_rotor_accelerates(step_record):
+    """From 10 rpm the rotor accelerates (the inertia term J dOmega/dt is a large part of the
+    aerodynamic torque, 46 % at 2 s: checked here, so that the test would fail without it);
+    the estimate is the uniform wind within 0.5 % before the step and after it (measured:
+    0.05 %; what is left is the elastic blades' torque against the rigid rotor's C_Q)."""
+    system, ds = step_record
+    wind = _estimate(system, ds)
+    t, v = np.asarray(wind.times), np.asarray(wind.speeds)
+    omega = ds.RotSpeed.values * np.pi / 30.0
+    inertia_torque = sy.rotor_inertia(system) * np.gradient(omega, ds.Time.values)
+    early = (ds.Time.values > 1.5) & (ds.Time.values < 8.0)
+    assert np.mean(inertia_torque[early]) > 0.2 * np.mean(ds.RotTorq.values[early] * 1e3)
+    before = (t > 1.5) & (t < 13.0)
+    after = (t > 17.0) & (t < 33.0)
+    np.testing.assert_allclose(v[before], BEFORE, rtol=0.005)
+    np.testing.assert_allclose(v[after], AFTER, rtol=0.005)
+    # the step is resolved to the low-pass's time scale (0.4 Hz: about 1 s)
+    assert np.interp(STEP_TIME + 2.0, t, v) > BEFORE + 0.8 * (AFTER - BEFORE)
+    assert t[1] - t[0] == pytest.approx(1.0 / (an._wind_estimate.SAMPLES_PER_CUTOFF * an._wind_estimate.DEFAULT_CUTOFF_HZ),
+                                        rel=0.05)
+
+
+def test_bad_signals_are_named(step_record):
+    system, ds = step_record
+    t = ds.Time.values
+    omega, tg = ds.RotSpeed.values * np.pi / 30.0, ds.GenTq.values * 1e3
+    pitch = np.deg2rad(ds.BldPitch1.values)
+    bad = omega.copy()
+    bad[40] = np.nan
+    with pytest.raises(jr.InputError, match=r"rec.nc: rotor_speed at Time = 2 s must be finite"):
+        an.rotor_effective_wind(system, t, bad, tg, pitch, where="rec.nc")
+    with pytest.raises(jr.InputError, match="uniformly spaced"):
+        an.rotor_effective_wind(system, np.r_[t[:10], t[10:] + 0.01], omega, tg, pitch)
+    with pytest.raises(jr.InputError, match=r"cutoff 15 Hz must lie in \(0, 10\) Hz"):
+        an.rotor_effective_wind(system, t, omega, tg, pitch, cutoff=15.0)
+    with pytest.raises(jr.InputError, match=r"at Time = 0 s no wind speed of 1-40 m/s gives the aerodynamic torque"):
+        an.rotor_effective_wind(system, t, omega, tg * 100.0, pitch)
+
+
+def test_residual_correlation_time():
+    """White noise: tau = 1; an AR(1) sequence e_i = phi e_{i-1} + w_i: tau = (1 + phi) / (1 - phi)
+    (9 for phi = 0.8)."""
+    rng = np.random.default_rng(3)
+    n = 20000
+    white = rng.normal(size=(n, 1))
+    phi, w = 0.8, rng.normal(size=n)
+    ar = np.zeros(n)
+    for i in range(1, n):
+        ar[i] = phi * ar[i - 1] + w[i]
+    tau = an.residual_correlation_time(np.c_[white, ar])
+    assert tau[0] == pytest.approx(1.0, abs=0.1)
+    assert tau[1] == pytest.approx((1 + phi) / (1 - phi), rel=0.15)
+
+
+SCRIPT = r"""
+import os, sys, json, warnings
+os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+import numpy as np
+import jaxrotor as jr
+from jaxrotor import analysis as an, system as sy
+
+out = sys.argv[1]
+case = sy.Case(wind_speed=12.0, rpm=16.0, t_final=20.0, dt_save=0.05, n_elements=6, turbulence_seed=11,
+               turbulence_intensity=0.1)
+faulty = sy.Case(**{k: v for k, v in vars(case).items() if k not in ("faults", "sources")})
+faulty.faults = (sy.FaultSetting("pitch_offset", 1, offset=2.0),)
+system, y0, _ = sy.system_from_case(faulty, jr.windpact15())
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    ds = sy.to_dataset(system, sy.simulate(system, case.t_final, y0, dt_save=case.dt_save),
+                       attrs={k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))})
+rng = np.random.default_rng(2)
+for name in an.DEFAULT_SIGNALS:
+    ds[name] = ds[name] + rng.normal(0.0, an.DEFAULT_NOISE_STD[name], ds[name].shape)
+path = sy.write_netcdf(ds, os.path.join(out, "turbulent.nc"))
+code = jr.cli.main(["identify", str(path), "--fault", "pitch-offset", "--inflow", "estimated", "--window", "20",
+                    "--max-iterations", "10", "--json"])
+sys.exit(code)
+"""
+
+
+@pytest.fixture(scope="module")
+def unknown_field(tmp_path_factory):
+    """A 20 s record in a turbulent field (10 %, seeded) with blade 1 misaligned by 2 deg,
+    noise added, identified by the CLI with ``--inflow estimated`` (pinned interpreter:
+    :data:`jaxrotor.analysis.SINGLE_CPU_NOTE`); the CLI's JSON line."""
+    out = tmp_path_factory.mktemp("unknown-field")
+    env = dict(os.environ, JAX_PLATFORMS="cpu", EQX_ON_ERROR="raise",
+               PYTHONPATH=os.pathsep.join([str(Path(jr.__file__).parents[1]), os.environ.get("PYTHONPATH", "")]))
+    run = subprocess.run([sys.executable, "-c", SCRIPT, str(out)], capture_output=True, text=True, timeout=900,
+                         env=env)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-3000:]
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def test_pitch_offset_in_an_unknown_turbulent_field(unknown_field):
+    """The model never sees the field, only the record's rotor-effective wind: the blade and
+    the offset are found (within 0.1 deg and the bound), the fault lowers the intact model's
+    cost by more than the detection margin, and the weights are the measured residual's:
+    the tip deflections' scale is far above their 5 mm sensors (what each blade's own
+    turbulence does) and the correlated residual is worth fewer samples than it has."""
+    res = unknown_field
+    assert res["inflow"] == "estimated"
+    assert (res["fault"], res["blade"]) == ("pitch-offset", 1)
+    assert res["converged"], res["message"]
+    assert abs(res["pitch_offset_deg"] - 2.0) <= max(0.1, 4 * res["crb"]["pitch_offset_deg"])
+    assert 0.1 > res["crb"]["pitch_offset_deg"] > 0.005  # a known field gives ~1e-3 deg here
+    noise = dict(zip(res["signals"], res["noise_std"]))
+    assert min(noise[f"OoPDefl{b}"] for b in (1, 2, 3)) > 10 * an.DEFAULT_NOISE_STD["OoPDefl1"]
+    n = len(res["signals"]) * (round(20.0 * an.IdentifySettings().sample_rate) + 1)
+    assert res["expected_cost"] < 0.5 * 0.5 * n
+    assert "inflow estimated from the record" in res["message"]
