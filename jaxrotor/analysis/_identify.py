@@ -51,6 +51,14 @@ ice identification (mass spread over an element), then its mass and radius are r
 With ``fit_wind`` the mean wind speed's shift (:class:`jaxrotor.wind.ShiftedWind`, within
 :data:`MAX_WIND_SHIFT`) is one more parameter, free in every stage.
 
+A turbulent field nobody knows (``inflow="estimated"``): the model runs on the record's
+rotor-effective wind (:func:`jaxrotor.analysis.rotor_effective_wind`) under the case's
+shear. What the disc average leaves out stays in the residual, coloured in time; each
+signal's residual is then whitened by an autoregressive model of the intact model's
+(:func:`whitening_filter`: the prediction-error method, Ljung 1999) and weighted by its
+innovations, so that the cost is a likelihood and the bounds hold for the measured
+residual; a fault must lower the intact model's cost by :data:`DETECTION_COST_DROP`.
+
 Uncertainty: with $J$ the Jacobian of the noise-normalised residuals at the final
 parameters, the Fisher information is $F = J^\top J$ and the Cramer-Rao bound of each
 parameter $\sqrt{(F^{-1})_{ii}}$. Besides the bound of the magnitude alone, the bounds and
@@ -513,9 +521,10 @@ class _Problem(eqx.Module):
     #: the Jacobian's solves carry only the tangents a stage needs (a long refinement
     #: window), not every parameter's (one compilation for every stage of a short one)
     sparse_tangents: bool = eqx.field(static=True, default=False)
-    #: with an estimated inflow: the intact model's cost and the expected cost in the
-    #: measured residual's scale, shape (2,) (:func:`_with_residual_noise`); else None
-    inflow_costs: jax.Array | None = None
+    #: with an estimated inflow: each signal's whitening filter, shape (k, p + 1), and the
+    #: intact model's cost on the whitened residual (:func:`_with_residual_whitening`); else None
+    whitening: jax.Array | None = None
+    intact_cost: jax.Array | None = None
 
     @property
     def n_fault(self) -> int:
@@ -610,11 +619,13 @@ def model_signals(problem: _Problem, x):
 
 
 def _residuals(theta, args):
-    r"""Noise-normalised residuals and the penalty rows; $x = m_2 \theta^2 + m_1 \theta$
-    (all flat, shape (P,))."""
+    r"""Noise-normalised residuals (whitened with an estimated inflow) and the penalty rows;
+    $x = m_2 \theta^2 + m_1 \theta$ (all flat, shape (P,))."""
     problem, mask_sq, mask_lin, sqrt_lam = args
     x = mask_sq * theta**2 + mask_lin * theta
     r = (model_signals(problem, x) - problem.measured) / problem.noise
+    if problem.whitening is not None:
+        r = _whiten(r, problem.whitening)
     return jnp.concatenate([r.ravel(), sqrt_lam * mask_sq * theta])
 
 
@@ -937,7 +948,7 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
                        fit_wind=bool(settings.fit_wind),
                        wind_speed=float(case.wind_speed))
     if settings.inflow == "estimated":
-        problem = _with_residual_noise(problem)
+        problem = _with_residual_whitening(problem)
     return _with_kind(problem, kind)
 
 
@@ -962,43 +973,72 @@ def _with_estimated_inflow(system: RotorSystem, ds, where: str) -> RotorSystem:
 _signals_jit = eqx.filter_jit(lambda problem, x: model_signals(problem, x))
 
 
-def residual_correlation_time(e: np.ndarray) -> np.ndarray:
-    r"""The integrated correlation time of each column of a residual, in samples:
-    $\tau = 1 + 2 \sum_{l=1}^{L} \rho_l$, $\rho_l$ its autocorrelation at lag $l$ (mean
-    removed) and $L$ the last lag before the first $\rho_l \le 0$ (the initial positive
-    sequence). The variance of a mean of $n$ correlated samples is $\tau$ times the white
-    one's: $n / \tau$ samples are independent.
+#: the order of the autoregressive model of an estimated inflow's residual (at the fitted
+#: samples: 1 s of memory at the default 10 Hz), at most a quarter of the samples
+WHITENING_ORDER = 10
+
+
+def whitening_filter(e: np.ndarray, order: int = WHITENING_ORDER) -> tuple[np.ndarray, np.ndarray]:
+    r"""An autoregressive model of each column of a residual and the filter that whitens it:
+    $e_i = \sum_{j=1}^{p} a_j e_{i-j} + w_i$ with $w$ white of variance $s^2$ (Yule-Walker
+    on the biased autocorrelation, which gives a stable model; Ljung, *System
+    Identification*, 2nd ed., 1999, ch. 7.2 and 10.1: the prediction-error method for
+    coloured noise). Least squares on the filtered residual $w_i = e_i - \sum_j a_j
+    e_{i-j}$, weighted by $1/s$, is the maximum-likelihood fit under that noise, and its
+    $J^\top J$ the Fisher information.
 
     Args:
-        e: residuals, shape (n, k).
+        e: residuals, shape (n, k) (each column's mean is removed).
+        order: $p$, at most n / 4.
 
     Returns:
-        $\tau$, shape (k,), in $[1, n]$.
+        ``(coefficients, s)``: shape (k, p + 1), each row $[1, -a_1, \dots, -a_p]$, and the
+        innovation standard deviations $s$, shape (k,), in the residual's units.
     """
-    e = e - e.mean(axis=0)
-    n = e.shape[0]
-    spec = np.fft.rfft(e, 2 * n, axis=0)
-    acf = np.fft.irfft(np.abs(spec) ** 2, axis=0)[:n]
-    rho = acf / np.where(acf[:1] > 0, acf[:1], 1.0)
-    positive = np.cumprod(rho[1:] > 0, axis=0).astype(bool)
-    return np.clip(1.0 + 2.0 * np.sum(np.where(positive, rho[1:], 0.0), axis=0), 1.0, float(n))
+    from scipy.linalg import solve_toeplitz
+
+    e = np.asarray(e, float) - np.mean(e, axis=0)
+    n, k = e.shape
+    p = int(min(order, n // 4))
+    coefficients, s = np.zeros((k, p + 1)), np.zeros(k)
+    for c in range(k):
+        z = e[:, c]
+        acf = np.array([z[: n - lag] @ z[lag:] for lag in range(p + 1)]) / n
+        if acf[0] <= 0.0:
+            coefficients[c, 0] = 1.0
+            continue
+        a = solve_toeplitz(acf[:p], acf[1:]) if p > 0 else np.zeros(0)
+        coefficients[c] = np.r_[1.0, -a]
+        s[c] = np.sqrt(max(acf[0] - a @ acf[1:], 1e-12 * acf[0]))
+    return coefficients, s
 
 
-def _with_residual_noise(problem: _Problem) -> _Problem:
+def _whiten(r, coefficients):
+    """The residual (n, k) through each column's whitening filter (:func:`whitening_filter`),
+    the history before the first sample taken as zero."""
+    p = coefficients.shape[1] - 1
+    n = r.shape[0]
+    padded = jnp.concatenate([jnp.zeros((p, r.shape[1])), r])
+    return sum(coefficients[:, j] * padded[p - j: p - j + n] for j in range(p + 1))
+
+
+def _with_residual_whitening(problem: _Problem) -> _Problem:
     r"""An estimated inflow leaves a residual the sensor noise does not explain (what the
-    disc-averaged wind cannot say about each blade's inflow): each signal's weight becomes
-    that of the intact model's residual $e_k$, $\sigma_k = \operatorname{std}(e_k)
-    \sqrt{\tau_k}$ with $\tau_k$ its correlation time (:func:`residual_correlation_time`),
-    so that the costs are likelihoods of the coloured residual and the Cramer-Rao bounds
-    hold for it. (The residual holds the fault's own signature too, which inflates its
-    signal's $\sigma_k$: the bounds err on the wide side.) One solve."""
+    disc-averaged wind cannot say about each blade's inflow), coloured in time. Each signal
+    gets an autoregressive model of the intact model's residual (:func:`whitening_filter`),
+    and the fit runs on the whitened residual with the innovations' scale as the noise: its
+    cost is a likelihood of the coloured residual, $\tfrac12 N$ where the model explains
+    the record, and the Cramer-Rao bounds hold for it. The intact residual holds the
+    fault's own signature too, which the model partly takes for noise (the weights and
+    bounds err on the cautious side). One solve."""
     e = np.asarray(_signals_jit(problem, jnp.zeros(problem.n_parameters))) - np.asarray(problem.measured)
     if not np.all(np.isfinite(e)):
         raise SimulationError("identify: the intact model with the estimated inflow did not run over the window")
-    tau = residual_correlation_time(e)
-    sigma = np.maximum(e.std(axis=0) * np.sqrt(tau), 1e-12)
-    costs = np.array([0.5 * np.sum((e / sigma) ** 2), 0.5 * np.sum(e.shape[0] / tau)])
-    return dataclasses.replace(problem, noise=jnp.asarray(sigma), inflow_costs=jnp.asarray(costs))
+    coefficients, s = whitening_filter(e)
+    s = np.maximum(s, 1e-12)
+    intact = 0.5 * float(jnp.sum(_whiten(jnp.asarray(e / s), jnp.asarray(coefficients)) ** 2))
+    return dataclasses.replace(problem, noise=jnp.asarray(s), whitening=jnp.asarray(coefficients),
+                               intact_cost=jnp.asarray(intact))
 
 
 def _refinement_problem(ds, where: str, problem: _Problem, settings: IdentifySettings) -> _Problem | None:
@@ -1013,7 +1053,7 @@ def _refinement_problem(ds, where: str, problem: _Problem, settings: IdentifySet
     long = dataclasses.replace(problem, t1=jnp.asarray(ts[-1], float), ts=jnp.asarray(ts),
                                measured=jnp.asarray(values), max_steps=max(problem.max_steps, steps),
                                sparse_tangents=True)
-    return long if problem.inflow_costs is None else _with_residual_noise(long)
+    return long if problem.whitening is None else _with_residual_whitening(long)
 
 
 def _with_kind(problem: _Problem, kind: str) -> _Problem:
@@ -1027,10 +1067,7 @@ def _with_kind(problem: _Problem, kind: str) -> _Problem:
 
 def _expected_cost(problem: _Problem) -> float:
     r"""The cost the noise alone gives: $\tfrac12 N$ for $N$ samples of white noise of the
-    stated $\sigma_k$; with an estimated inflow, $\sum_k \tfrac12 N_k / \tau_k$, the
-    residual's scale and correlation time having been measured (:func:`_with_residual_noise`)."""
-    if problem.inflow_costs is not None:
-        return float(problem.inflow_costs[1])
+    stated $\sigma_k$ (with an estimated inflow: of the whitened residual's innovations)."""
     return 0.5 * int(problem.measured.size)
 
 
@@ -1056,11 +1093,11 @@ def _verdict(fit: _Fit, problem: _Problem, kind: str, where: str, max_iterations
     if not consistent:
         return False, (f"the best {kind} fault leaves a cost of {fit.cost:.4g}, more than the noise explains "
                        f"(~{expected:.4g}): another fault kind, a wrong case or a noise level set too low")
-    if problem.inflow_costs is None:
+    if problem.intact_cost is None:
         return True, f"{kind} on {where}: cost {fit.cost:.4g} (noise ~{expected:.4g})"
-    intact = float(problem.inflow_costs[0])
-    note = (f"inflow estimated from the record: the residual's scale and correlation from the intact model's "
-            f"fit, whose cost is {intact:.4g}")
+    intact = float(problem.intact_cost)
+    note = (f"inflow estimated from the record: the residual whitened by an autoregressive model of the intact "
+            f"model's, whose cost is {intact:.4g}")
     if intact - fit.cost < DETECTION_COST_DROP:
         return False, (f"the best {kind} fault ({where}) lowers the cost only from {intact:.4g} to {fit.cost:.4g}, "
                        f"less than {DETECTION_COST_DROP:g}: no fault the signals can tell from the unmodelled "

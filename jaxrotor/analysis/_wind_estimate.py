@@ -19,7 +19,10 @@ speed", J. Phys. Conf. Ser. 75, 2007; ROSCO's immersion-and-invariance estimator
 
 Off line the derivative need not be causal: $\Omega$, $T_g$ and $\beta$ are low-passed
 forwards and backwards (a zero-phase Butterworth, ``scipy.signal.filtfilt``) below the
-blade-passing frequency, and $\dot\Omega$ is the filtered speed's central difference. The
+rotor frequency (by default at half the record's mean $\Omega / 2\pi$), and $\dot\Omega$
+is the filtered speed's central difference. Below 1P, not only below the blade passing:
+a blade fault (a mass or pitch imbalance) drives the shaft at 1P, and an estimate that let
+it through would explain the fault as wind. The
 speed $v$ is the first crossing, from low winds, of $T_a$ by $v \mapsto T_a(v)$ on a grid
 (where the rotor is not stalled this curve rises and the crossing is unique).
 
@@ -38,9 +41,9 @@ from .. import _validate as check
 from ..system import RotorSystem, performance_splines, rotor_inertia
 from ..wind import WindTimeSeries
 
-#: the low-pass of the estimate, Hz: below the blade passing of a three-bladed rotor in its
-#: operating range (3P = 0.5-1.1 Hz for WindPACT's 11-22 rpm)
-DEFAULT_CUTOFF_HZ = 0.4
+#: the default low-pass of the estimate, as a fraction of the record's mean rotor frequency
+#: (1P): 0.15 Hz at 18 rpm
+CUTOFF_PER_ROTOR_FREQUENCY = 0.5
 
 #: the estimate's samples per second, per Hz of the cutoff (the filtered signals decimated)
 SAMPLES_PER_CUTOFF = 10
@@ -57,7 +60,7 @@ def _low_pass(x: np.ndarray, fs: float, cutoff: float) -> np.ndarray:
 
 
 def rotor_effective_wind(system: RotorSystem, time, rotor_speed, generator_torque, pitch, *,
-                         cutoff: float = DEFAULT_CUTOFF_HZ, where: str = "rotor_effective_wind") -> WindTimeSeries:
+                         cutoff: float | None = None, where: str = "rotor_effective_wind") -> WindTimeSeries:
     r"""The rotor-effective wind speed $v(t)$ of measured signals (module docstring).
 
     Args:
@@ -66,7 +69,8 @@ def rotor_effective_wind(system: RotorSystem, time, rotor_speed, generator_torqu
         rotor_speed: $\Omega$, rad/s, shape (n,).
         generator_torque: $T_g$ on the high-speed shaft, N m, shape (n,).
         pitch: collective pitch $\beta$, rad, shape (n,) (the blades' mean).
-        cutoff: the zero-phase low-pass's corner frequency, Hz, below the Nyquist frequency.
+        cutoff: the zero-phase low-pass's corner frequency, Hz, below the Nyquist frequency
+            (default: :data:`CUTOFF_PER_ROTOR_FREQUENCY` x the mean rotor frequency).
         where: what the signals are, for messages (the record's file).
 
     Returns:
@@ -94,6 +98,8 @@ def rotor_effective_wind(system: RotorSystem, time, rotor_speed, generator_torqu
         raise check.InputError(f"{where}: the wind estimate needs uniformly spaced samples, got steps "
                                f"{dt.min():g}-{dt.max():g} s")
     fs = 1.0 / dt[0]
+    if cutoff is None:
+        cutoff = CUTOFF_PER_ROTOR_FREQUENCY * float(np.mean(signals["rotor_speed"])) / (2.0 * np.pi)
     if not 0 < cutoff < 0.5 * fs:
         raise check.InputError(f"{where}: the wind estimate's cutoff {cutoff:g} Hz must lie in (0, {0.5 * fs:g}) Hz "
                                "(the record's Nyquist frequency)")

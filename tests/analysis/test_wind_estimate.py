@@ -5,7 +5,7 @@ identification that runs on it when the turbulent field is unknown (identify's
 The estimate inverts the shaft's torque balance, so the checks are the balance's: a record
 made in a known uniform wind gives that wind back while the rotor accelerates (where the
 inertia term carries a large part of the torque) and across a step; the correlation time
-of the residual weighting has its analytic values; and a pitch misalignment in a turbulent
+of the residual's whitening filter has its analytic values; and a pitch misalignment in a turbulent
 field the model never sees is still found, with bounds that say how much less certain it is.
 """
 
@@ -50,7 +50,7 @@ def test_uniform_wind_is_recovered_while_the_rotor_accelerates(step_record):
     the estimate is the uniform wind within 0.5 % before the step and after it (measured:
     0.05 %; what is left is the elastic blades' torque against the rigid rotor's C_Q)."""
     system, ds = step_record
-    wind = _estimate(system, ds)
+    wind = _estimate(system, ds, cutoff=0.4)  # Hz: the balance, the step resolved in ~1 s
     t, v = np.asarray(wind.times), np.asarray(wind.speeds)
     omega = ds.RotSpeed.values * np.pi / 30.0
     inertia_torque = sy.rotor_inertia(system) * np.gradient(omega, ds.Time.values)
@@ -60,10 +60,16 @@ def test_uniform_wind_is_recovered_while_the_rotor_accelerates(step_record):
     after = (t > 17.0) & (t < 33.0)
     np.testing.assert_allclose(v[before], BEFORE, rtol=0.005)
     np.testing.assert_allclose(v[after], AFTER, rtol=0.005)
-    # the step is resolved to the low-pass's time scale (0.4 Hz: about 1 s)
     assert np.interp(STEP_TIME + 2.0, t, v) > BEFORE + 0.8 * (AFTER - BEFORE)
-    assert t[1] - t[0] == pytest.approx(1.0 / (an._wind_estimate.SAMPLES_PER_CUTOFF * an._wind_estimate.DEFAULT_CUTOFF_HZ),
-                                        rel=0.05)
+    assert t[1] - t[0] == pytest.approx(1.0 / (an._wind_estimate.SAMPLES_PER_CUTOFF * 0.4), rel=0.1)
+    # the default low-pass: half the mean rotor frequency (below a blade fault's 1P), which
+    # smooths the step over a few seconds but keeps the levels
+    wind = _estimate(system, ds)
+    t, v = np.asarray(wind.times), np.asarray(wind.speeds)
+    cutoff = an._wind_estimate.CUTOFF_PER_ROTOR_FREQUENCY * np.mean(omega) / (2 * np.pi)
+    assert t[1] - t[0] == pytest.approx(1.0 / (an._wind_estimate.SAMPLES_PER_CUTOFF * cutoff), rel=0.1)
+    np.testing.assert_allclose(v[(t > 4.0) & (t < 10.0)], BEFORE, rtol=0.01)
+    np.testing.assert_allclose(v[(t > 24.0) & (t < 32.0)], AFTER, rtol=0.01)
 
 
 def test_bad_signals_are_named(step_record):
@@ -83,19 +89,26 @@ def test_bad_signals_are_named(step_record):
         an.rotor_effective_wind(system, t, omega, tg * 100.0, pitch)
 
 
-def test_residual_correlation_time():
-    """White noise: tau = 1; an AR(1) sequence e_i = phi e_{i-1} + w_i: tau = (1 + phi) / (1 - phi)
-    (9 for phi = 0.8)."""
+def test_whitening_filter_of_an_autoregressive_sequence():
+    """An AR(1) sequence e_i = 0.8 e_{i-1} + w_i (w white, unit variance): the filter's first
+    coefficient is -0.8, the others 0, the innovations' scale 1, and the filtered sequence is
+    white (lag-1 autocorrelation 0, against 0.8 before); white noise is left as it is."""
     rng = np.random.default_rng(3)
-    n = 20000
-    white = rng.normal(size=(n, 1))
-    phi, w = 0.8, rng.normal(size=n)
+    n, phi = 20000, 0.8
+    w = rng.normal(size=n)
     ar = np.zeros(n)
     for i in range(1, n):
         ar[i] = phi * ar[i - 1] + w[i]
-    tau = an.residual_correlation_time(np.c_[white, ar])
-    assert tau[0] == pytest.approx(1.0, abs=0.1)
-    assert tau[1] == pytest.approx((1 + phi) / (1 - phi), rel=0.15)
+    white = 0.3 * rng.normal(size=n)
+    c, s = an.whitening_filter(np.c_[ar, white], order=5)
+    assert c.shape == (2, 6) and c[0, 0] == c[1, 0] == 1.0
+    assert c[0, 1] == pytest.approx(-phi, abs=0.02)
+    assert np.max(np.abs(c[0, 2:])) < 0.03 and np.max(np.abs(c[1, 1:])) < 0.03
+    assert s[0] == pytest.approx(1.0, rel=0.03) and s[1] == pytest.approx(0.3, rel=0.03)
+    out = np.asarray(an._identify._whiten(np.c_[ar, white], c))
+    lag1 = lambda x: np.corrcoef(x[:-1], x[1:])[0, 1]  # noqa: E731
+    assert lag1(ar) > 0.75 and abs(lag1(out[:, 0])) < 0.03
+    np.testing.assert_allclose(out[5:, 0], w[5:], atol=0.1)
 
 
 SCRIPT = r"""
@@ -141,18 +154,20 @@ def unknown_field(tmp_path_factory):
 
 def test_pitch_offset_in_an_unknown_turbulent_field(unknown_field):
     """The model never sees the field, only the record's rotor-effective wind: the blade and
-    the offset are found (within 0.1 deg and the bound), the fault lowers the intact model's
-    cost by more than the detection margin, and the weights are the measured residual's:
-    the tip deflections' scale is far above their 5 mm sensors (what each blade's own
-    turbulence does) and the correlated residual is worth fewer samples than it has."""
+    the offset are found (within 0.15 deg and 3 bounds; measured: 1.91 +/- 0.094 deg), the
+    fault lowers the intact model's cost by more than the detection margin, and the weights
+    are the whitened residual's: the tip deflections' innovations are several times their
+    5 mm sensors (what each blade's own turbulence does), the bound 10-100 times a known
+    field's, and the whitened residual at the fit about white (its cost near N / 2)."""
     res = unknown_field
     assert res["inflow"] == "estimated"
     assert (res["fault"], res["blade"]) == ("pitch-offset", 1)
     assert res["converged"], res["message"]
-    assert abs(res["pitch_offset_deg"] - 2.0) <= max(0.1, 4 * res["crb"]["pitch_offset_deg"])
-    assert 0.1 > res["crb"]["pitch_offset_deg"] > 0.005  # a known field gives ~1e-3 deg here
+    assert abs(res["pitch_offset_deg"] - 2.0) <= min(0.15, 3 * res["crb"]["pitch_offset_deg"])
+    assert 0.2 > res["crb"]["pitch_offset_deg"] > 0.01  # a known field gives ~1e-3 deg here
     noise = dict(zip(res["signals"], res["noise_std"]))
-    assert min(noise[f"OoPDefl{b}"] for b in (1, 2, 3)) > 10 * an.DEFAULT_NOISE_STD["OoPDefl1"]
+    assert min(noise[f"OoPDefl{b}"] for b in (1, 2, 3)) > 2 * an.DEFAULT_NOISE_STD["OoPDefl1"]  # measured 3.5-5 x
     n = len(res["signals"]) * (round(20.0 * an.IdentifySettings().sample_rate) + 1)
-    assert res["expected_cost"] < 0.5 * 0.5 * n
+    assert res["expected_cost"] == 0.5 * n
+    assert 0.4 * res["expected_cost"] < res["cost"] < 1.5 * res["expected_cost"]
     assert "inflow estimated from the record" in res["message"]
