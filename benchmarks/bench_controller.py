@@ -1,7 +1,8 @@
 """Controller variants in turbulence, side by side: the baseline controller's torque law
 ``k w^2`` (``--region2 kw2``) against ROSCO's TSR tracking on the estimated wind
 (``tsr-wind``, with its set-point smoothing) and TSR tracking with peak shaving at 80 % of
-the unshaved steady thrust (``--peak-shaving 0.8``), on one DLC-1.2-like set of wind bins and
+the unshaved steady thrust (``--peak-shaving 0.8``) and TSR tracking on ROSCO's
+immersion-and-invariance estimate (``--wind-estimator immersion-invariance``), on one DLC-1.2-like set of wind bins and
 seeds (the same turbulence for every variant). Per bin: mean power, mean and peak rotor
 thrust, the flapwise root-moment and thrust DELs; over the bins: the AEP (IEC class I).
 
@@ -21,7 +22,8 @@ import jaxrotor as jr
 from jaxrotor import sweeps
 
 VARIANTS = {"kw2": {}, "tsr-wind": {"region2": "tsr-wind"},
-            "tsr-wind + peak shaving 0.8": {"region2": "tsr-wind", "peak_shaving": 0.8}}
+            "tsr-wind + peak shaving 0.8": {"region2": "tsr-wind", "peak_shaving": 0.8},
+            "tsr-wind + immersion-invariance": {"region2": "tsr-wind", "wind_estimator": "immersion-invariance"}}
 
 
 def run(variant: dict, wind: str, seeds: int, tmax: float) -> dict:
@@ -46,8 +48,13 @@ def main():
     ap.add_argument("--wind", default="6,8,10,11,12,14")
     ap.add_argument("--seeds", type=int, default=1)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated names of VARIANTS")
     args = ap.parse_args()
-    out = {name: run(v, args.wind, args.seeds, args.tmax) for name, v in VARIANTS.items()}
+    chosen = [v.strip() for v in args.variants.split(",")]
+    unknown = [v for v in chosen if v not in VARIANTS]
+    if unknown:
+        ap.error(f"--variants: unknown {unknown}; one of {list(VARIANTS)}")
+    out = {name: run(VARIANTS[name], args.wind, args.seeds, args.tmax) for name in chosen}
     first = next(iter(out.values()))
     transient = min(60.0, args.tmax / 3)
     print(f"\nclass A turbulence, {args.seeds} seed(s) x {args.tmax:g} s per bin, statistics over "

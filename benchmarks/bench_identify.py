@@ -29,7 +29,7 @@ onset is taken as known (the record's own: what a state estimate of the pre-faul
 gives). ``--turbulence TI``: a seeded IEC Kaimal field of that intensity, by default the same
 for the record and the model (its seed is in the record's attributes); with ``--field
 unknown`` the model does not know it and runs on the record's rotor-effective wind instead
-(identify's ``inflow="estimated"``).
+(identify's ``inflow="estimated"``, which fits the mean wind jointly).
 
 Run: ``python benchmarks/bench_identify.py --scenario ice [--trials 20] [--baseline 2]``
 (``--trials 3 --baseline 1`` for a quick look).
@@ -146,7 +146,7 @@ def baseline(ds, y_onset, args, kind, signals, scenario, truth, lm_cost):
     criteria (a blade and an element within 2) the first simplex points can hit by chance,
     ``reached_cost`` is the mark."""
     problem = an.identification_problem(ds, kind, signals=signals, window=args.window, sample_rate=args.sample_rate,
-                                        start_state=y_onset, fit_wind=args.wind_error > 0,
+                                        start_state=y_onset, fit_wind=args.wind_error > 0 or args.field == "unknown",
                                         inflow="estimated" if args.field == "unknown" else "record")
     elementwise = kind in ("ice", "stiffness")
     lam = 1e-3 * 2.0 * an._identify._expected_cost(problem) if elementwise else 0.0  # identify's
@@ -251,7 +251,7 @@ def main():
         y_onset = y_nominal if wind == 12.0 else onset_state(turbine, case, wind)
         ds = record(turbine, case, y_onset, fault, record_s, rng, signals, wind)
         res = jr.identify(ds, kind, signals=signals, window=args.window, sample_rate=args.sample_rate,
-                          start_state=y_onset, max_iterations=args.max_iterations, fit_wind=args.wind_error > 0,
+                          start_state=y_onset, max_iterations=args.max_iterations, fit_wind=args.wind_error > 0 or args.field == "unknown",
                           refine_window=args.refine_window, inflow=inflow)
         ok = tuple(bool(test(res, truth)) for _, test in CRITERIA[args.scenario])
         rows.append(dict(trial=k, truth=truth, wind=wind, ok=ok, cost=res.cost, expected=res.expected_cost,

@@ -341,7 +341,8 @@ class IdentifySettings:
                                    "start: an anemometer's bias, a nacelle-transfer error)", default=False, key="")
     inflow: str = setting(str, "the model's wind: the record's (its attributes: steady, shear, a turbulence seed or "
                                "file) or estimated from its RotSpeed, GenTq and BldPitch (the rotor-effective wind of "
-                               "the torque balance, with the record's shear: a turbulent field nobody knows)",
+                               "the torque balance, with the record's shear: a turbulent field nobody knows; the "
+                               "mean wind is then fitted too, as --fit-wind)",
                           default="record", choices=INFLOWS, key="")
     sources: dict = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
@@ -356,6 +357,12 @@ class IdentifySettings:
         """
         for s in settings_of(IdentifySettings):
             setattr(self, s.name, s.check(getattr(self, s.name), self.sources.get(s.name, f"identify.{s.name}")))
+        if self.inflow == "estimated":  # the fault biases the estimate (its own torque): the mean is fitted
+            if "fit_wind" in self.sources and not self.fit_wind:
+                raise check.InputError(f"{self.sources['fit_wind']}: an estimated inflow always fits the mean wind "
+                                       f"({self.sources.get('inflow', 'identify.inflow')} estimated): the fault's own "
+                                       "torque biases the estimate")
+            self.fit_wind = True
         if self.refine_window is not None and self.refine_window < self.window:
             raise check.InputError(f"{self.sources.get('refine_window', 'identify.refine_window')}: the refinement's "
                                    f"window {self.refine_window:g} s must be at least the localisation's "
@@ -1482,10 +1489,12 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
             seed or ``.bts`` file of the record's attributes: a field known to the model);
             ``"estimated"``: a field nobody knows, replaced by the record's rotor-effective
             wind (:func:`rotor_effective_wind` of its ``RotSpeed``, ``GenTq`` and
-            ``BldPitch``) under the case's shear; each signal is then weighted by the intact
-            model's residual (its scale and correlation time), the bounds hold for that
-            residual, and a fault must lower the intact cost by :data:`DETECTION_COST_DROP`
-            to count as found.
+            ``BldPitch``) under the case's shear; each signal's residual is then whitened
+            by an autoregressive model of the intact model's (:func:`whitening_filter`),
+            the bounds hold for it, and a fault must lower the intact cost by
+            :data:`DETECTION_COST_DROP` to count as found. The mean wind is fitted too
+            (``fit_wind`` on): a fault's own torque biases the estimate (a misaligned
+            blade's mean torque is taken for wind).
         turbine: the turbine (default: the record's ``fst`` deck or the bundled WindPACT
             1.5 MW).
         case: the case the record was made in (default: the record's attributes, which

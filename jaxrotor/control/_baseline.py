@@ -77,6 +77,7 @@ from ._torque import generator_torque
 from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, PeakShaving, SetpointSmoothing, TorqueTracking,
                         peak_shaving_pitch, raw_reference_speed, raw_setpoint_shift, saturated_pi,
                         saturated_pi_integral_rate, tracked_speed, wind_estimate_rates)
+from ._wind_estimator import WindSpeedEstimator, estimated_wind, estimator_rate
 
 
 class PitchController(eqx.Module):
@@ -174,6 +175,9 @@ class BaselineController(eqx.Module):
             :class:`jaxrotor.control.SetpointSmoothing`): the pitch loop's reference raised
             and the TSR-tracking torque loop's lowered by a filtered shift; None (the
             default): none.
+        wind_estimator: ROSCO's immersion-and-invariance estimator (``WE_Mode`` 1,
+            :class:`jaxrotor.control.WindSpeedEstimator`) of the wind that TSR tracking and
+            peak shaving use; None (the default): the filtered hub wind (``WE_Mode`` 0).
     """
 
     torque: TorqueController
@@ -183,6 +187,7 @@ class BaselineController(eqx.Module):
     tracking: TorqueTracking | None = None
     wind_filter_frequency: float = DEFAULT_WIND_FILTER_FREQUENCY
     setpoint_smoothing: SetpointSmoothing | None = None
+    wind_estimator: WindSpeedEstimator | None = None
 
     def __check_init__(self):
         for name in ("rated_power", "max_torque"):
@@ -217,8 +222,9 @@ class ControllerState(eqx.Module):
         schedule_pitch: $\bar\beta$, the pitch the gains are scheduled on (the actuated
             pitch low-passed), rad.
         schedule_pitch_rate: $\dot{\bar\beta}$, rad/s.
-        wind_estimate: $\hat V$, the estimated wind, m/s; None unless the controller needs
-            it (:func:`needs_wind_estimate`).
+        wind_estimate: $\hat V$, the estimated wind, m/s (with the immersion-and-invariance
+            ``wind_estimator``: its integral $v_I$, :func:`controller_wind_estimate`); None
+            unless the controller needs it (:func:`needs_wind_estimate`).
         filtered_wind_estimate: $\hat V_f$, m/s; as ``wind_estimate``.
         torque_integral: the TSR-tracking torque PI's integral, N m; None without
             ``BaselineController.tracking``.
@@ -272,13 +278,17 @@ class ControllerState(eqx.Module):
             if hub_wind is None:
                 raise check.InputError("ControllerState.settled: the controller estimates the wind (TSR tracking on "
                                        "the wind, or peak shaving): give the hub wind")
-            state = eqx.tree_at(lambda s: (s.wind_estimate, s.filtered_wind_estimate), state, (f(hub_wind), f(hub_wind)),
+            start = f(hub_wind)  # ROSCO starts WE_Vw at HorWindV, and WE_VwI at HorWindV - gamma RotSpeed
+            est = controller.wind_estimator
+            first = start if est is None else start - est.gamma * w / est.gearbox_ratio
+            state = eqx.tree_at(lambda s: (s.wind_estimate, s.filtered_wind_estimate), state, (first, start),
                                 is_leaf=lambda x: x is None)
         tracking = controller.tracking
         if tracking is not None:
             law = controller.torque
             torque = jnp.clip(law.region2_gain * w * w, tracking.min_torque, torque_ceiling(controller, w))
-            ref = raw_reference_speed(tracking, law.region2_gain, state.wind_estimate, torque, w)
+            ref = raw_reference_speed(tracking, law.region2_gain, controller_wind_estimate(controller, state), torque,
+                                      w)
             state = eqx.tree_at(lambda s: (s.torque_integral, s.reference_speed), state, (torque, ref),
                                 is_leaf=lambda x: x is None)
         if controller.setpoint_smoothing is not None:
@@ -286,6 +296,17 @@ class ControllerState(eqx.Module):
             shift = _raw_shift(controller, state, w)
             state = eqx.tree_at(lambda s: s.setpoint_shift, state, shift)
         return state
+
+
+def controller_wind_estimate(controller: BaselineController, state: ControllerState):
+    r"""$\hat V$, the wind the controller estimates (ROSCO's ``WE_Vw``), m/s: the filtered
+    hub wind (``WE_Mode`` 0), or the immersion-and-invariance estimate
+    $v_I + \gamma \hat\omega / N$ (``WE_Mode`` 1, :mod:`jaxrotor.control._wind_estimator`);
+    None where the controller estimates none."""
+    est = controller.wind_estimator
+    if est is None or state.wind_estimate is None:
+        return state.wind_estimate
+    return estimated_wind(est, state.wind_estimate, state.filtered_speed / est.gearbox_ratio)
 
 
 def pi_gains(controller: PitchController, pitch) -> tuple[Float[Array, ""], Float[Array, ""]]:
@@ -433,12 +454,20 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
         - 2.0 * pc.schedule_damping * pc.schedule_frequency * state.schedule_pitch_rate,
     )
     if needs_wind_estimate(controller):
-        if hub_wind is None or state.wind_estimate is None:
+        est = controller.wind_estimator
+        if (hub_wind is None and est is None) or state.wind_estimate is None:
             raise check.InputError("controller_rates: the controller estimates the wind (TSR tracking on the wind, or "
                                    "peak shaving): give the hub wind, and a state with the estimate "
                                    "(ControllerState.settled with the controller)")
-        v_rate, vf_rate = wind_estimate_rates(controller.wind_filter_frequency, hub_wind, state.wind_estimate,
-                                              state.filtered_wind_estimate)
+        if est is None:
+            v_rate, vf_rate = wind_estimate_rates(controller.wind_filter_frequency, hub_wind, state.wind_estimate,
+                                                  state.filtered_wind_estimate)
+        else:
+            rotor_speed = state.filtered_speed / est.gearbox_ratio
+            v_rate = estimator_rate(est, state.wind_estimate, rotor_speed, state.pitch,
+                                    loop_torque(controller, state, generator_speed))
+            vf_rate = controller.wind_filter_frequency * (controller_wind_estimate(controller, state)
+                                                          - state.filtered_wind_estimate)
         rates = eqx.tree_at(lambda s: (s.wind_estimate, s.filtered_wind_estimate), rates, (v_rate, vf_rate),
                             is_leaf=lambda x: x is None)
     tr = controller.tracking
@@ -448,7 +477,8 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
                                    "controller)")
         law, w_f = controller.torque, state.filtered_speed
         torque = loop_torque(controller, state, generator_speed)
-        raw = raw_reference_speed(tr, law.region2_gain, state.wind_estimate, torque, generator_speed)
+        raw = raw_reference_speed(tr, law.region2_gain, controller_wind_estimate(controller, state), torque,
+                                  generator_speed)
         integral_rate = saturated_pi_integral_rate(tr.ki, torque_speed_error(controller, state), state.torque_integral,
                                                    tr.min_torque, torque_ceiling(controller, w_f))
         rates = eqx.tree_at(lambda s: (s.torque_integral, s.reference_speed), rates,

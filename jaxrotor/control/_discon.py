@@ -18,12 +18,13 @@ SI, speeds on the high-speed shaft):
 | ``VS_ControlMode`` 2, 3, 4: ``VS_KP``, ``VS_KI``, ``VS_TSRopt``, ``VS_MinOMSpd``, ``VS_MinTq``, ``F_VSRefSpdCornerFreq``, ``WE_BladeRadius``, ``WE_GearboxRatio`` | ``BaselineController.tracking`` (:class:`jaxrotor.control.TorqueTracking`, reference ``"wind"``, ``"power"``, ``"torque"``) | TSR tracking; the gains with their sign flipped |
 | ``PS_Mode`` 1-3: ``PS_BldPitchMin_N``, ``PS_WindSpeeds``, ``PS_BldPitchMin`` | ``PitchController.peak_shaving`` (:class:`jaxrotor.control.PeakShaving`) | the minimum pitch over the estimated wind (the controller uses the table the same way in all three modes) |
 | ``SS_Mode`` 1: ``SS_VSGain``, ``SS_PCGain``, ``F_SSCornerFreq``, ``VS_RtPwr`` | ``BaselineController.setpoint_smoothing`` (:class:`jaxrotor.control.SetpointSmoothing`) | the two loops' references shifted apart |
-| ``F_WECornerFreq`` (``WE_Mode`` 0) | ``BaselineController.wind_filter_frequency`` | the estimate: the hub wind low-passed twice; ``WE_Mode`` 1, 2 (ROSCO's estimators from the rotor's signals) are replaced by it, saying so |
+| ``F_WECornerFreq`` (``WE_Mode`` 0) | ``BaselineController.wind_filter_frequency`` | the estimate: the hub wind low-passed twice; ``WE_Mode`` 2 (ROSCO's Kalman estimator) is replaced by it, saying so |
+| ``WE_Mode`` 1: ``WE_Gamma``, ``WE_Jtot``, ``WE_BladeRadius``, ``WE_RhoAir``, ``WE_GearboxRatio``, ``PerfFileName`` (its Cp table, ``PerfTableSize``) | ``BaselineController.wind_estimator`` (:class:`jaxrotor.control.WindSpeedEstimator`) | the immersion-and-invariance estimate from the rotor's torque balance |
 
 What the baseline controller does not have is refused or said, never dropped silently:
 ``PC_ControlMode`` 0 (no pitch control), ``VS_ControlMode`` 0, ``F_LPFType`` 2, a
 derivative gain (``PC_GS_KD``, ``PC_GS_TF`` not zero), asymmetric rate limits and
-``PA_Mode`` 2 are :class:`InputError`\ s; ``WE_Mode`` 1 and 2 (replaced by the filtered
+``PA_Mode`` 2 are :class:`InputError`\ s; ``WE_Mode`` 2 (replaced by the filtered
 hub wind) and every other active mode
 (set-point smoothing, pitch saturation, IPC, ...) are named in one :class:`ControlWarning`.
 
@@ -50,6 +51,7 @@ from ..turbine import TorqueController
 from ._baseline import BaselineController, PitchController
 from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, TRACKING_REFERENCES, PeakShaving, SetpointSmoothing,
                         TorqueTracking)
+from ._wind_estimator import WindSpeedEstimator
 
 #: modes of ROSCO that the baseline controller does not model, with what they do (named in
 #: the warning when active, i.e. not 0)
@@ -212,15 +214,17 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     ps_mode = f.integer("PS_Mode", default=0)
     f.require("PS_Mode", ps_mode in (0, 1, 2, 3), "not one of ROSCO's modes 0-3")
     estimates = vs_mode == 2 or ps_mode > 0
-    wind_frequency = DEFAULT_WIND_FILTER_FREQUENCY
+    wind_frequency, estimator = DEFAULT_WIND_FILTER_FREQUENCY, None
     if estimates:
         wind_frequency = f.number("F_WECornerFreq")
         f.require("F_WECornerFreq", wind_frequency > 0, "must be > 0 rad/s")
         we_mode = f.integer("WE_Mode", default=0)
         f.require("WE_Mode", we_mode in (0, 1, 2), "not one of ROSCO's modes 0-2")
-        if we_mode != 0:
-            notes.append(f"WE_Mode = {we_mode} (ROSCO's {'immersion-and-invariance' if we_mode == 1 else 'Kalman'} "
-                         f"wind-speed estimator): the filtered hub-height wind (WE_Mode 0) is used")
+        if we_mode == 1:
+            estimator = _immersion_invariance(f)
+        elif we_mode == 2:
+            notes.append("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): the filtered hub-height wind (WE_Mode 0) "
+                         "is used")
     tracking = None
     if vs_mode in (2, 3, 4):
         for name in ("VS_KP", "VS_KI"):
@@ -282,4 +286,80 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
         warnings.warn(f"{f.path}: " + "; ".join(notes), ControlWarning, stacklevel=2)
     power = dict(rated_power=f.number("VS_RtPwr"), max_torque=f.number("VS_MaxTq")) if const_power == 1 else {}
     return BaselineController(torque, pitch, tracking=tracking, wind_filter_frequency=wind_frequency,
-                              setpoint_smoothing=smoothing, **power)
+                              setpoint_smoothing=smoothing, wind_estimator=estimator, **power)
+
+
+def _immersion_invariance(f: _Fields) -> WindSpeedEstimator:
+    """ROSCO's ``WE_Mode`` 1 estimator: its ``WE_*`` fields and the Cp table of ``PerfFileName``
+    (relative to the ``DISCON.IN``, as ROSCO resolves it), of ``PerfTableSize``."""
+    f.require("WE_Gamma", f.number("WE_Gamma") > 0, "must be > 0 m/rad with WE_Mode = 1 (at 0 ROSCO's estimate "
+                                                    "holds its start)")
+    for name in ("WE_Jtot", "WE_RhoAir", "WE_BladeRadius"):
+        f.require(name, f.number(name) > 0, "must be > 0 with WE_Mode = 1")
+    f.require("WE_GearboxRatio", f.number("WE_GearboxRatio") >= 1, "must be >= 1")
+    line, tokens = f._where("PerfFileName")
+    name = tokens[0].strip('"\'') if tokens else ""
+    table_path = Path(name) if Path(name).is_absolute() else f.path.parent / name
+    if not name or not table_path.is_file():
+        f.refuse("PerfFileName", f"the rotor performance file {table_path} is not found (WE_Mode = 1 reads its Cp "
+                                 "table)")
+    table = read_rosco_performance(table_path)
+    sizes = f.numbers("PerfTableSize", 2)
+    found = (table["pitch_deg"].size, table["tsr"].size)
+    f.require("PerfTableSize", tuple(int(v) for v in sizes) == found, f"the file {table_path} has {found[0]} pitch "
+                                                                        f"angles and {found[1]} tip-speed ratios")
+    return WindSpeedEstimator(gamma=f.number("WE_Gamma"), inertia=f.number("WE_Jtot"),
+                              radius=f.number("WE_BladeRadius"), air_density=f.number("WE_RhoAir"),
+                              gearbox_ratio=f.number("WE_GearboxRatio"),
+                              pitch=np.deg2rad(table["pitch_deg"]), tsr=table["tsr"], power_coefficient=table["cp"].T)
+
+
+def read_rosco_performance(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """Read a ROSCO ``Cp_Ct_Cq.txt`` file.
+
+    Args:
+        path: the file.
+
+    Returns:
+        A dict: ``pitch_deg``, ``tsr``, ``wind_speed`` (vectors) and ``cp``, ``ct``,
+        ``cq`` (matrices with TSR rows, pitch columns).
+
+    Raises:
+        InputError: a row that is not numbers, a table of the wrong shape or before the
+            vectors, or a missing table (the message names the file and line).
+    """
+    path = Path(path)
+    lines = path.read_text().splitlines()
+    out: dict[str, np.ndarray] = {}
+    keys = {"Pitch angle": "pitch_deg", "TSR": "tsr", "Wind speed": "wind_speed"}
+    tables = {"Power": "cp", "Thrust": "ct", "Torque": "cq"}
+
+    def numbers(i):
+        try:
+            return np.array([float(x) for x in lines[i].split()])
+        except (ValueError, IndexError):
+            raise check.InputError(f"{path}:{i + 1}: expected a row of numbers, got {lines[i]!r}" if i < len(lines)
+                             else f"{path}: file ends before line {i + 1}") from None
+
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        if line.startswith("#"):
+            for key, name in keys.items():
+                if key in line and name not in out:
+                    out[name] = numbers(i + 1)
+            for key, name in tables.items():
+                if key in line and name not in out:
+                    if "tsr" not in out or "pitch_deg" not in out:
+                        raise check.InputError(f"{path}:{i + 1}: table {key!r} before the TSR and pitch vectors")
+                    rows = [numbers(i + 2 + k) for k in range(out["tsr"].size)]
+                    table = np.array(rows)
+                    if table.shape != (out["tsr"].size, out["pitch_deg"].size):
+                        raise check.InputError(f"{path}:{i + 1}: {key} table has shape {table.shape}, expected "
+                                         f"({out['tsr'].size}, {out['pitch_deg'].size})")
+                    out[name] = table
+        i += 1
+    missing = [n for n in (*keys.values(), *tables.values()) if n not in out]
+    if missing:
+        raise check.InputError(f"{path}: not a ROSCO performance file, missing {missing}")
+    return out

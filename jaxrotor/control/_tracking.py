@@ -10,9 +10,10 @@ $$\dot{\hat V} = \frac{\omega_{we}}{10} (V_{hub} - \hat V), \qquad
 \dot{\hat V}_f = \omega_{we} (\hat V - \hat V_f)$$
 
 ($\omega_{we}$ = ``F_WECornerFreq``, 0.20944 rad/s in ROSCO's examples: a 30 s time
-constant for $\hat V$). ROSCO's ``WE_Mode`` 1 and 2 (immersion-and-invariance and
-extended-Kalman estimators from the rotor's own signals) are not modelled: the filtered
-hub wind is what they fall back on.
+constant for $\hat V$). ROSCO's ``WE_Mode`` 1, the immersion-and-invariance estimate from
+the rotor's own torque balance, is :mod:`jaxrotor.control._wind_estimator` (its
+$\hat v$ then takes $\hat V$'s place, and $\hat V_f$ low-passes it); ``WE_Mode`` 2, the
+extended Kalman filter, is not modelled.
 
 **TSR tracking** (``VS_ControlMode`` 2-4, ``ComputeVariablesSetpoints`` and
 ``VariableSpeedControl``): a raw generator-speed reference

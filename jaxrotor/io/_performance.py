@@ -3,7 +3,9 @@
 ROSCO's format (``ROSCO_toolbox.utilities.write_rotor_performance``; read by its
 ``load_from_txt``, which looks for the keywords ``Pitch angle``, ``TSR``, ``Wind speed``,
 ``Power``, ``Thrust`` and ``Torque``): pitch in degrees across the columns, TSR down
-the rows, one wind speed, then the Cp, Ct and Cq matrices (rows = TSR).
+the rows, one wind speed, then the Cp, Ct and Cq matrices (rows = TSR). ROSCO's controller
+reads the pitch and TSR vectors into a 1024-character line (``ParseDbAry``): they are
+written with 6 significant digits, and a vector that still does not fit is refused.
 """
 
 from __future__ import annotations
@@ -76,6 +78,19 @@ def _row(values) -> str:
     return "   ".join(f"{v:.6f}" for v in values) + "   \n"
 
 
+#: the longest line ROSCO's controller reads for a vector (``ROSCO_Helpers.f90``,
+#: ``ParseDbAry``: ``CHARACTER(1024) :: Line``)
+ROSCO_LINE_LENGTH = 1024
+
+
+def _vector_row(values, name: str, path: Path) -> str:
+    line = "   ".join(f"{v:.6g}" for v in values) + "   \n"
+    if len(line) > ROSCO_LINE_LENGTH:
+        raise InputError(f"{path}: the {name} vector of {len(values)} entries takes {len(line)} characters, more than "
+                         f"the {ROSCO_LINE_LENGTH} ROSCO's controller reads: use a coarser grid")
+    return line
+
+
 def write_rosco_performance(surface: CpSurface, path: str | os.PathLike, turbine_name: str = "jaxrotor") -> Path:
     """Write ROSCO's ``Cp_Ct_Cq.txt`` rotor-performance file (module docstring).
 
@@ -93,9 +108,9 @@ def write_rosco_performance(surface: CpSurface, path: str | os.PathLike, turbine
         f.write(f"# ----- Rotor performance tables for the {turbine_name} wind turbine ----- \n")
         f.write(f"# ------------ Written on {date} using jaxrotor ------------ \n\n")
         f.write(f"# Pitch angle vector, {surface.pitch.shape[0]} entries - x axis (matrix columns) (deg)\n")
-        f.write(_row(np.degrees(np.asarray(surface.pitch))))
+        f.write(_vector_row(np.degrees(np.asarray(surface.pitch)), "pitch", path))
         f.write(f"# TSR vector, {surface.tsr.shape[0]} entries - y axis (matrix rows) (-)\n")
-        f.write(_row(np.asarray(surface.tsr)))
+        f.write(_vector_row(np.asarray(surface.tsr), "TSR", path))
         f.write("# Wind speed vector - z axis (m/s)\n")
         f.write(_row([float(surface.wind_speed)]))
         f.write("\n")
@@ -106,54 +121,3 @@ def write_rosco_performance(surface: CpSurface, path: str | os.PathLike, turbine
                 f.write(_row(row))
             f.write("\n\n")
     return path
-
-
-def read_rosco_performance(path: str | os.PathLike) -> dict[str, np.ndarray]:
-    """Read a ROSCO ``Cp_Ct_Cq.txt`` file.
-
-    Args:
-        path: the file.
-
-    Returns:
-        A dict: ``pitch_deg``, ``tsr``, ``wind_speed`` (vectors) and ``cp``, ``ct``,
-        ``cq`` (matrices with TSR rows, pitch columns).
-
-    Raises:
-        InputError: a row that is not numbers, a table of the wrong shape or before the
-            vectors, or a missing table (the message names the file and line).
-    """
-    path = Path(path)
-    lines = path.read_text().splitlines()
-    out: dict[str, np.ndarray] = {}
-    keys = {"Pitch angle": "pitch_deg", "TSR": "tsr", "Wind speed": "wind_speed"}
-    tables = {"Power": "cp", "Thrust": "ct", "Torque": "cq"}
-
-    def numbers(i):
-        try:
-            return np.array([float(x) for x in lines[i].split()])
-        except (ValueError, IndexError):
-            raise InputError(f"{path}:{i + 1}: expected a row of numbers, got {lines[i]!r}" if i < len(lines)
-                             else f"{path}: file ends before line {i + 1}") from None
-
-    i = 0
-    while i < len(lines):
-        line = lines[i]
-        if line.startswith("#"):
-            for key, name in keys.items():
-                if key in line and name not in out:
-                    out[name] = numbers(i + 1)
-            for key, name in tables.items():
-                if key in line and name not in out:
-                    if "tsr" not in out or "pitch_deg" not in out:
-                        raise InputError(f"{path}:{i + 1}: table {key!r} before the TSR and pitch vectors")
-                    rows = [numbers(i + 2 + k) for k in range(out["tsr"].size)]
-                    table = np.array(rows)
-                    if table.shape != (out["tsr"].size, out["pitch_deg"].size):
-                        raise InputError(f"{path}:{i + 1}: {key} table has shape {table.shape}, expected "
-                                         f"({out['tsr'].size}, {out['pitch_deg'].size})")
-                    out[name] = table
-        i += 1
-    missing = [n for n in (*keys.values(), *tables.values()) if n not in out]
-    if missing:
-        raise InputError(f"{path}: not a ROSCO performance file, missing {missing}")
-    return out

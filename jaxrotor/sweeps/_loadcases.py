@@ -47,7 +47,7 @@ from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchSchedule
 from ..errors import SimulationError
-from ..system import (REGION2_MODES, REGION3_MODES, Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
+from ..system import (REGION2_MODES, REGION3_MODES, WIND_ESTIMATORS, Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
                       to_dataset, tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
 from ._batch import sweep
@@ -116,6 +116,9 @@ class LoadCaseSettings:
                                                 "unshaved peak (ROSCO's PS_Mode 1, ps_percent; a --discon file's "
                                                 "PS_Mode decides for it)", "", None, minimum=0.0,
                                          exclusive_minimum=True, maximum=1.0, metavar="FRACTION", key="")
+    wind_estimator: str = setting(str, "the wind estimate of tsr-wind and peak shaving: the hub wind low-passed (hub, "
+                                       "ROSCO's WE_Mode 0) or immersion and invariance (immersion-invariance, "
+                                       "WE_Mode 1)", default="hub", choices=WIND_ESTIMATORS, key="")
     rtol: float = setting(float, "relative tolerance of the step control (the load-case default: statistics within "
                                  "0.1 % and DELs within 0.7 % of a 1e-5 solve, half the steps of simulate's 1e-3)", "",
                           LOAD_CASE_TOLERANCES[0], minimum=0.0, exclusive_minimum=True, maximum=0.1, key="")
@@ -163,10 +166,15 @@ class LoadCaseSettings:
                                    f"({self.source('scheduler')} {self.scheduler}): give one of the two")
         for name, given, field in (("region3", self.region3 != "torque", "VS_ConstPower"),
                                    ("region2", self.region2 != "kw2", "VS_ControlMode"),
-                                   ("peak_shaving", self.peak_shaving is not None, "PS_Mode")):
+                                   ("peak_shaving", self.peak_shaving is not None, "PS_Mode"),
+                                   ("wind_estimator", self.wind_estimator != "hub", "WE_Mode")):
             if self.discon is not None and name in self.sources and given:
                 raise check.InputError(f"{self.source(name)} is not used with {self.source('discon')} (the file's "
                                        f"{field} decides)")
+        if self.wind_estimator != "hub" and self.region2 != "tsr-wind" and self.peak_shaving is None:
+            raise check.InputError(f"{self.source('wind_estimator')} is used by {self.source('region2')} tsr-wind and "
+                                   f"{self.source('peak_shaving')} only (got {self.source('region2')} {self.region2} "
+                                   "without peak shaving)")
         if self.transient >= self.tmax:
             raise check.InputError(f"{self.source('transient')}: the transient {self.transient:g} s must be shorter "
                                    f"than the run ({self.source('tmax')} {self.tmax:g} s)")
@@ -247,7 +255,8 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
     else:
         controller, schedule = tune_baseline_controller(_base_system(turbine, settings),
                                                         constant_power=settings.region3 == "power",
-                                                        region2=settings.region2, peak_shaving=settings.peak_shaving)
+                                                        region2=settings.region2, peak_shaving=settings.peak_shaving,
+                                                        wind_estimator=settings.wind_estimator)
         if settings.discon is not None:  # the schedule stays the rotor's: the starting pitches
             controller = discon_controller(settings.discon, controller, settings.source("discon"))
         if tuning is not None:

@@ -15,7 +15,7 @@ from ._rotor_system import (BladeBreak, CouplingOptions, Loads, PreparedSystem, 
                             vector_field)
 from ._state import SystemState
 from ._structural_jacobian import StructuralJacobian
-from ._tuning import (REGION2_MODES, OperatingSchedule, discon_controller, performance_splines, rotor_inertia,
+from ._tuning import (REGION2_MODES, WIND_ESTIMATORS, OperatingSchedule, discon_controller, performance_splines, rotor_inertia,
                       tune_baseline_controller)
 
 __all__ = [
@@ -30,5 +30,5 @@ __all__ = [
     "SENSOR_NOISE", "add_sensor_noise", "channel_names", "parse_noise", "resolve_noise",
     "Case", "FAULT_FLAGS", "REGION2_MODES", "REGION3_MODES", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
     "system_from_case",
-    "OperatingSchedule", "blade_pitch", "discon_controller", "performance_splines", "rotor_inertia", "torque_law", "tune_baseline_controller",
+    "OperatingSchedule", "blade_pitch", "discon_controller", "performance_splines", "WIND_ESTIMATORS", "rotor_inertia", "torque_law", "tune_baseline_controller",
 ]

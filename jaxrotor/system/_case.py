@@ -61,7 +61,7 @@ from ._integrate import initial_state
 from ._outputs import parse_noise
 from ._rotor_system import CouplingOptions
 from ._structural_jacobian import StructuralJacobian
-from ._tuning import REGION2_MODES, discon_controller, tune_baseline_controller
+from ._tuning import REGION2_MODES, WIND_ESTIMATORS, discon_controller, tune_baseline_controller
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
 """The choices of ``Case.ode_solver``."""
@@ -290,6 +290,10 @@ class Case:
                                                 "unshaved peak (ROSCO's PS_Mode 1 and ps_percent, 0.8 in its "
                                                 "examples; a --discon file's PS_Mode decides for it)", "", None,
                                          minimum=0.0, exclusive_minimum=True, maximum=1.0, metavar="FRACTION")
+    wind_estimator: str = setting(str, "baseline controller's wind estimate for --region2 tsr-wind and peak shaving: "
+                                       "the hub wind low-passed (hub, ROSCO's WE_Mode 0) or immersion and invariance "
+                                       "on the rotor's torque balance (immersion-invariance, WE_Mode 1)",
+                                  default="hub", choices=WIND_ESTIMATORS)
     discon: str | None = setting(str, "ROSCO DISCON.IN whose gains, filter and limits the baseline controller "
                                       "takes instead of tuning (relative to the TOML file; needs --controller "
                                       "baseline)", metavar="FILE", existing_file=True)
@@ -358,12 +362,17 @@ class Case:
         self._unused("region3", power and self.discon is not None,
                      f"is not used with {self.source('discon')} (the file's VS_ConstPower sets region 3)")
         for name, given, field in (("region2", self.region2 != "kw2", "VS_ControlMode"),
-                                   ("peak_shaving", self.peak_shaving is not None, "PS_Mode")):
+                                   ("peak_shaving", self.peak_shaving is not None, "PS_Mode"),
+                                   ("wind_estimator", self.wind_estimator != "hub", "WE_Mode")):
             self._unused(name, given and self.controller != "baseline", f"needs the baseline controller "
                                                                          f"({self.source('controller')} baseline), got "
                                                                          f"{self.controller!r}")
             self._unused(name, given and self.discon is not None,
                          f"is not used with {self.source('discon')} (the file's {field} decides)")
+        self._unused("wind_estimator", self.wind_estimator != "hub" and self.region2 != "tsr-wind"
+                     and self.peak_shaving is None,
+                     f"is used by {self.source('region2')} tsr-wind and {self.source('peak_shaving')} only "
+                     f"(got {self.source('region2')} {self.region2} without peak shaving)")
         if self.controller != "none" and self.pitch_step is not None:
             raise check.InputError(f"{self.source('pitch_step')}: a prescribed pitch step is not used with "
                                    f"{self.source('controller')} = {self.controller!r} (the controller sets the pitch)")
@@ -602,7 +611,8 @@ def system_from_case(case: Case, turbine):
     )
     if case.controller == "baseline":
         controller, schedule = tune_baseline_controller(  # the schedule: the starting pitch, cut-out
-            system, constant_power=case.region3 == "power", region2=case.region2, peak_shaving=case.peak_shaving)
+            system, constant_power=case.region3 == "power", region2=case.region2, peak_shaving=case.peak_shaving,
+            wind_estimator=case.wind_estimator)
         if case.discon is not None:
             controller = discon_controller(case.discon, controller, case.source("discon"))
         cut_out = float(schedule.wind_speed[-1])

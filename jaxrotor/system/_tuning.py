@@ -60,6 +60,7 @@ from ..control import (
     PitchController,
     SetpointSmoothing,
     TorqueTracking,
+    WindSpeedEstimator,
     pi_gains_for_plant,
     read_discon,
     region2_gain_from_cp,
@@ -134,6 +135,11 @@ REGION2_MODES = ("kw2", "tsr-wind", "tsr-power", "tsr-torque")
 r"""The torque control below rated (:func:`tune_baseline_controller`'s ``region2``): the
 torque law $k\omega^2$, or ROSCO's TSR tracking on the wind, the power or the torque."""
 
+WIND_ESTIMATORS = ("hub", "immersion-invariance")
+r"""The wind estimate of TSR tracking and peak shaving (:func:`tune_baseline_controller`'s
+``wind_estimator``): ROSCO's ``WE_Mode`` 0 (the hub wind filtered) or 1 (immersion and
+invariance on the rotor's torque balance)."""
+
 #: the Cp surface's grid: tip-speed ratios and pitch angles (deg)
 TUNING_TSR = np.arange(2.0, 14.01, 0.2)
 TUNING_PITCH_DEG = np.arange(-4.0, 45.01, 0.5)
@@ -172,7 +178,8 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
                              filter_frequency: float | None = None, actuator_frequency: float = 10.0,
                              cut_out: float = 25.0, n_wind: int = 30, constant_power: bool = False,
                              region2: str = "kw2", torque_natural_frequency: float = 0.2, torque_damping: float = 0.7,
-                             peak_shaving: float | None = None) -> tuple[BaselineController, OperatingSchedule]:
+                             peak_shaving: float | None = None, wind_estimator: str = "hub",
+                             estimator_frequency: float = 0.5) -> tuple[BaselineController, OperatingSchedule]:
     r"""The baseline controller tuned from the system's rotor and drivetrain (module docstring).
 
     Defaults: $\zeta$ 0.7 as ROSCO's NREL 5-MW example (``zeta_pc``); $\omega_n$ 0.8 rad/s
@@ -219,6 +226,15 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
             (ROSCO's ``ps_percent``, 0.8 in its examples), in (0, 1]: a minimum pitch
             over the estimated wind (:class:`jaxrotor.control.PeakShaving`, module
             docstring, step 5); None (the default): no peak shaving.
+        wind_estimator: the wind that TSR tracking on the wind and peak shaving use
+            (:data:`WIND_ESTIMATORS`): ``"hub"``, the hub wind filtered (ROSCO's
+            ``WE_Mode`` 0), or ``"immersion-invariance"`` (``WE_Mode`` 1,
+            :class:`jaxrotor.control.WindSpeedEstimator`: the rotor's own torque balance on
+            this rotor's $C_p$ table, the adaptation gain from ``estimator_frequency``).
+        estimator_frequency: $\omega_e$, the rate at which the immersion-and-invariance
+            estimate's error decays at rated wind, rad/s: $\gamma = \omega_e J /
+            (\partial T_a/\partial v)$ (ROSCO's toolbox leaves ``WE_Gamma`` to the user;
+            0.5 rad/s: a 2 s time constant, against the filtered hub wind's 48 s).
 
     Returns:
         ``(controller, schedule)``: the :class:`jaxrotor.control.BaselineController` and the
@@ -236,6 +252,12 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
                     ("torque_natural_frequency", torque_natural_frequency), ("torque_damping", torque_damping)):
         check.positive("tune_baseline_controller", name, v)
     check.one_of("tune_baseline_controller.region2", region2, REGION2_MODES)
+    check.one_of("tune_baseline_controller.wind_estimator", wind_estimator, WIND_ESTIMATORS)
+    check.positive("tune_baseline_controller", "estimator_frequency", estimator_frequency)
+    if wind_estimator != "hub" and region2 != "tsr-wind" and peak_shaving is None:
+        raise check.InputError(f"tune_baseline_controller.wind_estimator = {wind_estimator!r}: only TSR tracking on the "
+                               f"wind (region2 'tsr-wind') and peak shaving use the estimated wind; region2 is "
+                               f"{region2!r} without peak shaving")
     if peak_shaving is not None and not 0.0 < float(peak_shaving) <= 1.0:
         raise check.InputError(f"tune_baseline_controller.peak_shaving: the allowed fraction of the peak thrust must "
                                f"lie in (0, 1], got {peak_shaving!r}")
@@ -308,8 +330,17 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     # separate the two by set-point smoothing (its NREL 5-MW gains)
     smoothing = None if tracking is None else SetpointSmoothing(
         float(torque_law.generator_efficiency) * t_rated * w_rated)
+    estimator = None
+    if wind_estimator == "immersion-invariance":  # 6. gamma from the decay rate at rated wind
+        h = 1e-3 * v_rated
+        slope = (torque(v_rated + h, fine) - torque(v_rated - h, fine)) / (2.0 * h)  # dT_a/dv, N m/(m/s)
+        pitch_grid = np.deg2rad(TUNING_PITCH_DEG)
+        estimator = WindSpeedEstimator(
+            gamma=estimator_frequency * inertia / slope, inertia=inertia, radius=radius,
+            air_density=float(turbine.environment.air_density), gearbox_ratio=n_gear, pitch=pitch_grid,
+            tsr=TUNING_TSR, power_coefficient=np.asarray(cp_spline(TUNING_TSR, pitch_grid)).T)
     return BaselineController(torque_law, pitch, rated_power=rated_power, tracking=tracking,
-                              setpoint_smoothing=smoothing), sched
+                              setpoint_smoothing=smoothing, wind_estimator=estimator), sched
 
 
 def _peak_shaving_table(system: RotorSystem, ct_spline, sched: OperatingSchedule, omega_r: float, fraction: float,

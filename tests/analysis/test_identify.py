@@ -205,6 +205,7 @@ def test_point_mass_radius_and_moment(runs):
                                                 "localisation's window (2 s)"),
     (["--window", "2", "--refine-window", "5"], "--refine-window: the refinement's window 5 s from the onset 0 s "
                                                 "ends after the record's Time 0-2 s"),
+    (["--inflow", "anemometer"], "--inflow: must be one of"),
 ])
 def test_cli_bad_input_is_one_line(runs, capsys, flags, message):
     try:
@@ -231,3 +232,8 @@ def test_bad_records_are_named(runs):
         an.identify(rec.assign_coords(Time=rec["Time"].values ** 1.01), signals=SIGNALS, window=WINDOW)
     with pytest.raises(jr.InputError, match="file not found"):
         an.identify("/nonexistent/measured.nc")
+    # the estimated inflow needs the torque balance's channels, checked before anything compiles
+    with pytest.raises(jr.InputError, match="the estimated inflow needs the channel GenTq, which the record lacks"):
+        an.identify(rec.drop_vars("GenTq"), signals=SIGNALS, window=WINDOW, inflow="estimated")
+    with pytest.raises(jr.InputError, match="identify.inflow"):
+        an.identify(rec, signals=SIGNALS, window=WINDOW, inflow="anemometer")

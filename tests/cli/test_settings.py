@@ -71,8 +71,10 @@ def test_every_toml_key_round_trips(tmp_path, setting):
         v = "RotSpeed=0.02"
     if setting.name == "noise_seed":
         extra["noise"] = "default"
-    if setting.name in ("discon", "region3", "region2", "peak_shaving"):
+    if setting.name in ("discon", "region3", "region2", "peak_shaving", "wind_estimator"):
         extra["controller"] = "baseline"
+    if setting.name == "wind_estimator":
+        extra["region2"] = "tsr-wind"
     for table, key in _names(setting):
         head = "".join(f"{k} = {_toml(x)}\n" for k, x in extra.items())  # top-level keys before any table
         body = f"[{table}]\n{key} = {_toml(v)}\n" if table else f"{key} = {_toml(v)}\n"

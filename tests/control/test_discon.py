@@ -152,6 +152,8 @@ def test_discon_needs_the_baseline_controller(capsys):
     ({"VS_ConstPower": 2}, "VS_ConstPower = 2: 0 (constant torque) or 1 (constant power)"),
     ({"VS_RtPwr": 0.0}, "VS_RtPwr = 0: must be > 0 with "),  # SS_Mode = 1 and VS_ConstPower = 1 need it
     ({"VS_MaxTq": None}, "the field VS_MaxTq is missing"),
+    ({"WE_Mode": 1}, "WE_Gamma = 0.0: must be > 0 m/rad with WE_Mode = 1"),
+    ({"WE_Mode": 1, "WE_Gamma": 5.0}, "Cp_Ct_Cq.NREL5MW.txt is not found (WE_Mode = 1 reads its Cp table)"),
 ])
 def test_bad_fields_are_named_with_file_and_line(values, message):
     path = _written(NREL5.read_text(), values, "bad")
@@ -166,3 +168,26 @@ def test_not_a_discon_file(tmp_path):
     (tmp_path / "empty.IN").write_text("# nothing\n")
     with pytest.raises(jr.InputError, match="not a ROSCO DISCON.IN"):
         read_discon(tmp_path / "empty.IN")
+
+
+def test_immersion_invariance_estimator_is_read(tmp_path):
+    """``WE_Mode`` 1: the estimator's constants from the ``WE_*`` fields and its Cp table from
+    ``PerfFileName`` (beside the file, as ROSCO resolves it); a ``PerfTableSize`` that is not
+    the table's is named."""
+    from jaxrotor.aero import CpSurface
+    from jaxrotor.io import write_rosco_performance
+
+    pitch, tsr = np.radians([0.0, 5.0, 10.0]), np.array([4.0, 6.0, 8.0, 10.0])
+    cp = 0.45 - 0.01 * (tsr[:, None] - 7.0) ** 2 - 0.02 * np.degrees(pitch)[None, :]  # (tsr, pitch)
+    write_rosco_performance(CpSurface(tsr=tsr, pitch=pitch, wind_speed=jnp.asarray(10.0), cp=cp, ct=cp, cq=cp,
+                                      converged=np.ones_like(cp, bool)), tmp_path / "perf.txt")
+    values = {"WE_Mode": 1, "WE_Gamma": 5.0, "WE_Jtot": 3.4e6, "WE_RhoAir": 1.2, "WE_BladeRadius": 35.0,
+              "WE_GearboxRatio": 87.965, "PerfFileName": '"perf.txt"', "PerfTableSize": [3, 4]}
+    est = read_quietly(_written(NREL5.read_text(), values, "ii")).wind_estimator
+    np.testing.assert_allclose([est.gamma, est.inertia, est.air_density, est.radius, est.gearbox_ratio],
+                               [5.0, 3.4e6, 1.2, 35.0, 87.965], rtol=1e-15)
+    np.testing.assert_allclose(est.pitch, pitch, atol=1e-12)
+    np.testing.assert_allclose(est.tsr, tsr)
+    np.testing.assert_allclose(est.power_coefficient, cp.T, atol=1e-6)
+    with pytest.raises(jr.InputError, match=r"PerfTableSize = 3 5: the file .*perf.txt has 3 pitch angles and 4 "):
+        read_quietly(_written(NREL5.read_text(), {**values, "PerfTableSize": [3, 5]}, "ii2"))

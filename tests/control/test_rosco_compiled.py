@@ -25,6 +25,8 @@ import pytest
 
 from jaxrotor import control as ct
 from jaxrotor import system as sy
+from jaxrotor.aero import CpSurface
+from jaxrotor.io import write_rosco_performance
 from jaxrotor.control import ControllerState, controller_rates, loop_torque, pitch_command, read_discon
 
 from helpers import ROSCO_NREL5_DISCON as NREL5
@@ -92,8 +94,10 @@ def controllers(windpact, tmp_path_factory, request):
     return _controllers(windpact, tmp_path_factory, request.param)
 
 
-#: the TSR-tracking cases: (the Case's region2, its peak shaving, DISCON.IN's VS_ControlMode)
-TRACKING = {"tsr-wind-peak-shaving": ("tsr-wind", 0.8, 2), "tsr-power": ("tsr-power", None, 3)}
+#: the TSR-tracking cases: (the Case's region2, its peak shaving, DISCON.IN's VS_ControlMode, the
+#: Case's wind estimator: hub, WE_Mode 0, or immersion-invariance, WE_Mode 1)
+TRACKING = {"tsr-wind-peak-shaving": ("tsr-wind", 0.8, 2, "hub"), "tsr-power": ("tsr-power", None, 3, "hub"),
+            "tsr-wind-immersion-invariance": ("tsr-wind", None, 2, "immersion-invariance")}
 
 
 @pytest.fixture(scope="module", params=list(TRACKING))
@@ -101,12 +105,15 @@ def tracking_controllers(windpact, tmp_path_factory, request):
     """As ``controllers``, with jaxrotor's tuned TSR-tracking torque PI (ROSCO's
     ``VS_ControlMode`` 2 on the WE_Mode 0 wind estimate, with the tuned peak-shaving table,
     ``PS_Mode`` 1; or 3, on the power) and region 3 at constant torque."""
-    region2, shaving, mode = TRACKING[request.param]
-    return _controllers(windpact, tmp_path_factory, 0, region2=region2, peak_shaving=shaving, vs_mode=mode)
+    region2, shaving, mode, estimator = TRACKING[request.param]
+    return _controllers(windpact, tmp_path_factory, 0, region2=region2, peak_shaving=shaving, vs_mode=mode,
+                        wind_estimator=estimator)
 
 
-def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", peak_shaving=None, vs_mode=1):
-    case = sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0, region2=region2, peak_shaving=peak_shaving)
+def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", peak_shaving=None, vs_mode=1,
+                 wind_estimator="hub"):
+    case = sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0, region2=region2, peak_shaving=peak_shaving,
+                   wind_estimator=wind_estimator)
     system, _, _ = sy.system_from_case(case, windpact)
     c = system.controller
     p, t = c.pitch, c.torque
@@ -138,6 +145,15 @@ def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", pe
         assert table.wind_speed.size == 60  # as the file's PS_BldPitchMin_N
         values.update({"PS_Mode": 1, "PS_WindSpeeds": table.wind_speed, "PS_BldPitchMin": table.min_pitch})
     d = tmp_path_factory.mktemp("rosco")
+    est = c.wind_estimator
+    if est is not None:  # WE_Mode 1 on the estimator's own table, written as ROSCO's performance file
+        table = np.asarray(est.power_coefficient).T  # (tsr, pitch)
+        write_rosco_performance(CpSurface(tsr=est.tsr, pitch=est.pitch, wind_speed=jnp.asarray(10.0), cp=table,
+                                          ct=np.zeros_like(table), cq=np.zeros_like(table),
+                                          converged=np.ones_like(table, bool)), d / "Cp_Ct_Cq.txt")
+        values.update({"WE_Mode": 1, "WE_Gamma": est.gamma, "WE_Jtot": est.inertia, "WE_RhoAir": est.air_density,
+                       "WE_BladeRadius": est.radius, "WE_GearboxRatio": est.gearbox_ratio,
+                       "PerfFileName": '"Cp_Ct_Cq.txt"', "PerfTableSize": [est.pitch.size, est.tsr.size]})
     path = d / "DISCON.IN"
     path.write_text(with_fields(NREL5.read_text(), values))
     with warnings.catch_warnings(record=True) as said:
@@ -146,6 +162,11 @@ def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", pe
     # nothing jaxrotor would replace but ROSCO's ideal actuator (made fast in _ours)
     assert [str(w.message).split(": ", 1)[1] for w in said] == [
         "PA_Mode = 0 (an ideal actuator): a first-order actuator of 10 rad/s is used"]
+    if est is not None:  # the estimator read back: the gain as tuned, the table as the file has it
+        back = ours.wind_estimator
+        np.testing.assert_allclose([back.gamma, back.inertia, back.radius], [est.gamma, est.inertia, est.radius],
+                                   rtol=1e-15)
+        np.testing.assert_allclose(back.power_coefficient, est.power_coefficient, atol=1e-6)
     np.testing.assert_allclose(ours.pitch.kp, p.kp, rtol=1e-15)
     if c.tracking is not None:
         assert ours.tracking.reference == c.tracking.reference
@@ -270,11 +291,13 @@ def tracking_speed(ts):
 
 def test_tsr_tracking_and_peak_shaving_agree_with_rosco(tracking_controllers):
     """ROSCO's TSR-tracking torque PI (VS_ControlMode 2 on the WE_Mode 0 estimate of the hub
-    wind, or 3 on the power) with its set-point smoothing (SS_Mode 1) and its peak shaving
-    (PS_Mode 1, jaxrotor's tuned table), both driven by one speed and hub-wind series: after
-    the warm-up, the torque commands within 1 % of rated torque (measured 0.03 % on the
-    wind, 0.6 % on the power, where the set-point shift moves fast), the pitch within
-    0.1 deg (measured 0.09 and 0.06 deg, while the peak-shaving floor rises under it).
+    wind, or 3 on the power; or 2 on ROSCO's immersion-and-invariance estimate, WE_Mode 1, on
+    jaxrotor's tuned gain and Cp table written as ROSCO's performance file) with its
+    set-point smoothing (SS_Mode 1) and its peak shaving (PS_Mode 1, jaxrotor's tuned
+    table), both driven by one speed and hub-wind series: after the warm-up, the torque
+    commands within 1 % of rated torque (measured 0.03 % on the hub wind, 0.6 % on the
+    power, where the set-point shift moves fast, 0.76 % on the estimator), the pitch within
+    0.1 deg (measured 0.09, 0.06 and 0.065 deg, while the peak-shaving floor rises under it).
     Where the modes matter: the torque leaves k w^2 by more than 5 % of rated, and
     with peak shaving the pitch sits on the table's minimum, more than 0.5 deg above fine
     pitch, while the speed dips below rated."""
@@ -284,10 +307,15 @@ def test_tsr_tracking_and_peak_shaving_agree_with_rosco(tracking_controllers):
     rated = float(controller.torque.rated_generator_torque)
     after = ts >= WARM_UP
     warm = (ts > 5.0) & ~after  # ROSCO's start-up has settled: both PIs at rest (wound up on the wind)
-    np.testing.assert_allclose(o_torque[warm], r_torque[warm], rtol=1e-3)
+    if controller.wind_estimator is None:
+        np.testing.assert_allclose(o_torque[warm], r_torque[warm], rtol=1e-3)
+    else:  # the estimate adapts from the hub wind to the torque balance's, and the torque follows
+        assert np.abs(o_torque - r_torque)[warm].max() < 1e-2 * rated
     assert np.abs(o_torque - r_torque)[after].max() < 1e-2 * rated
     assert np.degrees(np.abs(o_pitch - r_pitch)[after]).max() < 0.1
-    if controller.tracking.reference == "wind":  # not the k w^2 law (the power reference's equilibrium)
+    # not the k w^2 law (the power reference's equilibrium; nor the estimator's, whose wind is
+    # the one that balances this series' torque at its speed: near the optimum's k w^2)
+    if controller.tracking.reference == "wind" and controller.wind_estimator is None:
         law = np.asarray(ct.generator_torque(controller.torque, jnp.asarray(ratio * float(
             controller.torque.rated_generator_speed))))
         assert np.abs(r_torque - law)[after & (ratio < 0.95)].max() > 0.05 * rated

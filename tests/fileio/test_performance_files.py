@@ -29,6 +29,25 @@ def test_rosco_roundtrip(small_surface, tmp_path):
         assert keyword in text  # what ROSCO's load_from_txt looks for
 
 
+def test_rosco_vectors_fit_roscos_line(small_surface, tmp_path):
+    """ROSCO's controller reads each vector into 1024 characters: 99 pitch angles of jaxrotor's
+    tuning grid (-4 to 45 deg by 0.5) fit (6 significant digits); 400 do not, and are refused."""
+    grid = jnp.radians(jnp.arange(-4.0, 45.01, 0.5))
+    wide = jr.aero.CpSurface(tsr=small_surface.tsr, pitch=grid, wind_speed=small_surface.wind_speed,
+                             cp=jnp.zeros((4, grid.size)), ct=jnp.zeros((4, grid.size)), cq=jnp.zeros((4, grid.size)),
+                             converged=jnp.ones((4, grid.size), bool))
+    path = write_rosco_performance(wide, tmp_path / "wide.txt")
+    line = path.read_text().splitlines()[4]
+    assert len(line) <= 1024 and len(line.split()) == 99
+    np.testing.assert_allclose(read_rosco_performance(path)["pitch_deg"], np.arange(-4.0, 45.01, 0.5), atol=1e-9)
+    grid = jnp.radians(jnp.linspace(-4.0, 45.0, 400))
+    wider = jr.aero.CpSurface(tsr=small_surface.tsr, pitch=grid, wind_speed=small_surface.wind_speed,
+                              cp=jnp.zeros((4, 400)), ct=jnp.zeros((4, 400)), cq=jnp.zeros((4, 400)),
+                              converged=jnp.ones((4, 400), bool))
+    with pytest.raises(jr.InputError, match="the pitch vector of 400 entries takes .* more than the 1024 ROSCO's"):
+        write_rosco_performance(wider, tmp_path / "wider.txt")
+
+
 def test_rosco_reader_rejects_other_files(tmp_path):
     p = tmp_path / "x.txt"
     p.write_text("# Pitch angle vector\n1 2\n# TSR vector\n3 4 x\n")
