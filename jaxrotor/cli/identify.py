@@ -86,8 +86,9 @@ def run(args) -> int:
     located = "" if (la, lb) == (a, b) else f"; blade and element located on {la:g}-{lb:g} s"
     print(f"  fitted {','.join(res.signals)} on {a:g}-{b:g} s{located}")
     if res.inflow == "estimated":
-        print("  inflow: the record's rotor-effective wind (torque balance); signals weighted by the intact model's "
-              "residual (" + ", ".join(f"{n} {v:.3g}" for n, v in zip(res.signals, res.noise_std)) + ")")
+        print("  inflow: the record's rotor-effective wind (torque balance), the mean fitted; each signal's residual "
+              "whitened by an autoregressive model of the intact model's (innovations: "
+              + ", ".join(f"{n} {v:.3g}" for n, v in zip(res.signals, res.noise_std)) + ")")
     if res.wind_speed is not None:
         print(f"  mean wind speed {res.wind_speed:.4g} m/s (+/- {res.crb['wind_speed']:.2g})")
     alone = "the noise alone" if res.inflow == "record" else "the noise and the unmodelled inflow"
