@@ -14,8 +14,10 @@ collective pitch and $C_Q$ the rigid rotor's steady torque coefficient
 $\beta(t)$, the aerodynamic torque follows from the first equation and the wind speed $v$
 from the second: the speed of a uniform steady wind that gives that torque, the
 *rotor-effective* wind (Oestergaard, Brath and Poulsen, "Estimation of effective wind
-speed", J. Phys. Conf. Ser. 75, 2007; ROSCO's immersion-and-invariance estimator,
-``WE_Mode`` 1, solves the same balance on line, with a gain instead of the derivative).
+speed", J. Phys. Conf. Ser. 75, 2007). ROSCO's immersion-and-invariance estimator
+(``WE_Mode`` 1, :class:`jaxrotor.control.WindSpeedEstimator`) solves the same balance on
+line, causally, with an adaptation gain instead of the derivative; a record read after the
+fact needs neither its lag nor its gain.
 
 Off line the derivative need not be causal: $\Omega$, $T_g$ and $\beta$ are low-passed
 forwards and backwards (a zero-phase Butterworth, ``scipy.signal.filtfilt``) below the
