@@ -791,7 +791,7 @@ class Identification:
         stiffness_fraction: stiffness: the bending stiffness lost (else None).
         cost: final $\\tfrac12 \\lVert r \\rVert^2$ of the noise-normalised residuals.
         expected_cost: $\\tfrac12 N$, the cost the stated noise alone gives (N samples;
-            with an estimated inflow, the measured residual's: :func:`_expected_cost`).
+            with an estimated inflow, the whitened residual's innovations).
         iterations: Levenberg-Marquardt iterations, all stages.
         simulations: forward solves, each carrying the Jacobian's tangents, all stages
             and the Fisher information.
@@ -822,8 +822,8 @@ class Identification:
         localisation_window_s: the time span the blade and element were located on, s
             (``window_s`` is the final refinement's: longer with ``refine_window``).
         inflow: the model's wind (:data:`INFLOWS`): ``"record"``, or ``"estimated"``
-            (``noise_std`` is then the measured residual's scale and ``expected_cost`` the
-            cost that residual alone gives).
+            (``noise_std`` is then the scale of the whitened residual's innovations,
+            :func:`whitening_filter`).
     """
 
     fault: str
@@ -968,7 +968,7 @@ def _with_estimated_inflow(system: RotorSystem, ds, where: str) -> RotorSystem:
         if name not in ds:
             raise check.InputError(f"{where}: the estimated inflow needs the channel {name}, which the record lacks")
     pitch = np.deg2rad(np.mean([np.asarray(ds[n].values, float) for n in pitch_names], axis=0))
-    wind = rotor_effective_wind(system, t, np.asarray(ds["RotSpeed"].values, float) * np.pi / 30.0,
+    wind = rotor_effective_wind(system, t, np.asarray(ds["RotSpeed"].values, float) / _RPM,
                                 np.asarray(ds["GenTq"].values, float) * 1e3, pitch, where=where)
     if isinstance(system.wind, PowerLawShear):
         return eqx.tree_at(lambda s: s.wind.base, system, wind)

@@ -293,7 +293,7 @@ class ControllerState(eqx.Module):
                                 is_leaf=lambda x: x is None)
         if controller.setpoint_smoothing is not None:
             state = eqx.tree_at(lambda s: s.setpoint_shift, state, jnp.zeros(()), is_leaf=lambda x: x is None)
-            shift = _raw_shift(controller, state, w)
+            shift = _raw_shift(controller, state, w, loop_torque(controller, state, w))
             state = eqx.tree_at(lambda s: s.setpoint_shift, state, shift)
         return state
 
@@ -414,9 +414,10 @@ def pitch_command(controller: PitchController, state: ControllerState) -> Float[
     return saturated_pi(kp, e, state.integral, lower_pitch_limit(controller, state), controller.max_pitch)
 
 
-def _raw_shift(controller: BaselineController, state: ControllerState, generator_speed):
-    """The set-point smoother's unfiltered shift at a state (electrical power from the torque)."""
-    power = controller.torque.generator_efficiency * loop_torque(controller, state, generator_speed) * generator_speed
+def _raw_shift(controller: BaselineController, state: ControllerState, generator_speed, torque):
+    """The set-point smoother's unfiltered shift at a state (electrical power from the loop's
+    ``torque`` at it, :func:`loop_torque`)."""
+    power = controller.torque.generator_efficiency * torque * generator_speed
     return raw_setpoint_shift(controller.setpoint_smoothing, state.pitch, lower_pitch_limit(controller.pitch, state),
                               power, controller.pitch.reference_speed)
 
@@ -441,7 +442,13 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
             estimate or the tracking's states (:meth:`ControllerState.settled` with the
             controller makes them).
     """
-    pc = controller.pitch
+    pc, tr = controller.pitch, controller.tracking
+    if tr is not None and state.torque_integral is None:
+        raise check.InputError("controller_rates: TSR tracking needs its states (ControllerState.settled with the "
+                               "controller)")
+    # the generator torque, for the estimator, the tracking's power reference and the set-point
+    # shift (unused terms are dropped by the compiler)
+    torque = loop_torque(controller, state, generator_speed)
     _, ki = pi_gains(pc, state.schedule_pitch)
     e = pitch_speed_error(pc, state)
     command = pitch_command(pc, state)
@@ -464,19 +471,13 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
                                                   state.filtered_wind_estimate)
         else:
             rotor_speed = state.filtered_speed / est.gearbox_ratio
-            v_rate = estimator_rate(est, state.wind_estimate, rotor_speed, state.pitch,
-                                    loop_torque(controller, state, generator_speed))
+            v_rate = estimator_rate(est, state.wind_estimate, rotor_speed, state.pitch, torque)
             vf_rate = controller.wind_filter_frequency * (controller_wind_estimate(controller, state)
                                                           - state.filtered_wind_estimate)
         rates = eqx.tree_at(lambda s: (s.wind_estimate, s.filtered_wind_estimate), rates, (v_rate, vf_rate),
                             is_leaf=lambda x: x is None)
-    tr = controller.tracking
     if tr is not None:
-        if state.torque_integral is None:
-            raise check.InputError("controller_rates: TSR tracking needs its states (ControllerState.settled with the "
-                                   "controller)")
         law, w_f = controller.torque, state.filtered_speed
-        torque = loop_torque(controller, state, generator_speed)
         raw = raw_reference_speed(tr, law.region2_gain, controller_wind_estimate(controller, state), torque,
                                   generator_speed)
         integral_rate = saturated_pi_integral_rate(tr.ki, torque_speed_error(controller, state), state.torque_integral,
@@ -489,7 +490,7 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
         if state.setpoint_shift is None:
             raise check.InputError("controller_rates: set-point smoothing needs its shift in the state "
                                    "(ControllerState.settled with the controller)")
-        shift_rate = ss.frequency * (_raw_shift(controller, state, generator_speed) - state.setpoint_shift)
+        shift_rate = ss.frequency * (_raw_shift(controller, state, generator_speed, torque) - state.setpoint_shift)
         rates = eqx.tree_at(lambda s: s.setpoint_shift, rates, shift_rate, is_leaf=lambda x: x is None)
     return rates
 

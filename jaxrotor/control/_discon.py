@@ -297,7 +297,7 @@ def _immersion_invariance(f: _Fields) -> WindSpeedEstimator:
     for name in ("WE_Jtot", "WE_RhoAir", "WE_BladeRadius"):
         f.require(name, f.number(name) > 0, "must be > 0 with WE_Mode = 1")
     f.require("WE_GearboxRatio", f.number("WE_GearboxRatio") >= 1, "must be >= 1")
-    line, tokens = f._where("PerfFileName")
+    _, tokens = f._where("PerfFileName")
     name = tokens[0].strip('"\'') if tokens else ""
     table_path = Path(name) if Path(name).is_absolute() else f.path.parent / name
     if not name or not table_path.is_file():
@@ -339,7 +339,7 @@ def read_rosco_performance(path: str | os.PathLike) -> dict[str, np.ndarray]:
             return np.array([float(x) for x in lines[i].split()])
         except (ValueError, IndexError):
             raise check.InputError(f"{path}:{i + 1}: expected a row of numbers, got {lines[i]!r}" if i < len(lines)
-                             else f"{path}: file ends before line {i + 1}") from None
+                                   else f"{path}: file ends before line {i + 1}") from None
 
     i = 0
     while i < len(lines):

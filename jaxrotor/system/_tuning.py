@@ -334,11 +334,11 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     if wind_estimator == "immersion-invariance":  # 6. gamma from the decay rate at rated wind
         h = 1e-3 * v_rated
         slope = (torque(v_rated + h, fine) - torque(v_rated - h, fine)) / (2.0 * h)  # dT_a/dv, N m/(m/s)
-        pitch_grid = np.deg2rad(TUNING_PITCH_DEG)
         estimator = WindSpeedEstimator(
             gamma=estimator_frequency * inertia / slope, inertia=inertia, radius=radius,
-            air_density=float(turbine.environment.air_density), gearbox_ratio=n_gear, pitch=pitch_grid,
-            tsr=TUNING_TSR, power_coefficient=np.asarray(cp_spline(TUNING_TSR, pitch_grid)).T)
+            air_density=float(turbine.environment.air_density), gearbox_ratio=n_gear,
+            pitch=np.deg2rad(TUNING_PITCH_DEG),
+            tsr=TUNING_TSR, power_coefficient=np.asarray(grid).T)  # step 1's C_p on the grid
     return BaselineController(torque_law, pitch, rated_power=rated_power, tracking=tracking,
                               setpoint_smoothing=smoothing, wind_estimator=estimator), sched
 
