@@ -26,6 +26,15 @@ INDUCTION_SOLVER_IDS = ("bracket", "fixed-point")
 STRUCTURAL_MODELS = ("reduced", "fem", "elastodyn")
 
 
+def worker_cpu() -> int:
+    """The CPU a test's single-CPU subprocess is pinned to (:data:`jaxrotor.analysis.SINGLE_CPU_NOTE`):
+    one per xdist worker (``gw0`` the first allowed CPU, ``gw1`` the second, ...), so that
+    two workers' pinned subprocesses do not share one CPU while the other idles."""
+    cpus = sorted(os.sched_getaffinity(0))
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")
+    return cpus[int(worker[2:]) % len(cpus) if worker[2:].isdigit() else 0]
+
+
 def central_difference(f, x, h: float):
     """Central difference ``(f(x + h e_i) - f(x - h e_i)) / 2h`` of ``f`` at ``x``: a scalar
     ``x`` gives ``f``'s derivative (shape of ``f(x)``); an array ``x`` the Jacobian with the

@@ -6,10 +6,10 @@ record (:func:`rotor_effective_wind`), which stands in for a turbulent field nob
 from ._identify import (CHANNELS, DEFAULT_NOISE_STD, DEFAULT_SIGNALS, FAULT_MODELS, FaultModel, IceModel,
                         SINGLE_CPU_NOTE, Identification, IdentifySettings, StiffnessModel, identification_problem,
                         identify, identify_settings, measured_signals, model_signals, whitening_filter)
-from ._wind_estimate import rotor_effective_wind
+from ._wind_estimate import revolution_average, rotor_effective_wind
 
 __all__ = [
     "CHANNELS", "DEFAULT_NOISE_STD", "DEFAULT_SIGNALS", "FAULT_MODELS", "FaultModel", "IceModel", "Identification",
     "IdentifySettings", "SINGLE_CPU_NOTE", "StiffnessModel", "identification_problem", "identify",
-    "identify_settings", "measured_signals", "model_signals", "rotor_effective_wind", "whitening_filter",
+    "identify_settings", "measured_signals", "model_signals", "revolution_average", "rotor_effective_wind", "whitening_filter",
 ]

@@ -1029,23 +1029,70 @@ def _whiten(r, coefficients):
     return sum(coefficients[:, j] * padded[p - j: p - j + n] for j in range(p + 1))
 
 
-def _with_residual_whitening(problem: _Problem) -> _Problem:
+def _with_residual_whitening(problem: _Problem, x=None) -> _Problem:
     r"""An estimated inflow leaves a residual the sensor noise does not explain (what the
     disc-averaged wind cannot say about each blade's inflow), coloured in time. Each signal
-    gets an autoregressive model of the intact model's residual (:func:`whitening_filter`),
-    and the fit runs on the whitened residual with the innovations' scale as the noise: its
-    cost is a likelihood of the coloured residual, $\tfrac12 N$ where the model explains
-    the record, and the Cramer-Rao bounds hold for it. The intact residual holds the
-    fault's own signature too, which the model partly takes for noise (the weights and
-    bounds err on the cautious side). One solve."""
-    e = np.asarray(_signals_jit(problem, jnp.zeros(problem.n_parameters))) - np.asarray(problem.measured)
-    if not np.all(np.isfinite(e)):
-        raise SimulationError("identify: the intact model with the estimated inflow did not run over the window")
+    gets an autoregressive model of the model's residual at the parameters ``x`` (flat,
+    shape (P,); default: the intact model, before anything is fitted;
+    :func:`whitening_filter`), and the fit runs on the whitened residual with the
+    innovations' scale as the noise: its cost is a likelihood of the coloured residual,
+    $\tfrac12 N$ where the model explains the record, and the Cramer-Rao bounds hold for it.
+    ``intact_cost`` is the intact model's cost under the same filter. The intact residual
+    holds the fault's own signature, a line at 1P that its filter notches out (and with it
+    most of what the fit would see), so the final fits re-estimate the filter on their own
+    residual (:func:`_fit_with_noise_model`). One or two solves."""
+    zero = jnp.zeros(problem.n_parameters)
+    intact = np.asarray(_signals_jit(problem, zero)) - np.asarray(problem.measured)
+    e = intact if x is None else np.asarray(_signals_jit(problem, jnp.asarray(x, float))) - np.asarray(
+        problem.measured)
+    if not (np.all(np.isfinite(intact)) and np.all(np.isfinite(e))):
+        raise SimulationError("identify: the model with the estimated inflow did not run over the window")
     coefficients, s = whitening_filter(e)
     s = np.maximum(s, 1e-12)
-    intact = 0.5 * float(jnp.sum(_whiten(jnp.asarray(e / s), jnp.asarray(coefficients)) ** 2))
+    intact_cost = 0.5 * float(jnp.sum(_whiten(jnp.asarray(intact / s), jnp.asarray(coefficients)) ** 2))
     return dataclasses.replace(problem, noise=jnp.asarray(s), whitening=jnp.asarray(coefficients),
-                               intact_cost=jnp.asarray(intact))
+                               intact_cost=jnp.asarray(intact_cost))
+
+
+#: with an estimated inflow, the most times a final fit re-estimates the residual's
+#: whitening filter on its own residual and fits again (iterated generalised least squares)
+WHITENING_PASSES = 3
+
+#: ... until the fitted parameters change by less than this, relative (or absolute below 1)
+WHITENING_TOLERANCE = 1e-2
+
+
+def _fit_with_noise_model(problem: _Problem, masks, theta, free, settings, columns=None):
+    r"""Levenberg-Marquardt from ``theta`` over ``free`` (``masks``: ``(mask_sq, mask_lin,
+    sqrt_lam)``, :func:`_residuals`). With an estimated inflow the noise model is estimated
+    with the parameters: the whitening filter on the residual at ``theta``, a fit, the filter
+    on the fit's residual, ... (at most :data:`WHITENING_PASSES` fits, until the parameters
+    change by less than :data:`WHITENING_TOLERANCE`): the iterated prediction-error method
+    (Ljung 1999, ch. 10.1; the iterated feasible GLS of econometrics). A filter of the intact
+    model's residual would take the fault's 1P signature for noise: on a 600 s ice record
+    in an unknown field it left the added mass 20-40 % low.
+
+    Returns:
+        ``(fit, problem, iterations, evaluations)``: the last fit, the problem whose
+        whitening it used, and the iterations and simulations of every pass.
+    """
+    mask_sq, mask_lin, _ = masks
+    to_x = lambda th: np.asarray(mask_sq) * th**2 + np.asarray(mask_lin) * th  # noqa: E731
+    passes = WHITENING_PASSES if problem.whitening is not None else 1
+    iterations = evaluations = 0
+    fit = None
+    for _ in range(passes):
+        if problem.whitening is not None:
+            problem = _with_residual_whitening(problem, to_x(theta if fit is None else fit.theta))
+            evaluations += 2
+        new = _levenberg_marquardt((problem, *masks), theta if fit is None else fit.theta, np.asarray(free, int),
+                                   settings.max_iterations, columns=columns)
+        iterations, evaluations = iterations + new.iterations, evaluations + new.evaluations
+        old = to_x(theta if fit is None else fit.theta)[free]
+        fit = new
+        if np.all(np.abs(to_x(fit.theta)[free] - old) <= WHITENING_TOLERANCE * np.maximum(np.abs(old), 1.0)):
+            break
+    return fit, problem, iterations, evaluations
 
 
 def _refinement_problem(ds, where: str, problem: _Problem, settings: IdentifySettings) -> _Problem | None:
@@ -1281,7 +1328,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
     sq = np.zeros(problem.n_parameters)
     sq[i_best] = 1.0
     return _refined_on(long, finish, finish(short, best, iterations, evaluations), (sq, mask_lin, 0.0), best.theta,
-                       [i_best, *wind], settings, columns=local + wind)
+                       [i_best, *wind], settings, columns=local + wind, short=short)
 
 
 def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_start: float,
@@ -1338,20 +1385,24 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
 
     result = finish(short, best, every.iterations + best.iterations, every.evaluations + best.evaluations)
     return _refined_on(long, finish, result, (zeros, ones, 0.0), best.theta, [blade, *wind], settings,
-                       columns=np.arange(problem.n_parameters))
+                       columns=np.arange(problem.n_parameters), short=short)
 
 
-def _refined_on(long, finish, located: Identification, masks, theta, free, settings, columns=None) -> Identification:
+def _refined_on(long, finish, located: Identification, masks, theta, free, settings, columns=None,
+                short: _Problem | None = None) -> Identification:
     """``located`` (the short window's result) without a ``long`` problem; else its fit
     ``theta`` refined on ``long`` over ``free`` (``masks``: ``(mask_sq, mask_lin,
     sqrt_lam)``; ``columns``: the tangents, default ``free``), its result by ``finish``
-    with the short window's bounds beside."""
-    if long is None:
+    with the short window's bounds beside. With an estimated inflow and no ``long`` problem
+    the fit is refined on ``short`` under its own residual's whitening
+    (:func:`_fit_with_noise_model`)."""
+    target = long if long is not None else short
+    if target is None or (long is None and target.whitening is None):
         return located
-    fit = _levenberg_marquardt((long, *masks), theta, np.asarray(free, int), settings.max_iterations,
-                               columns=columns)
-    return _with_localisation_bounds(finish(long, fit, located.iterations + fit.iterations,
-                                            located.simulations + fit.evaluations), located)
+    fit, target, iterations, evaluations = _fit_with_noise_model(target, masks, theta, free, settings,
+                                                                 columns=columns)
+    result = finish(target, fit, located.iterations + iterations, located.simulations + evaluations)
+    return result if long is None else _with_localisation_bounds(result, located)
 
 
 def _with_localisation_bounds(result: Identification, located: Identification) -> Identification:
@@ -1431,7 +1482,7 @@ def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start:
             localisation_window_s=ice.localisation_window_s)
 
     result = finish(problem, best, ice.iterations + best.iterations, ice.simulations + best.evaluations)
-    return _refined_on(long, finish, result, (sq, lin, 0.0), best.theta, free, settings)
+    return _refined_on(long, finish, result, (sq, lin, 0.0), best.theta, free, settings, short=problem)
 
 
 #: fault kind -> how it is identified

@@ -19,12 +19,17 @@ speed", J. Phys. Conf. Ser. 75, 2007). ROSCO's immersion-and-invariance estimato
 line, causally, with an adaptation gain instead of the derivative; a record read after the
 fact needs neither its lag nor its gain.
 
-Off line the derivative need not be causal: $\Omega$, $T_g$ and $\beta$ are low-passed
-forwards and backwards (a zero-phase Butterworth, ``scipy.signal.filtfilt``) below the
-rotor frequency (by default at half the record's mean $\Omega / 2\pi$), and $\dot\Omega$
-is the filtered speed's central difference. Below 1P, not only below the blade passing:
-a blade fault (a mass or pitch imbalance) drives the shaft at 1P, and an estimate that let
-it through would explain the fault as wind. The
+Off line the derivative need not be causal: $\Omega$, $T_g$ and $\beta$ are averaged over
+one revolution about each sample (in azimuth $\psi = \int \Omega\, dt$: the exact zeros
+of a comb at 1P, 2P, 3P, ... whatever the speed does), then low-passed forwards and
+backwards (a zero-phase Butterworth, ``scipy.signal.filtfilt``) below the rotor frequency
+(by default at half the record's mean $\Omega / 2\pi$), and $\dot\Omega$ is the filtered
+speed's central difference. Zero at 1P, not only below the blade passing: a blade fault (a
+mass or pitch imbalance) drives the shaft at 1P, and an estimate that let it through would
+explain the fault as wind. The Butterworth alone (second order, forwards and backwards)
+passes $1/17$ of a 1P torque at its default corner: on a 600 s ice record in a 10 % field
+the added mass came out 7 % low with it, 20 times its bound. Within half a revolution of
+the record's ends the average spans what there is. The
 speed $v$ is the first crossing, from low winds, of $T_a$ by $v \mapsto T_a(v)$ on a grid
 (where the rotor is not stalled this curve rises and the crossing is unique).
 
@@ -61,8 +66,36 @@ def _low_pass(x: np.ndarray, fs: float, cutoff: float) -> np.ndarray:
     return filtfilt(b, a, x, padlen=min(3 * max(len(a), len(b)), len(x) - 1))
 
 
+def revolution_average(time, rotor_speed, x) -> np.ndarray:
+    r"""The mean of ``x`` over the revolution centred on each sample,
+    $\bar x(t) = \frac{1}{2\pi} \int_{\psi(t) - \pi}^{\psi(t) + \pi} x \, d\psi$ with
+    $\psi = \int \Omega\, dt$ (trapezoidal): a comb with zeros at every multiple of the
+    rotor frequency, at any rotor speed history. Near the ends the span is what the record
+    holds (its mean there).
+
+    Args:
+        time: s, shape (n,), increasing.
+        rotor_speed: $\Omega$, rad/s, shape (n,), positive.
+        x: shape (n,) or (n, k).
+
+    Returns:
+        $\bar x$, the shape of ``x``.
+    """
+    from scipy.integrate import cumulative_trapezoid
+
+    t, omega, x = np.asarray(time, float), np.asarray(rotor_speed, float), np.asarray(x, float)
+    psi = cumulative_trapezoid(omega, t, initial=0.0)
+    xs = x.reshape(len(t), -1)
+    area = cumulative_trapezoid(xs * omega[:, None], t, axis=0, initial=0.0)  # integral of x dpsi
+    lo, hi = np.clip(psi - np.pi, psi[0], psi[-1]), np.clip(psi + np.pi, psi[0], psi[-1])
+    span = hi - lo
+    out = np.stack([(np.interp(hi, psi, a) - np.interp(lo, psi, a)) for a in area.T], axis=1) / span[:, None]
+    return out.reshape(x.shape)
+
+
 def rotor_effective_wind(system: RotorSystem, time, rotor_speed, generator_torque, pitch, *,
-                         cutoff: float | None = None, where: str = "rotor_effective_wind") -> WindTimeSeries:
+                         cutoff: float | None = None, azimuth_average: bool = True,
+                         where: str = "rotor_effective_wind") -> WindTimeSeries:
     r"""The rotor-effective wind speed $v(t)$ of measured signals (module docstring).
 
     Args:
@@ -73,6 +106,9 @@ def rotor_effective_wind(system: RotorSystem, time, rotor_speed, generator_torqu
         pitch: collective pitch $\beta$, rad, shape (n,) (the blades' mean).
         cutoff: the zero-phase low-pass's corner frequency, Hz, below the Nyquist frequency
             (default: :data:`CUTOFF_PER_ROTOR_FREQUENCY` x the mean rotor frequency).
+        azimuth_average: average over one revolution first (:func:`revolution_average`;
+            off: the low-pass alone, for an estimate that resolves changes within a
+            revolution, a fault's 1P included).
         where: what the signals are, for messages (the record's file).
 
     Returns:
@@ -105,7 +141,14 @@ def rotor_effective_wind(system: RotorSystem, time, rotor_speed, generator_torqu
     if not 0 < cutoff < 0.5 * fs:
         raise check.InputError(f"{where}: the wind estimate's cutoff {cutoff:g} Hz must lie in (0, {0.5 * fs:g}) Hz "
                                "(the record's Nyquist frequency)")
-    omega, tg, beta = (_low_pass(v, fs, cutoff) for v in signals.values())
+    if np.any(signals["rotor_speed"] <= 0.0):
+        raise check.InputError(f"{where}: rotor_speed at Time = "
+                               f"{t[np.flatnonzero(signals['rotor_speed'] <= 0.0)[0]]:g} s must be positive (a "
+                               "parked or reversing rotor has no torque balance to invert)")
+    values = np.stack(list(signals.values()), axis=1)
+    if azimuth_average:
+        values = revolution_average(t, signals["rotor_speed"], values)
+    omega, tg, beta = (_low_pass(v, fs, cutoff) for v in values.T)
     omega_dot = np.gradient(omega, t)
     keep = slice(None, None, max(1, int(fs / (SAMPLES_PER_CUTOFF * cutoff))))  # what the low-pass leaves
     t, omega, omega_dot, tg, beta = t[keep], omega[keep], omega_dot[keep], tg[keep], beta[keep]

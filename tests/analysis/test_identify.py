@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import worker_cpu
+
 import jaxrotor as jr
 from jaxrotor import analysis as an
 from jaxrotor import system as sy
@@ -28,7 +30,7 @@ SIGNALS = ("RotSpeed", "OoPDefl1", "OoPDefl2", "OoPDefl3")
 
 SCRIPT = r"""
 import os, sys, json
-os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+os.sched_setaffinity(0, {int(os.environ['JAXROTOR_TEST_CPU'])})
 import warnings
 import numpy as np
 import jax.numpy as jnp
@@ -101,7 +103,7 @@ def runs(tmp_path_factory):
     interpreter; its stdout is the CLI's JSON line."""
     out = tmp_path_factory.mktemp("identify")
     params = json.dumps([N_ELEMENTS, T_FINAL, WINDOW, BLADE, ELEMENT, FACTOR, SIGNALS])
-    env = dict(os.environ, JAX_PLATFORMS="cpu",
+    env = dict(os.environ, JAX_PLATFORMS="cpu", JAXROTOR_TEST_CPU=str(worker_cpu()),
                PYTHONPATH=os.pathsep.join([str(Path(jr.__file__).parents[1]), os.environ.get("PYTHONPATH", "")]))
     run = subprocess.run([sys.executable, "-c", SCRIPT, str(out), params], capture_output=True, text=True,
                          timeout=900, env=env)

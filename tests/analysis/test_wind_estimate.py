@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import worker_cpu
+
 import jaxrotor as jr
 from jaxrotor import analysis as an
 from jaxrotor import system as sy
@@ -50,7 +52,7 @@ def test_uniform_wind_is_recovered_while_the_rotor_accelerates(step_record):
     the estimate is the uniform wind within 0.5 % before the step and after it (measured:
     0.05 %; what is left is the elastic blades' torque against the rigid rotor's C_Q)."""
     system, ds = step_record
-    wind = _estimate(system, ds, cutoff=0.4)  # Hz: the balance, the step resolved in ~1 s
+    wind = _estimate(system, ds, cutoff=0.4, azimuth_average=False)  # Hz: the step resolved in ~1 s
     t, v = np.asarray(wind.times), np.asarray(wind.speeds)
     omega = ds.RotSpeed.values * np.pi / 30.0
     inertia_torque = sy.rotor_inertia(system) * np.gradient(omega, ds.Time.values)
@@ -70,6 +72,46 @@ def test_uniform_wind_is_recovered_while_the_rotor_accelerates(step_record):
     assert t[1] - t[0] == pytest.approx(1.0 / (an._wind_estimate.SAMPLES_PER_CUTOFF * cutoff), rel=0.1)
     np.testing.assert_allclose(v[(t > 4.0) & (t < 10.0)], BEFORE, rtol=0.01)
     np.testing.assert_allclose(v[(t > 24.0) & (t < 32.0)], AFTER, rtol=0.01)
+
+
+def test_revolution_average_removes_every_harmonic_of_the_rotor_frequency():
+    """x = 3 + sin(psi) + 0.5 cos(2 psi) + 0.2 sin(3 psi + 1), with the rotor speed ramping
+    from 1 to 2 rad/s: the revolution average is 3 to round-off wherever a whole revolution
+    fits (an average in time over the mean period leaves several per cent), and a
+    slow ramp in x (linear in psi) is kept."""
+    t = np.linspace(0.0, 60.0, 6001)
+    omega = 1.0 + t / 60.0
+    psi = t + t**2 / 120.0
+    x = 3.0 + np.sin(psi) + 0.5 * np.cos(2 * psi) + 0.2 * np.sin(3 * psi + 1.0)
+    out = an.revolution_average(t, omega, np.c_[x, psi])
+    inside = (psi > np.pi + 0.1) & (psi < psi[-1] - np.pi - 0.1)
+    np.testing.assert_allclose(out[inside, 0], 3.0, atol=2e-5)
+    np.testing.assert_allclose(out[inside, 1], psi[inside], atol=2e-5)
+    period = int(round(2 * np.pi / np.mean(omega) / (t[1] - t[0])))
+    boxcar = np.convolve(x, np.ones(period) / period, mode="same")
+    assert np.max(np.abs(boxcar[inside] - 3.0)) > 0.02
+
+
+def test_a_one_per_rev_torque_is_not_taken_for_wind(step_record):
+    """A 1P generator torque of 10 % of the mean (what a mass imbalance does to the shaft)
+    added to the record before the step moves the estimate by less than 0.02 %; the
+    Butterworth alone (its 1/17 at 1P) moves it by more than 0.1 %."""
+    system, ds = step_record
+    t = ds.Time.values
+    omega = ds.RotSpeed.values * np.pi / 30.0
+    from scipy.integrate import cumulative_trapezoid
+    psi = cumulative_trapezoid(omega, t, initial=0.0)
+    plain = ds.copy()
+    ripple = ds.copy()
+    ripple["GenTq"] = ds.GenTq + 0.1 * float(ds.GenTq.sel(Time=slice(8.0, 14.0)).mean()) * np.sin(psi)
+    window = lambda w: (np.asarray(w.times) > 8.0) & (np.asarray(w.times) < 13.0)  # noqa: E731
+    for average, bound in ((True, 2e-4), (False, None)):
+        a, b = _estimate(system, plain, azimuth_average=average), _estimate(system, ripple, azimuth_average=average)
+        change = np.max(np.abs(np.asarray(b.speeds) / np.asarray(a.speeds) - 1.0)[window(a)])
+        if bound is not None:
+            assert change < bound
+        else:
+            assert change > 1e-3
 
 
 def test_bad_signals_are_named(step_record):
@@ -113,7 +155,7 @@ def test_whitening_filter_of_an_autoregressive_sequence():
 
 SCRIPT = r"""
 import os, sys, json, warnings
-os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+os.sched_setaffinity(0, {int(os.environ['JAXROTOR_TEST_CPU'])})
 import numpy as np
 import jaxrotor as jr
 from jaxrotor import analysis as an, system as sy
@@ -144,7 +186,7 @@ def unknown_field(tmp_path_factory):
     noise added, identified by the CLI with ``--inflow estimated`` (pinned interpreter:
     :data:`jaxrotor.analysis.SINGLE_CPU_NOTE`); the CLI's JSON line."""
     out = tmp_path_factory.mktemp("unknown-field")
-    env = dict(os.environ, JAX_PLATFORMS="cpu", EQX_ON_ERROR="raise",
+    env = dict(os.environ, JAX_PLATFORMS="cpu", JAXROTOR_TEST_CPU=str(worker_cpu()), EQX_ON_ERROR="raise",
                PYTHONPATH=os.pathsep.join([str(Path(jr.__file__).parents[1]), os.environ.get("PYTHONPATH", "")]))
     run = subprocess.run([sys.executable, "-c", SCRIPT, str(out)], capture_output=True, text=True, timeout=900,
                          env=env)
