@@ -25,7 +25,8 @@ What the baseline controller does not have is refused or said, never dropped sil
 ``PC_ControlMode`` 0 (no pitch control), ``VS_ControlMode`` 0, ``F_LPFType`` 2, a
 derivative gain (``PC_GS_KD``, ``PC_GS_TF`` not zero), asymmetric rate limits and
 ``PA_Mode`` 2 are :class:`InputError`\ s; ``WE_Mode`` 2 (replaced by the filtered
-hub wind) and every other active mode
+hub wind), the torque rate limit ``VS_MaxRat`` (the torque follows its law unlimited) and
+every other active mode
 (set-point smoothing, pitch saturation, IPC, ...) are named in one :class:`ControlWarning`.
 
 ??? cite "References"
@@ -269,6 +270,13 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
             f.require(name, f.number(name) > 0, "must be > 0 with VS_ConstPower = 1")
     if pa_mode == 0:
         notes.append(f"PA_Mode = 0 (an ideal actuator): a first-order actuator of {actuator:g} rad/s is used")
+    if "VS_MaxRat" in f.fields:
+        max_torque_rate = f.number("VS_MaxRat")
+        f.require("VS_MaxRat", max_torque_rate > 0, "must be > 0 N m/s")
+        rated = f.number("VS_RtTq")
+        notes.append(f"VS_MaxRat = {max_torque_rate:g} N m/s (the torque rate limit) is not modelled: the torque "
+                     "follows its law unlimited" + (f" (it binds only where the law asks for rated torque in "
+                                                    f"less than {rated / max_torque_rate:.3g} s)" if rated > 0 else ""))
     active = [f"{name} = {f.integer(name)} ({what})" for name, what in UNMODELLED_MODES.items()
               if name in f.fields and f.integer(name) != 0]
     if active:

@@ -5,6 +5,7 @@ replaced or not modelled named in one warning; a file written from jaxrotor's ow
 for WindPACT gives back that controller exactly; ``--discon`` on a case; bad fields named
 with the file, line and value."""
 
+import re
 import warnings
 from pathlib import Path
 
@@ -34,7 +35,9 @@ def test_rosco_nrel_5mw_file_field_by_field():
     with pytest.warns(ControlWarning) as record:
         c = read_discon(NREL5)
     message = str(record[0].message)
-    for said in ("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): the filtered hub-height wind", "PA_Mode = 0"):
+    for said in ("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): the filtered hub-height wind", "PA_Mode = 0",
+                 "VS_MaxRat = 40000 N m/s (the torque rate limit) is not modelled",
+                 "rated torque in less than 1.08 s"):
         assert said in message, said
     for modelled in ("VS_ConstPower", "VS_ControlMode", "SS_Mode", "PS_Mode"):
         assert modelled not in message, modelled
@@ -100,6 +103,9 @@ def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
     path = _written(NREL5.read_text(), values, "windpact")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # nothing replaced, nothing unmodelled, the turbine's ratings
+        # but the torque rate limit, which every ROSCO file has: said alone
+        warnings.filterwarnings("ignore", message=re.escape(str(path)) + r": VS_MaxRat = 40000 N m/s [^;]*$",
+                                category=ControlWarning)
         back = read_discon(path, slip=float(t.slip))
         system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", discon=str(path),
                                                    t_final=1.0), jr.windpact15())

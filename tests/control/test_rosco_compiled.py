@@ -159,9 +159,11 @@ def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", pe
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always")
         ours = read_discon(path, slip=float(t.slip))  # the tuned gains, and ROSCO's region 3 (PC_Switch)
-    # nothing jaxrotor would replace but ROSCO's ideal actuator (made fast in _ours)
-    assert [str(w.message).split(": ", 1)[1] for w in said] == [
-        "PA_Mode = 0 (an ideal actuator): a first-order actuator of 10 rad/s is used"]
+    # nothing jaxrotor would replace but ROSCO's ideal actuator (made fast in _ours), and
+    # nothing unmodelled but the torque rate limit (the file's 40 kN m/s: rated torque in 0.2 s)
+    notes = [note for w in said for note in str(w.message).split(": ", 1)[1].split("; ")]
+    assert notes[0] == "PA_Mode = 0 (an ideal actuator): a first-order actuator of 10 rad/s is used"
+    assert len(notes) == 2 and notes[1].startswith("VS_MaxRat = 40000 N m/s (the torque rate limit) is not modelled")
     if est is not None:  # the estimator read back: the gain as tuned, the table as the file has it
         back = ours.wind_estimator
         np.testing.assert_allclose([back.gamma, back.inertia, back.radius], [est.gamma, est.inertia, est.radius],
