@@ -57,7 +57,10 @@ shear. What the disc average leaves out stays in the residual, coloured in time;
 signal's residual is then whitened by an autoregressive model of the intact model's
 (:func:`whitening_filter`: the prediction-error method, Ljung 1999) and weighted by its
 innovations, so that the cost is a likelihood and the bounds hold for the measured
-residual; a fault must lower the intact model's cost by :data:`DETECTION_COST_DROP`.
+residual; a fault must lower the intact model's cost by :data:`DETECTION_COST_DROP`. The
+intact residual holds the fault's own 1P, which its filter would notch out: the final fits
+re-estimate the filter on their own residual and fit again, up to
+:data:`WHITENING_PASSES` times (the iterated prediction-error fit, Ljung 1999 ch. 10.1).
 
 Uncertainty: with $J$ the Jacobian of the noise-normalised residuals at the final
 parameters, the Fisher information is $F = J^\top J$ and the Cramer-Rao bound of each
@@ -1541,8 +1544,10 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
             ``"estimated"``: a field nobody knows, replaced by the record's rotor-effective
             wind (:func:`rotor_effective_wind` of its ``RotSpeed``, ``GenTq`` and
             ``BldPitch``) under the case's shear; each signal's residual is then whitened
-            by an autoregressive model of the intact model's (:func:`whitening_filter`),
-            the bounds hold for it, and a fault must lower the intact cost by
+            by an autoregressive model of the model's residual (the intact model's to
+            locate the fault, the fit's own to refine it: :data:`WHITENING_PASSES`;
+            :func:`whitening_filter`), the bounds hold for it, and a fault must lower
+            the intact cost by
             :data:`DETECTION_COST_DROP` to count as found. The mean wind is fitted too
             (``fit_wind`` on): a fault's own torque biases the estimate (a misaligned
             blade's mean torque is taken for wind).

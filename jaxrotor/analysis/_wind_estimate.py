@@ -28,7 +28,7 @@ speed's central difference. Zero at 1P, not only below the blade passing: a blad
 mass or pitch imbalance) drives the shaft at 1P, and an estimate that let it through would
 explain the fault as wind. The Butterworth alone (second order, forwards and backwards)
 passes $1/17$ of a 1P torque at its default corner: on a 600 s ice record in a 10 % field
-the added mass came out 7 % low with it, 20 times its bound. Within half a revolution of
+the added mass came out 7 % low with it (6 times its bound), 1.4 % with the average. Within half a revolution of
 the record's ends the average spans what there is. The
 speed $v$ is the first crossing, from low winds, of $T_a$ by $v \mapsto T_a(v)$ on a grid
 (where the rotor is not stalled this curve rises and the crossing is unique).
