@@ -699,7 +699,7 @@ def explain_failure(system: RotorSystem, sim: Simulation, *, solver_name: str = 
             break
         if state_names:
             break
-        deriv, loads = eqx.filter_jit(evaluate)(system, jnp.asarray(tt), y_end)
+        deriv, loads = evaluate(system, jnp.asarray(tt), y_end)
         sec_bad = ~(np.isfinite(np.asarray(loads.normal_load)) & np.isfinite(np.asarray(loads.tangential_load)))
         if sec_bad.any():
             b, i = (int(x[0]) for x in np.nonzero(sec_bad))

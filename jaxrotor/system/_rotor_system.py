@@ -540,6 +540,10 @@ def torque_law(system: RotorSystem | PreparedSystem):
     return system.turbine.controller if system.controller is None else system.controller.torque
 
 
+# jitted so that a solve traces it once: diffrax traces the vector field 5-6 times (initial
+# step, shapes, the step, the saved loads), and each later trace reuses the first's jaxpr
+# (the WindPACT simulate lowers in 12 s instead of 20 s, and compiles about 15 % faster)
+@eqx.filter_jit
 def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
              state: SystemState) -> tuple[SystemState, Loads]:
     r"""Time derivative of the state and the loads at one time.

@@ -79,7 +79,7 @@ def coupled(windpact, generator):
     """The two-way system at 15 m/s, pitch 15 deg, its state at 19 rpm and the jitted
     evaluation (the two-way simulation: ``tests/cli/test_case_cli.py``)."""
     system = build_system(windpact, wind=15.0, pitch=np.radians(15.0), dc_generator=generator)
-    return system, initial_state(system, 19.0 * RPM), eqx.filter_jit(evaluate)
+    return system, initial_state(system, 19.0 * RPM), evaluate
 
 
 def test_two_way_steady_state_is_the_torque_law(windpact, generator, coupled):

@@ -28,7 +28,7 @@ def setup(windpact):
     k = system.n_dof
     q = jnp.tile(0.05 * jnp.arange(1, k + 1, dtype=float), (3, 1))  # the same deflection on every blade
     y = eqx.tree_at(lambda s: (s.q, s.qdot), y0, (q, -0.4 * q))
-    return system, y, eqx.filter_jit(sy.evaluate)
+    return system, y, sy.evaluate
 
 
 def _with_offset(system, offset):
