@@ -1083,17 +1083,15 @@ def _fit_with_noise_model(problem: _Problem, masks, theta, free, settings, colum
     to_x = lambda th: np.asarray(mask_sq) * th**2 + np.asarray(mask_lin) * th  # noqa: E731
     passes = WHITENING_PASSES if problem.whitening is not None else 1
     iterations = evaluations = 0
-    fit = None
     for _ in range(passes):
+        start = to_x(theta)
         if problem.whitening is not None:
-            problem = _with_residual_whitening(problem, to_x(theta if fit is None else fit.theta))
+            problem = _with_residual_whitening(problem, start)
             evaluations += 2
-        new = _levenberg_marquardt((problem, *masks), theta if fit is None else fit.theta, np.asarray(free, int),
-                                   settings.max_iterations, columns=columns)
-        iterations, evaluations = iterations + new.iterations, evaluations + new.evaluations
-        old = to_x(theta if fit is None else fit.theta)[free]
-        fit = new
-        if np.all(np.abs(to_x(fit.theta)[free] - old) <= WHITENING_TOLERANCE * np.maximum(np.abs(old), 1.0)):
+        fit = _levenberg_marquardt((problem, *masks), theta, np.asarray(free, int), settings.max_iterations,
+                                   columns=columns)
+        iterations, evaluations, theta = iterations + fit.iterations, evaluations + fit.evaluations, fit.theta
+        if np.all(np.abs(to_x(theta)[free] - start[free]) <= WHITENING_TOLERANCE * np.maximum(np.abs(start[free]), 1.0)):
             break
     return fit, problem, iterations, evaluations
 
