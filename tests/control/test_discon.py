@@ -155,6 +155,7 @@ def test_discon_needs_the_baseline_controller(capsys):
     ({"VS_GenEff": 150}, "VS_GenEff = 150: must lie in (0, 100] %"),
     ({"VS_RefSpd": 0.0}, "VS_RefSpd = 0: must be > 0 rad/s"),
     ({"VS_RtTq": -1.0}, "VS_RtTq = -1: must be >= 0 N m"),
+    ({"VS_MaxRat": 0.0}, "VS_MaxRat = 0: must be > 0 N m/s"),
     ({"VS_ConstPower": 2}, "VS_ConstPower = 2: 0 (constant torque) or 1 (constant power)"),
     ({"VS_RtPwr": 0.0}, "VS_RtPwr = 0: must be > 0 with "),  # SS_Mode = 1 and VS_ConstPower = 1 need it
     ({"VS_MaxTq": None}, "the field VS_MaxTq is missing"),
