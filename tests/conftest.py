@@ -7,6 +7,7 @@ wall time on a compile-bound test, the same arithmetic), and a persistent compil
 shared by the two xdist workers and the tests' subprocesses (``--dist loadfile`` in
 ``pyproject.toml`` keeps a module's fixtures in one worker)."""
 
+import gc
 import os
 import tempfile
 
@@ -27,6 +28,22 @@ import pytest  # noqa: E402
 import jaxrotor as jr  # noqa: E402
 
 jax.config.update("jax_compilation_cache_dir", os.environ["JAX_COMPILATION_CACHE_DIR"])
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _release_compiled_programs():
+    """Drop JAX's in-memory compiled programs after each test module.
+
+    Each program XLA's CPU backend keeps loaded holds three memory maps (code, read-only
+    data, data) and its buffers; a worker that kept every program of its half of the suite
+    reached 53,000 maps and 4.9 GB (measured), against Linux's default limit of 65,530 maps a
+    process (``vm.max_map_count``), past which a compile's ``mmap`` fails and the worker
+    dies (CI: "worker 'gw0' crashed" in the last test files). A module's programs are
+    rarely used by the next module (other shapes, other options); those that are come back
+    from the persistent cache (retraced, not recompiled)."""
+    yield
+    jax.clear_caches()
+    gc.collect()
 
 
 @pytest.fixture(scope="session")
