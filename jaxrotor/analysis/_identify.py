@@ -1032,7 +1032,12 @@ def _whiten(r, coefficients):
     return sum(coefficients[:, j] * padded[p - j: p - j + n] for j in range(p + 1))
 
 
-def _with_residual_whitening(problem: _Problem, x=None) -> _Problem:
+def _intact_residual(problem: _Problem) -> np.ndarray:
+    """The intact model's signals minus the record, shape (n, k), in the signals' units."""
+    return np.asarray(_signals_jit(problem, jnp.zeros(problem.n_parameters))) - np.asarray(problem.measured)
+
+
+def _with_residual_whitening(problem: _Problem, x=None, intact=None) -> _Problem:
     r"""An estimated inflow leaves a residual the sensor noise does not explain (what the
     disc-averaged wind cannot say about each blade's inflow), coloured in time. Each signal
     gets an autoregressive model of the model's residual at the parameters ``x`` (flat,
@@ -1043,9 +1048,10 @@ def _with_residual_whitening(problem: _Problem, x=None) -> _Problem:
     ``intact_cost`` is the intact model's cost under the same filter. The intact residual
     holds the fault's own signature, a line at 1P that its filter notches out (and with it
     most of what the fit would see), so the final fits re-estimate the filter on their own
-    residual (:func:`_fit_with_noise_model`). One or two solves."""
-    zero = jnp.zeros(problem.n_parameters)
-    intact = np.asarray(_signals_jit(problem, zero)) - np.asarray(problem.measured)
+    residual (:func:`_fit_with_noise_model`). ``intact``: the intact residual
+    (:func:`_intact_residual`) where the caller has it. One or two solves."""
+    if intact is None:
+        intact = _intact_residual(problem)
     e = intact if x is None else np.asarray(_signals_jit(problem, jnp.asarray(x, float))) - np.asarray(
         problem.measured)
     if not (np.all(np.isfinite(intact)) and np.all(np.isfinite(e))):
@@ -1083,11 +1089,13 @@ def _fit_with_noise_model(problem: _Problem, masks, theta, free, settings, colum
     to_x = lambda th: np.asarray(mask_sq) * th**2 + np.asarray(mask_lin) * th  # noqa: E731
     passes = WHITENING_PASSES if problem.whitening is not None else 1
     iterations = evaluations = 0
+    intact = None if problem.whitening is None else _intact_residual(problem)  # one solve for every pass
+    evaluations += intact is not None
     for _ in range(passes):
         start = to_x(theta)
         if problem.whitening is not None:
-            problem = _with_residual_whitening(problem, start)
-            evaluations += 2
+            problem = _with_residual_whitening(problem, start, intact)
+            evaluations += 1
         fit = _levenberg_marquardt((problem, *masks), theta, np.asarray(free, int), settings.max_iterations,
                                    columns=columns)
         iterations, evaluations, theta = iterations + fit.iterations, evaluations + fit.evaluations, fit.theta

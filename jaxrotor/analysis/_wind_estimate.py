@@ -135,16 +135,16 @@ def rotor_effective_wind(system: RotorSystem, time, rotor_speed, generator_torqu
     if not np.allclose(dt, dt[0], rtol=1e-6, atol=1e-9) or dt[0] <= 0:
         raise check.InputError(f"{where}: the wind estimate needs uniformly spaced samples, got steps "
                                f"{dt.min():g}-{dt.max():g} s")
+    if np.any(signals["rotor_speed"] <= 0.0):  # before the cutoff, which the mean speed sets
+        raise check.InputError(f"{where}: rotor_speed at Time = "
+                               f"{t[np.flatnonzero(signals['rotor_speed'] <= 0.0)[0]]:g} s must be positive (a "
+                               "parked or reversing rotor has no torque balance to invert)")
     fs = 1.0 / dt[0]
     if cutoff is None:
         cutoff = CUTOFF_PER_ROTOR_FREQUENCY * float(np.mean(signals["rotor_speed"])) / (2.0 * np.pi)
     if not 0 < cutoff < 0.5 * fs:
         raise check.InputError(f"{where}: the wind estimate's cutoff {cutoff:g} Hz must lie in (0, {0.5 * fs:g}) Hz "
                                "(the record's Nyquist frequency)")
-    if np.any(signals["rotor_speed"] <= 0.0):
-        raise check.InputError(f"{where}: rotor_speed at Time = "
-                               f"{t[np.flatnonzero(signals['rotor_speed'] <= 0.0)[0]]:g} s must be positive (a "
-                               "parked or reversing rotor has no torque balance to invert)")
     values = np.stack(list(signals.values()), axis=1)
     if azimuth_average:
         values = revolution_average(t, signals["rotor_speed"], values)

@@ -125,6 +125,12 @@ def test_bad_signals_are_named(step_record):
         an.rotor_effective_wind(system, t, bad, tg, pitch, where="rec.nc")
     with pytest.raises(jr.InputError, match="uniformly spaced"):
         an.rotor_effective_wind(system, np.r_[t[:10], t[10:] + 0.01], omega, tg, pitch)
+    parked = omega.copy()
+    parked[60:] = 0.0  # the rotor stops at 3 s
+    with pytest.raises(jr.InputError, match=r"rec.nc: rotor_speed at Time = 3 s must be positive \(a parked"):
+        an.rotor_effective_wind(system, t, parked, tg, pitch, where="rec.nc")
+    with pytest.raises(jr.InputError, match=r"rotor_speed at Time = 0 s must be positive"):
+        an.rotor_effective_wind(system, t, -omega, tg, pitch)  # reversing: not a cutoff complaint
     with pytest.raises(jr.InputError, match=r"cutoff 15 Hz must lie in \(0, 10\) Hz"):
         an.rotor_effective_wind(system, t, omega, tg, pitch, cutoff=15.0)
     with pytest.raises(jr.InputError, match=r"at Time = 0 s no wind speed of 1-40 m/s gives the aerodynamic torque"):
