@@ -2,8 +2,8 @@
 DC generator, and a closed-loop baseline controller (torque and gain-scheduled PI pitch),
 tuned by jaxrotor or read from a ROSCO ``DISCON.IN``."""
 
-from ._baseline import (BaselineController, ControllerState, PitchController, controller_rates,
-                        controller_wind_estimate, loop_torque,
+from ._baseline import (TORQUE_CATCH_UP_FREQUENCY, BaselineController, ControllerState, PitchController,
+                        controller_rates, controller_wind_estimate, loop_torque, torque_command,
                         lower_pitch_limit, needs_wind_estimate, pi_gains, pi_gains_for_plant, pitch_command,
                         pitch_speed_error, torque_ceiling, torque_speed_error)
 from ._discon import DEFAULT_ACTUATOR_FREQUENCY, read_discon, read_discon_fields, read_rosco_performance
@@ -24,6 +24,6 @@ __all__ = [
     "PitchController", "PitchOffset", "PitchSchedule", "pitch_speed_error", "raw_reference_speed",
     "raw_setpoint_shift", "read_discon", "read_discon_fields", "read_rosco_performance", "SetpointSmoothing",
     "TRACKING_REFERENCES", "region2_gain_from_cp", "saturated_pi", "saturated_pi_integral_rate", "terminal_voltage",
-    "torque_ceiling", "torque_speed_error", "TorqueTracking", "tracked_speed", "wind_estimate_rates", "with_pitch_offsets",
+    "torque_ceiling", "TORQUE_CATCH_UP_FREQUENCY", "torque_command", "torque_speed_error", "TorqueTracking", "tracked_speed", "wind_estimate_rates", "with_pitch_offsets",
     "WindSpeedEstimator", "estimated_wind", "estimator_rate", "estimator_torque",
 ]

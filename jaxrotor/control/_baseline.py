@@ -8,15 +8,33 @@ by :func:`jaxrotor.system.tune_baseline_controller`. With a ``switch_pitch`` (RO
 ``PC_Switch``, set by :func:`jaxrotor.control.read_discon`) also ROSCO's region 3
 (``VS_ControlMode`` 1, ``VS_ConstPower`` 0: constant torque once the pitch is more than
 ``PC_Switch`` above fine pitch): rated torque while the pitch is up, whatever the speed
-(:func:`loop_torque`; blended over the switch $\pm 50\,\%$ by a smoothstep, where ROSCO
+(:func:`torque_command`; blended over the switch $\pm 50\,\%$ by a smoothstep, where ROSCO
 switches at once, so that the right-hand side stays continuous). The tuned controller
 leaves it out: after a sudden 10 -> 18 m/s step (peak 128 % of rated speed, the integral
 wound up to 80 deg) the held torque stalled the rotor into a limit cycle between 6 and
 24 rpm, where the ServoDyn law lets the rotor recover. Region 3 at constant power
 (``BaselineController.rated_power``, ROSCO's ``VS_ConstPower`` 1) instead of constant torque:
 $T = P_r / (\eta\hat\omega)$ on the filtered generator speed, as ROSCO
-(:func:`loop_torque`); its tuning adds the torque's speed sensitivity to the plant
+(:func:`torque_command`); its tuning adds the torque's speed sensitivity to the plant
 (:func:`jaxrotor.system.tune_baseline_controller`).
+
+With ROSCO's torque rate limit (``BaselineController.max_torque_rate``, ``VS_MaxRat``
+$R$) the applied torque $T_g$ is a state that follows the command $T_c$ (the law above,
+:func:`torque_command`) exactly while the command moves slower than $R$:
+
+$$\dot T_g = \mathrm{clip}(\dot T_c + \omega_T (T_c - T_g), -R, R),$$
+
+$\dot T_c$ the command's own rate along the trajectory (the generator acceleration and the
+controller's state rates pushed through $T_c$ by forward-mode differentiation), so that
+$T_g = T_c$ stays true where the limit does not bind. ROSCO's discrete limiter
+(``Functions.f90``, ``ratelimit``: $T_g \leftarrow T_g + \mathrm{clip}((T_c - T_g)/\Delta t,
+-R, R)\,\Delta t$) catches up at the full rate until it meets the command; here the
+catch-up is at $R$ down to $R/\omega_T$ from the command and exponential within
+($\omega_T$ = :data:`TORQUE_CATCH_UP_FREQUENCY`, 10 rad/s, the pitch actuator's default
+bandwidth: against ROSCO's compiled controller 0.4 % of rated torque apart in a catch-up,
+0.2 % at 20 rad/s; at 50 rad/s the explicit solvers' 0.07-0.09 s steps of a steady run sat
+on their stability limit, $h \omega_T \approx 3.5$, and the torque rang at 1.5 % about its
+command).
 
 Pitch, in continuous time (the states of :class:`ControllerState`):
 
@@ -67,6 +85,7 @@ $$K_P = -\frac{2 \zeta \omega_n + A}{B N}, \qquad K_I = -\frac{\omega_n^2}{B N}$
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
@@ -78,6 +97,10 @@ from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, PeakShaving, SetpointSmoo
                         peak_shaving_pitch, raw_reference_speed, raw_setpoint_shift, saturated_pi,
                         saturated_pi_integral_rate, tracked_speed, wind_estimate_rates)
 from ._wind_estimator import WindSpeedEstimator, estimated_wind, estimator_rate
+
+#: $\omega_T$, rad/s: how fast a rate-limited generator torque closes on its command once
+#: the limit lets go (module docstring)
+TORQUE_CATCH_UP_FREQUENCY = 10.0
 
 
 class PitchController(eqx.Module):
@@ -178,6 +201,10 @@ class BaselineController(eqx.Module):
         wind_estimator: ROSCO's immersion-and-invariance estimator (``WE_Mode`` 1,
             :class:`jaxrotor.control.WindSpeedEstimator`) of the wind that TSR tracking and
             peak shaving use; None (the default): the filtered hub wind (``WE_Mode`` 0).
+        max_torque_rate: $R$, ROSCO's torque rate limit (``VS_MaxRat``), N m/s on the
+            high-speed shaft, > 0: the applied torque becomes a state that follows the
+            command at most this fast (module docstring); None (the default): the torque
+            is the command.
     """
 
     torque: TorqueController
@@ -188,9 +215,10 @@ class BaselineController(eqx.Module):
     wind_filter_frequency: float = DEFAULT_WIND_FILTER_FREQUENCY
     setpoint_smoothing: SetpointSmoothing | None = None
     wind_estimator: WindSpeedEstimator | None = None
+    max_torque_rate: Float[Array, ""] | None = None
 
     def __check_init__(self):
-        for name in ("rated_power", "max_torque"):
+        for name in ("rated_power", "max_torque", "max_torque_rate"):
             if getattr(self, name) is not None:
                 check.positive("BaselineController", name, getattr(self, name))
         check.positive("BaselineController", "wind_filter_frequency", self.wind_filter_frequency)
@@ -232,6 +260,8 @@ class ControllerState(eqx.Module):
             clip to $[\omega_{min}, \omega_{rated}]$), rad/s; as ``torque_integral``.
         setpoint_shift: $\Delta\omega$, the set-point smoother's shift, rad/s; None
             without ``BaselineController.setpoint_smoothing``.
+        generator_torque: $T_g$, the applied (rate-limited) generator torque, N m; None
+            without ``BaselineController.max_torque_rate``.
     """
 
     filtered_speed: Float[Array, ""]
@@ -244,6 +274,7 @@ class ControllerState(eqx.Module):
     torque_integral: Float[Array, ""] | None = None
     reference_speed: Float[Array, ""] | None = None
     setpoint_shift: Float[Array, ""] | None = None
+    generator_torque: Float[Array, ""] | None = None
 
     @staticmethod
     def settled(generator_speed, pitch, controller: BaselineController | None = None,
@@ -253,7 +284,8 @@ class ControllerState(eqx.Module):
         current pitch); with a ``controller`` that estimates the wind, the estimates at
         ``hub_wind``; with TSR tracking, the torque integral at the torque law's
         $k\\omega^2$ (capped by region 3's torque; ROSCO starts it at the measured torque)
-        and the reference filter at its input.
+        and the reference filter at its input; with a torque rate limit, the applied
+        torque at its command.
 
         Args:
             generator_speed: rad/s.
@@ -293,8 +325,11 @@ class ControllerState(eqx.Module):
                                 is_leaf=lambda x: x is None)
         if controller.setpoint_smoothing is not None:
             state = eqx.tree_at(lambda s: s.setpoint_shift, state, jnp.zeros(()), is_leaf=lambda x: x is None)
-            shift = _raw_shift(controller, state, w, loop_torque(controller, state, w))
+            shift = _raw_shift(controller, state, w, torque_command(controller, state, w))
             state = eqx.tree_at(lambda s: s.setpoint_shift, state, shift)
+        if controller.max_torque_rate is not None:
+            state = eqx.tree_at(lambda s: s.generator_torque, state, torque_command(controller, state, w),
+                                is_leaf=lambda x: x is None)
         return state
 
 
@@ -340,7 +375,24 @@ def torque_ceiling(controller: BaselineController, filtered_speed) -> Float[Arra
 
 
 def loop_torque(controller: BaselineController, state: ControllerState, generator_speed) -> Float[Array, ""]:
-    r"""The closed loop's generator torque (module docstring): the ServoDyn law; with a
+    r"""The closed loop's applied generator torque, N m on the high-speed shaft: the command
+    (:func:`torque_command`), or with a torque rate limit the state that follows it
+    (``ControllerState.generator_torque``, module docstring).
+
+    Raises:
+        InputError: a rate-limited controller with a state without the torque
+            (:meth:`ControllerState.settled` with the controller makes it).
+    """
+    if controller.max_torque_rate is None:
+        return torque_command(controller, state, generator_speed)
+    if state.generator_torque is None:
+        raise check.InputError("loop_torque: the controller limits the torque rate (VS_MaxRat): its state needs the "
+                               "applied torque (ControllerState.settled with the controller)")
+    return state.generator_torque
+
+
+def torque_command(controller: BaselineController, state: ControllerState, generator_speed) -> Float[Array, ""]:
+    r"""The closed loop's generator torque command (module docstring): the ServoDyn law; with a
     ``switch_pitch`` the region-3 torque while the pitch is up (ROSCO's region 3); with a
     ``rated_power`` region 3 at constant power; with ``tracking`` the TSR-tracking PI
     (:mod:`jaxrotor.control._tracking`).
@@ -423,7 +475,7 @@ def _raw_shift(controller: BaselineController, state: ControllerState, generator
 
 
 def controller_rates(controller: BaselineController, state: ControllerState, generator_speed,
-                     hub_wind=None) -> ControllerState:
+                     hub_wind=None, generator_acceleration=None) -> ControllerState:
     r"""The time derivative of the controller's states (module docstring).
 
     Args:
@@ -432,15 +484,18 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
         generator_speed: $\omega$, the measured generator speed, rad/s.
         hub_wind: the hub-height horizontal wind, m/s (ROSCO's ``HorWindV``), where the
             controller estimates the wind (:func:`needs_wind_estimate`).
+        generator_acceleration: $\dot\omega$, rad/s^2, where the controller limits the
+            torque rate (the command's own rate, module docstring).
 
     Returns:
         $d(\text{state})/dt$: rad/s^2, rad/s, rad/s, rad/s, rad/s^2 (and m/s^2, m/s^2,
-        N m/s, rad/s^2 for the estimate and the TSR tracking).
+        N m/s, rad/s^2, N m/s for the estimate, the TSR tracking and the applied torque).
 
     Raises:
-        InputError: an estimating controller without ``hub_wind``, or a state without the
-            estimate or the tracking's states (:meth:`ControllerState.settled` with the
-            controller makes them).
+        InputError: an estimating controller without ``hub_wind``, a rate-limited one
+            without ``generator_acceleration``, or a state without the estimate, the
+            tracking's or the applied torque's states (:meth:`ControllerState.settled`
+            with the controller makes them).
     """
     pc, tr = controller.pitch, controller.tracking
     if tr is not None and state.torque_integral is None:
@@ -492,7 +547,32 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
                                    "(ControllerState.settled with the controller)")
         shift_rate = ss.frequency * (_raw_shift(controller, state, generator_speed, torque) - state.setpoint_shift)
         rates = eqx.tree_at(lambda s: s.setpoint_shift, rates, shift_rate, is_leaf=lambda x: x is None)
+    if controller.max_torque_rate is not None:
+        rates = eqx.tree_at(lambda s: s.generator_torque, rates,
+                            _applied_torque_rate(controller, state, rates, generator_speed, generator_acceleration),
+                            is_leaf=lambda x: x is None)
     return rates
+
+
+def _applied_torque_rate(controller: BaselineController, state: ControllerState, rates: ControllerState,
+                         generator_speed, generator_acceleration):
+    r"""$\dot T_g = \mathrm{clip}(\dot T_c + \omega_T (T_c - T_g), -R, R)$ (module
+    docstring), N m/s: $\dot T_c$ by forward-mode differentiation of the command along the
+    generator acceleration and the other states' ``rates`` (the command does not depend on
+    $T_g$)."""
+    if generator_acceleration is None:
+        raise check.InputError("controller_rates: the controller limits the torque rate (VS_MaxRat): give the "
+                               "generator acceleration")
+    if state.generator_torque is None:
+        raise check.InputError("controller_rates: the controller limits the torque rate (VS_MaxRat): its state needs "
+                               "the applied torque (ControllerState.settled with the controller)")
+    tangent = eqx.tree_at(lambda s: s.generator_torque, rates, jnp.zeros_like(state.generator_torque),
+                          is_leaf=lambda x: x is None)
+    w = jnp.asarray(generator_speed, float)
+    command, command_rate = jax.jvp(lambda speed, st: torque_command(controller, st, speed), (w, state),
+                                    (jnp.broadcast_to(jnp.asarray(generator_acceleration, float), w.shape), tangent))
+    rate = command_rate + TORQUE_CATCH_UP_FREQUENCY * (command - state.generator_torque)
+    return jnp.clip(rate, -controller.max_torque_rate, controller.max_torque_rate)
 
 
 def pi_gains_for_plant(a, b, gearbox_ratio, natural_frequency, damping):

@@ -14,6 +14,7 @@ SI, speeds on the high-speed shaft):
 | ``F_LPFCornerFreq`` (``F_LPFType`` = 1) | ``filter_frequency`` | first-order filter only |
 | ``PA_CornerFreq`` (``PA_Mode`` = 1) | ``actuator_frequency`` | ``PA_Mode`` = 0 (ROSCO's ideal actuator): ``actuator_frequency`` given, default 10 rad/s |
 | ``VS_Rgn2K``, ``VS_RefSpd``, ``VS_RtTq``, ``VS_GenEff`` (%) | ``TorqueController`` $k$, rated speed, rated torque, efficiency | |
+| ``VS_MaxRat`` | ``BaselineController.max_torque_rate`` | the applied torque a state that follows the command at most this fast (:mod:`jaxrotor.control._baseline`); absent: unlimited |
 | ``VS_ConstPower`` 1: ``VS_RtPwr``, ``VS_MaxTq`` | ``BaselineController.rated_power``, ``max_torque`` | region 3 at constant power $P_r / (\eta\hat\omega)$ (:func:`jaxrotor.control.loop_torque`) |
 | ``VS_ControlMode`` 2, 3, 4: ``VS_KP``, ``VS_KI``, ``VS_TSRopt``, ``VS_MinOMSpd``, ``VS_MinTq``, ``F_VSRefSpdCornerFreq``, ``WE_BladeRadius``, ``WE_GearboxRatio`` | ``BaselineController.tracking`` (:class:`jaxrotor.control.TorqueTracking`, reference ``"wind"``, ``"power"``, ``"torque"``) | TSR tracking; the gains with their sign flipped |
 | ``PS_Mode`` 1-3: ``PS_BldPitchMin_N``, ``PS_WindSpeeds``, ``PS_BldPitchMin`` | ``PitchController.peak_shaving`` (:class:`jaxrotor.control.PeakShaving`) | the minimum pitch over the estimated wind (the controller uses the table the same way in all three modes) |
@@ -25,8 +26,7 @@ What the baseline controller does not have is refused or said, never dropped sil
 ``PC_ControlMode`` 0 (no pitch control), ``VS_ControlMode`` 0, ``F_LPFType`` 2, a
 derivative gain (``PC_GS_KD``, ``PC_GS_TF`` not zero), asymmetric rate limits and
 ``PA_Mode`` 2 are :class:`InputError`\ s; ``WE_Mode`` 2 (replaced by the filtered
-hub wind), the torque rate limit ``VS_MaxRat`` (the torque follows its law unlimited) and
-every other active mode
+hub wind) and every other active mode
 (set-point smoothing, pitch saturation, IPC, ...) are named in one :class:`ControlWarning`.
 
 ??? cite "References"
@@ -270,13 +270,10 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
             f.require(name, f.number(name) > 0, "must be > 0 with VS_ConstPower = 1")
     if pa_mode == 0:
         notes.append(f"PA_Mode = 0 (an ideal actuator): a first-order actuator of {actuator:g} rad/s is used")
+    max_torque_rate = None
     if "VS_MaxRat" in f.fields:
         max_torque_rate = f.number("VS_MaxRat")
         f.require("VS_MaxRat", max_torque_rate > 0, "must be > 0 N m/s")
-        rated = f.number("VS_RtTq")
-        notes.append(f"VS_MaxRat = {max_torque_rate:g} N m/s (the torque rate limit) is not modelled: the torque "
-                     "follows its law unlimited" + (f" (it binds only where the law asks for rated torque in "
-                                                    f"less than {rated / max_torque_rate:.3g} s)" if rated > 0 else ""))
     active = [f"{name} = {f.integer(name)} ({what})" for name, what in UNMODELLED_MODES.items()
               if name in f.fields and f.integer(name) != 0]
     if active:
@@ -294,7 +291,8 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
         warnings.warn(f"{f.path}: " + "; ".join(notes), ControlWarning, stacklevel=2)
     power = dict(rated_power=f.number("VS_RtPwr"), max_torque=f.number("VS_MaxTq")) if const_power == 1 else {}
     return BaselineController(torque, pitch, tracking=tracking, wind_filter_frequency=wind_frequency,
-                              setpoint_smoothing=smoothing, wind_estimator=estimator, **power)
+                              setpoint_smoothing=smoothing, wind_estimator=estimator, max_torque_rate=max_torque_rate,
+                              **power)
 
 
 def _immersion_invariance(f: _Fields) -> WindSpeedEstimator:

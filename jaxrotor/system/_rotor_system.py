@@ -631,10 +631,8 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
             return generator_torque(law, w)
         control_rate = None
     else:  # the closed loop's: region 3's torque while the pitch is up (ROSCO's), constant power, TSR tracking
-        def torque_of(w, control):
+        def torque_of(w, control):  # (with a torque rate limit: the applied torque, a state)
             return loop_torque(s.controller, control, w)
-        wind_hub = hub_wind(s, t) if needs_wind_estimate(s.controller) else None
-        control_rate = controller_rates(s.controller, state.control, w_gen, wind_hub)
     if s.coupling.generator:
         t_gen = torque_of(w_gen, state.control)
     else:
@@ -656,6 +654,9 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
         s.structure, state.q, state.qdot, state.azimuth, omega, theta,
         blade_forces=forces, rotor_torque=jnp.sum(blade_torque) - torque_lss, mass_inverse=s.mass_inverse,
     )
+    if s.controller is not None:  # (a rate-limited torque follows its command's rate: the acceleration)
+        wind_hub = hub_wind(s, t) if needs_wind_estimate(s.controller) else None
+        control_rate = controller_rates(s.controller, state.control, w_gen, wind_hub, n_gear * acc_r)
     aero_power = jnp.sum(blade_torque) * omega + jnp.sum(forces * state.qdot)
     gen_power = torque_lss * omega
     damp = _damping_power(s, state.qdot)

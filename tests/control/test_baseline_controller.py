@@ -7,6 +7,7 @@ One tuning and one compiled simulation (the wind as a two-level time series) ser
 run."""
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -257,3 +258,44 @@ def test_constant_power_holds_rated_power_through_a_wind_step(windpact, constant
     assert np.abs(power[ts >= 5.0] / 1.5e6 - 1).max() < 0.02
     torque = np.asarray(sim.loads.generator_torque)
     assert np.corrcoef(torque[ts > 20.0], rpm[ts > 20.0])[0, 1] < -0.9
+
+
+def test_torque_rate_limit_ramps_from_a_zero_torque_start(windpact, tuned):
+    """ROSCO's torque rate limit (``BaselineController.max_torque_rate``, ``VS_MaxRat``) in
+    the coupled run: from the optimum speed at 8 m/s with the applied torque at zero (a
+    start-up), it ramps at exactly the limit, T_g = R t, while the rotor speeds up on the
+    missing torque; it meets the rising k w^2 command (R t = T_c(t)) and follows it from then on
+    (T_g = T_c within 0.2 %, measured 0.04 %: the command's own rate is fed forward, the
+    rest is the solver's tolerance). A settled start has the
+    torque at its command; a state or call without what the limit needs is refused."""
+    controller, schedule = tuned
+    rate = 2000.0  # N m/s
+    limited = eqx.tree_at(lambda c: c.max_torque_rate, controller, jnp.asarray(rate), is_leaf=lambda x: x is None)
+    system = sy.build_system(windpact, wind=8.0, pitch=schedule.pitch_at(8.0), controller=limited)
+    omega0 = schedule.tsr_opt * 8.0 / 35.0
+    n = float(windpact.drivetrain.gearbox_ratio)
+    settled = sy.initial_state(system, omega0)
+    command0 = float(ct.torque_command(limited, settled.control, n * omega0))
+    assert float(settled.control.generator_torque) == command0 and command0 > 2000.0
+    y0 = eqx.tree_at(lambda y: y.control.generator_torque, settled, jnp.zeros(()))
+    sim = sy.simulate(system, 5.0, y0, dt_save=0.05)
+    ts, torque = np.asarray(sim.ts), np.asarray(sim.loads.generator_torque)
+    command = np.asarray(jax.vmap(lambda c, w: ct.torque_command(limited, c, w))(sim.states.control,
+                                                                                  sim.loads.generator_speed))
+    meet = ts[np.argmax(torque >= 0.99 * command)]
+    # after T_c(0) / R = 2.0 s: the command has risen with the speed (measured 2.3 s)
+    assert command0 / rate < meet < 1.25 * command0 / rate
+    ramp = rate * ts < 0.9 * command  # (the catch-up starts R / omega_T = 200 N m short of it)
+    np.testing.assert_allclose(torque[ramp], rate * ts[ramp], rtol=1e-9, atol=1e-6)
+    assert np.all(torque[ramp] < command[ramp])
+    assert np.all(np.diff(torque) <= rate * 0.05 * 1.05)  # (samples of the solver's interpolant, past a kink)
+    after = ts > meet + 0.5  # (the catch-up: R / omega_T = 200 N m in 0.1 s)
+    np.testing.assert_allclose(torque[after], command[after], rtol=2e-3)
+    rpm = np.asarray(sim.states.rotor_speed) * RPM
+    assert rpm[ts <= meet].max() > omega0 * RPM * 1.001  # the missing torque speeds the rotor up
+    with pytest.raises(jr.InputError, match=r"give the generator acceleration"):
+        ct.controller_rates(limited, settled.control, n * omega0)
+    with pytest.raises(jr.InputError, match=r"loop_torque: the controller limits the torque rate \(VS_MaxRat\)"):
+        ct.loop_torque(limited, _at(0.0, n * omega0), n * omega0)
+    with pytest.raises(jr.InputError, match=r"BaselineController.max_torque_rate"):
+        ct.BaselineController(controller.torque, controller.pitch, max_torque_rate=0.0)

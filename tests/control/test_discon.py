@@ -5,7 +5,6 @@ replaced or not modelled named in one warning; a file written from jaxrotor's ow
 for WindPACT gives back that controller exactly; ``--discon`` on a case; bad fields named
 with the file, line and value."""
 
-import re
 import warnings
 from pathlib import Path
 
@@ -35,11 +34,10 @@ def test_rosco_nrel_5mw_file_field_by_field():
     with pytest.warns(ControlWarning) as record:
         c = read_discon(NREL5)
     message = str(record[0].message)
-    for said in ("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): the filtered hub-height wind", "PA_Mode = 0",
-                 "VS_MaxRat = 40000 N m/s (the torque rate limit) is not modelled",
-                 "rated torque in less than 1.08 s"):
+    for said in ("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): the filtered hub-height wind", "PA_Mode = 0"):
         assert said in message, said
-    for modelled in ("VS_ConstPower", "VS_ControlMode", "SS_Mode", "PS_Mode"):
+    assert float(c.max_torque_rate) == 40000.0  # VS_MaxRat, N m/s: modelled
+    for modelled in ("VS_ConstPower", "VS_ControlMode", "SS_Mode", "PS_Mode", "VS_MaxRat"):
         assert modelled not in message, modelled
     # TSR tracking on the wind (VS_ControlMode 2), set-point smoothing, peak shaving: the file's values
     tr, ss, ps = c.tracking, c.setpoint_smoothing, c.pitch.peak_shaving
@@ -103,14 +101,13 @@ def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
     path = _written(NREL5.read_text(), values, "windpact")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # nothing replaced, nothing unmodelled, the turbine's ratings
-        # but the torque rate limit, which every ROSCO file has: said alone
-        warnings.filterwarnings("ignore", message=re.escape(str(path)) + r": VS_MaxRat = 40000 N m/s [^;]*$",
-                                category=ControlWarning)
         back = read_discon(path, slip=float(t.slip))
         system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", discon=str(path),
                                                    t_final=1.0), jr.windpact15())
-    # the file's PC_Switch (1 deg) adds ROSCO's region 3 to the tuned controller
-    with_switch = eqx.tree_at(lambda k: k.pitch.switch_pitch, c, jnp.asarray(0.01745), is_leaf=lambda x: x is None)
+    # the file's PC_Switch (1 deg) adds ROSCO's region 3 to the tuned controller, its VS_MaxRat
+    # (40 kN m/s) the torque rate limit
+    with_switch = eqx.tree_at(lambda k: (k.pitch.switch_pitch, k.max_torque_rate), c,
+                              (jnp.asarray(0.01745), jnp.asarray(40000.0)), is_leaf=lambda x: x is None)
     for got in (back, system.controller):
         for a, b in zip(jax.tree_util.tree_leaves(got), jax.tree_util.tree_leaves(with_switch), strict=True):
             np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-15)

@@ -111,7 +111,7 @@ def tracking_controllers(windpact, tmp_path_factory, request):
 
 
 def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", peak_shaving=None, vs_mode=1,
-                 wind_estimator="hub"):
+                 wind_estimator="hub", max_torque_rate=40000.0):
     case = sy.Case(wind_speed=14.0, controller="baseline", t_final=1.0, region2=region2, peak_shaving=peak_shaving,
                    wind_estimator=wind_estimator)
     system, _, _ = sy.system_from_case(case, windpact)
@@ -128,7 +128,8 @@ def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", pe
               "VS_MaxTq": 1.1 * t.rated_generator_torque,
               "VS_RtPwr": t.rated_generator_torque * t.rated_generator_speed * t.generator_efficiency,
               "VS_MinOMSpd": 0.3 * t.rated_generator_speed, "VS_GenEff": 100 * t.generator_efficiency,
-              "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0, "SU_Mode": 0, "SD_Mode": 0, "LoggingLevel": 0}
+              "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0, "SU_Mode": 0, "SD_Mode": 0, "LoggingLevel": 0,
+              "VS_MaxRat": max_torque_rate}
     if c.tracking is not None:
         tr = c.tracking
         values.update({"VS_KP": -tr.kp, "VS_KI": -tr.ki, "VS_TSRopt": tr.tsr, "WE_BladeRadius": tr.radius,
@@ -159,11 +160,11 @@ def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", pe
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always")
         ours = read_discon(path, slip=float(t.slip))  # the tuned gains, and ROSCO's region 3 (PC_Switch)
-    # nothing jaxrotor would replace but ROSCO's ideal actuator (made fast in _ours), and
-    # nothing unmodelled but the torque rate limit (the file's 40 kN m/s: rated torque in 0.2 s)
+    # nothing jaxrotor would replace but ROSCO's ideal actuator (made fast in _ours), nothing
+    # unmodelled; the torque rate limit (the file's 40 kN m/s: rated torque in 0.2 s) modelled
     notes = [note for w in said for note in str(w.message).split(": ", 1)[1].split("; ")]
-    assert notes[0] == "PA_Mode = 0 (an ideal actuator): a first-order actuator of 10 rad/s is used"
-    assert len(notes) == 2 and notes[1].startswith("VS_MaxRat = 40000 N m/s (the torque rate limit) is not modelled")
+    assert notes == ["PA_Mode = 0 (an ideal actuator): a first-order actuator of 10 rad/s is used"]
+    assert float(ours.max_torque_rate) == max_torque_rate
     if est is not None:  # the estimator read back: the gain as tuned, the table as the file has it
         back = ours.wind_estimator
         np.testing.assert_allclose([back.gamma, back.inertia, back.radius], [est.gamma, est.inertia, est.radius],
@@ -192,10 +193,11 @@ def _ours(controller, ts, speed, wind):
             a = k / sub
             w = lambda s: w0 + (w1 - w0) * (a + s / sub)  # noqa: E731
             v = lambda s: v0 + (v1 - v0) * (a + s / sub)  # noqa: E731
-            k1 = controller_rates(fast, y, w(0.0), v(0.0))
-            k2 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + 0.5 * h * d, y, k1), w(0.5), v(0.5))
-            k3 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + 0.5 * h * d, y, k2), w(0.5), v(0.5))
-            k4 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + h * d, y, k3), w(1.0), v(1.0))
+            dw = (w1 - w0) / DT  # the generator acceleration (the rate-limited torque's command rate)
+            k1 = controller_rates(fast, y, w(0.0), v(0.0), dw)
+            k2 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + 0.5 * h * d, y, k1), w(0.5), v(0.5), dw)
+            k3 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + 0.5 * h * d, y, k2), w(0.5), v(0.5), dw)
+            k4 = controller_rates(fast, jax.tree_util.tree_map(lambda u, d: u + h * d, y, k3), w(1.0), v(1.0), dw)
             return jax.tree_util.tree_map(lambda u, a1, a2, a3, a4: u + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4),
                                           y, k1, k2, k3, k4), None
 
@@ -265,6 +267,38 @@ def test_pitch_and_torque_commands_agree_with_rosco(controllers):
     else:
         np.testing.assert_allclose(r_torque[dips], rated, rtol=1e-6)
         np.testing.assert_allclose(o_torque[dips], rated, rtol=1e-6)
+
+
+def gust_speed(ts):
+    """A generator speed over rated that jumps from 60 % to 95 % in 0.05 s at 10 s and back at
+    17 s."""
+    up = np.clip((ts - 10.0) / 0.05, 0.0, 1.0) - np.clip((ts - 17.0) / 0.05, 0.0, 1.0)
+    return 0.6 + 0.35 * up
+
+
+def test_torque_rate_limit_agrees_with_rosco(windpact, tmp_path_factory):
+    """ROSCO's torque rate limit (VS_MaxRat; here 1 kN m/s, WindPACT's rated torque in 8.4 s:
+    the file's 40 kN m/s never binds, ROSCO's k w^2 being on the filtered speed) through a
+    speed jump of 60 -> 95 -> 60 % of rated: both torques ramp at the limit, up and down, and
+    meet the k w^2 command again; they stay within 0.6 % of rated torque of each other
+    (measured 0.43 %: ROSCO's discrete limiter meets the command at the full rate,
+    jaxrotor's within R / omega_T = 100 N m of it exponentially, in 0.1 s), where the
+    unlimited law is 43 % off."""
+    controller, path, n_gear = controllers = _controllers(windpact, tmp_path_factory, 0, max_torque_rate=1000.0)
+    ts, ratio, _, _, r_torque, o_torque = rosco_and_ours(controllers, speed_ratio=gust_speed, t_final=25.0)
+    rated = float(controller.torque.rated_generator_torque)
+    late = ts > 9.0  # ROSCO's start-up (from 7867 N m at 0.5 s, down at the limit) is over
+    slope, r_slope = np.diff(o_torque) / DT, np.diff(r_torque) / DT
+    assert np.abs(o_torque - r_torque)[late].max() < 6e-3 * rated
+    for s in (slope, r_slope[late[1:]]):  # at the limit, up and down, never beyond
+        assert s.max() == pytest.approx(1000.0, rel=1e-3) and s.min() == pytest.approx(-1000.0, rel=1e-3)
+    law = np.asarray(ct.generator_torque(controller.torque, jnp.asarray(
+        ratio * float(controller.torque.rated_generator_speed))))
+    assert np.abs(law - r_torque)[late].max() > 0.3 * rated
+    # both back on the law at the end of each dwell
+    for t in (16.9, 24.9):
+        i = int(round(t / DT))
+        assert o_torque[i] == pytest.approx(law[i], rel=1e-6) and r_torque[i] == pytest.approx(law[i], rel=2e-3)
 
 
 WARM_UP = 15.0
