@@ -205,6 +205,10 @@ class BaselineController(eqx.Module):
             high-speed shaft, > 0: the applied torque becomes a state that follows the
             command at most this fast (module docstring); None (the default): the torque
             is the command.
+        torque_on_filtered_speed: the torque law on the filtered generator speed
+            $\hat\omega$, as ROSCO's (``Controllers.f90``: ``VS_Rgn2K*GenSpeedF**2``; set by
+            :func:`jaxrotor.control.read_discon`); False (the default): on the measured
+            speed, as ServoDyn's simple variable-speed control.
     """
 
     torque: TorqueController
@@ -216,6 +220,7 @@ class BaselineController(eqx.Module):
     setpoint_smoothing: SetpointSmoothing | None = None
     wind_estimator: WindSpeedEstimator | None = None
     max_torque_rate: Float[Array, ""] | None = None
+    torque_on_filtered_speed: bool = eqx.field(default=False, static=True)
 
     def __check_init__(self):
         for name in ("rated_power", "max_torque", "max_torque_rate"):
@@ -405,7 +410,9 @@ def torque_command(controller: BaselineController, state: ControllerState, gener
     law, $\min(T_{law}(\omega), P_r / (\eta\hat\omega))$, the law below rated and constant
     electrical power $P_r$ once the filtered speed is above rated (continuous in both
     speeds). With TSR tracking: $\mathrm{sat}_{[T_{min}, T_3]}(K_P(\hat\omega - \omega^*)
-    + I_T)$ (ROSCO's ``VS_State`` 6: no switch, no region 2 1/2).
+    + I_T)$ (ROSCO's ``VS_State`` 6: no switch, no region 2 1/2). With
+    ``torque_on_filtered_speed`` (ROSCO's), $T_{law}(\hat\omega)$ in place of
+    $T_{law}(\omega)$.
 
     Args:
         controller: the :class:`BaselineController`.
@@ -423,7 +430,7 @@ def torque_command(controller: BaselineController, state: ControllerState, gener
         tr = controller.tracking
         return saturated_pi(tr.kp, torque_speed_error(controller, state), state.torque_integral, tr.min_torque,
                             region3)
-    servo = generator_torque(law, generator_speed)
+    servo = generator_torque(law, w_f if controller.torque_on_filtered_speed else generator_speed)
     torque = servo
     if pc.switch_pitch is not None:
         x = jnp.clip((state.pitch - pc.min_pitch - 0.5 * pc.switch_pitch) / pc.switch_pitch, 0.0, 1.0)

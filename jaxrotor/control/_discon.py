@@ -13,7 +13,7 @@ SI, speeds on the high-speed shaft):
 | ``PC_Switch`` | ``switch_pitch`` | ROSCO's region 3: rated torque from this far above fine pitch (:func:`jaxrotor.control.loop_torque`) |
 | ``F_LPFCornerFreq`` (``F_LPFType`` = 1) | ``filter_frequency`` | first-order filter only |
 | ``PA_CornerFreq`` (``PA_Mode`` = 1) | ``actuator_frequency`` | ``PA_Mode`` = 0 (ROSCO's ideal actuator): ``actuator_frequency`` given, default 10 rad/s |
-| ``VS_Rgn2K``, ``VS_RefSpd``, ``VS_RtTq``, ``VS_GenEff`` (%) | ``TorqueController`` $k$, rated speed, rated torque, efficiency | |
+| ``VS_Rgn2K``, ``VS_RefSpd``, ``VS_RtTq``, ``VS_GenEff`` (%) | ``TorqueController`` $k$, rated speed, rated torque, efficiency | on the filtered generator speed, as ROSCO (``BaselineController.torque_on_filtered_speed``) |
 | ``VS_MaxRat`` | ``BaselineController.max_torque_rate`` | the applied torque a state that follows the command at most this fast (:mod:`jaxrotor.control._baseline`); absent: unlimited |
 | ``VS_ConstPower`` 1: ``VS_RtPwr``, ``VS_MaxTq`` | ``BaselineController.rated_power``, ``max_torque`` | region 3 at constant power $P_r / (\eta\hat\omega)$ (:func:`jaxrotor.control.loop_torque`) |
 | ``VS_ControlMode`` 2, 3, 4: ``VS_KP``, ``VS_KI``, ``VS_TSRopt``, ``VS_MinOMSpd``, ``VS_MinTq``, ``F_VSRefSpdCornerFreq``, ``WE_BladeRadius``, ``WE_GearboxRatio`` | ``BaselineController.tracking`` (:class:`jaxrotor.control.TorqueTracking`, reference ``"wind"``, ``"power"``, ``"torque"``) | TSR tracking; the gains with their sign flipped |
@@ -292,7 +292,7 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     power = dict(rated_power=f.number("VS_RtPwr"), max_torque=f.number("VS_MaxTq")) if const_power == 1 else {}
     return BaselineController(torque, pitch, tracking=tracking, wind_filter_frequency=wind_frequency,
                               setpoint_smoothing=smoothing, wind_estimator=estimator, max_torque_rate=max_torque_rate,
-                              **power)
+                              torque_on_filtered_speed=True, **power)
 
 
 def _immersion_invariance(f: _Fields) -> WindSpeedEstimator:

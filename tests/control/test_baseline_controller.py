@@ -299,3 +299,21 @@ def test_torque_rate_limit_ramps_from_a_zero_torque_start(windpact, tuned):
         ct.loop_torque(limited, _at(0.0, n * omega0), n * omega0)
     with pytest.raises(jr.InputError, match=r"BaselineController.max_torque_rate"):
         ct.BaselineController(controller.torque, controller.pitch, max_torque_rate=0.0)
+
+
+def test_rosco_torque_law_is_on_the_filtered_speed(tuned):
+    """ROSCO's k w^2 is on the filtered generator speed (Controllers.f90, VS_Rgn2K *
+    GenSpeedF^2; read_discon sets torque_on_filtered_speed), ServoDyn's (the tuned
+    controller's) on the measured one."""
+    import dataclasses
+
+    controller, _ = tuned
+    rosco = dataclasses.replace(controller, torque_on_filtered_speed=True)
+    law, w_r = controller.torque, float(controller.torque.rated_generator_speed)
+    state = _at(0.0, 0.7 * w_r)  # filtered 70 %, measured 60 % of rated: region 2 for both
+    assert float(ct.torque_command(rosco, state, 0.6 * w_r)) == pytest.approx(
+        float(law.region2_gain) * (0.7 * w_r) ** 2, rel=1e-14)
+    assert float(ct.torque_command(controller, state, 0.6 * w_r)) == pytest.approx(
+        float(law.region2_gain) * (0.6 * w_r) ** 2, rel=1e-14)
+    assert not controller.torque_on_filtered_speed
+    assert ct.read_discon(ROSCO_NREL5_DISCON).torque_on_filtered_speed

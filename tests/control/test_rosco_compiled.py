@@ -276,29 +276,36 @@ def gust_speed(ts):
     return 0.6 + 0.35 * up
 
 
-def test_torque_rate_limit_agrees_with_rosco(windpact, tmp_path_factory):
-    """ROSCO's torque rate limit (VS_MaxRat; here 1 kN m/s, WindPACT's rated torque in 8.4 s:
-    the file's 40 kN m/s never binds, ROSCO's k w^2 being on the filtered speed) through a
-    speed jump of 60 -> 95 -> 60 % of rated: both torques ramp at the limit, up and down, and
-    meet the k w^2 command again; they stay within 0.6 % of rated torque of each other
-    (measured 0.43 %: ROSCO's discrete limiter meets the command at the full rate,
-    jaxrotor's within R / omega_T = 100 N m of it exponentially, in 0.1 s), where the
-    unlimited law is 43 % off."""
-    controller, path, n_gear = controllers = _controllers(windpact, tmp_path_factory, 0, max_torque_rate=1000.0)
+@pytest.mark.parametrize("rate", [40000.0, 1000.0], ids=["file-rate", "binding-rate"])
+def test_torque_through_a_speed_jump_agrees_with_rosco(windpact, tmp_path_factory, rate):
+    """A generator speed jump of 60 -> 95 -> 60 % of rated in 0.05 s. ROSCO's k w^2 is on the
+    filtered speed (BaselineController.torque_on_filtered_speed, which read_discon sets):
+    with the file's torque rate limit (VS_MaxRat 40 kN m/s, WindPACT's rated torque in
+    0.21 s), which the filtered command (8.1 kN m/s at most) does not reach, the torques
+    agree within 1e-4 of rated torque (measured 3.4e-5), where the law on the measured speed
+    is 43 % off. At 1 kN m/s (rated torque in 8.4 s) both ramp at exactly the limit, up and
+    down, and meet the command again, within 0.6 % of rated torque of each other (measured
+    0.44 %: ROSCO's discrete limiter meets the command at the full rate, jaxrotor's
+    continuous one within R / omega_T = 100 N m of it exponentially, in 0.1 s)."""
+    controller, path, n_gear = controllers = _controllers(windpact, tmp_path_factory, 0, max_torque_rate=rate)
+    assert controller.torque_on_filtered_speed
     ts, ratio, _, _, r_torque, o_torque = rosco_and_ours(controllers, speed_ratio=gust_speed, t_final=25.0)
     rated = float(controller.torque.rated_generator_torque)
     late = ts > 9.0  # ROSCO's start-up (from 7867 N m at 0.5 s, down at the limit) is over
     slope, r_slope = np.diff(o_torque) / DT, np.diff(r_torque) / DT
-    assert np.abs(o_torque - r_torque)[late].max() < 6e-3 * rated
-    for s in (slope, r_slope[late[1:]]):  # at the limit, up and down, never beyond
-        assert s.max() == pytest.approx(1000.0, rel=1e-3) and s.min() == pytest.approx(-1000.0, rel=1e-3)
     law = np.asarray(ct.generator_torque(controller.torque, jnp.asarray(
         ratio * float(controller.torque.rated_generator_speed))))
-    assert np.abs(law - r_torque)[late].max() > 0.3 * rated
-    # both back on the law at the end of each dwell
-    for t in (16.9, 24.9):
+    assert np.abs(law - r_torque)[late].max() > 0.3 * rated  # the law on the measured speed
+    if rate > 10000.0:
+        assert np.abs(o_torque - r_torque)[late].max() < 1e-4 * rated
+        assert r_slope[late[1:]].max() < 0.25 * rate
+        return
+    assert np.abs(o_torque - r_torque)[late].max() < 6e-3 * rated
+    for s in (slope, r_slope[late[1:]]):  # at the limit, up and down, never beyond
+        assert s.max() == pytest.approx(rate, rel=1e-3) and s.min() == pytest.approx(-rate, rel=1e-3)
+    for t in (16.9, 24.9):  # both back on the (filtered) law at the end of each dwell
         i = int(round(t / DT))
-        assert o_torque[i] == pytest.approx(law[i], rel=1e-6) and r_torque[i] == pytest.approx(law[i], rel=2e-3)
+        assert o_torque[i] == pytest.approx(r_torque[i], rel=1e-4) and r_torque[i] == pytest.approx(law[i], rel=2e-3)
 
 
 WARM_UP = 15.0
