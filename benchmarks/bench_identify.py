@@ -227,7 +227,11 @@ def main():
     ap.add_argument("--max-iterations", type=int, default=15)
     ap.add_argument("--signals", default=None, help="the fitted channels (noise added)")
     ap.add_argument("--json", default=None, help="write the trials to this JSON file")
+    ap.add_argument("--only", default=None,
+                    help="comma-separated trial numbers to run (0-based); the others are drawn, not run, so that "
+                         "these see the same faults and noise as in a full run")
     args = ap.parse_args()
+    only = None if args.only is None else {int(k) for k in args.only.split(",")}
     if args.field == "unknown" and args.turbulence is None:
         ap.error("--field unknown needs --turbulence (a steady record's field is its attributes' wind)")
     inflow = "estimated" if args.field == "unknown" else "record"
@@ -248,6 +252,10 @@ def main():
     for k in range(args.trials):
         fault, truth = draw(args.scenario, rng, value_range, masses, radii)
         wind = 12.0 + (float(rng.normal(0.0, args.wind_error)) if args.wind_error > 0 else 0.0)
+        if only is not None and k not in only:  # the noise it would draw (scaled standard normals)
+            for _ in signals:
+                rng.standard_normal(int(round(record_s / 0.05)) + 1)
+            continue
         y_onset = y_nominal if wind == 12.0 else onset_state(turbine, case, wind)
         ds = record(turbine, case, y_onset, fault, record_s, rng, signals, wind)
         res = jr.identify(ds, kind, signals=signals, window=args.window, sample_rate=args.sample_rate,
@@ -260,7 +268,8 @@ def main():
                                                              magnitude=res.magnitude, radius_m=res.radius_m,
                                                              mass_moment_kgm=res.mass_moment_kgm,
                                                              wind_speed=res.wind_speed),
-                         crb=res.crb.get("magnitude"), history=res.history, columns=res.jacobian_columns))
+                         crb=res.crb.get("magnitude"), history=res.history, columns=res.jacobian_columns,
+                         candidates=res.candidates, message=res.message))
         wind_note = "" if res.wind_speed is None else f", wind {wind:.3f} -> {res.wind_speed:.3f} m/s"
         print(f"trial {k:2d}: true {truth} -> blade {res.blade} element {res.element} {res.magnitude_name} "
               f"{res.magnitude:.4g} (+/- {res.crb['magnitude']:.2g}){wind_note}, cost {res.cost:.1f} / "

@@ -41,7 +41,11 @@ close to the true one; the screening finds the element.) (3) With a ``refine_win
 longer than the ``window`` (10 minutes of turbulent data), the located fault's magnitude
 and the wind are refined once more over it, each solve carrying only their tangents and
 those of the Fisher information's neighbours (3-4, not every element's), and the bounds
-are that window's. An identification whose final
+are that window's; there the blade's other elements are screened once more at that fit
+(:func:`_rescreened`: one solve with the blade's tangents, the linearised move of the
+mass to each element, the best refined and taken where it lowers the long window's cost
+by :data:`RESCREEN_COST_DROP` under one noise model): with the field unknown, 60 s had
+located a mass at element 7 on element 14 with 19 % of its moment, and 600 s found 7. An identification whose final
 cost is not consistent with the noise (above $4 \cdot \tfrac12 N + 5 \sqrt{N/2}$, $N$ the
 number of fitted samples), or whose solver did not converge, says so (``converged = False``).
 
@@ -1273,14 +1277,22 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
             refine(i)
     (blade, e_best), best = min(candidates, key=lambda c: c[1].cost)
     i_best = blade * m + e_best
-    local = [blade * m + e for e in range(max(e_best - 1, 0), min(e_best + 2, m))]
-    # other locations the noise cannot rule out (e.g. a heavier root element for a mass
-    # further out: rotor speed sees the first moment), on the localisation's window
-    rivals = [(b, e, f.cost) for (b, e), f in candidates
-              if (b != blade or abs(e - e_best) > 1) and f.cost <= best.cost + 4.0 * np.sqrt(_expected_cost(problem))]
 
-    def finish(problem, best, iterations, evaluations) -> Identification:
-        """Bounds, verdict and result at the fit ``best`` on ``problem``."""
+    def neighbourhood(i):
+        b, e = divmod(i, m)
+        return [b * m + n for n in range(max(e - 1, 0), min(e + 2, m))]
+
+    def finish(problem, best, iterations, evaluations, i_best=i_best) -> Identification:
+        """Bounds, verdict and result at the fit ``best`` on ``problem``, the fault at the
+        flat location ``i_best``."""
+        blade, e_best = divmod(i_best, m)
+        local = neighbourhood(i_best)
+        # other locations the noise cannot rule out (e.g. a heavier root element for a mass
+        # further out: rotor speed sees the first moment), on the localisation's window
+        # (none for a location the long window's rescreening found: not refined on the short one)
+        short_cost = min((f.cost for (b, e), f in candidates if b * m + e == i_best), default=-np.inf)
+        rivals = [(b, e, f.cost) for (b, e), f in candidates
+                  if (b != blade or abs(e - e_best) > 1) and f.cost <= short_cost + 4.0 * np.sqrt(_expected_cost(short))]
         x_best = float(best.theta[i_best] ** 2)
         # Fisher information in x at the result (linear parametrisation: J = dr/dx), over
         # the element and its neighbours, and the wind
@@ -1333,11 +1345,93 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
             wind_speed=_wind(problem, best.theta), history=best.history,
             localisation_window_s=(float(short.t0), float(short.t1)))
 
-    # 3. with a long window, the magnitude (and the wind) once more on it
-    sq = np.zeros(problem.n_parameters)
-    sq[i_best] = 1.0
-    return _refined_on(long, finish, finish(short, best, iterations, evaluations), (sq, mask_lin, 0.0), best.theta,
-                       [i_best, *wind], settings, columns=local + wind, short=short)
+    # 3. with a long window, the magnitude (and the wind) once more on it; there the blade's
+    # other elements are screened again at that fit (a short window in an unknown field
+    # can take a mid-span mass for a lighter one near the tip)
+    located = finish(short, best, iterations, evaluations)
+
+    def masks_at(i):
+        sq = np.zeros(problem.n_parameters)
+        sq[i] = 1.0
+        return sq, mask_lin, 0.0
+
+    if long is None:
+        return _refined_on(None, finish, located, masks_at(i_best), best.theta, [i_best, *wind], settings,
+                           columns=neighbourhood(i_best) + wind, short=short)
+    fit, long, its, evs = _fit_with_noise_model(long, masks_at(i_best), best.theta, [i_best, *wind], settings,
+                                                columns=neighbourhood(i_best) + wind)
+    iterations, evaluations = iterations + its, evaluations + evs
+    moved, fit, long, i_final, its, evs = _rescreened(long, fit, i_best, blade, m, wind, settings, masks_at)
+    iterations, evaluations = iterations + its, evaluations + evs
+    result = finish(long, fit, iterations, evaluations, i_final)
+    if moved is None:
+        return _with_localisation_bounds(result, located)
+    (a, b), (la, lb) = result.window_s, located.window_s  # (the short window's bounds are another element's)
+    return dataclasses.replace(result, message=result.message + f" (located on {la:g}-{lb:g} s, refined on "
+                                                                f"{a:g}-{b:g} s){moved}")
+
+
+#: the long window's rescreening moves the fault to another element of its blade where that
+#: lowers the long window's cost by at least this much (a 3-sigma change of one parameter)
+RESCREEN_COST_DROP = 4.5
+
+
+def _rescreened(long: _Problem, fit, i_best: int, blade: int, m: int, wind, settings, masks_at):
+    r"""The long window's fit ``fit`` at the flat location ``i_best``, screened against the
+    blade's other elements (not its neighbours): at the fit, with $J$ the linear
+    parameters' Jacobian (one solve with the blade's tangents) and $r$ the residual, the
+    mass moved from $i$ to $j$ changes the residual by about $J_j x_j - J_i x_i$; the $j$
+    whose least-squares $x_j \ge 0$ lowers the linearised cost most is refined from that
+    $x_j$, and replaces $i$ where its cost is lower by :data:`RESCREEN_COST_DROP`. Both
+    costs under one noise model, the incumbent's (with an estimated inflow each fit's own
+    whitening would make every cost about $\tfrac12 N$); the winner is then fitted under its
+    own (:func:`_fit_with_noise_model`).
+
+    Returns:
+        ``(note, fit, problem, i, iterations, evaluations)``: ``note`` the message's
+        addition where the fault moved (else None), ``problem`` the one whose whitening the
+        fit used.
+    """
+    x = np.zeros(long.n_parameters)
+    x[i_best] = fit.theta[i_best] ** 2
+    x[wind] = fit.theta[wind]
+    columns = [blade * m + e for e in range(m)]
+    ones, zeros = np.ones(long.n_parameters), np.zeros(long.n_parameters)
+    r, jac = _value_and_jacobian(x, (long, zeros, ones, 0.0), columns=columns + list(wind))
+    n = int(long.measured.size)
+    r, jac = r[:n], jac[:n]
+    base = r - jac[:, i_best] * x[i_best]  # the residual without the fault's linear part
+    e_best = i_best - blade * m
+    best_j, best_drop, best_x = None, 0.0, 0.0
+    for e in range(m):
+        if abs(e - e_best) <= 1:
+            continue
+        j = blade * m + e
+        norm2 = float(jac[:, j] @ jac[:, j])
+        if norm2 <= 0.0:
+            continue
+        xj = -float(jac[:, j] @ base) / norm2
+        if xj <= 0.0:
+            continue
+        drop = 0.5 * float(r @ r) - 0.5 * (float(base @ base) - xj * xj * norm2)
+        if drop > best_drop:
+            best_j, best_drop, best_x = j, drop, xj
+    if best_j is None:
+        return None, fit, long, i_best, 0, 1
+    theta = np.zeros(long.n_parameters)
+    theta[best_j] = np.sqrt(float(np.clip(best_x, 1e-3, 3.0)))
+    theta[wind] = fit.theta[wind]
+    free = np.array([best_j, *wind])
+    other = _levenberg_marquardt((long, *masks_at(best_j)), theta, free, settings.max_iterations)
+    its, evs = other.iterations, other.evaluations + 1
+    if not other.cost < fit.cost - RESCREEN_COST_DROP:
+        return None, fit, long, i_best, its, evs
+    note = (f"; moved from element {e_best + 1} to {best_j - blade * m + 1} on the refinement window (cost "
+            f"{fit.cost:.6g} there against {other.cost:.6g}, under the first one's noise model)")
+    if long.whitening is None:
+        return note, other, long, best_j, its, evs
+    final, problem, its2, evs2 = _fit_with_noise_model(long, masks_at(best_j), other.theta, free, settings)
+    return note, final, problem, best_j, its + its2, evs + evs2
 
 
 def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_start: float,

@@ -51,6 +51,23 @@ path = sy.write_netcdf(ds, os.path.join(out, "measured.nc"))
 res = {}
 kw = dict(signals=SIGNALS, window=WINDOW, max_iterations=6)
 res["clean"] = an.identify(ds, "ice", **kw).to_dict()
+# the long window's rescreening (identify with a refine_window) from a fit at a wrong element
+# of the right blade: element 1 instead of 4
+from types import SimpleNamespace
+from jaxrotor.analysis._identify import _levenberg_marquardt, _rescreened
+problem = an.identification_problem(ds, "ice", signals=SIGNALS, window=WINDOW)
+m = N_ELEMENTS
+def masks_at(i):
+    sq = np.zeros(problem.n_parameters)
+    sq[i] = 1.0
+    return sq, np.zeros(problem.n_parameters), 0.0
+wrong = (BLADE - 1) * m
+theta = np.zeros(problem.n_parameters)
+theta[wrong] = np.sqrt(0.5)
+start = _levenberg_marquardt((problem, *masks_at(wrong)), theta, np.array([wrong]), 6)
+note, fit, _, i, _, _ = _rescreened(problem, start, wrong, BLADE - 1, m, [], SimpleNamespace(max_iterations=6), masks_at)
+res["rescreen"] = dict(note=note, element=i - (BLADE - 1) * m + 1, factor=1.0 + float(fit.theta[i]) ** 2,
+                       cost=float(fit.cost), wrong_cost=float(start.cost))
 rng = np.random.default_rng(1)
 noisy = ds.copy()
 for name in SIGNALS:
@@ -120,6 +137,17 @@ def test_ice_without_noise(runs):
     assert found["mass_factor"] == pytest.approx(FACTOR, rel=0.03)
     assert found["converged"], found["message"]
     assert found["simulations"] >= found["iterations"] >= 1 and found["wall_s"] > 0
+
+
+def test_refinement_window_rescreens_the_blade(runs):
+    """The long window's rescreening (identify with a refine_window, which an unknown field's
+    60 s localisation needs: it took a mid-span mass for a lighter one at the tip) moves a
+    fit at a wrong element of the right blade to the fault's: from element 1 to 4, the
+    magnitude within 3 %, the cost down by more than RESCREEN_COST_DROP, and says so."""
+    res = runs["rescreen"]
+    assert res["element"] == ELEMENT and res["factor"] == pytest.approx(FACTOR, rel=0.03)
+    assert res["cost"] < res["wrong_cost"] - an._identify.RESCREEN_COST_DROP
+    assert res["note"].startswith(f"; moved from element 1 to {ELEMENT} on the refinement window")
 
 
 def test_ice_with_noise_within_its_bound(runs):
