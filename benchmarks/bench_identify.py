@@ -231,7 +231,12 @@ def main():
                     help="comma-separated trial numbers to run (0-based); the others are drawn, not run, so that "
                          "these see the same faults and noise as in a full run")
     args = ap.parse_args()
-    only = None if args.only is None else {int(k) for k in args.only.split(",")}
+    try:
+        only = None if args.only is None else {int(k) for k in args.only.split(",")}
+    except ValueError:
+        ap.error(f"--only: comma-separated trial numbers, got {args.only!r}")
+    if only is not None and not all(0 <= k < args.trials for k in only):
+        ap.error(f"--only: trial numbers in 0..{args.trials - 1} (--trials {args.trials}), got {args.only!r}")
     if args.field == "unknown" and args.turbulence is None:
         ap.error("--field unknown needs --turbulence (a steady record's field is its attributes' wind)")
     inflow = "estimated" if args.field == "unknown" else "record"

@@ -45,8 +45,8 @@ are that window's; there the blade's other elements are screened once more at th
 (:func:`_rescreened`: one solve with the blade's tangents, the linearised move of the
 mass to each element, the best refined and taken where it lowers the long window's cost
 by :data:`RESCREEN_COST_DROP` under one noise model): with the field unknown, 60 s had
-located a mass at element 7 on element 14 with 19 % of its moment, and 600 s found 7. An identification whose final
-cost is not consistent with the noise (above $4 \cdot \tfrac12 N + 5 \sqrt{N/2}$, $N$ the
+located a mass at element 7 on element 14 with 19 % of its moment, and 600 s found 7.
+An identification whose final cost is not consistent with the noise (above $4 \cdot \tfrac12 N + 5 \sqrt{N/2}$, $N$ the
 number of fitted samples), or whose solver did not converge, says so (``converged = False``).
 
 Other kinds (:data:`_STRATEGIES`): a pitch offset is one signed parameter per blade (deg),
@@ -1402,6 +1402,7 @@ def _rescreened(long: _Problem, fit, i_best: int, blade: int, m: int, wind, sett
     r, jac = r[:n], jac[:n]
     base = r - jac[:, i_best] * x[i_best]  # the residual without the fault's linear part
     e_best = i_best - blade * m
+    cost, base_cost = 0.5 * float(r @ r), 0.5 * float(base @ base)
     best_j, best_drop, best_x = None, 0.0, 0.0
     for e in range(m):
         if abs(e - e_best) <= 1:
@@ -1413,7 +1414,7 @@ def _rescreened(long: _Problem, fit, i_best: int, blade: int, m: int, wind, sett
         xj = -float(jac[:, j] @ base) / norm2
         if xj <= 0.0:
             continue
-        drop = 0.5 * float(r @ r) - 0.5 * (float(base @ base) - xj * xj * norm2)
+        drop = cost - (base_cost - 0.5 * xj * xj * norm2)
         if drop > best_drop:
             best_j, best_drop, best_x = j, drop, xj
     if best_j is None:

@@ -567,12 +567,9 @@ def _applied_torque_rate(controller: BaselineController, state: ControllerState,
     docstring), N m/s: $\dot T_c$ by forward-mode differentiation of the command along the
     generator acceleration and the other states' ``rates`` (the command does not depend on
     $T_g$)."""
-    if generator_acceleration is None:
+    if generator_acceleration is None:  # (a state without the torque: loop_torque has said so)
         raise check.InputError("controller_rates: the controller limits the torque rate (VS_MaxRat): give the "
                                "generator acceleration")
-    if state.generator_torque is None:
-        raise check.InputError("controller_rates: the controller limits the torque rate (VS_MaxRat): its state needs "
-                               "the applied torque (ControllerState.settled with the controller)")
     tangent = eqx.tree_at(lambda s: s.generator_torque, rates, jnp.zeros_like(state.generator_torque),
                           is_leaf=lambda x: x is None)
     w = jnp.asarray(generator_speed, float)
