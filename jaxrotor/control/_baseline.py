@@ -96,6 +96,7 @@ from ._torque import generator_torque
 from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, PeakShaving, SetpointSmoothing, TorqueTracking,
                         peak_shaving_pitch, raw_reference_speed, raw_setpoint_shift, saturated_pi,
                         saturated_pi_integral_rate, tracked_speed, wind_estimate_rates)
+from ._kalman import KalmanState, KalmanWindEstimator, kalman_initial_state, kalman_rates, kalman_wind
 from ._wind_estimator import WindSpeedEstimator, estimated_wind, estimator_rate
 
 #: $\omega_T$, rad/s: how fast a rate-limited generator torque closes on its command once
@@ -198,9 +199,11 @@ class BaselineController(eqx.Module):
             :class:`jaxrotor.control.SetpointSmoothing`): the pitch loop's reference raised
             and the TSR-tracking torque loop's lowered by a filtered shift; None (the
             default): none.
-        wind_estimator: ROSCO's immersion-and-invariance estimator (``WE_Mode`` 1,
-            :class:`jaxrotor.control.WindSpeedEstimator`) of the wind that TSR tracking and
-            peak shaving use; None (the default): the filtered hub wind (``WE_Mode`` 0).
+        wind_estimator: the estimator of the wind that TSR tracking and peak shaving use:
+            ROSCO's immersion and invariance (``WE_Mode`` 1,
+            :class:`jaxrotor.control.WindSpeedEstimator`) or its extended Kalman filter
+            (``WE_Mode`` 2, :class:`jaxrotor.control.KalmanWindEstimator`); None (the
+            default): the filtered hub wind (``WE_Mode`` 0).
         max_torque_rate: $R$, ROSCO's torque rate limit (``VS_MaxRat``), N m/s on the
             high-speed shaft, > 0: the applied torque becomes a state that follows the
             command at most this fast (module docstring); None (the default): the torque
@@ -218,7 +221,7 @@ class BaselineController(eqx.Module):
     tracking: TorqueTracking | None = None
     wind_filter_frequency: float = DEFAULT_WIND_FILTER_FREQUENCY
     setpoint_smoothing: SetpointSmoothing | None = None
-    wind_estimator: WindSpeedEstimator | None = None
+    wind_estimator: WindSpeedEstimator | KalmanWindEstimator | None = None
     max_torque_rate: Float[Array, ""] | None = None
     torque_on_filtered_speed: bool = eqx.field(default=False, static=True)
 
@@ -256,8 +259,9 @@ class ControllerState(eqx.Module):
             pitch low-passed), rad.
         schedule_pitch_rate: $\dot{\bar\beta}$, rad/s.
         wind_estimate: $\hat V$, the estimated wind, m/s (with the immersion-and-invariance
-            ``wind_estimator``: its integral $v_I$, :func:`controller_wind_estimate`); None
-            unless the controller needs it (:func:`needs_wind_estimate`).
+            ``wind_estimator``: its integral $v_I$, :func:`controller_wind_estimate`; with the
+            Kalman filter the filtered hub wind, ROSCO's ``HorWindV_F``, which starts it);
+            None unless the controller needs it (:func:`needs_wind_estimate`).
         filtered_wind_estimate: $\hat V_f$, m/s; as ``wind_estimate``.
         torque_integral: the TSR-tracking torque PI's integral, N m; None without
             ``BaselineController.tracking``.
@@ -267,6 +271,8 @@ class ControllerState(eqx.Module):
             without ``BaselineController.setpoint_smoothing``.
         generator_torque: $T_g$, the applied (rate-limited) generator torque, N m; None
             without ``BaselineController.max_torque_rate``.
+        kalman: the extended Kalman filter's states (:class:`jaxrotor.control.KalmanState`)
+            with a :class:`jaxrotor.control.KalmanWindEstimator`; else None.
     """
 
     filtered_speed: Float[Array, ""]
@@ -280,6 +286,7 @@ class ControllerState(eqx.Module):
     reference_speed: Float[Array, ""] | None = None
     setpoint_shift: Float[Array, ""] | None = None
     generator_torque: Float[Array, ""] | None = None
+    kalman: KalmanState | None = None
 
     @staticmethod
     def settled(generator_speed, pitch, controller: BaselineController | None = None,
@@ -317,9 +324,12 @@ class ControllerState(eqx.Module):
                                        "the wind, or peak shaving): give the hub wind")
             start = f(hub_wind)  # ROSCO starts WE_Vw at HorWindV, and WE_VwI at HorWindV - gamma RotSpeed
             est = controller.wind_estimator
-            first = start if est is None else start - est.gamma * w / est.gearbox_ratio
+            first = start - est.gamma * w / est.gearbox_ratio if isinstance(est, WindSpeedEstimator) else start
             state = eqx.tree_at(lambda s: (s.wind_estimate, s.filtered_wind_estimate), state, (first, start),
                                 is_leaf=lambda x: x is None)
+            if isinstance(est, KalmanWindEstimator):  # its torque filter at the torque law's, set below
+                kalman = kalman_initial_state(est, w / est.gearbox_ratio, start, controller.torque.region2_gain * w * w)
+                state = eqx.tree_at(lambda s: s.kalman, state, kalman, is_leaf=lambda x: x is None)
         tracking = controller.tracking
         if tracking is not None:
             law = controller.torque
@@ -335,17 +345,22 @@ class ControllerState(eqx.Module):
         if controller.max_torque_rate is not None:
             state = eqx.tree_at(lambda s: s.generator_torque, state, torque_command(controller, state, w),
                                 is_leaf=lambda x: x is None)
+        if state.kalman is not None:
+            state = eqx.tree_at(lambda s: s.kalman.torque, state, loop_torque(controller, state, w))
         return state
 
 
 def controller_wind_estimate(controller: BaselineController, state: ControllerState):
     r"""$\hat V$, the wind the controller estimates (ROSCO's ``WE_Vw``), m/s: the filtered
-    hub wind (``WE_Mode`` 0), or the immersion-and-invariance estimate
-    $v_I + \gamma \hat\omega / N$ (``WE_Mode`` 1, :mod:`jaxrotor.control._wind_estimator`);
-    None where the controller estimates none."""
+    hub wind (``WE_Mode`` 0), the immersion-and-invariance estimate
+    $v_I + \gamma \hat\omega / N$ (``WE_Mode`` 1, :mod:`jaxrotor.control._wind_estimator`), or
+    the Kalman filter's $v_m + v_t$ (``WE_Mode`` 2, :mod:`jaxrotor.control._kalman`); None
+    where the controller estimates none."""
     est = controller.wind_estimator
     if est is None or state.wind_estimate is None:
         return state.wind_estimate
+    if isinstance(est, KalmanWindEstimator):
+        return kalman_wind(state.kalman)
     return estimated_wind(est, state.wind_estimate, state.filtered_speed / est.gearbox_ratio)
 
 
@@ -528,9 +543,21 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
             raise check.InputError("controller_rates: the controller estimates the wind (TSR tracking on the wind, or "
                                    "peak shaving): give the hub wind, and a state with the estimate "
                                    "(ControllerState.settled with the controller)")
+        if isinstance(est, KalmanWindEstimator) and (hub_wind is None or state.kalman is None):
+            raise check.InputError("controller_rates: the Kalman wind estimator (WE_Mode 2) needs the hub wind (it "
+                                   "restarts from it) and a state with the filter's states (ControllerState.settled "
+                                   "with the controller)")
         if est is None:
             v_rate, vf_rate = wind_estimate_rates(controller.wind_filter_frequency, hub_wind, state.wind_estimate,
                                                   state.filtered_wind_estimate)
+        elif isinstance(est, KalmanWindEstimator):
+            v_rate, _ = wind_estimate_rates(controller.wind_filter_frequency, hub_wind, state.wind_estimate,
+                                            state.filtered_wind_estimate)
+            vf_rate = controller.wind_filter_frequency * (controller_wind_estimate(controller, state)
+                                                          - state.filtered_wind_estimate)
+            rates = eqx.tree_at(lambda s: s.kalman, rates, kalman_rates(
+                est, state.kalman, state.filtered_speed / est.gearbox_ratio, state.pitch, torque, pc.filter_frequency),
+                is_leaf=lambda x: x is None)
         else:
             rotor_speed = state.filtered_speed / est.gearbox_ratio
             v_rate = estimator_rate(est, state.wind_estimate, rotor_speed, state.pitch, torque)

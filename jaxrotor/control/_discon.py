@@ -19,14 +19,14 @@ SI, speeds on the high-speed shaft):
 | ``VS_ControlMode`` 2, 3, 4: ``VS_KP``, ``VS_KI``, ``VS_TSRopt``, ``VS_MinOMSpd``, ``VS_MinTq``, ``F_VSRefSpdCornerFreq``, ``WE_BladeRadius``, ``WE_GearboxRatio`` | ``BaselineController.tracking`` (:class:`jaxrotor.control.TorqueTracking`, reference ``"wind"``, ``"power"``, ``"torque"``) | TSR tracking; the gains with their sign flipped |
 | ``PS_Mode`` 1-3: ``PS_BldPitchMin_N``, ``PS_WindSpeeds``, ``PS_BldPitchMin`` | ``PitchController.peak_shaving`` (:class:`jaxrotor.control.PeakShaving`) | the minimum pitch over the estimated wind (the controller uses the table the same way in all three modes) |
 | ``SS_Mode`` 1: ``SS_VSGain``, ``SS_PCGain``, ``F_SSCornerFreq``, ``VS_RtPwr`` | ``BaselineController.setpoint_smoothing`` (:class:`jaxrotor.control.SetpointSmoothing`) | the two loops' references shifted apart |
-| ``F_WECornerFreq`` (``WE_Mode`` 0) | ``BaselineController.wind_filter_frequency`` | the estimate: the hub wind low-passed twice; ``WE_Mode`` 2 (ROSCO's Kalman estimator) is replaced by it, saying so |
+| ``F_WECornerFreq`` (``WE_Mode`` 0) | ``BaselineController.wind_filter_frequency`` | the estimate: the hub wind low-passed twice |
 | ``WE_Mode`` 1: ``WE_Gamma``, ``WE_Jtot``, ``WE_BladeRadius``, ``WE_RhoAir``, ``WE_GearboxRatio``, ``PerfFileName`` (its Cp table, ``PerfTableSize``) | ``BaselineController.wind_estimator`` (:class:`jaxrotor.control.WindSpeedEstimator`) | the immersion-and-invariance estimate from the rotor's torque balance |
+| ``WE_Mode`` 2: ``WE_Jtot``, ``WE_BladeRadius``, ``WE_RhoAir``, ``WE_GearboxRatio``, ``WE_FOPoles_N``, ``WE_FOPoles_v``, ``WE_FOPoles``, ``PerfFileName``, ``VS_MinOMSpd``, ``PC_MinPit``, ``VS_RtTq`` | ``BaselineController.wind_estimator`` (:class:`jaxrotor.control.KalmanWindEstimator`) | the extended Kalman filter in continuous time, at ``read_discon``'s ``sample_time`` (ServoDyn's ``DT``; not given: 0.01 s, said in the warning) |
 
 What the baseline controller does not have is refused or said, never dropped silently:
 ``PC_ControlMode`` 0 (no pitch control), ``VS_ControlMode`` 0, ``F_LPFType`` 2, a
 derivative gain (``PC_GS_KD``, ``PC_GS_TF`` not zero), asymmetric rate limits and
-``PA_Mode`` 2 are :class:`InputError`\ s; ``WE_Mode`` 2 (replaced by the filtered
-hub wind) and every other active mode
+``PA_Mode`` 2 are :class:`InputError`\ s; every other active mode
 (set-point smoothing, pitch saturation, IPC, ...) are named in one :class:`ControlWarning`.
 
 ??? cite "References"
@@ -52,6 +52,7 @@ from ..turbine import TorqueController
 from ._baseline import BaselineController, PitchController
 from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, TRACKING_REFERENCES, PeakShaving, SetpointSmoothing,
                         TorqueTracking)
+from ._kalman import KalmanWindEstimator
 from ._wind_estimator import WindSpeedEstimator
 
 #: modes of ROSCO that the baseline controller does not model, with what they do (named in
@@ -65,6 +66,10 @@ UNMODELLED_MODES = {
     "AWC_Mode": "active wake control", "Ext_Mode": "an external controller", "ZMQ_Mode": "ZeroMQ",
     "CC_Mode": "cable control", "StC_Mode": "structural control", "F_NumNotchFilts": "notch filters",
 }
+
+DEFAULT_SAMPLE_TIME = 0.01
+"""s: the controller's sampling period where :func:`read_discon` is not given one (ROSCO's
+examples run at 0.005-0.025 s); it sets ``WE_Mode`` 2's measurement noise per unit time."""
 
 DEFAULT_ACTUATOR_FREQUENCY = 10.0
 """rad/s: the pitch actuator's bandwidth where ``DISCON.IN`` has none (``PA_Mode`` 0),
@@ -146,7 +151,8 @@ class _Fields:
 
 
 def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
-                actuator_frequency: float = DEFAULT_ACTUATOR_FREQUENCY) -> BaselineController:
+                actuator_frequency: float = DEFAULT_ACTUATOR_FREQUENCY,
+                sample_time: float | None = None) -> BaselineController:
     r"""The :class:`BaselineController` of a ROSCO ``DISCON.IN`` (module docstring's table).
 
     Args:
@@ -155,6 +161,11 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
             instead; default: a sharp corner).
         actuator_frequency: the pitch actuator's bandwidth, rad/s, where the file has
             ``PA_Mode`` 0.
+        sample_time: the controller's sampling period (ServoDyn's ``DT``), s, > 0: the time
+            scale of ``WE_Mode`` 2's per-sample measurement noise
+            (:class:`jaxrotor.control.KalmanWindEstimator`); None: 0.01 s
+            (:data:`DEFAULT_SAMPLE_TIME`), said in the warning where the file has
+            ``WE_Mode`` 2.
 
     Returns:
         The controller (torque law and gain-scheduled PI pitch control).
@@ -166,6 +177,8 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     Warns:
         ControlWarning: the modes replaced or not modelled, in one message.
     """
+    if sample_time is not None:
+        check.positive("read_discon", "sample_time", sample_time)
     f = _Fields(path)
     if f.integer("PC_ControlMode") != 1:
         f.refuse("PC_ControlMode", "only active PI pitch control (1) is read: without it, run a fixed pitch "
@@ -224,8 +237,11 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
         if we_mode == 1:
             estimator = _immersion_invariance(f)
         elif we_mode == 2:
-            notes.append("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): the filtered hub-height wind (WE_Mode 0) "
-                         "is used")
+            if sample_time is None:
+                notes.append(f"WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): its measurement noise per sample taken "
+                             f"at a {DEFAULT_SAMPLE_TIME:g} s sampling period (read_discon's sample_time: the "
+                             f"simulation's DT)")
+            estimator = _kalman_filter(f, DEFAULT_SAMPLE_TIME if sample_time is None else sample_time)
     tracking = None
     if vs_mode in (2, 3, 4):
         for name in ("VS_KP", "VS_KI"):
@@ -300,24 +316,48 @@ def _immersion_invariance(f: _Fields) -> WindSpeedEstimator:
     (relative to the ``DISCON.IN``, as ROSCO resolves it), of ``PerfTableSize``."""
     f.require("WE_Gamma", f.number("WE_Gamma") > 0, "must be > 0 m/rad with WE_Mode = 1 (at 0 ROSCO's estimate "
                                                     "holds its start)")
+    table = _estimator_table(f, 1)
+    return WindSpeedEstimator(gamma=f.number("WE_Gamma"), **table)
+
+
+def _kalman_filter(f: _Fields, sample_time: float) -> KalmanWindEstimator:
+    """ROSCO's ``WE_Mode`` 2 estimator: the fields of ``WE_Mode`` 1 but ``WE_Gamma``, the pole
+    schedule (``WE_FOPoles_N``, ``WE_FOPoles_v``, ``WE_FOPoles``) and the inputs' floors."""
+    table = _estimator_table(f, 2)
+    n = f.integer("WE_FOPoles_N")
+    if n < 1:
+        f.refuse("WE_FOPoles_N", "at least one pole is needed with WE_Mode = 2")
+    winds, poles = f.numbers("WE_FOPoles_v", n), f.numbers("WE_FOPoles", n)
+    if np.any(np.diff(winds) <= 0):
+        f.refuse("WE_FOPoles_v", "the pole schedule's winds must increase")
+    for name, unit in (("VS_MinOMSpd", "rad/s"), ("VS_RtTq", "N m")):
+        f.require(name, f.number(name) >= 0, f"must be >= 0 {unit}")
+    return KalmanWindEstimator(**table, pole_wind_speed=winds, poles=poles, sample_time=sample_time,
+                               min_rotor_speed=0.25 * f.number("VS_MinOMSpd") / table["gearbox_ratio"],
+                               min_pitch=f.number("PC_MinPit"), min_torque=1e-4 * f.number("VS_RtTq"))
+
+
+def _estimator_table(f: _Fields, mode: int) -> dict:
+    """The fields both estimators share: ``WE_Jtot``, ``WE_RhoAir``, ``WE_BladeRadius``,
+    ``WE_GearboxRatio`` and the Cp table of ``PerfFileName`` (relative to the ``DISCON.IN``,
+    as ROSCO resolves it), of ``PerfTableSize``; keyword arguments of the estimators."""
     for name in ("WE_Jtot", "WE_RhoAir", "WE_BladeRadius"):
-        f.require(name, f.number(name) > 0, "must be > 0 with WE_Mode = 1")
+        f.require(name, f.number(name) > 0, f"must be > 0 with WE_Mode = {mode}")
     f.require("WE_GearboxRatio", f.number("WE_GearboxRatio") >= 1, "must be >= 1")
     _, tokens = f._where("PerfFileName")
     name = tokens[0].strip('"\'') if tokens else ""
     table_path = Path(name) if Path(name).is_absolute() else f.path.parent / name
     if not name or not table_path.is_file():
-        f.refuse("PerfFileName", f"the rotor performance file {table_path} is not found (WE_Mode = 1 reads its Cp "
-                                 "table)")
+        f.refuse("PerfFileName", f"the rotor performance file {table_path} is not found (WE_Mode = {mode} reads its "
+                                 "Cp table)")
     table = read_rosco_performance(table_path)
     sizes = f.numbers("PerfTableSize", 2)
     found = (table["pitch_deg"].size, table["tsr"].size)
     f.require("PerfTableSize", tuple(int(v) for v in sizes) == found, f"the file {table_path} has {found[0]} pitch "
                                                                         f"angles and {found[1]} tip-speed ratios")
-    return WindSpeedEstimator(gamma=f.number("WE_Gamma"), inertia=f.number("WE_Jtot"),
-                              radius=f.number("WE_BladeRadius"), air_density=f.number("WE_RhoAir"),
-                              gearbox_ratio=f.number("WE_GearboxRatio"),
-                              pitch=np.deg2rad(table["pitch_deg"]), tsr=table["tsr"], power_coefficient=table["cp"].T)
+    return dict(inertia=f.number("WE_Jtot"), radius=f.number("WE_BladeRadius"), air_density=f.number("WE_RhoAir"),
+                gearbox_ratio=f.number("WE_GearboxRatio"), pitch=np.deg2rad(table["pitch_deg"]), tsr=table["tsr"],
+                power_coefficient=table["cp"].T)
 
 
 def read_rosco_performance(path: str | os.PathLike) -> dict[str, np.ndarray]:

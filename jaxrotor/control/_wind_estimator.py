@@ -77,14 +77,24 @@ class WindSpeedEstimator(eqx.Module):
         for name in ("gamma", "inertia", "radius", "air_density"):
             check.positive(owner, name, getattr(self, name))
         check.in_range(owner, "gearbox_ratio", self.gearbox_ratio, 1.0, np.inf)
-        check.finite(owner, "power_coefficient", self.power_coefficient)
-        if self.power_coefficient.shape != self.pitch.shape + self.tsr.shape or self.pitch.ndim != 1 \
-                or self.tsr.ndim != 1 or min(self.pitch.size, self.tsr.size) < 2:
-            raise check.InputError(f"{owner}: power_coefficient of shape (pitch, tsr) with at least 2 of each, got "
-                                   f"{self.power_coefficient.shape} for pitch {self.pitch.shape} and tsr "
-                                   f"{self.tsr.shape}")
-        check.increasing(owner, "pitch", self.pitch)
-        check.increasing(owner, "tsr", self.tsr)
+        check_power_table(owner, self)
+
+
+def check_power_table(owner: str, estimator) -> None:
+    """Refuse an estimator's $C_p$ table (``pitch``, ``tsr``, ``power_coefficient``) that is
+    not finite, not of shape (pitch, tsr) with at least 2 of each, or not on increasing axes.
+
+    Raises:
+        InputError: naming ``owner`` and the field.
+    """
+    e = estimator
+    check.finite(owner, "power_coefficient", e.power_coefficient)
+    if e.power_coefficient.shape != e.pitch.shape + e.tsr.shape or e.pitch.ndim != 1 \
+            or e.tsr.ndim != 1 or min(e.pitch.size, e.tsr.size) < 2:
+        raise check.InputError(f"{owner}: power_coefficient of shape (pitch, tsr) with at least 2 of each, got "
+                               f"{e.power_coefficient.shape} for pitch {e.pitch.shape} and tsr {e.tsr.shape}")
+    check.increasing(owner, "pitch", e.pitch)
+    check.increasing(owner, "tsr", e.tsr)
 
 
 def _bilinear(xs, ys, table, x, y):
@@ -99,19 +109,33 @@ def _bilinear(xs, ys, table, x, y):
             + a * b * table[i + 1, j + 1])
 
 
+def power_coefficient_at(estimator, pitch, tsr) -> Float[Array, ""]:
+    r"""$C_p(\beta, \lambda)$ of an estimator's table, bilinear, held at its edges (ROSCO's
+    ``interp2d``).
+
+    Args:
+        estimator: a :class:`WindSpeedEstimator` or
+            :class:`jaxrotor.control.KalmanWindEstimator`.
+        pitch: $\beta$, rad.
+        tsr: $\lambda$.
+    """
+    return _bilinear(estimator.pitch, estimator.tsr, estimator.power_coefficient, pitch, tsr)
+
+
 def estimator_torque(estimator: WindSpeedEstimator, rotor_speed, pitch, wind) -> Float[Array, ""]:
     r"""$T_a(\hat\Omega, \beta, \hat v)$, the aerodynamic torque the estimator's table gives
     (ROSCO's ``AeroDynTorque``), N m.
 
     Args:
-        estimator: the :class:`WindSpeedEstimator`.
+        estimator: the :class:`WindSpeedEstimator` (or
+            :class:`jaxrotor.control.KalmanWindEstimator`).
         rotor_speed: $\hat\Omega$, rad/s, > 0.
         pitch: $\beta$, rad.
         wind: $\hat v$, m/s.
     """
     v = jnp.maximum(wind, 1e-3)
     omega = jnp.maximum(rotor_speed, 1e-6)
-    cp = _bilinear(estimator.pitch, estimator.tsr, estimator.power_coefficient, pitch, omega * estimator.radius / v)
+    cp = power_coefficient_at(estimator, pitch, omega * estimator.radius / v)
     area = jnp.pi * estimator.radius**2
     return jnp.maximum(0.5 * estimator.air_density * area * v**3 / omega * cp, 0.0)
 

@@ -292,7 +292,8 @@ class Case:
                                          minimum=0.0, exclusive_minimum=True, maximum=1.0, metavar="FRACTION")
     wind_estimator: str = setting(str, "baseline controller's wind estimate for --region2 tsr-wind and peak shaving: "
                                        "the hub wind low-passed (hub, ROSCO's WE_Mode 0) or immersion and invariance "
-                                       "on the rotor's torque balance (immersion-invariance, WE_Mode 1)",
+                                       "on the rotor's torque balance (immersion-invariance, WE_Mode 1) or ROSCO's "
+                                       "extended Kalman filter (kalman, WE_Mode 2)",
                                   default="hub", choices=WIND_ESTIMATORS)
     discon: str | None = setting(str, "ROSCO DISCON.IN whose gains, filter and limits the baseline controller "
                                       "takes instead of tuning (relative to the TOML file; needs --controller "

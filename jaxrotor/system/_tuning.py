@@ -32,6 +32,12 @@ steady aerodynamics and drivetrain, by ROSCO's method.
    where it exceeds the cap, the minimum pitch is the one at which
    $\tfrac12\rho\pi R^2 V^2 C_T(\lambda_{op}, \beta) = f \max T$ (Brent's method on the
    $C_T$ spline; ROSCO's ``peak_shaving`` interpolates its table), else fine pitch.
+6. The wind estimator (``wind_estimator``): immersion and invariance with its gain from a
+   chosen decay rate at rated wind; or ROSCO's extended Kalman filter with ROSCO's pole
+   schedule, $A_{op}(V) = (\partial Q_a / \partial\Omega)/J$ along the whole steady
+   schedule from 3 m/s to cut-out ($\lambda_{op}$, fine pitch below rated; rated speed and
+   $\beta_{op}$ above: ROSCO's ``WE_FOPoles``), at the sample time
+   :data:`jaxrotor.control.DEFAULT_SAMPLE_TIME`.
 
 The steady rotor is rigid, in uniform axial wind (:func:`jaxrotor.aero.rotor_performance`);
 the elastic blades change the operating pitch by a fraction of a degree, which the PI's
@@ -59,6 +65,8 @@ from ..control import (
     PeakShaving,
     PitchController,
     SetpointSmoothing,
+    DEFAULT_SAMPLE_TIME,
+    KalmanWindEstimator,
     TorqueTracking,
     WindSpeedEstimator,
     pi_gains_for_plant,
@@ -135,10 +143,10 @@ REGION2_MODES = ("kw2", "tsr-wind", "tsr-power", "tsr-torque")
 r"""The torque control below rated (:func:`tune_baseline_controller`'s ``region2``): the
 torque law $k\omega^2$, or ROSCO's TSR tracking on the wind, the power or the torque."""
 
-WIND_ESTIMATORS = ("hub", "immersion-invariance")
+WIND_ESTIMATORS = ("hub", "immersion-invariance", "kalman")
 r"""The wind estimate of TSR tracking and peak shaving (:func:`tune_baseline_controller`'s
-``wind_estimator``): ROSCO's ``WE_Mode`` 0 (the hub wind filtered) or 1 (immersion and
-invariance on the rotor's torque balance)."""
+``wind_estimator``): ROSCO's ``WE_Mode`` 0 (the hub wind filtered), 1 (immersion and
+invariance on the rotor's torque balance) or 2 (its extended Kalman filter)."""
 
 #: the Cp surface's grid: tip-speed ratios and pitch angles (deg)
 TUNING_TSR = np.arange(2.0, 14.01, 0.2)
@@ -230,7 +238,9 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
             (:data:`WIND_ESTIMATORS`): ``"hub"``, the hub wind filtered (ROSCO's
             ``WE_Mode`` 0), or ``"immersion-invariance"`` (``WE_Mode`` 1,
             :class:`jaxrotor.control.WindSpeedEstimator`: the rotor's own torque balance on
-            this rotor's $C_p$ table, the adaptation gain from ``estimator_frequency``).
+            this rotor's $C_p$ table, the adaptation gain from ``estimator_frequency``), or
+            ``"kalman"`` (``WE_Mode`` 2, :class:`jaxrotor.control.KalmanWindEstimator`:
+            ROSCO's extended Kalman filter on the same table, step 6's poles).
         estimator_frequency: $\omega_e$, the rate at which the immersion-and-invariance
             estimate's error decays at rated wind, rad/s: $\gamma = \omega_e J /
             (\partial T_a/\partial v)$ (ROSCO's toolbox leaves ``WE_Gamma`` to the user;
@@ -331,14 +341,20 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
     smoothing = None if tracking is None else SetpointSmoothing(
         float(torque_law.generator_efficiency) * t_rated * w_rated)
     estimator = None
+    table = dict(inertia=inertia, radius=radius, air_density=float(turbine.environment.air_density),
+                 gearbox_ratio=n_gear, pitch=np.deg2rad(TUNING_PITCH_DEG), tsr=TUNING_TSR,
+                 power_coefficient=np.asarray(grid).T)  # step 1's C_p on the grid
     if wind_estimator == "immersion-invariance":  # 6. gamma from the decay rate at rated wind
         h = 1e-3 * v_rated
         slope = (torque(v_rated + h, fine) - torque(v_rated - h, fine)) / (2.0 * h)  # dT_a/dv, N m/(m/s)
-        estimator = WindSpeedEstimator(
-            gamma=estimator_frequency * inertia / slope, inertia=inertia, radius=radius,
-            air_density=float(turbine.environment.air_density), gearbox_ratio=n_gear,
-            pitch=np.deg2rad(TUNING_PITCH_DEG),
-            tsr=TUNING_TSR, power_coefficient=np.asarray(grid).T)  # step 1's C_p on the grid
+        estimator = WindSpeedEstimator(gamma=estimator_frequency * inertia / slope, **table)
+    elif wind_estimator == "kalman":  # 6. ROSCO's poles along the whole schedule
+        v = np.linspace(3.0, cut_out, 60)
+        speed = np.minimum(tsr_opt * v / radius, omega_r)
+        pitch_op = np.array([sched.pitch_at(x) for x in v])
+        poles = scale * v**2 * cq_spline(speed * radius / v, pitch_op, dx=1, grid=False) * radius / v / inertia
+        estimator = KalmanWindEstimator(**table, pole_wind_speed=v, poles=poles, sample_time=DEFAULT_SAMPLE_TIME,
+                                        min_pitch=fine, min_torque=1e-4 * t_rated)
     return BaselineController(torque_law, pitch, rated_power=rated_power, tracking=tracking,
                               setpoint_smoothing=smoothing, wind_estimator=estimator), sched
 

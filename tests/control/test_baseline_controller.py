@@ -317,5 +317,5 @@ def test_rosco_torque_law_is_on_the_filtered_speed(tuned):
     assert float(ct.torque_command(controller, state, 0.6 * w_r)) == pytest.approx(
         float(law.region2_gain) * (0.6 * w_r) ** 2, rel=1e-14)
     assert not controller.torque_on_filtered_speed
-    with pytest.warns(ControlWarning, match="WE_Mode = 2"):  # (the file's Kalman estimator, replaced)
+    with pytest.warns(ControlWarning, match="WE_Mode = 2"):  # (the file's Kalman estimator's sample time)
         assert ct.read_discon(ROSCO_NREL5_DISCON).torque_on_filtered_speed

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import jaxrotor as jr
+from jaxrotor import control as ct
 from jaxrotor import system as sy
 from jaxrotor.control import read_discon, read_discon_fields
 from jaxrotor.errors import ControlWarning, PlausibilityWarning
@@ -34,8 +35,23 @@ def test_rosco_nrel_5mw_file_field_by_field():
     with pytest.warns(ControlWarning) as record:
         c = read_discon(NREL5)
     message = str(record[0].message)
-    for said in ("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): the filtered hub-height wind", "PA_Mode = 0"):
+    for said in ("WE_Mode = 2 (ROSCO's Kalman wind-speed estimator): its measurement noise per sample taken at a "
+                 "0.01 s sampling period", "PA_Mode = 0"):
         assert said in message, said
+    # WE_Mode 2: ROSCO's extended Kalman filter, its constants, pole schedule and Cp table read
+    est = c.wind_estimator
+    assert isinstance(est, ct.KalmanWindEstimator)
+    assert (float(est.inertia), float(est.radius), float(est.air_density), float(est.gearbox_ratio)) == (
+        43702538.057, 63.0, 1.225, 97.0)
+    assert est.poles.shape == est.pole_wind_speed.shape == (60,)
+    assert (float(est.pole_wind_speed[0]), float(est.poles[0])) == (3.0, -1.647e-02)
+    assert est.power_coefficient.shape == (36, 26) and float(est.sample_time) == 0.01
+    assert float(est.min_rotor_speed) == pytest.approx(0.25 * 34.64286 / 97.0, rel=1e-15)
+    assert float(est.min_torque) == pytest.approx(4.30935, rel=1e-12)
+    with warnings.catch_warnings(record=True) as said:  # the sample time given: nothing to say about it
+        warnings.simplefilter("always")
+        assert float(read_discon(NREL5, sample_time=0.00625).wind_estimator.sample_time) == 0.00625
+    assert not any("WE_Mode" in str(w.message) for w in said)
     assert float(c.max_torque_rate) == 40000.0  # VS_MaxRat, N m/s: modelled
     for modelled in ("VS_ConstPower", "VS_ControlMode", "SS_Mode", "PS_Mode", "VS_MaxRat"):
         assert modelled not in message, modelled
@@ -65,8 +81,10 @@ _TMP: dict = {}
 
 
 def _written(text, values, name) -> Path:
+    """The file with ``values`` in a temporary directory, its Cp table (WE_Mode 2) the
+    bundled one by its absolute path unless ``values`` name one."""
     path = _TMP["dir"] / f"{name}.IN"
-    path.write_text(with_fields(text, values))
+    path.write_text(with_fields(text, {"PerfFileName": f'"{NREL5.parent / "Cp_Ct_Cq.NREL5MW.txt"}"', **values}))
     return path
 
 
@@ -157,13 +175,36 @@ def test_discon_needs_the_baseline_controller(capsys):
     ({"VS_RtPwr": 0.0}, "VS_RtPwr = 0: must be > 0 with "),  # SS_Mode = 1 and VS_ConstPower = 1 need it
     ({"VS_MaxTq": None}, "the field VS_MaxTq is missing"),
     ({"WE_Mode": 1}, "WE_Gamma = 0.0: must be > 0 m/rad with WE_Mode = 1"),
-    ({"WE_Mode": 1, "WE_Gamma": 5.0}, "Cp_Ct_Cq.NREL5MW.txt is not found (WE_Mode = 1 reads its Cp table)"),
+    ({"WE_Mode": 1, "WE_Gamma": 5.0, "PerfFileName": '"Cp_Ct_Cq.NREL5MW.txt"'},
+     "Cp_Ct_Cq.NREL5MW.txt is not found (WE_Mode = 1 reads its Cp table)"),
+    ({"WE_Mode": 2, "PerfFileName": '"Cp_Ct_Cq.NREL5MW.txt"'},
+     "Cp_Ct_Cq.NREL5MW.txt is not found (WE_Mode = 2 reads its Cp table)"),
+    ({"WE_Mode": 2, "WE_Jtot": 0.0}, "WE_Jtot = 0: must be > 0 with WE_Mode = 2"),
 ])
 def test_bad_fields_are_named_with_file_and_line(values, message):
     path = _written(NREL5.read_text(), values, "bad")
     with pytest.raises(jr.InputError) as err:
         read_quietly(path)
     assert message in str(err.value) and str(path) in str(err.value)
+
+
+def test_kalman_estimator_bad_fields(tmp_path):
+    """``WE_Mode`` 2 beside its Cp table: a pole schedule whose winds do not increase, too few
+    poles, or a non-positive sample time are named."""
+    import shutil
+
+    shutil.copyfile(NREL5.parent / "Cp_Ct_Cq.NREL5MW.txt", tmp_path / "Cp_Ct_Cq.NREL5MW.txt")
+    text = NREL5.read_text()
+    winds = np.linspace(3.0, 25.0, 60)
+    for values, message in (({"WE_FOPoles_v": winds[::-1]}, "WE_FOPoles_v = 25 24.6"),
+                            ({"WE_FOPoles_N": 0}, "WE_FOPoles_N = 0: at least one pole is needed with WE_Mode = 2")):
+        path = tmp_path / "DISCON.IN"
+        path.write_text(with_fields(text, values))
+        with pytest.raises(jr.InputError) as err:
+            read_quietly(path)
+        assert message in str(err.value) and str(path) in str(err.value)
+    with pytest.raises(jr.InputError, match=r"read_discon.sample_time: must be > 0"):
+        read_discon(NREL5, sample_time=0.0)
 
 
 def test_not_a_discon_file(tmp_path):
