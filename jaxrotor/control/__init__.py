@@ -13,7 +13,7 @@ from ._generator import (DCGenerator, DCOutputs, current_rate, current_reference
 from ._pitch import MAX_PITCH_OFFSET_DEG, PitchOffset, PitchSchedule, with_pitch_offsets
 from ._torque import generator_torque
 from ._tracking import (CLAMP_RATE, DEFAULT_WIND_FILTER_FREQUENCY, TRACKING_REFERENCES, PeakShaving, SetpointSmoothing,
-                        TorqueTracking, peak_shaving_pitch, raw_reference_speed, raw_setpoint_shift, saturated_pi,
+                        TorqueTracking, TorqueTransitions, transition_torque, transition_integral_rates, transition_limits, TRANSITION_MARGIN, peak_shaving_pitch, raw_reference_speed, raw_setpoint_shift, saturated_pi,
                         saturated_pi_integral_rate, tracked_speed, wind_estimate_rates)
 from ._wind_estimator import (WindSpeedEstimator, estimated_wind, estimator_rate, estimator_torque,
                               power_coefficient_at)
@@ -26,7 +26,7 @@ __all__ = [
     "PitchController", "PitchOffset", "PitchSchedule", "pitch_speed_error", "raw_reference_speed",
     "raw_setpoint_shift", "read_discon", "read_discon_fields", "read_rosco_performance", "SetpointSmoothing",
     "TRACKING_REFERENCES", "region2_gain_from_cp", "saturated_pi", "saturated_pi_integral_rate", "terminal_voltage",
-    "torque_ceiling", "TORQUE_CATCH_UP_FREQUENCY", "torque_command", "torque_speed_error", "TorqueTracking", "tracked_speed", "wind_estimate_rates", "with_pitch_offsets",
+    "torque_ceiling", "TORQUE_CATCH_UP_FREQUENCY", "torque_command", "torque_speed_error", "TorqueTracking", "TorqueTransitions", "transition_torque", "transition_integral_rates", "transition_limits", "TRANSITION_MARGIN", "tracked_speed", "wind_estimate_rates", "with_pitch_offsets",
     "WindSpeedEstimator", "estimated_wind", "estimator_rate", "estimator_torque", "KalmanState",
     "KalmanWindEstimator", "kalman_initial_state", "kalman_rates", "kalman_wind", "power_coefficient_at",
 ]

@@ -94,8 +94,9 @@ from .. import _validate as check
 from ..turbine import TorqueController
 from ._torque import generator_torque
 from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, PeakShaving, SetpointSmoothing, TorqueTracking,
-                        peak_shaving_pitch, raw_reference_speed, raw_setpoint_shift, saturated_pi,
-                        saturated_pi_integral_rate, tracked_speed, wind_estimate_rates)
+                        TorqueTransitions, peak_shaving_pitch, raw_reference_speed, raw_setpoint_shift, saturated_pi,
+                        saturated_pi_integral_rate, tracked_speed, transition_integral_rates, transition_limits,
+                        transition_torque, wind_estimate_rates)
 from ._kalman import KalmanState, KalmanWindEstimator, kalman_initial_state, kalman_rates, kalman_wind
 from ._wind_estimator import WindSpeedEstimator, estimated_wind, estimator_rate
 
@@ -208,6 +209,10 @@ class BaselineController(eqx.Module):
             high-speed shaft, > 0: the applied torque becomes a state that follows the
             command at most this fast (module docstring); None (the default): the torque
             is the command.
+        transitions: ROSCO's PI transitions of the $k\omega^2$ law (``VS_ControlMode`` 1,
+            :class:`jaxrotor.control.TorqueTransitions`: regions 1 1/2 and 2 1/2 by two PIs
+            and ROSCO's state machine) in place of the torque law's region 2 1/2 line; None
+            (the default): the line. Not with ``tracking``.
         torque_on_filtered_speed: the torque law on the filtered generator speed
             $\hat\omega$, as ROSCO's (``Controllers.f90``: ``VS_Rgn2K*GenSpeedF**2``; set by
             :func:`jaxrotor.control.read_discon`); False (the default): on the measured
@@ -224,12 +229,16 @@ class BaselineController(eqx.Module):
     wind_estimator: WindSpeedEstimator | KalmanWindEstimator | None = None
     max_torque_rate: Float[Array, ""] | None = None
     torque_on_filtered_speed: bool = eqx.field(default=False, static=True)
+    transitions: TorqueTransitions | None = None
 
     def __check_init__(self):
         for name in ("rated_power", "max_torque", "max_torque_rate"):
             if getattr(self, name) is not None:
                 check.positive("BaselineController", name, getattr(self, name))
         check.positive("BaselineController", "wind_filter_frequency", self.wind_filter_frequency)
+        if self.transitions is not None and self.tracking is not None:
+            raise check.InputError("BaselineController.transitions: the PI transitions are those of the k w^2 law "
+                                   "(ROSCO's VS_ControlMode 1); TSR tracking (tracking) has none")
         if self.max_torque is not None and self.rated_power is None:
             raise check.InputError("BaselineController.max_torque: caps the constant-power torque, so it needs "
                                    "rated_power (constant torque above rated is capped at the rated torque)")
@@ -271,6 +280,8 @@ class ControllerState(eqx.Module):
             without ``BaselineController.setpoint_smoothing``.
         generator_torque: $T_g$, the applied (rate-limited) generator torque, N m; None
             without ``BaselineController.max_torque_rate``.
+        transition_integrals: $(I_{ar}, I_{br})$, the integrals of the PI transitions'
+            two PIs, N m, shape (2,); None without ``BaselineController.transitions``.
         kalman: the extended Kalman filter's states (:class:`jaxrotor.control.KalmanState`)
             with a :class:`jaxrotor.control.KalmanWindEstimator`; else None.
     """
@@ -287,6 +298,7 @@ class ControllerState(eqx.Module):
     setpoint_shift: Float[Array, ""] | None = None
     generator_torque: Float[Array, ""] | None = None
     kalman: KalmanState | None = None
+    transition_integrals: Float[Array, "2"] | None = None
 
     @staticmethod
     def settled(generator_speed, pitch, controller: BaselineController | None = None,
@@ -330,6 +342,11 @@ class ControllerState(eqx.Module):
             if isinstance(est, KalmanWindEstimator):  # its torque filter at the torque law's, set below
                 kalman = kalman_initial_state(est, w / est.gearbox_ratio, start, controller.torque.region2_gain * w * w)
                 state = eqx.tree_at(lambda s: s.kalman, state, kalman, is_leaf=lambda x: x is None)
+        if controller.transitions is not None:  # ROSCO starts them at T_om and T_mo
+            law = controller.torque
+            (om, _), (_, mo) = transition_limits(controller.transitions, law.region2_gain, law.rated_generator_speed)
+            state = eqx.tree_at(lambda s: s.transition_integrals, state, jnp.stack([om, mo]),
+                                is_leaf=lambda x: x is None)
         tracking = controller.tracking
         if tracking is not None:
             law = controller.torque
@@ -425,7 +442,9 @@ def torque_command(controller: BaselineController, state: ControllerState, gener
     law, $\min(T_{law}(\omega), P_r / (\eta\hat\omega))$, the law below rated and constant
     electrical power $P_r$ once the filtered speed is above rated (continuous in both
     speeds). With TSR tracking: $\mathrm{sat}_{[T_{min}, T_3]}(K_P(\hat\omega - \omega^*)
-    + I_T)$ (ROSCO's ``VS_State`` 6: no switch, no region 2 1/2). With
+    + I_T)$ (ROSCO's ``VS_State`` 6: no switch, no region 2 1/2). With ``transitions``
+    (ROSCO's ``VS_ControlMode`` 1) $T_{law}$ is ROSCO's $k\hat\omega^2$ with its PI
+    transitions (:func:`jaxrotor.control.transition_torque`) in place of ServoDyn's law. With
     ``torque_on_filtered_speed`` (ROSCO's), $T_{law}(\hat\omega)$ in place of
     $T_{law}(\omega)$.
 
@@ -445,13 +464,27 @@ def torque_command(controller: BaselineController, state: ControllerState, gener
         tr = controller.tracking
         return saturated_pi(tr.kp, torque_speed_error(controller, state), state.torque_integral, tr.min_torque,
                             region3)
-    servo = generator_torque(law, w_f if controller.torque_on_filtered_speed else generator_speed)
+    if controller.transitions is not None:
+        servo = transition_torque(controller.transitions, law.region2_gain, law.rated_generator_speed, w_f,
+                                  state.transition_integrals, _transition_reference(controller, state),
+                                  held=state.generator_torque)  # (ROSCO's error state holds the torque)
+    else:
+        servo = generator_torque(law, w_f if controller.torque_on_filtered_speed else generator_speed)
     torque = servo
     if pc.switch_pitch is not None:
         x = jnp.clip((state.pitch - pc.min_pitch - 0.5 * pc.switch_pitch) / pc.switch_pitch, 0.0, 1.0)
         h = x * x * (3.0 - 2.0 * x)
         torque = servo + h * (region3 - servo)
     return torque if controller.rated_power is None else jnp.minimum(torque, region3)
+
+
+def _transition_reference(controller: BaselineController, state: ControllerState):
+    """The region 2 1/2 PI's reference: rated speed, less a positive set-point shift, at
+    least the minimum speed (ROSCO's ``VS_RefSpd`` in ``VS_ControlMode`` 1)."""
+    ref = controller.torque.rated_generator_speed
+    if state.setpoint_shift is None:
+        return ref
+    return jnp.maximum(ref - jnp.maximum(state.setpoint_shift, 0.0), controller.transitions.min_speed)
 
 
 def torque_speed_error(controller: BaselineController, state: ControllerState) -> Float[Array, ""]:
@@ -574,6 +607,15 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
         rates = eqx.tree_at(lambda s: (s.torque_integral, s.reference_speed), rates,
                             (integral_rate, tr.reference_frequency * (raw - state.reference_speed)),
                             is_leaf=lambda x: x is None)
+    tt = controller.transitions
+    if tt is not None:
+        if state.transition_integrals is None:
+            raise check.InputError("controller_rates: the PI transitions (VS_ControlMode 1) need their integrals in the "
+                                   "state (ControllerState.settled with the controller)")
+        law = controller.torque
+        rates = eqx.tree_at(lambda s: s.transition_integrals, rates, transition_integral_rates(
+            tt, law.region2_gain, law.rated_generator_speed, state.filtered_speed, state.transition_integrals,
+            _transition_reference(controller, state)), is_leaf=lambda x: x is None)
     ss = controller.setpoint_smoothing
     if ss is not None:
         if state.setpoint_shift is None:
@@ -592,8 +634,9 @@ def _applied_torque_rate(controller: BaselineController, state: ControllerState,
                          generator_speed, generator_acceleration):
     r"""$\dot T_g = \mathrm{clip}(\dot T_c + \omega_T (T_c - T_g), -R, R)$ (module
     docstring), N m/s: $\dot T_c$ by forward-mode differentiation of the command along the
-    generator acceleration and the other states' ``rates`` (the command does not depend on
-    $T_g$)."""
+    generator acceleration and the other states' ``rates`` ($T_g$'s tangent zero: where the
+    command is $T_g$ itself, ROSCO's held torque of :func:`jaxrotor.control.transition_torque`,
+    the rate is zero)."""
     if generator_acceleration is None:  # (a state without the torque: loop_torque has said so)
         raise check.InputError("controller_rates: the controller limits the torque rate (VS_MaxRat): give the "
                                "generator acceleration")

@@ -14,6 +14,7 @@ SI, speeds on the high-speed shaft):
 | ``F_LPFCornerFreq`` (``F_LPFType`` = 1) | ``filter_frequency`` | first-order filter only |
 | ``PA_CornerFreq`` (``PA_Mode`` = 1) | ``actuator_frequency`` | ``PA_Mode`` = 0 (ROSCO's ideal actuator): ``actuator_frequency`` given, default 10 rad/s |
 | ``VS_Rgn2K``, ``VS_RefSpd``, ``VS_RtTq``, ``VS_GenEff`` (%) | ``TorqueController`` $k$, rated speed, rated torque, efficiency | on the filtered generator speed, as ROSCO (``BaselineController.torque_on_filtered_speed``) |
+| ``VS_ControlMode`` 1: ``VS_KP(1)``, ``VS_KI(1)``, ``VS_MinOMSpd``, ``VS_MinTq``, ``VS_ArSatTq`` | ``BaselineController.transitions`` (:class:`jaxrotor.control.TorqueTransitions`) | ROSCO's region 1 1/2 and 2 1/2 PIs and state machine; the gains with their sign flipped |
 | ``VS_MaxRat`` | ``BaselineController.max_torque_rate`` | the applied torque a state that follows the command at most this fast (:mod:`jaxrotor.control._baseline`); absent: unlimited |
 | ``VS_ConstPower`` 1: ``VS_RtPwr``, ``VS_MaxTq`` | ``BaselineController.rated_power``, ``max_torque`` | region 3 at constant power $P_r / (\eta\hat\omega)$ (:func:`jaxrotor.control.loop_torque`) |
 | ``VS_ControlMode`` 2, 3, 4: ``VS_KP``, ``VS_KI``, ``VS_TSRopt``, ``VS_MinOMSpd``, ``VS_MinTq``, ``F_VSRefSpdCornerFreq``, ``WE_BladeRadius``, ``WE_GearboxRatio`` | ``BaselineController.tracking`` (:class:`jaxrotor.control.TorqueTracking`, reference ``"wind"``, ``"power"``, ``"torque"``) | TSR tracking; the gains with their sign flipped |
@@ -51,7 +52,7 @@ from ..errors import ControlWarning
 from ..turbine import TorqueController
 from ._baseline import BaselineController, PitchController
 from ._tracking import (DEFAULT_WIND_FILTER_FREQUENCY, TRACKING_REFERENCES, PeakShaving, SetpointSmoothing,
-                        TorqueTracking)
+                        TorqueTracking, TorqueTransitions)
 from ._kalman import KalmanWindEstimator
 from ._wind_estimator import WindSpeedEstimator
 
@@ -157,8 +158,10 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
 
     Args:
         path: the ``DISCON.IN``.
-        slip: region 2 1/2 slip of the torque law, fraction (ROSCO has PI transitions
-            instead; default: a sharp corner).
+        slip: region 2 1/2 slip of the torque law, fraction (default: a sharp corner):
+            ServoDyn's line, which only ``generator_torque`` of the law itself uses; the
+            controller's region 2 1/2 is ROSCO's PI (``VS_ControlMode`` 1) or TSR tracking
+            (2-4).
         actuator_frequency: the pitch actuator's bandwidth, rad/s, where the file has
             ``PA_Mode`` 0.
         sample_time: the controller's sampling period (ServoDyn's ``DT``), s, > 0: the time
@@ -242,7 +245,17 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
                              f"at a {DEFAULT_SAMPLE_TIME:g} s sampling period (read_discon's sample_time: the "
                              f"simulation's DT)")
             estimator = _kalman_filter(f, DEFAULT_SAMPLE_TIME if sample_time is None else sample_time)
-    tracking = None
+    tracking = transitions = None
+    if vs_mode == 1:
+        for name in ("VS_KP", "VS_KI"):
+            f.require(name, f.numbers(name)[0] <= 0, "ROSCO's torque gains are negative (its speed error is "
+                                                     "reference - speed)")
+        for name in ("VS_MinOMSpd", "VS_MinTq"):
+            f.require(name, f.number(name) >= 0, "must be >= 0")
+        f.require("VS_ArSatTq", f.number("VS_ArSatTq") > 0, "must be > 0 N m (region 2 1/2's torque ceiling)")
+        transitions = TorqueTransitions(kp=-f.numbers("VS_KP")[0], ki=-f.numbers("VS_KI")[0],
+                                        min_speed=f.number("VS_MinOMSpd"), min_torque=f.number("VS_MinTq"),
+                                        saturation_torque=f.number("VS_ArSatTq"))
     if vs_mode in (2, 3, 4):
         for name in ("VS_KP", "VS_KI"):
             f.require(name, f.number(name) <= 0, "ROSCO's torque gains are negative (its speed error is reference - "
@@ -308,7 +321,7 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     power = dict(rated_power=f.number("VS_RtPwr"), max_torque=f.number("VS_MaxTq")) if const_power == 1 else {}
     return BaselineController(torque, pitch, tracking=tracking, wind_filter_frequency=wind_frequency,
                               setpoint_smoothing=smoothing, wind_estimator=estimator, max_torque_rate=max_torque_rate,
-                              torque_on_filtered_speed=True, **power)
+                              torque_on_filtered_speed=True, transitions=transitions, **power)
 
 
 def _immersion_invariance(f: _Fields) -> WindSpeedEstimator:

@@ -13,7 +13,7 @@ $$\dot{\hat V} = \frac{\omega_{we}}{10} (V_{hub} - \hat V), \qquad
 constant for $\hat V$). ROSCO's ``WE_Mode`` 1, the immersion-and-invariance estimate from
 the rotor's own torque balance, is :mod:`jaxrotor.control._wind_estimator` (its
 $\hat v$ then takes $\hat V$'s place, and $\hat V_f$ low-passes it); ``WE_Mode`` 2, the
-extended Kalman filter, is not modelled.
+extended Kalman filter, is :mod:`jaxrotor.control._kalman` (the same way).
 
 **TSR tracking** (``VS_ControlMode`` 2-4, ``ComputeVariablesSetpoints`` and
 ``VariableSpeedControl``): a raw generator-speed reference
@@ -38,8 +38,31 @@ $\min(P_r / (\eta \hat\omega), T_{cap})$. Above rated the reference sits at rate
 and the integral at $T_{max}$: the torque is region 3's, the pitch loop holds the speed.
 ROSCO's gains ``VS_KP``, ``VS_KI`` are negative (its error is $\omega^* - \hat\omega$);
 here they are positive and the error the other way round: the same loop. ROSCO's torque
-rate limit ``VS_MaxRat`` is not modelled (a PI on a filtered speed with a 30 s reference
-filter does not reach it in operation).
+rate limit ``VS_MaxRat`` acts on the command (:mod:`jaxrotor.control._baseline`).
+
+**The** $k\omega^2$ **law with PI transitions** (``VS_ControlMode`` 1, ``VariableSpeedControl``
+and ``StateMachine``): two PIs on the filtered speed always run, one that holds rated speed,
+$T_{ar} = \mathrm{sat}_{[T_{om}, T_{as}]}(K_P(\hat\omega - \omega_{rated}) + I_{ar})$, one
+that holds the minimum speed, $T_{br} = \mathrm{sat}_{[T_{min}, T_{mo}]}(K_P(\hat\omega -
+\omega_{min}) + I_{br})$ ($T_{om} = k\omega_{rated}^2$, ``VS_MaxOMTq``; $T_{mo} =
+k\omega_{min}^2$, ``VS_MinOMTq``; $T_{as}$ = ``VS_ArSatTq``; one gain pair, ``VS_KP(1)``,
+``VS_KI(1)``), and the torque is ROSCO's state machine's:
+
+$$T = \begin{cases} T_{ar} & T_{ar} \ge 1.01\, T_{om} \quad \text{(region 2 1/2)} \\
+k\hat\omega^2 & \hat\omega < \omega_{rated},\ T_{br} \ge T_{mo} \quad \text{(region 2)} \\
+T_{br} & T_{br} < T_{mo} \quad \text{(region 1 1/2)} \\
+T_{held} & \text{otherwise} \end{cases}$$
+
+The last is ROSCO's error state (``VS_State`` 0), which its ``VariableSpeedControl`` gives no
+torque of its own: the command keeps its last value. It is met on every ramp through rated,
+between the filtered speed passing $\omega_{rated}$ and the region 2 1/2 PI reaching
+$1.01\,T_{om}$ (on a 0.01 rated/s ramp 0.3 s, the torque held 20 % of rated below region
+3's); $T_{held}$ is the applied torque where the controller has one (a torque rate limit,
+``VS_MaxRat``, whose state then stands still), else $k\hat\omega^2$ continued.
+
+(:func:`transition_torque`; region 3, the pitch above ``PC_Switch``, on top of it as for
+the other laws). The switches are ROSCO's, steps included: at the first the torque jumps by
+at most 1 % of $T_{om}$.
 
 **Peak shaving** (``PS_Mode`` 1, ``PitchSaturation``): the pitch loop's lower limit is
 $\max(\beta_{fine}, \beta_{ps}(\hat V_f))$, $\beta_{ps}$ the table ``PS_BldPitchMin``
@@ -100,6 +123,85 @@ TRACKING_REFERENCES = ("wind", "power", "torque")
 DEFAULT_WIND_FILTER_FREQUENCY = 0.20944
 """rad/s: ROSCO's ``F_WECornerFreq`` of its examples (the hub wind's filter corner is a
 tenth of it)."""
+
+
+class TorqueTransitions(eqx.Module):
+    r"""ROSCO's PI transitions of the $k\omega^2$ law (module docstring,
+    ``VS_ControlMode`` 1), SI, speeds on the high-speed shaft.
+
+    Attributes:
+        kp: $K_P$, N m/(rad/s), >= 0 (ROSCO's ``-VS_KP(1)``).
+        ki: $K_I$, N m/rad, >= 0 (``-VS_KI(1)``).
+        min_speed: $\omega_{min}$, the region 1 1/2 PI's reference (``VS_MinOMSpd``),
+            rad/s, >= 0.
+        min_torque: $T_{min}$, its floor (``VS_MinTq``), N m, >= 0.
+        saturation_torque: $T_{as}$, the region 2 1/2 PI's ceiling (``VS_ArSatTq``), N m,
+            > 0.
+    """
+
+    kp: Float[Array, ""]
+    ki: Float[Array, ""]
+    min_speed: Float[Array, ""]
+    min_torque: Float[Array, ""]
+    saturation_torque: Float[Array, ""]
+
+    def __init__(self, kp, ki, min_speed, min_torque, saturation_torque):
+        f = lambda v: jnp.asarray(v, float)  # noqa: E731
+        self.kp, self.ki, self.min_speed = f(kp), f(ki), f(min_speed)
+        self.min_torque, self.saturation_torque = f(min_torque), f(saturation_torque)
+
+    def __check_init__(self):
+        for name in ("kp", "ki", "min_speed", "min_torque"):
+            check.nonnegative("TorqueTransitions", name, getattr(self, name))
+        check.positive("TorqueTransitions", "saturation_torque", self.saturation_torque)
+
+
+#: ROSCO's margin above $T_{om}$ at which region 2 1/2 takes over (``StateMachine``)
+TRANSITION_MARGIN = 1.01
+
+
+def transition_limits(transitions: TorqueTransitions, region2_gain, rated_speed):
+    r"""The two PIs' limits: ``((T_om, T_as), (T_min, T_mo))``, N m (module docstring)."""
+    t = transitions
+    return ((region2_gain * rated_speed**2, t.saturation_torque),
+            (t.min_torque, region2_gain * t.min_speed**2))
+
+
+def transition_torque(transitions: TorqueTransitions, region2_gain, rated_speed, filtered_speed, integrals,
+                      reference_speed=None, held=None) -> Float[Array, ""]:
+    r"""$T$ of the $k\omega^2$ law with ROSCO's PI transitions (module docstring), N m.
+
+    Args:
+        transitions: the :class:`TorqueTransitions`.
+        region2_gain: $k$, N m/(rad/s)^2.
+        rated_speed: $\omega_{rated}$ (``VS_RefSpd``), rad/s.
+        filtered_speed: $\hat\omega$, rad/s.
+        integrals: $(I_{ar}, I_{br})$, N m, shape (2,).
+        reference_speed: the region 2 1/2 PI's reference, rad/s (default $\omega_{rated}$;
+            with set-point smoothing lowered by a positive shift, as ROSCO's
+            ``VS_RefSpd``).
+        held: $T_{held}$, N m (default $k\hat\omega^2$).
+    """
+    t, w = transitions, filtered_speed
+    ref = rated_speed if reference_speed is None else reference_speed
+    (om, sat), (lo, mo) = transition_limits(t, region2_gain, rated_speed)
+    above = saturated_pi(t.kp, w - ref, integrals[0], om, sat)
+    below = saturated_pi(t.kp, w - t.min_speed, integrals[1], lo, mo)
+    law = region2_gain * w * w
+    held = law if held is None else held
+    return jnp.where(above >= TRANSITION_MARGIN * om, above,
+                     jnp.where((w < rated_speed) & (below >= mo), law, jnp.where(below < mo, below, held)))
+
+
+def transition_integral_rates(transitions: TorqueTransitions, region2_gain, rated_speed, filtered_speed,
+                              integrals, reference_speed=None) -> Float[Array, "2"]:
+    r"""$(\dot I_{ar}, \dot I_{br})$, N m/s: both PIs always run (module docstring; the
+    arguments as :func:`transition_torque`'s)."""
+    t, w = transitions, filtered_speed
+    ref = rated_speed if reference_speed is None else reference_speed
+    (om, sat), (lo, mo) = transition_limits(t, region2_gain, rated_speed)
+    return jnp.stack([saturated_pi_integral_rate(t.ki, w - ref, integrals[0], om, sat),
+                      saturated_pi_integral_rate(t.ki, w - t.min_speed, integrals[1], lo, mo)])
 
 
 def saturated_pi(kp, error, integral, lo, hi) -> Float[Array, ""]:

@@ -103,7 +103,7 @@ def tuned(windpact):
 def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
     """jaxrotor's tuned gains, filter and limits written into ROSCO's file (signs flipped,
     PA_Mode 1 for the actuator, VS_ControlMode 1): the controller read equals the tuned one
-    (with the file's PC_Switch: ROSCO's region 3),
+    (with the file's PC_Switch: ROSCO's region 3; and its PI transitions),
     and ``--discon`` with that file gives the case the same controller, without a warning of
     another turbine."""
     c = tuned.controller
@@ -115,7 +115,8 @@ def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
               "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 1, "PA_CornerFreq": p.actuator_frequency,
               "VS_ControlMode": 1, "VS_Rgn2K": t.region2_gain, "VS_RefSpd": t.rated_generator_speed,
               "VS_RtTq": t.rated_generator_torque, "VS_GenEff": 100 * t.generator_efficiency, "VS_ConstPower": 0,
-              "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0}
+              "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0, "VS_KP": -900.0, "VS_KI": -120.0,
+              "VS_MinOMSpd": 0.3 * t.rated_generator_speed, "VS_MinTq": 0.0, "VS_ArSatTq": t.rated_generator_torque}
     path = _written(NREL5.read_text(), values, "windpact")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # nothing replaced, nothing unmodelled, the turbine's ratings
@@ -123,9 +124,10 @@ def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
         system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", discon=str(path),
                                                    t_final=1.0), jr.windpact15())
     # the file's PC_Switch (1 deg) adds ROSCO's region 3 to the tuned controller, its VS_MaxRat
-    # (40 kN m/s) the torque rate limit
-    with_switch = eqx.tree_at(lambda k: (k.pitch.switch_pitch, k.max_torque_rate), c,
-                              (jnp.asarray(0.01745), jnp.asarray(40000.0)), is_leaf=lambda x: x is None)
+    # (40 kN m/s) the torque rate limit, its VS_ControlMode 1 ROSCO's PI transitions
+    transitions = ct.TorqueTransitions(900.0, 120.0, 0.3 * t.rated_generator_speed, 0.0, t.rated_generator_torque)
+    with_switch = eqx.tree_at(lambda k: (k.pitch.switch_pitch, k.max_torque_rate, k.transitions), c,
+                              (jnp.asarray(0.01745), jnp.asarray(40000.0), transitions), is_leaf=lambda x: x is None)
     for got in (back, system.controller):
         for a, b in zip(jax.tree_util.tree_leaves(got), jax.tree_util.tree_leaves(with_switch), strict=True):
             np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-15)
@@ -186,6 +188,38 @@ def test_bad_fields_are_named_with_file_and_line(values, message):
     with pytest.raises(jr.InputError) as err:
         read_quietly(path)
     assert message in str(err.value) and str(path) in str(err.value)
+
+
+def test_pi_transitions_are_read_and_switch_as_roscos_state_machine():
+    """``VS_ControlMode`` 1: ROSCO's region 1 1/2 and 2 1/2 PIs from ``VS_KP(1)``,
+    ``VS_KI(1)``, ``VS_MinOMSpd``, ``VS_MinTq``, ``VS_ArSatTq`` (gains sign-flipped); the
+    torque of its state machine: region 1 1/2's PI below the minimum speed, k w^2 between,
+    the held torque once past rated speed until the region 2 1/2 PI is 1 % above
+    k w_rated^2, then that PI."""
+    c = read_quietly(_written(NREL5.read_text(), {"VS_ControlMode": 1}, "mode1"))
+    t, law = c.transitions, c.torque
+    assert c.tracking is None
+    assert (float(t.kp), float(t.ki), float(t.min_speed), float(t.min_torque), float(t.saturation_torque)) == (
+        697.771, 104.507, 34.64286, 0.0, 43093.5)
+    k, w_r = float(law.region2_gain), float(law.rated_generator_speed)
+    (om, sat), (lo, mo) = ct.transition_limits(t, law.region2_gain, law.rated_generator_speed)
+    assert float(om) == pytest.approx(k * w_r**2) and float(mo) == pytest.approx(k * 34.64286**2)
+
+    def torque(w, i_ar, i_br, held=None):
+        return float(ct.transition_torque(t, law.region2_gain, law.rated_generator_speed, jnp.asarray(w),
+                                          jnp.asarray([i_ar, i_br]), held=held))
+
+    w_min = float(t.min_speed)
+    assert torque(0.99 * w_min, om, mo - 50.0) == pytest.approx(mo - 50.0 + float(t.kp) * (-0.01 * w_min))  # 1 1/2
+    assert torque(0.9 * w_r, om, mo) == pytest.approx(k * (0.9 * w_r) ** 2, rel=1e-12)  # region 2
+    assert torque(1.001 * w_r, om, mo, held=12345.0) == 12345.0  # ROSCO's error state: held
+    assert torque(1.001 * w_r, om, mo) == pytest.approx(k * (1.001 * w_r) ** 2, rel=1e-12)  # (none held: k w^2)
+    assert torque(1.001 * w_r, 1.02 * om, mo) == pytest.approx(1.02 * float(om) + float(t.kp) * 0.001 * w_r)  # 2 1/2
+    assert torque(1.2 * w_r, 1e9, mo) == float(sat)  # saturated at VS_ArSatTq
+    for values, message in (({"VS_ControlMode": 1, "VS_ArSatTq": 0.0}, "VS_ArSatTq = 0: must be > 0 N m"),
+                            ({"VS_ControlMode": 1, "VS_KP": 5.0}, "VS_KP = 5: ROSCO's torque gains are negative")):
+        with pytest.raises(jr.InputError, match=message):
+            read_quietly(_written(NREL5.read_text(), values, "mode1bad"))
 
 
 def test_kalman_estimator_bad_fields(tmp_path):

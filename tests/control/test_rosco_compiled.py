@@ -131,6 +131,9 @@ def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", pe
               "VS_MinOMSpd": 0.3 * t.rated_generator_speed, "VS_GenEff": 100 * t.generator_efficiency,
               "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0, "SU_Mode": 0, "SD_Mode": 0, "LoggingLevel": 0,
               "VS_MaxRat": max_torque_rate}
+    if vs_mode == 1:  # the PI transitions' gains: the TSR-tracking PI's tuning (ROSCO's, for both modes)
+        tuned, _ = sy.tune_baseline_controller(system, region2="tsr-wind")
+        values.update({"VS_KP": -tuned.tracking.kp, "VS_KI": -tuned.tracking.ki})
     if c.tracking is not None:
         tr = c.tracking
         values.update({"VS_KP": -tr.kp, "VS_KI": -tr.ki, "VS_TSRopt": tr.tsr, "WE_BladeRadius": tr.radius,
@@ -259,11 +262,20 @@ def test_pitch_and_torque_commands_agree_with_rosco(controllers):
     When the speed dips below rated with the pitch up, both hold region 3's torque (ROSCO's
     region 3 follows the pitch: jaxrotor.control.loop_torque with the file's PC_Switch; the
     ServoDyn law alone, the tuned controller's, follows its region-2 1/2 line down to 6534
-    N m against ROSCO's 8377 N m)."""
+    N m against ROSCO's 8377 N m). Through rated on the ramp the torque agrees within 0.1 %
+    too (ROSCO's PI transitions, VS_ControlMode 1, read from the file: measured 1e-6 of rated),
+    but for the 0.8 s over which jaxrotor blends ROSCO's instant switch to region 3."""
     ts, ratio, r_pitch, o_pitch, r_torque, o_torque = rosco_and_ours(controllers)
     constant_power = controllers[0].rated_power is not None
     region2, above = (ts > 2.0) & (ts < 10.0), ts > 25.0
     np.testing.assert_allclose(o_torque[region2], r_torque[region2], rtol=1e-3)
+    # through rated on the ramp (ROSCO's region 2 1/2 PI and the torque its state machine holds
+    # between the law and the PI, modelled), but for ROSCO's switch to region 3 at PC_Switch,
+    # which jaxrotor blends over +-50 % of it (23.7-24.5 s: up to 10 % of rated apart)
+    rated = float(controllers[0].torque.rated_generator_torque)
+    assert controllers[0].transitions is not None
+    ramp = ((ts > 2.0) & (ts < 23.7)) | (ts > 24.5)
+    assert np.abs(o_torque - r_torque)[ramp].max() < 1e-3 * rated
     over = (ratio > 1.0) & (ts > 35.0)  # after ROSCO's region-2 1/2 PI transition
     np.testing.assert_allclose(o_torque[over], r_torque[over], rtol=1e-5 if constant_power else 1e-6)
     assert np.all(np.degrees(o_pitch[ts > 35.0] - float(controllers[0].pitch.min_pitch)) > 1.5)  # pitched
@@ -271,7 +283,6 @@ def test_pitch_and_torque_commands_agree_with_rosco(controllers):
     assert swing > 1.0  # the pitch loop is at work
     assert np.degrees(np.abs(o_pitch[above] - r_pitch[above])).max() < 0.05
     dips = (ratio < 1.0) & (ts > 35.0)
-    rated = float(controllers[0].torque.rated_generator_torque)
     if constant_power:  # the torque follows the filtered speed: above rated in the dips, below over it
         np.testing.assert_allclose(o_torque[dips], r_torque[dips], rtol=1e-5)
         assert r_torque[dips].max() > 1.005 * rated and r_torque[over].min() < 0.995 * rated
