@@ -65,6 +65,10 @@ residual; a fault must lower the intact model's cost by :data:`DETECTION_COST_DR
 intact residual holds the fault's own 1P, which its filter would notch out: the final fits
 re-estimate the filter on their own residual and fit again, up to
 :data:`WHITENING_PASSES` times (the iterated prediction-error fit, Ljung 1999 ch. 10.1).
+The disc-uniform wind also leaves a mismatch common to the three blades (the turbulent
+field's own effect on their mean loads): a pitch offset is then fitted on every blade and
+reported relative to the others' mean (:data:`RELATIVE_OFFSET_INFLOWS`), the common part
+beside it.
 
 Uncertainty: with $J$ the Jacobian of the noise-normalised residuals at the final
 parameters, the Fisher information is $F = J^\top J$ and the Cramer-Rao bound of each
@@ -91,6 +95,7 @@ speed alone, an added mass and its radius are confounded through their first mom
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 import time
 from pathlib import Path
@@ -1435,6 +1440,17 @@ def _rescreened(long: _Problem, fit, i_best: int, blade: int, m: int, wind, sett
     return note, final, problem, best_j, its + its2, evs + evs2
 
 
+#: with an estimated inflow, a pitch offset is fitted as every blade's and reported relative
+#: to the other blades' mean: the disc-uniform estimated wind leaves a mismatch common to the
+#: three blades (the turbulent field's own effect on the mean loads), which a one-blade fit
+#: took partly into the blade's offset. Measured on a noise-free 600 s record in an unknown
+#: field (blade 1 at -2.16 deg): the one-blade Gauss-Newton step from the truth +0.021 deg
+#: (bound 0.021), every blade's +0.059, +0.051, +0.059 (their mean the collective part), the
+#: relative offset +0.005 (bound 0.026); over 20 noisy trials the one-blade fit was biased
+#: by +0.033 deg (1.7 bounds) whatever the offset's sign.
+RELATIVE_OFFSET_INFLOWS = ("estimated",)
+
+
 def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_start: float,
                            long: _Problem | None = None) -> Identification:
     r"""A pitch misalignment: (1) every blade's offset (and the wind) fitted together from
@@ -1442,7 +1458,12 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
     (the other blades at the collective pitch). The bound is that of the offset with the
     blade known; the weak combinations are over every blade's offset (with the rotor speed
     alone only their sum is seen). With a ``long`` problem (``refine_window``) the blade's
-    offset and the wind are refined once more on it, and the bounds are its."""
+    offset and the wind are refined once more on it, and the bounds are its. With an
+    estimated inflow (:data:`RELATIVE_OFFSET_INFLOWS`) the final fit frees every blade's
+    offset and the result is the blade's offset relative to the others' mean,
+    $\Delta\beta_b - \tfrac12(\Delta\beta_{o_1} + \Delta\beta_{o_2})$, its bound from the
+    full covariance; the others' mean is reported as the collective part
+    (``crb["collective_offset_deg"]``, what the inflow model's error takes)."""
     model = problem.model
     short = problem
     nb, wind = model.n_blades, problem.wind_index
@@ -1450,29 +1471,51 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
     every = _levenberg_marquardt((problem, zeros, ones, 0.0), zeros, np.arange(problem.n_parameters),
                                  settings.max_iterations)
     blade = int(np.argmax(np.abs(every.theta[:nb])))
+    others = [b for b in range(nb) if b != blade]
     th = np.zeros(problem.n_parameters)
     th[blade] = every.theta[blade]
     th[wind] = every.theta[wind]
     best = _levenberg_marquardt((problem, zeros, ones, 0.0), th, np.array([blade, *wind]), settings.max_iterations)
+    relative = settings.inflow in RELATIVE_OFFSET_INFLOWS
 
-    def finish(problem, best, iterations, evaluations) -> Identification:
-        """Bounds, verdict and result at the fit ``best`` on ``problem``."""
+    def finish(problem, best, iterations, evaluations, every_blade=False) -> Identification:
+        """Bounds, verdict and result at the fit ``best`` on ``problem`` (``every_blade``:
+        a fit of every blade's offset, reported relative to the others)."""
         fisher, _ = _fisher(problem, best.theta, list(range(problem.n_parameters)))
+        cov = _covariance(fisher)
         known = [blade, *wind]
         cov_known = _covariance(fisher[np.ix_(known, known)])
         offset = float(best.theta[blade])
         crb = {"magnitude": float(np.sqrt(max(cov_known[0, 0], 0.0))),
                "local_parameters": {f"blade {b + 1}": float(v) for b, v in
-                                    enumerate(np.sqrt(np.maximum(np.diag(_covariance(fisher))[:nb], 0.0)))}}
+                                    enumerate(np.sqrt(np.maximum(np.diag(cov)[:nb], 0.0)))}}
+        note = ""
+        if every_blade:  # the offset relative to the others
+            g = np.zeros(problem.n_parameters)
+            g[blade], g[others] = 1.0, -1.0 / len(others)
+            common = float(np.mean(best.theta[others]))
+            offset -= common
+            crb["magnitude"] = float(np.sqrt(max(g @ cov @ g, 0.0)))
+            h = np.zeros(problem.n_parameters)
+            h[others] = 1.0 / len(others)
+            crb["collective_offset_deg"] = common
+            crb["collective_offset_bound_deg"] = float(np.sqrt(max(h @ cov @ h, 0.0)))
+            note = (f"; relative to the other blades' mean offset {common:+.3g} deg (+/- "
+                    f"{crb['collective_offset_bound_deg']:.2g}), the common part the estimated inflow's model error "
+                    f"takes")
         crb["pitch_offset_deg"] = crb["magnitude"]
         if wind:
             crb["wind_speed"] = float(np.sqrt(max(cov_known[-1, -1], 0.0))) * _wind_slope(problem, best.theta)
         converged, message = _verdict(best, problem, model.kind, f"blade {blade + 1}", settings.max_iterations)
-        others = [b for b in range(nb) if b != blade and abs(every.theta[b]) > 3.0 * crb["local_parameters"][
-            f"blade {b + 1}"]]
-        if converged and others:
+        message += note
+        # another blade misaligned: its offset in the fit of every blade (with every blade free in
+        # the final fit, that fit's, about the others' common part)
+        seen, common_part = (best.theta, float(np.mean(best.theta[others]))) if every_blade else (every.theta, 0.0)
+        also = [b for b in others if abs(seen[b] - common_part) > 3.0 * crb["local_parameters"][f"blade {b + 1}"]]
+        if converged and also:
             message += ("; every blade fitted together also gives " + ", ".join(
-                f"blade {b + 1} {every.theta[b]:+.3g} deg" for b in others) + " (more than one blade misaligned?)")
+                f"blade {b + 1} {seen[b] - common_part:+.3g} deg" for b in also) + (
+                " about their common part" if every_blade else "") + " (more than one blade misaligned?)")
         return Identification(
             fault=model.kind, blade=blade + 1, element=None, magnitude_name=model.magnitude_name, magnitude=offset,
             mass_factor=None, added_mass_kg=None, stiffness_fraction=None, cost=float(best.cost),
@@ -1488,7 +1531,9 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
             localisation_window_s=(float(short.t0), float(short.t1)))
 
     result = finish(short, best, every.iterations + best.iterations, every.evaluations + best.evaluations)
-    return _refined_on(long, finish, result, (zeros, ones, 0.0), best.theta, [blade, *wind], settings,
+    free = list(range(nb)) + wind if relative else [blade, *wind]
+    return _refined_on(long, functools.partial(finish, every_blade=relative), result, (zeros, ones, 0.0), best.theta,
+                       free, settings,
                        columns=np.arange(problem.n_parameters), short=short)
 
 

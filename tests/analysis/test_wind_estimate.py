@@ -219,3 +219,6 @@ def test_pitch_offset_in_an_unknown_turbulent_field(unknown_field):
     assert res["expected_cost"] == 0.5 * n
     assert 0.4 * res["expected_cost"] < res["cost"] < 1.5 * res["expected_cost"]
     assert "inflow estimated from the record" in res["message"]
+    # every blade's offset fitted: the result relative to the others, their common part said
+    assert "relative to the other blades' mean offset" in res["message"]
+    assert abs(res["crb"]["collective_offset_deg"]) < 5 * res["crb"]["collective_offset_bound_deg"]
