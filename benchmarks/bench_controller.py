@@ -2,7 +2,8 @@
 ``k w^2`` (``--region2 kw2``) against ROSCO's TSR tracking on the estimated wind
 (``tsr-wind``, with its set-point smoothing) and TSR tracking with peak shaving at 80 % of
 the unshaved steady thrust (``--peak-shaving 0.8``) and TSR tracking on ROSCO's
-immersion-and-invariance estimate (``--wind-estimator immersion-invariance``), on one DLC-1.2-like set of wind bins and
+immersion-and-invariance estimate (``--wind-estimator immersion-invariance``) or its extended
+Kalman filter (``--wind-estimator kalman``), on one DLC-1.2-like set of wind bins and
 seeds (the same turbulence for every variant). Per bin: mean power, mean and peak rotor
 thrust, the flapwise root-moment and thrust DELs; over the bins: the AEP (IEC class I).
 
@@ -23,7 +24,8 @@ from jaxrotor import sweeps
 
 VARIANTS = {"kw2": {}, "tsr-wind": {"region2": "tsr-wind"},
             "tsr-wind + peak shaving 0.8": {"region2": "tsr-wind", "peak_shaving": 0.8},
-            "tsr-wind + immersion-invariance": {"region2": "tsr-wind", "wind_estimator": "immersion-invariance"}}
+            "tsr-wind + immersion-invariance": {"region2": "tsr-wind", "wind_estimator": "immersion-invariance"},
+            "tsr-wind + kalman": {"region2": "tsr-wind", "wind_estimator": "kalman"}}
 
 
 def run(variant: dict, wind: str, seeds: int, tmax: float) -> dict:
