@@ -328,7 +328,8 @@ class IdentifySettings:
     """
 
     fault: str = setting(str, "fault kind to identify (auto: ice, stiffness and pitch-offset, the lowest cost "
-                              "wins)", default="ice", choices=(*FAULT_MODELS, "auto"), key="")
+                              "wins; with --inflow estimated the lowest negative log-likelihood)", default="ice",
+                         choices=(*FAULT_MODELS, "auto"), key="")
     signals: str = setting(str, "measured channels to fit, comma-separated OpenFAST names", default=",".join(
         DEFAULT_SIGNALS), metavar="NAMES", key="")
     noise_std: str | None = setting(str, "sensor noise standard deviation of each signal (one number for all, or "
@@ -1666,7 +1667,8 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
         measured: an ``xarray.Dataset`` or a netCDF file with OpenFAST channel names (as
             ``jaxrotor simulate`` writes it).
         fault: ``"ice"``, ``"stiffness"``, ``"pitch-offset"``, ``"point-mass"`` or
-            ``"auto"`` (:data:`AUTO_KINDS`; the lowest cost wins).
+            ``"auto"`` (:data:`AUTO_KINDS`; the lowest cost wins, with an estimated inflow
+            the lowest negative log-likelihood: :func:`_negative_log_likelihood`).
         signals: the channels to fit (names of :data:`CHANNELS`; a sequence or a
             comma-separated string).
         noise_std: sensor noise standard deviation, one for all or one per signal, in the
@@ -1706,7 +1708,8 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
         sources: setting name -> what the user typed (the CLI's flags), for messages.
 
     Returns:
-        The :class:`Identification` (for ``"auto"``, of the kind with the lowest cost).
+        The :class:`Identification` (for ``"auto"``, of the kind with the lowest cost, or
+        negative log-likelihood with an estimated inflow).
 
     Raises:
         InputError: an unknown channel, a record without a needed channel, with a NaN in
@@ -1724,14 +1727,29 @@ def identify(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std
     _warn_if_multi_cpu()
     results = [_STRATEGIES[k](_with_kind(problem, k), settings, t_start,
                               long=None if long is None else _with_kind(long, k)) for k in kinds]
-    best = dataclasses.replace(min(results, key=lambda r: r.cost), inflow=settings.inflow)
+    score = _negative_log_likelihood if settings.inflow == "estimated" else (lambda r: r.cost)
+    best = dataclasses.replace(min(results, key=score), inflow=settings.inflow)
     if len(results) > 1:
+        what = "negative log-likelihoods" if settings.inflow == "estimated" else "costs"
         best = dataclasses.replace(best, iterations=sum(r.iterations for r in results),
                                    simulations=sum(r.simulations for r in results),
                                    wall_s=time.perf_counter() - t_start,
-                                   message=best.message + "; costs: " + ", ".join(
-                                       f"{r.fault} {r.cost:.4g}" for r in results))
+                                   message=best.message + f"; {what}: " + ", ".join(
+                                       f"{r.fault} {score(r):.6g}" for r in results))
     return best
+
+
+def _negative_log_likelihood(result: Identification) -> float:
+    r"""$-\log L$ of a result's residual under its own noise model, up to a constant:
+    $\text{cost} + n \sum_k \log s_k$ ($n$ samples of each of the $k$ signals, $s_k$ their
+    innovations' scale). With an estimated inflow each final fit re-estimates its whitening
+    filter on its own residual, which makes every cost about $\tfrac12 N$: what tells the
+    fault kinds apart is how small the innovations are (the prediction-error criterion,
+    Ljung 1999 ch. 7.3; an autoregressive filter with unit leading coefficient has unit
+    Jacobian), so ``fault="auto"`` ranks by this, not by the cost."""
+    scales = np.asarray(result.noise_std, float)
+    n = 2.0 * result.expected_cost / scales.size
+    return float(result.cost + n * np.sum(np.log(scales)))
 
 
 def identification_problem(measured, fault: str = "ice", *, signals=DEFAULT_SIGNALS, noise_std=None,

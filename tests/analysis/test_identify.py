@@ -267,3 +267,25 @@ def test_bad_records_are_named(runs):
         an.identify(rec.drop_vars("GenTq"), signals=SIGNALS, window=WINDOW, inflow="estimated")
     with pytest.raises(jr.InputError, match="identify.inflow"):
         an.identify(rec, signals=SIGNALS, window=WINDOW, inflow="anemometer")
+
+
+def test_auto_ranks_estimated_inflow_fits_by_their_likelihood():
+    """With an estimated inflow each fit whitens its own residual, so every cost is about N/2:
+    ``auto`` ranks the kinds by cost + n sum_k log s_k (the negative log-likelihood under each
+    fit's own noise model), which prefers the kind whose innovations are smaller even at a
+    slightly higher cost; the cost alone would have picked the other."""
+    import dataclasses
+
+    from jaxrotor.analysis._identify import Identification, _negative_log_likelihood
+
+    base = Identification(fault="ice", blade=1, element=3, magnitude_name="mass_factor", magnitude=2.0,
+                          mass_factor=2.0, added_mass_kg=100.0, stiffness_fraction=None, cost=1000.0,
+                          expected_cost=1000.0, iterations=1, simulations=1, jacobian_columns=1, wall_s=0.0,
+                          converged=True, message="", crb={}, poorly_determined=[], localisation=np.zeros((3, 1)),
+                          candidates=[], signals=("RotSpeed", "OoPDefl1"), noise_std=(0.010, 0.020),
+                          window_s=(0.0, 10.0))
+    other = dataclasses.replace(base, fault="pitch-offset", cost=995.0, noise_std=(0.011, 0.020))
+    n = 1000.0  # samples per signal: N = 2 x expected_cost = 2000 over 2 signals
+    assert _negative_log_likelihood(base) == pytest.approx(1000.0 + n * (np.log(0.010) + np.log(0.020)))
+    assert _negative_log_likelihood(base) < _negative_log_likelihood(other)  # 10 % larger innovations: +95
+    assert other.cost < base.cost
