@@ -580,22 +580,19 @@ def controller_rates(controller: BaselineController, state: ControllerState, gen
             raise check.InputError("controller_rates: the Kalman wind estimator (WE_Mode 2) needs the hub wind (it "
                                    "restarts from it) and a state with the filter's states (ControllerState.settled "
                                    "with the controller)")
-        if est is None:
-            v_rate, vf_rate = wind_estimate_rates(controller.wind_filter_frequency, hub_wind, state.wind_estimate,
-                                                  state.filtered_wind_estimate)
-        elif isinstance(est, KalmanWindEstimator):
+        if isinstance(est, WindSpeedEstimator):
+            v_rate = estimator_rate(est, state.wind_estimate, state.filtered_speed / est.gearbox_ratio, state.pitch,
+                                    torque)
+        else:  # the hub wind low-passed: WE_Mode 0's estimate, the Kalman filter's start
             v_rate, _ = wind_estimate_rates(controller.wind_filter_frequency, hub_wind, state.wind_estimate,
                                             state.filtered_wind_estimate)
-            vf_rate = controller.wind_filter_frequency * (controller_wind_estimate(controller, state)
-                                                          - state.filtered_wind_estimate)
+        if isinstance(est, KalmanWindEstimator):
             rates = eqx.tree_at(lambda s: s.kalman, rates, kalman_rates(
                 est, state.kalman, state.filtered_speed / est.gearbox_ratio, state.pitch, torque, pc.filter_frequency),
                 is_leaf=lambda x: x is None)
-        else:
-            rotor_speed = state.filtered_speed / est.gearbox_ratio
-            v_rate = estimator_rate(est, state.wind_estimate, rotor_speed, state.pitch, torque)
-            vf_rate = controller.wind_filter_frequency * (controller_wind_estimate(controller, state)
-                                                          - state.filtered_wind_estimate)
+        # every estimate (the hub wind's too) low-passed once more at F_WECornerFreq
+        vf_rate = controller.wind_filter_frequency * (controller_wind_estimate(controller, state)
+                                                      - state.filtered_wind_estimate)
         rates = eqx.tree_at(lambda s: (s.wind_estimate, s.filtered_wind_estimate), rates, (v_rate, vf_rate),
                             is_leaf=lambda x: x is None)
     if tr is not None:

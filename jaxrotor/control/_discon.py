@@ -228,6 +228,14 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
     if vs_mode == 0:
         f.refuse("VS_ControlMode", "no torque control: the baseline controller needs a torque law (1: k w^2)")
     f.require("VS_ControlMode", vs_mode in (1, 2, 3, 4), "not one of ROSCO's modes 0-4")
+    # the torque PI of every mode (mode 1's transitions, 2-4's tracking: the first of VS_n gains)
+    # and the floors the Kalman estimator's inputs take from the torque fields
+    for name in ("VS_KP", "VS_KI"):
+        f.require(name, f.number(name) <= 0, "ROSCO's torque gains are negative (its speed error is reference - "
+                                             "speed)")
+    for name in ("VS_MinOMSpd", "VS_MinTq"):
+        f.require(name, f.number(name) >= 0, "must be >= 0")
+    f.require("VS_RtTq", f.number("VS_RtTq") >= 0, "must be >= 0 N m")
     ps_mode = f.integer("PS_Mode", default=0)
     f.require("PS_Mode", ps_mode in (0, 1, 2, 3), "not one of ROSCO's modes 0-3")
     estimates = vs_mode == 2 or ps_mode > 0
@@ -247,21 +255,11 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
             estimator = _kalman_filter(f, DEFAULT_SAMPLE_TIME if sample_time is None else sample_time)
     tracking = transitions = None
     if vs_mode == 1:
-        for name in ("VS_KP", "VS_KI"):
-            f.require(name, f.numbers(name)[0] <= 0, "ROSCO's torque gains are negative (its speed error is "
-                                                     "reference - speed)")
-        for name in ("VS_MinOMSpd", "VS_MinTq"):
-            f.require(name, f.number(name) >= 0, "must be >= 0")
         f.require("VS_ArSatTq", f.number("VS_ArSatTq") > 0, "must be > 0 N m (region 2 1/2's torque ceiling)")
-        transitions = TorqueTransitions(kp=-f.numbers("VS_KP")[0], ki=-f.numbers("VS_KI")[0],
+        transitions = TorqueTransitions(kp=-f.number("VS_KP"), ki=-f.number("VS_KI"),
                                         min_speed=f.number("VS_MinOMSpd"), min_torque=f.number("VS_MinTq"),
                                         saturation_torque=f.number("VS_ArSatTq"))
     if vs_mode in (2, 3, 4):
-        for name in ("VS_KP", "VS_KI"):
-            f.require(name, f.number(name) <= 0, "ROSCO's torque gains are negative (its speed error is reference - "
-                                                 "speed)")
-        for name in ("VS_MinOMSpd", "VS_MinTq"):
-            f.require(name, f.number(name) >= 0, "must be >= 0")
         for name in ("F_VSRefSpdCornerFreq", "WE_BladeRadius", "WE_GearboxRatio") + (
                 ("VS_TSRopt",) if vs_mode == 2 else ()):
             f.require(name, f.number(name) > 0, "must be > 0")
@@ -312,7 +310,6 @@ def read_discon(path: str | os.PathLike, *, slip: float = 1e-7,
         f.require("VS_GenEff", 0 < efficiency <= 1, "must lie in (0, 100] %")
     f.require("VS_Rgn2K", f.number("VS_Rgn2K") >= 0, "must be >= 0 N m/(rad/s)^2")
     f.require("VS_RefSpd", f.number("VS_RefSpd") > 0, "must be > 0 rad/s")
-    f.require("VS_RtTq", f.number("VS_RtTq") >= 0, "must be >= 0 N m")
     torque = TorqueController(region2_gain=f.number("VS_Rgn2K"), rated_generator_speed=f.number("VS_RefSpd"),
                               rated_generator_torque=f.number("VS_RtTq"), slip=slip,
                               generator_efficiency=efficiency)
@@ -343,8 +340,7 @@ def _kalman_filter(f: _Fields, sample_time: float) -> KalmanWindEstimator:
     winds, poles = f.numbers("WE_FOPoles_v", n), f.numbers("WE_FOPoles", n)
     if np.any(np.diff(winds) <= 0):
         f.refuse("WE_FOPoles_v", "the pole schedule's winds must increase")
-    for name, unit in (("VS_MinOMSpd", "rad/s"), ("VS_RtTq", "N m")):
-        f.require(name, f.number(name) >= 0, f"must be >= 0 {unit}")
+    # (VS_MinOMSpd and VS_RtTq >= 0: read_discon has checked them)
     return KalmanWindEstimator(**table, pole_wind_speed=winds, poles=poles, sample_time=sample_time,
                                min_rotor_speed=0.25 * f.number("VS_MinOMSpd") / table["gearbox_ratio"],
                                min_pitch=f.number("PC_MinPit"), min_torque=1e-4 * f.number("VS_RtTq"))

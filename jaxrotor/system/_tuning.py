@@ -349,14 +349,20 @@ def tune_baseline_controller(system: RotorSystem, *, natural_frequency: float = 
         slope = (torque(v_rated + h, fine) - torque(v_rated - h, fine)) / (2.0 * h)  # dT_a/dv, N m/(m/s)
         estimator = WindSpeedEstimator(gamma=estimator_frequency * inertia / slope, **table)
     elif wind_estimator == "kalman":  # 6. ROSCO's poles along the whole schedule
-        v = np.linspace(3.0, cut_out, 60)
-        speed = np.minimum(tsr_opt * v / radius, omega_r)
-        pitch_op = np.array([sched.pitch_at(x) for x in v])
-        poles = scale * v**2 * cq_spline(speed * radius / v, pitch_op, dx=1, grid=False) * radius / v / inertia
+        v, tsr_op, pitch_op = _steady_operating_points(sched, omega_r, radius, cut_out)
+        poles = scale * v**2 * cq_spline(tsr_op, pitch_op, dx=1, grid=False) * radius / v / inertia
         estimator = KalmanWindEstimator(**table, pole_wind_speed=v, poles=poles, sample_time=DEFAULT_SAMPLE_TIME,
                                         min_pitch=fine, min_torque=1e-4 * t_rated)
     return BaselineController(torque_law, pitch, rated_power=rated_power, tracking=tracking,
                               setpoint_smoothing=smoothing, wind_estimator=estimator), sched
+
+
+def _steady_operating_points(sched: OperatingSchedule, omega_r: float, radius: float, cut_out: float):
+    r"""The steady schedule at 60 winds from 3 m/s to cut-out (ROSCO's tables' winds):
+    ``(v, tsr, pitch)``, m/s, -, rad; $\lambda_{op} = \min(\lambda_{opt}, \Omega_r R / v)$ and
+    fine pitch below rated, the scheduled pitch above."""
+    v = np.linspace(3.0, cut_out, 60)
+    return v, np.minimum(sched.tsr_opt, omega_r * radius / v), np.array([sched.pitch_at(x) for x in v])
 
 
 def _peak_shaving_table(system: RotorSystem, ct_spline, sched: OperatingSchedule, omega_r: float, fraction: float,
@@ -366,9 +372,7 @@ def _peak_shaving_table(system: RotorSystem, ct_spline, sched: OperatingSchedule
 
     turbine = system.turbine
     radius = float(turbine.rotor.tip_radius)
-    v = np.linspace(3.0, cut_out, 60)
-    tsr = np.minimum(sched.tsr_opt, omega_r * radius / v)
-    beta_op = np.array([sched.pitch_at(x) for x in v])
+    v, tsr, beta_op = _steady_operating_points(sched, omega_r, radius, cut_out)
     q = 0.5 * float(turbine.environment.air_density) * np.pi * radius**2 * v**2  # thrust = q C_T
     thrust = q * ct_spline(tsr, beta_op, grid=False)
     t_max = fraction * float(np.max(thrust))
