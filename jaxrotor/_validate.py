@@ -51,10 +51,18 @@ def first_non_finite(tree) -> tuple[str, float] | None:
     return None
 
 
-def _values(x) -> np.ndarray | None:
+def _values(owner: str, name: str, x) -> np.ndarray | None:
+    """``x`` as floats (None for a tracer, which is not checked).
+
+    Raises:
+        InputError: ``x`` is not numbers (a string, None, ...), naming ``owner.name``.
+    """
     if not is_concrete(x):
         return None
-    return np.asarray(x, dtype=float)
+    try:
+        return np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{owner}.{name}: must be a number, got {x!r}") from None
 
 
 def _fmt(x) -> str:
@@ -77,7 +85,7 @@ def finite(owner: str, name: str, x) -> None:
     Raises:
         InputError: ``"{owner}.{name}: must be finite, got ... at index i"``.
     """
-    v = _values(x)
+    v = _values(owner, name, x)
     if v is None:
         return
     bad = ~np.isfinite(v)
@@ -98,7 +106,7 @@ def positive(owner: str, name: str, x) -> None:
         InputError: an entry is not finite or not positive.
     """
     finite(owner, name, x)
-    v = _values(x)
+    v = _values(owner, name, x)
     if v is None:
         return
     bad = ~(v > 0)
@@ -119,7 +127,7 @@ def nonnegative(owner: str, name: str, x) -> None:
         InputError: an entry is not finite or negative.
     """
     finite(owner, name, x)
-    v = _values(x)
+    v = _values(owner, name, x)
     if v is None:
         return
     bad = ~(v >= 0)
@@ -142,7 +150,7 @@ def in_range(owner: str, name: str, x, lo: float, hi: float) -> None:
         InputError: an entry is not finite or outside $[lo, hi]$.
     """
     finite(owner, name, x)
-    v = _values(x)
+    v = _values(owner, name, x)
     if v is None:
         return
     bad = (v < lo) | (v > hi)
@@ -166,7 +174,7 @@ def increasing(owner: str, name: str, x) -> None:
             (the message names the first two offending entries).
     """
     finite(owner, name, x)
-    v = _values(x)
+    v = _values(owner, name, x)
     if v is None:
         return
     if v.ndim != 1:

@@ -136,6 +136,12 @@ def test_bad_kalman_estimator_is_named(tuned):
                 pole_wind_speed=est.pole_wind_speed, poles=est.poles, sample_time=est.sample_time)
     with pytest.raises(jr.InputError, match="KalmanWindEstimator.sample_time: must be > 0"):
         ct.KalmanWindEstimator(**{**args, "sample_time": 0.0})
+    from helpers import ROSCO_NREL5_DISCON
+
+    for value, message in ((float("nan"), "read_discon.sample_time: must be finite, got nan"),
+                           ("fast", "read_discon.sample_time: must be a number, got 'fast'")):
+        with pytest.raises(jr.InputError, match=message):
+            ct.read_discon(ROSCO_NREL5_DISCON, sample_time=value)
     with pytest.raises(jr.InputError, match="KalmanWindEstimator: poles and pole_wind_speed of one length"):
         ct.KalmanWindEstimator(**{**args, "poles": est.poles[:-1]})
     with pytest.raises(jr.InputError, match="KalmanWindEstimator: power_coefficient of shape"):
