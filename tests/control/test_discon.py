@@ -216,6 +216,15 @@ def test_pi_transitions_are_read_and_switch_as_roscos_state_machine():
     assert torque(1.001 * w_r, om, mo) == pytest.approx(k * (1.001 * w_r) ** 2, rel=1e-12)  # (none held: k w^2)
     assert torque(1.001 * w_r, 1.02 * om, mo) == pytest.approx(1.02 * float(om) + float(t.kp) * 0.001 * w_r)  # 2 1/2
     assert torque(1.2 * w_r, 1e9, mo) == float(sat)  # saturated at VS_ArSatTq
+
+    def rates(w, i_ar, i_br):
+        return np.asarray(ct.transition_integral_rates(t, law.region2_gain, law.rated_generator_speed,
+                                                       jnp.asarray(w), jnp.asarray([i_ar, i_br])))
+
+    # both PIs integrate K_I times their speed error, each held on the limit it is pushed into
+    np.testing.assert_allclose(rates(1.01 * w_r, om, mo), [float(t.ki) * 0.01 * w_r, 0.0], rtol=1e-12)
+    np.testing.assert_allclose(rates(0.9 * w_min, om, mo), [0.0, float(t.ki) * (-0.1 * w_min)], rtol=1e-12)
+    assert rates(1.01 * w_r, sat, mo)[0] == 0.0  # at VS_ArSatTq, still overspeeding: no wind-up
     for values, message in (({"VS_ControlMode": 1, "VS_ArSatTq": 0.0}, "VS_ArSatTq = 0: must be > 0 N m"),
                             ({"VS_ControlMode": 1, "VS_KP": 5.0}, "VS_KP = 5: ROSCO's torque gains are negative")):
         with pytest.raises(jr.InputError, match=message):
