@@ -336,6 +336,29 @@ class AbstractInductionSolver(eqx.Module):
         """
 
 
+class _SignChange(eqx.Module):
+    """The sub-interval chosen from a set of candidates, per section."""
+
+    distance: Float[Array, " n"]  # of its secant estimate from phi_0 (inf: no sign change)
+    lower: Float[Array, " n"]
+    upper: Float[Array, " n"]
+    f_lower: Float[Array, " n"]
+    f_upper: Float[Array, " n"]
+
+
+def _nearest_sign_change(x_lo, x_hi, f_lo, f_hi, phi_geom) -> _SignChange:
+    """Of the candidate sub-intervals (shape (k, n)) with a sign change of the residual, the
+    one whose secant estimate of the root lies nearest ``phi_geom`` (first on a tie)."""
+    change = f_lo * f_hi <= 0
+    df = f_hi - f_lo
+    estimate = jnp.where(df != 0, x_lo - f_lo * (x_hi - x_lo) / jnp.where(df != 0, df, 1.0), 0.5 * (x_lo + x_hi))
+    distance = jnp.where(change, jnp.abs(estimate - phi_geom), jnp.inf)
+    k = jnp.argmin(distance, axis=0)
+    pick = lambda a: jnp.take_along_axis(a, k[None], axis=0)[0]  # noqa: E731
+    return _SignChange(distance=pick(distance), lower=pick(x_lo), upper=pick(x_hi), f_lower=pick(f_lo),
+                       f_upper=pick(f_hi))
+
+
 class InflowAngleBracket(AbstractInductionSolver):
     r"""Bracketed root of Ning's residual in the inflow angle (guaranteed convergence).
 
@@ -384,37 +407,60 @@ class InflowAngleBracket(AbstractInductionSolver):
         # section's own geometric angle, which splits the interval its root of least induction
         # lies in from the singular neighbourhood of phi = 0 (fast sections, small phi_0)
         m = 2 * self.n_scan
-        common = jnp.array([eps] + [k * jnp.pi / m for k in range(1, m)] + [jnp.pi - eps])
-        f_common = jax.vmap(lambda p: _evaluate(jnp.full_like(s.vx, p), s).residual)(common)  # (m + 1, n)
+        common = [eps] + [k * jnp.pi / m for k in range(1, m)] + [jnp.pi - eps]
+        lower_half, upper_half = jnp.array(common[: self.n_scan + 1]), jnp.array(common[self.n_scan:])
+
+        def residuals(angles):  # (k,) common angles -> (k, n)
+            return jax.vmap(lambda p: _evaluate(jnp.full_like(s.vx, p), s).residual)(angles)
+
+        # first (0, pi/2], where the geometric angle lies (0 <= phi_0 <= pi/2 in the mirrored
+        # frame): its intervals, the one holding the node ending at the node, and one more
+        # interval from the node to that interval's upper end
+        f_lower_half = residuals(lower_half)  # (n_scan + 1, n)
         node = jnp.clip(phi_geom, eps, jnp.pi - eps)
         at_node = _evaluate(node, s)
         f_node = at_node.residual
-        # the common interval holding the node ends at the node; one more interval from the
-        # node to that interval's upper end
-        holds = (common[:-1, None] < node[None]) & (node[None] <= common[1:, None])  # (m, n)
-        c_lo, c_hi = jnp.broadcast_to(common[:-1, None], holds.shape), jnp.broadcast_to(common[1:, None], holds.shape)
+        holds = (lower_half[:-1, None] < node[None]) & (node[None] <= lower_half[1:, None])  # (n_scan, n)
+        c_lo = jnp.broadcast_to(lower_half[:-1, None], holds.shape)
+        c_hi = jnp.broadcast_to(lower_half[1:, None], holds.shape)
         up = jnp.sum(jnp.where(holds, c_hi, 0.0), axis=0)
-        f_up = jnp.sum(jnp.where(holds, f_common[1:], 0.0), axis=0)
-        brake = jnp.array([-0.25 * jnp.pi, -eps])
-        f_brake = jax.vmap(lambda p: _evaluate(jnp.full_like(s.vx, p), s).residual)(brake)  # (2, n)
-        x_lo = jnp.concatenate([c_lo, node[None], jnp.broadcast_to(brake[0], node.shape)[None]])
-        x_hi = jnp.concatenate([jnp.where(holds, node[None], c_hi), up[None], jnp.broadcast_to(brake[1], node.shape)[None]])
-        f_lo = jnp.concatenate([f_common[:-1], f_node[None], f_brake[:1]])
-        f_hi = jnp.concatenate([jnp.where(holds, f_node[None], f_common[1:]), f_up[None], f_brake[1:]])
-        change = f_lo * f_hi <= 0
-        df = f_hi - f_lo
-        estimate = jnp.where(df != 0, x_lo - f_lo * (x_hi - x_lo) / jnp.where(df != 0, df, 1.0), 0.5 * (x_lo + x_hi))
-        distance = jnp.where(change, jnp.abs(estimate - phi_geom), jnp.inf)
-        k = jnp.argmin(distance, axis=0)
-        bracketed = jnp.any(change, axis=0)
-        cols = jnp.arange(s.vx.shape[0])
+        f_up = jnp.sum(jnp.where(holds, f_lower_half[1:], 0.0), axis=0)
+        near = _nearest_sign_change(
+            jnp.concatenate([c_lo, node[None]]), jnp.concatenate([jnp.where(holds, node[None], c_hi), up[None]]),
+            jnp.concatenate([f_lower_half[:-1], f_node[None]]),
+            jnp.concatenate([jnp.where(holds, f_node[None], f_lower_half[1:]), f_up[None]]), phi_geom)
+
+        def with_far_intervals():
+            # (pi/2, pi) and the propeller-brake interval [-pi/4, -eps]: the root of a
+            # parked, idling or braking section, or of one whose (0, pi/2] has none
+            f_upper_half = jnp.concatenate([f_lower_half[-1:], residuals(upper_half[1:])])
+            brake = jnp.array([-0.25 * jnp.pi, -eps])
+            f_brake = residuals(brake)
+            k = upper_half.shape[0] - 1
+            far = _nearest_sign_change(
+                jnp.concatenate([jnp.broadcast_to(upper_half[:-1, None], (k,) + node.shape),
+                                 jnp.broadcast_to(brake[0], node.shape)[None]]),
+                jnp.concatenate([jnp.broadcast_to(upper_half[1:, None], (k,) + node.shape),
+                                 jnp.broadcast_to(brake[1], node.shape)[None]]),
+                jnp.concatenate([f_upper_half[:-1], f_brake[:1]]), jnp.concatenate([f_upper_half[1:], f_brake[1:]]),
+                phi_geom)
+            nearer = far.distance < near.distance
+            return jax.tree_util.tree_map(lambda a, b: jnp.where(nearer, a, b), far, near)
+
+        # a secant estimate in (pi/2, pi) lies at least pi/2 - phi_0 from phi_0, one in the
+        # brake interval at least phi_0: where every section's nearest estimate in (0, pi/2]
+        # is closer (a turning rotor in wind), the far intervals cannot be chosen and are not
+        # evaluated (5 of the 2 n_scan + 4 evaluations)
+        decided = near.distance < jnp.minimum(phi_geom, 0.5 * jnp.pi - phi_geom)
+        chosen = jax.lax.cond(jnp.all(decided), lambda: near, with_far_intervals)
+        bracketed = jnp.isfinite(chosen.distance)
         # the unbracketed fallback solves phi - phi_geom = 0 on [phi_geom - 1, phi_geom + 1]
         # (from 0 for a non-finite input, which then costs no iterations)
         phi_geom = jnp.where(jnp.isfinite(phi_geom), phi_geom, 0.0)
-        lower = jnp.where(bracketed, x_lo[k, cols], phi_geom - 1.0)
-        upper = jnp.where(bracketed, x_hi[k, cols], phi_geom + 1.0)
-        f_lower = jnp.where(bracketed, f_lo[k, cols], -1.0)
-        f_upper = jnp.where(bracketed, f_hi[k, cols], 1.0)
+        lower = jnp.where(bracketed, chosen.lower, phi_geom - 1.0)
+        upper = jnp.where(bracketed, chosen.upper, phi_geom + 1.0)
+        f_lower = jnp.where(bracketed, chosen.f_lower, -1.0)
+        f_upper = jnp.where(bracketed, chosen.f_upper, 1.0)
 
         def fn(phi, args):
             sec, ok, phi0 = args

@@ -118,7 +118,7 @@ from ..system import (
     RotorSystem,
     build_system,
     case_settings,
-    evaluate,
+    loads_at,
     prepare,
     simulate,
     system_from_case,
@@ -631,7 +631,7 @@ def model_signals(problem: _Problem, x):
     finite = jnp.all(jnp.stack([jnp.all(jnp.isfinite(a.reshape(a.shape[0], -1)), axis=1) for a in leaves]), axis=0)
     ys = jax.tree_util.tree_map(lambda a, a0: jnp.where(finite.reshape((-1,) + (1,) * (a.ndim - 1)), a, a0[None]),
                                 sol.ys, problem.y0)
-    loads = jax.vmap(lambda t, y: evaluate(system, t, y)[1])(problem.ts, ys)
+    loads = loads_at(system, problem.ts, ys)
     ctrl = problem.system.turbine.controller
     eff = ctrl.generator_efficiency if ctrl is not None else 1.0
     out = jnp.stack([_channel(n, ys, loads, eff) for n in problem.signals], axis=1)

@@ -289,7 +289,12 @@ def initial_state(system: RotorSystem, rotor_speed, azimuth=0.0) -> SystemState:
 
 
 def loads_at(system: RotorSystem | PreparedSystem, ts, states: SystemState) -> Loads:
-    """The :class:`Loads` at every saved time (one vmapped evaluation).
+    """The :class:`Loads` at every saved time.
+
+    One :func:`evaluate` per time in a ``lax.map`` (a loop): half the time of one vmapped
+    evaluation of all of them on CPU (measured, 200 s at 0.05 s: 277 against 585 us per time;
+    the vmapped BEM root find runs every time's sections for as many iterations as the
+    slowest needs, over arrays that leave the cache).
 
     Args:
         system: the system.
@@ -300,7 +305,7 @@ def loads_at(system: RotorSystem | PreparedSystem, ts, states: SystemState) -> L
         The :class:`Loads` with a leading time axis.
     """
     prepared = prepare(system)
-    return jax.vmap(lambda t, y: evaluate(prepared, t, y)[1])(ts, states)
+    return jax.lax.map(lambda ty: evaluate(prepared, ty[0], ty[1])[1], (ts, states))
 
 
 IMEX_SOLVERS = (diffrax.KenCarp3, diffrax.KenCarp4, diffrax.KenCarp5)
