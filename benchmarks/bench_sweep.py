@@ -52,7 +52,7 @@ def main():
     ap.add_argument("--tmax", type=float, default=600.0)
     ap.add_argument("--bins", type=int, default=11)
     ap.add_argument("--seeds", type=int, default=2)
-    ap.add_argument("--workers", default="1,2")
+    ap.add_argument("--workers", default="1,2", help="worker counts of (b), comma separated ('' skips (b))")
     ap.add_argument("--cluster", action="store_true", help="also through a dask scheduler and 2 worker processes")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
@@ -62,7 +62,7 @@ def main():
           f"simulated s; compile {a['compile_s']:.1f} s); OpenFAST {OPENFAST_S_PER_S} s per s: {a['ratio']:.1f} x",
           flush=True)
     out["sweeps"] = []
-    for n in (int(w) for w in args.workers.split(",")):
+    for n in (int(w) for w in args.workers.split(",") if w.strip()):
         r = dlc(args.bins, args.seeds, args.tmax, n)
         out["sweeps"].append(r)
         print(f"(b) {r['members']} members x {args.tmax:g} s on {r['workers']} workers: {r['wall_s']:.0f} s wall, "
@@ -91,8 +91,8 @@ def main():
             finally:
                 for p in procs:
                     p.kill()
-    base = out["sweeps"][0]
     for r in out["sweeps"][1:]:
+        base = out["sweeps"][0]
         print(f"scaling {base['workers']} -> {r['workers']} workers: throughput x {r['throughput'] / base['throughput']:.2f}, "
               f"wall x {base['wall_s'] / r['wall_s']:.2f}")
     if args.json:

@@ -66,11 +66,12 @@ SERIES = ("Wind1VelX", "RotSpeed", "GenPwr", "GenTq", "BldPitch1", "RotTorq", "R
 DEL_CHANNELS = ("RootMyb1", "RootMyb2", "RootMyb3", "RootMxb1", "RootMxb2", "RootMxb3", "RotTorq", "RotThrust")
 
 
-#: ``(rtol, atol)`` of a load-case member's step control. 150 s class A runs at 5, 11, 15
-#: and 24 m/s (``benchmarks/bench_tolerance.py``): the means and standard deviations of
-#: speed, power, pitch and deflections within 0.1 % of a solve at 1e-5 / 1e-6 and the root
-#: moments' DELs within 0.7 % (m = 10), with 42-58 % of the steps of
-#: :func:`jaxrotor.system.simulate`'s default 1e-3 / 1e-4 (which is within 0.05 %).
+#: ``(rtol, atol)`` of a load-case member's step control. 150 s class A runs at 5, 11 and
+#: 24 m/s (``benchmarks/bench_tolerance.py``, the PI step control of
+#: :data:`jaxrotor.system.STEP_PCOEFF`): the means and standard deviations of speed, power,
+#: pitch and deflections within 0.1 % of a solve at 1e-5 / 1e-6 and the root moments' DELs
+#: within 0.23 % (m = 10; 0.7 % with the earlier I control), with 44-51 % of the steps of
+#: :func:`jaxrotor.system.simulate`'s default 1e-3 / 1e-4 (which is within 0.02 %).
 LOAD_CASE_TOLERANCES = (1e-2, 1e-2)
 
 

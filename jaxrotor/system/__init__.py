@@ -4,7 +4,7 @@ from ..errors import SimulationError
 from ._build import STRUCTURAL_MODELS, build_system
 from ._case import (FAULT_FLAGS, REGION3_MODES, Case, FaultSetting, case_settings, fault_from_text, model_faults, read_case,
                     system_from_case)
-from ._integrate import (DT_MIN, STIFF_FREQUENCY_HZ, Run, RunStatus, Simulation, SolveSettings, default_solver,
+from ._integrate import (DT_MIN, STEP_ICOEFF, STEP_PCOEFF, STIFF_FREQUENCY_HZ, Run, RunStatus, Simulation, SolveSettings, default_solver,
                          break_state, explain_failure, highest_frequency_hz, initial_state, loads_at, refine_status, save_times,
                          simulate, solve)
 from ._outputs import (SENSOR_NOISE, VALIDITY_LIMITS, add_sensor_noise, channel_names, resolve_noise,
@@ -21,7 +21,7 @@ from ._tuning import (REGION2_MODES, WIND_ESTIMATORS, OperatingSchedule, discon_
 __all__ = [
     "STRUCTURAL_MODELS", "VALIDITY_LIMITS", "validity", "build_system", "energy_balance", "read_netcdf", "summary", "to_dataset", "write_netcdf",
     "CouplingOptions", "Loads", "RotorSystem", "Simulation", "SimulationError", "StructuralJacobian", "SystemState",
-    "DT_MIN", "STIFF_FREQUENCY_HZ", "highest_frequency_hz", "RunStatus", "SolveSettings", "explain_failure",
+    "DT_MIN", "STEP_PCOEFF", "STEP_ICOEFF", "STIFF_FREQUENCY_HZ", "highest_frequency_hz", "RunStatus", "SolveSettings", "explain_failure",
     "default_solver", "evaluate", "initial_state", "loads_at", "PreparedSystem", "prepare", "section_shapes",
     "hub_wind", "section_wind",
     "simulate", "vector_field",

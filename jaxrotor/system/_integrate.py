@@ -59,6 +59,15 @@ from ._structural_jacobian import StructuralJacobian
 #: pass.
 DT_MIN = 1e-9
 
+#: The PI step-size controller's coefficients (diffrax's ``pcoeff``, ``icoeff``; Soederlind's
+#: PI control). A turbulent field, linear in time between its frames, has a kink at every
+#: frame that the steps straddle: an I controller (0, 1) overshoots after each and has its
+#: next step rejected. Measured on a 200 s class A run at 15 m/s with the load-case
+#: tolerances: (0, 1) 2974 steps, 723 rejected; (0.3, 0.3) 2596, 183 rejected; (0.4, 0.3)
+#: 2611; (0.2, 0.5) 2641; (0, 0.7) 2720 (``benchmarks/bench_tolerance.py`` checks the
+#: statistics at these).
+STEP_PCOEFF, STEP_ICOEFF = 0.3, 0.3
+
 
 class RunStatus(enum.IntEnum):
     """How a run ended (``Simulation.status`` holds the code; ``RunStatus(code).message``
@@ -371,7 +380,8 @@ def solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSetti
     if settings.fixed_step:
         controller = diffrax.ConstantStepSize()
     else:
-        controller = _RecordingPID(rtol=settings.rtol, atol=settings.atol, pcoeff=0.0, icoeff=1.0, dtmin=DT_MIN,
+        controller = _RecordingPID(rtol=settings.rtol, atol=settings.atol, pcoeff=STEP_PCOEFF, icoeff=STEP_ICOEFF,
+                                   dtmin=DT_MIN,
                                    force_dtmin=False)
     sol = diffrax.diffeqsolve(
         term,
