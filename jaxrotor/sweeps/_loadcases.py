@@ -121,7 +121,7 @@ class LoadCaseSettings:
                                        "ROSCO's WE_Mode 0), immersion and invariance (immersion-invariance, "
                                        "WE_Mode 1) or ROSCO's extended Kalman filter (kalman, WE_Mode 2)", default="hub", choices=WIND_ESTIMATORS, key="")
     rtol: float = setting(float, "relative tolerance of the step control (the load-case default: statistics within "
-                                 "0.1 % and DELs within 0.7 % of a 1e-5 solve, half the steps of simulate's 1e-3)", "",
+                                 "0.1 % and DELs within 0.23 % of a 1e-5 solve, half the steps of simulate's 1e-3)", "",
                           LOAD_CASE_TOLERANCES[0], minimum=0.0, exclusive_minimum=True, maximum=0.1, key="")
     atol: float = setting(float, "absolute tolerance of the step control", "", LOAD_CASE_TOLERANCES[1], minimum=0.0,
                           exclusive_minimum=True, maximum=0.1, key="")
