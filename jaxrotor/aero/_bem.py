@@ -387,6 +387,8 @@ class InflowAngleBracket(AbstractInductionSolver):
         atol: absolute tolerance on $\phi$, rad.
         max_steps: iteration cap of the root finder.
         n_scan: half the number of common sub-intervals of $(0, \pi)$ in the initial scan.
+        far_on_demand: scan $(\pi/2, \pi)$ and the brake interval only where a section
+            may need them (below; the same root either way, False scans them always).
         residual_rtol: also stop where
             $|R(\phi)| \le \mathrm{residual\_rtol}\,(|v_x| + |v_y|)$ (the residual is a
             velocity of that scale; this is round-off level).
@@ -405,6 +407,7 @@ class InflowAngleBracket(AbstractInductionSolver):
     max_steps: int = eqx.field(static=True, default=100)
     n_scan: int = eqx.field(static=True, default=3)
     residual_rtol: float = 1e-13
+    far_on_demand: bool = eqx.field(static=True, default=True)
 
     def inflow_angle(self, s):
         eps = _EPS_PHI
@@ -459,7 +462,10 @@ class InflowAngleBracket(AbstractInductionSolver):
         # is closer (a turning rotor in wind), the far intervals cannot be chosen and are not
         # evaluated (5 of the 2 n_scan + 4 evaluations)
         decided = near.distance < jnp.minimum(phi_geom, 0.5 * jnp.pi - phi_geom)
-        chosen = jax.lax.cond(jnp.all(decided), lambda: near, with_far_intervals)
+        if self.far_on_demand:
+            chosen = jax.lax.cond(jnp.all(decided), lambda: near, with_far_intervals)
+        else:
+            chosen = with_far_intervals()
         bracketed = jnp.isfinite(chosen.distance)
         # the unbracketed fallback solves phi - phi_geom = 0 on [phi_geom - 1, phi_geom + 1]
         # (from 0 for a non-finite input, which then costs no iterations)

@@ -271,3 +271,23 @@ def test_fixed_point_iteration_reports_why_it_fails(windpact, sections):
     status = np.asarray(s.status)
     assert np.all((status == SectionStatus.successful) | (status == SectionStatus.max_steps))
     assert bool(jnp.all(jnp.isfinite(s.normal_load)))
+
+
+@pytest.mark.parametrize("wind, omega, pitch_deg", [(10.0, 2.0, 0.0), (25.0, 2.1, 25.0), (4.0, 2.2, -3.0),
+                                                    (12.0, -1.5, 10.0), (8.0, 0.0, 0.0), (10.0, 0.05, 90.0),
+                                                    (0.0, 2.0, 5.0), (15.0, 6.0, -10.0), (20.0, -0.3, 60.0)])
+def test_far_intervals_on_demand_choose_the_root_of_the_full_scan(windpact, sections, wind, omega, pitch_deg):
+    """``InflowAngleBracket`` scans (pi/2, pi) and the brake interval only where some
+    section may need them: every regime (turning in wind, parked, idling, feathered,
+    turning backwards, no wind, propeller-like) gets the root of the scan of every
+    interval, to round-off; blades solved together get each its own root."""
+    r = section_radius(windpact)
+    vx, vy = jnp.full_like(r, wind), omega * r
+    pitch = jnp.radians(pitch_deg)
+    full = sections(windpact, vx, vy, pitch, solver=jr.InflowAngleBracket(far_on_demand=False))
+    alone = sections(windpact, vx, vy, pitch)
+    beside = sections(windpact, jnp.stack([vx, jnp.full_like(r, 10.0)]), jnp.stack([vy, jnp.zeros_like(vy)]), pitch)
+    for got in (alone, jax.tree_util.tree_map(lambda a: a[0], beside)):  # beside a parked blade: the full scan
+        np.testing.assert_array_equal(np.asarray(got.status), np.asarray(full.status))
+        np.testing.assert_allclose(np.asarray(got.inflow_angle), np.asarray(full.inflow_angle), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(np.asarray(got.normal_load), np.asarray(full.normal_load), rtol=1e-10, atol=1e-9)
