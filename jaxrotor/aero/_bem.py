@@ -409,6 +409,9 @@ class InflowAngleBracket(AbstractInductionSolver):
     residual_rtol: float = 1e-13
     far_on_demand: bool = eqx.field(static=True, default=True)
 
+    def __check_init__(self):
+        one_of("InflowAngleBracket.far_on_demand", self.far_on_demand, (True, False))
+
     def inflow_angle(self, s):
         eps = _EPS_PHI
         phi_geom = jnp.arctan2(s.vx, s.vy)  # mirrored frame: [0, pi/2]

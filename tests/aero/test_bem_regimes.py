@@ -291,3 +291,8 @@ def test_far_intervals_on_demand_choose_the_root_of_the_full_scan(windpact, sect
         np.testing.assert_array_equal(np.asarray(got.status), np.asarray(full.status))
         np.testing.assert_allclose(np.asarray(got.inflow_angle), np.asarray(full.inflow_angle), rtol=0, atol=1e-12)
         np.testing.assert_allclose(np.asarray(got.normal_load), np.asarray(full.normal_load), rtol=1e-10, atol=1e-9)
+
+
+def test_far_on_demand_must_be_a_bool():
+    with pytest.raises(jr.InputError, match=r"InflowAngleBracket.far_on_demand: must be one of True, False, got 'no'"):
+        jr.InflowAngleBracket(far_on_demand="no")
