@@ -91,8 +91,8 @@ def main():
             finally:
                 for p in procs:
                     p.kill()
-    for r in out["sweeps"][1:]:
-        base = out["sweeps"][0]
+    base, *more = out["sweeps"] or [None]
+    for r in more:
         print(f"scaling {base['workers']} -> {r['workers']} workers: throughput x {r['throughput'] / base['throughput']:.2f}, "
               f"wall x {base['wall_s'] / r['wall_s']:.2f}")
     if args.json:

@@ -381,8 +381,7 @@ def solve(system: RotorSystem, y0: SystemState, t0, t1, ts, settings: SolveSetti
         controller = diffrax.ConstantStepSize()
     else:
         controller = _RecordingPID(rtol=settings.rtol, atol=settings.atol, pcoeff=STEP_PCOEFF, icoeff=STEP_ICOEFF,
-                                   dtmin=DT_MIN,
-                                   force_dtmin=False)
+                                   dtmin=DT_MIN, force_dtmin=False)
     sol = diffrax.diffeqsolve(
         term,
         settings.solver,
