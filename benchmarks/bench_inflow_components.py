@@ -18,6 +18,7 @@ import os
 import time
 
 import equinox as eqx
+import jax
 
 import jaxrotor as jr
 from jaxrotor import system as sy
@@ -56,7 +57,7 @@ def main() -> None:
     u_only = eqx.tree_at(lambda s: s.wind.data, system, system.wind.data[:1])
     rows, walls = {}, {}
     for name, s in (("u, v, w", system), ("u only", u_only)):
-        sy.simulate(s, 5.0, y0, solver=solver)  # compile (the same shapes as the long run, but t_final)
+        jax.block_until_ready(sy.simulate(s, args.tmax, y0, solver=solver).ts)  # compile: the same shapes
         t = time.perf_counter()
         sim = sy.simulate(s, args.tmax, y0, solver=solver)
         walls[name] = time.perf_counter() - t
