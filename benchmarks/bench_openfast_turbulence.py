@@ -39,24 +39,28 @@ README).
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import shutil
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import equinox as eqx
 import jax
 import numpy as np
 
 import jaxrotor as jr
+from jaxrotor import control as ct
 from jaxrotor import system as sy
+from jaxrotor.io import write_discon
 from jaxrotor.sweeps import damage_equivalent_load
 from jaxrotor.wind import TurbulentField, write_bts
 
 DECK = os.path.join(os.path.dirname(jr.__file__), "data", "windpact15", "openfast")
-CHANNELS = ("RotSpeed", "OoPDefl1", "IPDefl1", "RootMxb1", "RootMyb1", "RotTorq", "RotThrust", "GenPwr",
+CHANNELS = ("RotSpeed", "BldPitch1", "OoPDefl1", "IPDefl1", "RootMxb1", "RootMyb1", "RotTorq", "RotThrust", "GenPwr",
             "Wind1VelX", "Wind1VelY", "Wind1VelZ")
 TOWER_FILE = """------- ELASTODYN V1.00.* TOWER INPUT FILE -------------------------------------
 Placeholder tower written by jaxrotor's benchmarks/bench_openfast_turbulence.py (tower DOFs off)
@@ -253,9 +257,11 @@ def _outlist(path: str, names: list[str]) -> None:
 
 
 def write_deck(folder: str, bts: str, *, tmax: float, dt_out: float, hub_height: float, rpm: float,
-               pitch: float, skew: bool, ua: bool) -> str:
+               pitch: float, skew: bool, ua: bool, rosco: tuple[str, str] | None = None) -> str:
     """Copy the bundled deck to ``folder`` and set it up as the module docstring says;
-    returns the ``.fst`` path."""
+    ``rosco``: (``libdiscon.so``, ``DISCON.IN``) for ServoDyn's Bladed-style DLL control of
+    pitch and torque (``PCMode = VSContrl = 5``) instead of the fixed pitch and the deck's
+    torque law. Returns the ``.fst`` path."""
     shutil.copytree(DECK, folder, dirs_exist_ok=True)
     case = os.path.join(folder, "WP_VSP_WTurb")
     with open(os.path.join(folder, "WP_Baseline", "Baseline_Tower.dat"), "w") as f:
@@ -291,7 +297,11 @@ def write_deck(folder: str, bts: str, *, tmax: float, dt_out: float, hub_height:
         return lines[:i] + ["---------------------- CABLE CONTROL -------------------------------------------",
                             "          0   CCmode       - Cable control mode {0: none} (switch)"] + lines[i:]
     _edit_lines(srv, srv_v5)
-    _set(srv, {"PCMode": "0"})
+    if rosco is None:
+        _set(srv, {"PCMode": "0"})
+    else:
+        _set(srv, {"PCMode": "5", "TPCOn": "0", "VSContrl": "5", "DLL_FileName": f'"{os.path.abspath(rosco[0])}"',
+                   "DLL_InFile": f'"{os.path.abspath(rosco[1])}"'})
     _outlist(srv, ["GenPwr", "GenTq"])
     ad = os.path.join(case, "WP_Baseline_AeroDyn15.dat")
     # v5's AeroDyn: nacelle drag instead of the buoyancy flag (MHK only now), the UA
@@ -349,7 +359,7 @@ def _stats(ch: dict[str, np.ndarray], t0: float) -> dict[str, float]:
     dur = float(ch["Time"][keep][-1] - ch["Time"][keep][0])
     s = {n: np.asarray(ch[n])[keep] for n in CHANNELS}
     out = {}
-    for n, label in (("RotSpeed", "RotSpeed (rpm)"), ("OoPDefl1", "OoPDefl1 (m)"), ("IPDefl1", "IPDefl1 (m)"),
+    for n, label in (("RotSpeed", "RotSpeed (rpm)"), ("BldPitch1", "BldPitch1 (deg)"), ("OoPDefl1", "OoPDefl1 (m)"), ("IPDefl1", "IPDefl1 (m)"),
                      ("RootMxb1", "RootMxb1 (kN m)"), ("RootMyb1", "RootMyb1 (kN m)"),
                      ("RotTorq", "RotTorq (kN m)"), ("RotThrust", "RotThrust (kN)"), ("GenPwr", "GenPwr (kW)")):
         out[f"{label} mean"] = float(s[n].mean())
@@ -376,6 +386,9 @@ def main() -> None:
     ap.add_argument("--rpm", type=float, default=19.8, help="initial rotor speed, rpm")
     ap.add_argument("--skew", action="store_true", help="OpenFAST with the deck's skewed-wake model")
     ap.add_argument("--ua", action="store_true", help="OpenFAST with the deck's unsteady aerodynamics (UA_Mod 3)")
+    ap.add_argument("--rosco", action="store_true",
+                    help="closed loop: OpenFAST driving ROSCO's compiled controller (the rosco wheel's libdiscon.so), "
+                         "jaxrotor its baseline controller, both on one DISCON.IN of jaxrotor's WindPACT tuning")
     ap.add_argument("--out", default="/tmp/jaxrotor-openfast-turbulence", help="work folder")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "results", "openfast_turbulence.json"))
     args = ap.parse_args()
@@ -387,6 +400,11 @@ def main() -> None:
     common = dict(pitch=args.pitch, rpm=args.rpm, t_final=args.tmax, structural_model="elastodyn",
                   end_nodes="aerodyn", drag_in_induction=False, rotor_coupling=False)
     turbine = jr.windpact15()
+    rosco = None
+    if args.rosco:
+        rosco = rosco_discon(turbine, args.out, wind=args.wind)
+        common.update(controller="baseline", discon=rosco[1], pitch=rosco[2], rpm=rosco[3])
+        args.pitch, args.rpm = rosco[2], rosco[3]
     generated, _, _ = sy.system_from_case(sy.Case(wind_speed=args.wind, turbulence_seed=args.seed, **common), turbine)
     field: TurbulentField = generated.wind
     hub = float(turbine.rotor.hub_height)
@@ -409,7 +427,7 @@ def main() -> None:
         # OpenFAST on the same file
         folder = os.path.join(args.out, f"deck_{tag}")
         fst = write_deck(folder, bts, tmax=args.tmax, dt_out=dt_out, hub_height=hub, rpm=args.rpm,
-                         pitch=args.pitch, skew=args.skew, ua=args.ua)
+                         pitch=args.pitch, skew=args.skew, ua=args.ua, rosco=rosco[:2] if rosco else None)
         t = time.perf_counter()
         log = os.path.join(folder, "openfast.log")
         with open(log, "w") as f:
@@ -427,8 +445,11 @@ def main() -> None:
         keep = of["Time"] >= args.transient - 1e-9
         tt = of["Time"][keep]
         series[name] = {n: float(np.corrcoef(np.interp(tt, jx["Time"], jx[n]), of[n][keep])[0, 1])
-                        for n in ("RotSpeed", "OoPDefl1", "IPDefl1", "RootMyb1", "RootMxb1", "RotTorq")}
-    print(f"\n{args.tmax:g} s at {args.wind:g} m/s, class A, seed {args.seed}, pitch {args.pitch:g} deg; statistics "
+                        for n in ("RotSpeed", "BldPitch1", "OoPDefl1", "IPDefl1", "RootMyb1", "RootMxb1", "RotTorq")
+                        if np.std(of[n][keep]) > 0}
+    control = ("closed loop, OpenFAST with ROSCO's compiled controller, jaxrotor with its baseline controller, one "
+               "DISCON.IN" if args.rosco else f"pitch {args.pitch:g} deg")
+    print(f"\n{args.tmax:g} s at {args.wind:g} m/s, class A, seed {args.seed}, {control}; statistics "
           f"over {args.transient:g}-{args.tmax:g} s; OpenFAST {'with' if args.skew else 'without'} the skew model, "
           f"{'with' if args.ua else 'without'} unsteady aerodynamics")
     print(f"{'quantity':30s} {'OpenFAST uvw':>13s} {'jaxrotor uvw':>13s} {'diff':>8s} {'OpenFAST u':>11s} "
@@ -449,6 +470,32 @@ def main() -> None:
         json.dump({"settings": {k: v for k, v in vars(args).items() if k != "json"}, "rows": rows,
                    "correlation": series, "wall_s": walls}, f, indent=1)
     print(f"written {args.json}")
+
+
+def rosco_discon(turbine, folder: str, *, wind: float) -> tuple[str, str, float, float]:
+    """ROSCO's compiled controller and a ``DISCON.IN`` of jaxrotor's WindPACT tuning
+    (``jaxrotor.io.write_discon`` into the rosco wheel's NREL 5-MW example: the ``k w^2`` law,
+    region 3 at constant torque, the gain-scheduled pitch PI, a first-order actuator; ROSCO's
+    PI transitions with the TSR-tracking PI's tuning, as its toolbox does), and the initial
+    pitch (deg) and rotor speed (rpm) of the steady schedule at ``wind``."""
+    spec = importlib.util.find_spec("rosco")
+    if spec is None or not spec.submodule_search_locations:
+        sys.exit("--rosco needs ROSCO's compiled controller: pip install --no-deps rosco")
+    root = Path(list(spec.submodule_search_locations)[0])
+    lib, template = root / "lib" / "libdiscon.so", root.parent / "Examples" / "Test_Cases" / "NREL-5MW" / "DISCON.IN"
+    system, _, _ = sy.system_from_case(sy.Case(wind_speed=wind, controller="baseline", t_final=1.0,
+                                               structural_model="elastodyn", end_nodes="aerodyn",
+                                               drag_in_induction=False, rotor_coupling=False), turbine)
+    tuned, schedule = sy.tune_baseline_controller(system, region2="tsr-wind")
+    t = system.controller.torque
+    transitions = ct.TorqueTransitions(kp=tuned.tracking.kp, ki=tuned.tracking.ki,
+                                       min_speed=0.3 * t.rated_generator_speed, min_torque=0.0,
+                                       saturation_torque=t.rated_generator_torque)
+    path = write_discon(Path(folder) / "DISCON.IN", system.controller, template, transitions=transitions,
+                        fields={"LoggingLevel": 0})
+    rated = float(t.rated_generator_speed) / float(turbine.drivetrain.gearbox_ratio)
+    rpm = min(rated, float(schedule.tsr_opt) * wind / float(turbine.rotor.tip_radius)) * 30 / np.pi
+    return str(lib), str(path), float(np.degrees(schedule.pitch_at(wind))), rpm
 
 
 def _u_only(field: TurbulentField) -> TurbulentField:

@@ -100,16 +100,8 @@ ROSCO_NREL5_DISCON = Path(__file__).parent / "data" / "rosco" / "NREL-5MW_DISCON
 
 
 def with_fields(text: str, values: dict) -> str:
-    """A ``DISCON.IN`` text with the value part of each named field's line replaced (numbers
-    or arrays written with 17 digits, a string as it is; ``None``: the line removed)."""
-    import re
+    """A ``DISCON.IN`` text with the value part of each named field's line replaced
+    (:func:`jaxrotor.io.set_discon_fields`)."""
+    from jaxrotor.io import set_discon_fields
 
-    for name, value in values.items():
-        pattern = re.compile(rf"^[^!\n]*(!\s*{re.escape(name)}\b[^\n]*)\n", re.M)
-        assert pattern.search(text), name
-        if value is None:
-            text = pattern.sub("", text, count=1)
-        else:
-            tokens = value if isinstance(value, str) else " ".join(f"{v:.17g}" for v in np.atleast_1d(value))
-            text = pattern.sub(lambda m: f"{tokens}   {m.group(1)}\n", text, count=1)
-    return text
+    return set_discon_fields(text, values)

@@ -6,7 +6,8 @@ from ._baseline import (TORQUE_CATCH_UP_FREQUENCY, BaselineController, Controlle
                         controller_rates, controller_wind_estimate, loop_torque, torque_command,
                         lower_pitch_limit, needs_wind_estimate, pi_gains, pi_gains_for_plant, pitch_command,
                         pitch_speed_error, torque_ceiling, torque_speed_error)
-from ._discon import DEFAULT_ACTUATOR_FREQUENCY, DEFAULT_SAMPLE_TIME, read_discon, read_discon_fields, read_rosco_performance
+from ._discon import (DEFAULT_ACTUATOR_FREQUENCY, DEFAULT_SAMPLE_TIME, UNMODELLED_MODES, read_discon, read_discon_fields,
+                      read_rosco_performance)
 from ._kalman import KalmanState, KalmanWindEstimator, kalman_initial_state, kalman_rates, kalman_wind
 from ._generator import (DCGenerator, DCOutputs, current_rate, current_reference, dc_generator_outputs,
                          dc_generator_torque, region2_gain_from_cp, terminal_voltage)
@@ -24,7 +25,7 @@ __all__ = [
     "DEFAULT_WIND_FILTER_FREQUENCY", "generator_torque", "loop_torque", "lower_pitch_limit", "MAX_PITCH_OFFSET_DEG",
     "needs_wind_estimate", "peak_shaving_pitch", "PeakShaving", "pi_gains", "pi_gains_for_plant", "pitch_command",
     "PitchController", "PitchOffset", "PitchSchedule", "pitch_speed_error", "raw_reference_speed",
-    "raw_setpoint_shift", "read_discon", "read_discon_fields", "read_rosco_performance", "SetpointSmoothing",
+    "raw_setpoint_shift", "UNMODELLED_MODES", "read_discon", "read_discon_fields", "read_rosco_performance", "SetpointSmoothing",
     "TRACKING_REFERENCES", "region2_gain_from_cp", "saturated_pi", "saturated_pi_integral_rate", "terminal_voltage",
     "torque_ceiling", "TORQUE_CATCH_UP_FREQUENCY", "torque_command", "torque_speed_error", "TorqueTracking", "TorqueTransitions", "transition_torque", "transition_integral_rates", "transition_limits", "TRANSITION_MARGIN", "tracked_speed", "wind_estimate_rates", "with_pitch_offsets",
     "WindSpeedEstimator", "estimated_wind", "estimator_rate", "estimator_torque", "KalmanState",

@@ -5,6 +5,7 @@ replaced or not modelled named in one warning; a file written from jaxrotor's ow
 for WindPACT gives back that controller exactly; ``--discon`` on a case; bad fields named
 with the file, line and value."""
 
+import dataclasses
 import warnings
 from pathlib import Path
 
@@ -18,7 +19,8 @@ import jaxrotor as jr
 from jaxrotor import control as ct
 from jaxrotor import system as sy
 from jaxrotor.control import read_discon, read_discon_fields
-from jaxrotor.errors import ControlWarning, PlausibilityWarning
+from jaxrotor.errors import ControlWarning, InputError, PlausibilityWarning
+from jaxrotor.io import write_discon
 
 from helpers import ROSCO_NREL5_DISCON as NREL5
 from helpers import with_fields
@@ -101,31 +103,24 @@ def tuned(windpact):
 
 
 def test_a_file_of_the_tuned_controller_gives_it_back(tuned):
-    """jaxrotor's tuned gains, filter and limits written into ROSCO's file (signs flipped,
-    PA_Mode 1 for the actuator, VS_ControlMode 1): the controller read equals the tuned one
-    (with the file's PC_Switch: ROSCO's region 3; and its PI transitions),
+    """jaxrotor's tuned gains, filter and limits written into ROSCO's file
+    (:func:`jaxrotor.io.write_discon`: signs flipped, PA_Mode 1 for the actuator,
+    VS_ControlMode 1): the controller read equals the tuned one (with the template's
+    PC_Switch: ROSCO's region 3; and the given PI transitions),
     and ``--discon`` with that file gives the case the same controller, without a warning of
     another turbine."""
     c = tuned.controller
-    p, t = c.pitch, c.torque
-    values = {"PC_GS_n": len(p.kp), "PC_GS_angles": np.asarray(p.schedule_pitch), "PC_GS_KP": -np.asarray(p.kp),
-              "PC_GS_KI": -np.asarray(p.ki), "PC_GS_KD": np.zeros(len(p.kp)), "PC_GS_TF": np.zeros(len(p.kp)),
-              "PC_RefSpd": p.reference_speed, "PC_FinePit": p.min_pitch, "PC_MinPit": p.min_pitch,
-              "PC_MaxPit": p.max_pitch, "PC_MaxRat": p.max_rate, "PC_MinRat": -p.max_rate,
-              "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 1, "PA_CornerFreq": p.actuator_frequency,
-              "VS_ControlMode": 1, "VS_Rgn2K": t.region2_gain, "VS_RefSpd": t.rated_generator_speed,
-              "VS_RtTq": t.rated_generator_torque, "VS_GenEff": 100 * t.generator_efficiency, "VS_ConstPower": 0,
-              "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0, "VS_KP": -900.0, "VS_KI": -120.0,
-              "VS_MinOMSpd": 0.3 * t.rated_generator_speed, "VS_MinTq": 0.0, "VS_ArSatTq": t.rated_generator_torque}
-    path = _written(NREL5.read_text(), values, "windpact")
+    t = c.torque
+    transitions = ct.TorqueTransitions(900.0, 120.0, 0.3 * t.rated_generator_speed, 0.0, t.rated_generator_torque)
+    path = write_discon(_TMP["dir"] / "windpact.IN", dataclasses.replace(c, max_torque_rate=jnp.asarray(40000.0)),
+                        NREL5, transitions=transitions)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # nothing replaced, nothing unmodelled, the turbine's ratings
         back = read_discon(path, slip=float(t.slip))
         system, _, _ = sy.system_from_case(sy.Case(wind_speed=14.0, controller="baseline", discon=str(path),
                                                    t_final=1.0), jr.windpact15())
-    # the file's PC_Switch (1 deg) adds ROSCO's region 3 to the tuned controller, its VS_MaxRat
-    # (40 kN m/s) the torque rate limit, its VS_ControlMode 1 ROSCO's PI transitions
-    transitions = ct.TorqueTransitions(900.0, 120.0, 0.3 * t.rated_generator_speed, 0.0, t.rated_generator_torque)
+    # the template's PC_Switch (1 deg) adds ROSCO's region 3 to the tuned controller, VS_MaxRat
+    # (40 kN m/s) the torque rate limit, VS_ControlMode 1 ROSCO's PI transitions
     with_switch = eqx.tree_at(lambda k: (k.pitch.switch_pitch, k.max_torque_rate, k.transitions), c,
                               (jnp.asarray(0.01745), jnp.asarray(40000.0), transitions), is_leaf=lambda x: x is None)
     for got in (back, system.controller):
@@ -279,3 +274,43 @@ def test_immersion_invariance_estimator_is_read(tmp_path):
     np.testing.assert_allclose(est.power_coefficient, cp.T, atol=1e-6)
     with pytest.raises(jr.InputError, match=r"PerfTableSize = 3 5: the file .*perf.txt has 3 pitch angles and 4 "):
         read_quietly(_written(NREL5.read_text(), {**values, "PerfTableSize": [3, 5]}, "ii2"))
+
+
+@pytest.mark.parametrize("values", [
+    {"SU_Mode": 1, "TD_Mode": 1},  # ROSCO's NREL 5-MW file (TSR tracking on the Kalman filter,
+    # constant power, peak shaving) with two modes on that jaxrotor does not model
+    {"VS_ConstPower": 0, "PS_Mode": 0, "WE_Mode": 0, "VS_ControlMode": 3},  # tracking on the power, hub wind
+    {"WE_Mode": 1, "WE_Gamma": 0.5, "SS_Mode": 1, "VS_ControlMode": 4},  # I&I estimate, set-point smoothing
+    {"VS_ControlMode": 1, "WE_Mode": 0, "PS_Mode": 0, "PA_Mode": 1},  # k w^2 with ROSCO's PI transitions
+], ids=["nrel5", "power-tracking", "immersion-invariance", "transitions"])
+def test_write_discon_gives_back_the_controller_read(values):
+    """A controller read from a DISCON.IN, written by ``write_discon`` into the same template
+    and read again, is the same controller leaf by leaf (the Cp table through the
+    performance file's 6 digits); the modes jaxrotor does not model are off in the file
+    written, so that reading it says nothing unmodelled."""
+    first = read_quietly(_written(NREL5.read_text(), values, "first"))
+    path = write_discon(_TMP["dir"] / "DISCON.IN", first, NREL5)
+    fields = read_discon_fields(path)
+    assert all(fields[name][1] == ["0"] for name in ct.UNMODELLED_MODES if name in fields)
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        back = read_discon(path)
+    assert not [w for w in said if "not modelled" in str(w.message)], [str(w.message) for w in said]
+    a, b = jax.tree_util.tree_flatten(first), jax.tree_util.tree_flatten(back)
+    assert a[1] == b[1]
+    for x, y in zip(a[0], b[0], strict=True):
+        np.testing.assert_allclose(np.asarray(y), np.asarray(x), rtol=1e-12, atol=1e-6)
+
+
+def test_write_discon_refuses_what_rosco_cannot_run(tuned, tmp_path):
+    """jaxrotor's slip-based k w^2 law has no ROSCO counterpart (its region 2 1/2 is a PI):
+    refused, saying what to give; a template without a field it must set is named."""
+    with pytest.raises(InputError, match="transitions=TorqueTransitions"):
+        write_discon(tmp_path / "DISCON.IN", tuned.controller, NREL5)
+    short = tmp_path / "short.IN"
+    short.write_text("".join(line + "\n" for line in NREL5.read_text().splitlines() if "! PC_GS_KD" not in line))
+    transitions = ct.TorqueTransitions(900.0, 120.0, 50.0, 0.0, 8000.0)
+    with pytest.raises(InputError, match="no field 'PC_GS_KD'"):
+        write_discon(tmp_path / "DISCON.IN", tuned.controller, short, transitions=transitions)
+    with pytest.raises(InputError, match="write_discon.template: no such file"):
+        write_discon(tmp_path / "DISCON.IN", tuned.controller, tmp_path / "none.IN", transitions=transitions)

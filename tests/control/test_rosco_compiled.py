@@ -11,6 +11,7 @@ Runs where ROSCO's library is installed (``pip install --no-deps rosco``: the co
 controller only, without the toolbox's dependencies); skipped otherwise, saying so."""
 
 import ctypes
+import dataclasses
 import importlib.util
 import os
 import shutil
@@ -25,12 +26,11 @@ import pytest
 
 from jaxrotor import control as ct
 from jaxrotor import system as sy
-from jaxrotor.aero import CpSurface
-from jaxrotor.io import write_rosco_performance
-from jaxrotor.control import ControllerState, controller_rates, loop_torque, pitch_command, read_discon
+from jaxrotor.io import write_discon
+from jaxrotor.control import (ControllerState, controller_rates, loop_torque, pitch_command, read_discon,
+                              read_discon_fields)
 
 from helpers import ROSCO_NREL5_DISCON as NREL5
-from helpers import with_fields
 
 
 def _libdiscon() -> Path | None:
@@ -118,54 +118,25 @@ def _controllers(windpact, tmp_path_factory, const_power: int, region2="kw2", pe
     system, _, _ = sy.system_from_case(case, windpact)
     c = system.controller
     p, t = c.pitch, c.torque
-    n = len(p.kp)
-    values = {"PC_GS_n": n, "PC_GS_angles": np.asarray(p.schedule_pitch), "PC_GS_KP": -np.asarray(p.kp),
-              "PC_GS_KI": -np.asarray(p.ki), "PC_GS_KD": np.zeros(n), "PC_GS_TF": np.zeros(n),
-              "PC_RefSpd": p.reference_speed, "PC_FinePit": p.min_pitch, "PC_MinPit": p.min_pitch,
-              "PC_MaxPit": p.max_pitch, "PC_MaxRat": p.max_rate, "PC_MinRat": -p.max_rate,
-              "F_LPFCornerFreq": p.filter_frequency, "PA_Mode": 0, "VS_ControlMode": vs_mode,
-              "VS_ConstPower": const_power, "VS_Rgn2K": t.region2_gain, "VS_RefSpd": t.rated_generator_speed,
-              "VS_RtTq": t.rated_generator_torque, "VS_ArSatTq": t.rated_generator_torque,
-              "VS_MaxTq": 1.1 * t.rated_generator_torque,
-              "VS_RtPwr": t.rated_generator_torque * t.rated_generator_speed * t.generator_efficiency,
-              "VS_MinOMSpd": 0.3 * t.rated_generator_speed, "VS_GenEff": 100 * t.generator_efficiency,
-              "SS_Mode": 0, "PS_Mode": 0, "WE_Mode": 0, "SU_Mode": 0, "SD_Mode": 0, "LoggingLevel": 0,
-              "VS_MaxRat": max_torque_rate}
+    # this test's choices: ROSCO's torque rate limit, region 3 at constant power, and a faster
+    # wind estimate than ROSCO's 0.209 rad/s for the tracking cases, so that it moves within the run
+    c = dataclasses.replace(c, max_torque_rate=jnp.asarray(max_torque_rate))
+    if const_power:
+        c = dataclasses.replace(c, rated_power=t.rated_generator_torque * t.rated_generator_speed
+                                * t.generator_efficiency, max_torque=1.1 * t.rated_generator_torque)
+    if c.tracking is not None:
+        c = dataclasses.replace(c, wind_filter_frequency=3.0)
+    transitions = None
     if vs_mode == 1:  # the PI transitions' gains: the TSR-tracking PI's tuning (ROSCO's, for both modes)
         tuned, _ = sy.tune_baseline_controller(system, region2="tsr-wind")
-        values.update({"VS_KP": -tuned.tracking.kp, "VS_KI": -tuned.tracking.ki})
-    if c.tracking is not None:
-        tr = c.tracking
-        values.update({"VS_KP": -tr.kp, "VS_KI": -tr.ki, "VS_TSRopt": tr.tsr, "WE_BladeRadius": tr.radius,
-                       "WE_GearboxRatio": tr.gearbox_ratio, "VS_MinOMSpd": tr.min_speed, "VS_MinTq": tr.min_torque,
-                       "F_VSRefSpdCornerFreq": tr.reference_frequency,
-                       # a faster estimate than ROSCO's 0.209 rad/s, so that it moves within the run
-                       "F_WECornerFreq": 3.0})
-    if c.setpoint_smoothing is not None:
-        ss = c.setpoint_smoothing
-        values.update({"SS_Mode": 1, "SS_VSGain": ss.torque_gain, "SS_PCGain": ss.pitch_gain,
-                       "F_SSCornerFreq": ss.frequency, "VS_RtPwr": ss.rated_power})
-    if p.peak_shaving is not None:
-        table = p.peak_shaving
-        assert table.wind_speed.size == 60  # as the file's PS_BldPitchMin_N
-        values.update({"PS_Mode": 1, "PS_WindSpeeds": table.wind_speed, "PS_BldPitchMin": table.min_pitch})
+        transitions = ct.TorqueTransitions(kp=tuned.tracking.kp, ki=tuned.tracking.ki,
+                                           min_speed=0.3 * t.rated_generator_speed, min_torque=0.0,
+                                           saturation_torque=t.rated_generator_torque)
     d = tmp_path_factory.mktemp("rosco")
+    path = write_discon(d / "DISCON.IN", c, NREL5, transitions=transitions,
+                        fields={"PA_Mode": 0, "LoggingLevel": 0})  # ROSCO's ideal actuator (ours made fast)
+    assert read_discon_fields(path)["VS_ControlMode"][1] == [str(vs_mode)]
     est = c.wind_estimator
-    if est is not None:  # WE_Mode 1 or 2 on the estimator's own table, written as ROSCO's performance file
-        table = np.asarray(est.power_coefficient).T  # (tsr, pitch)
-        write_rosco_performance(CpSurface(tsr=est.tsr, pitch=est.pitch, wind_speed=jnp.asarray(10.0), cp=table,
-                                          ct=np.zeros_like(table), cq=np.zeros_like(table),
-                                          converged=np.ones_like(table, bool)), d / "Cp_Ct_Cq.txt")
-        values.update({"WE_Jtot": est.inertia, "WE_RhoAir": est.air_density,
-                       "WE_BladeRadius": est.radius, "WE_GearboxRatio": est.gearbox_ratio,
-                       "PerfFileName": '"Cp_Ct_Cq.txt"', "PerfTableSize": [est.pitch.size, est.tsr.size]})
-        if isinstance(est, ct.KalmanWindEstimator):  # and the tuned pole schedule
-            values.update({"WE_Mode": 2, "WE_FOPoles_N": est.poles.size, "WE_FOPoles_v": est.pole_wind_speed,
-                           "WE_FOPoles": est.poles})
-        else:
-            values.update({"WE_Mode": 1, "WE_Gamma": est.gamma})
-    path = d / "DISCON.IN"
-    path.write_text(with_fields(NREL5.read_text(), values))
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always")
         ours = read_discon(path, slip=float(t.slip), sample_time=DT)  # the tuned gains, ROSCO's region 3 (PC_Switch)
