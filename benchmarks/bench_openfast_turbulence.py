@@ -1,7 +1,7 @@
 """jaxrotor and OpenFAST side by side on one shared turbulent ``.bts`` (issue 12, part 2).
 
     python benchmarks/bench_openfast_turbulence.py --openfast PATH/TO/openfast [--wind 15]
-        [--tmax 150] [--seed 1] [--out DIR]
+        [--tmax 150] [--seed 1] [--skew] [--ua] [--rosco] [--out DIR] [--json FILE]
 
 One class A Kaimal field of jaxrotor's generator (7 x 7 points over 84 m, dt 0.05 s, the
 three components u, v, w) is written as a TurbSim ``.bts`` (``jaxrotor.wind.write_bts``);
@@ -28,6 +28,12 @@ with the deck's turbulent-case files: the bundled WindPACT 1.5 MW deck
 - the tower file the deck names is not in r-test's copy: a two-station placeholder is
   written (the tower's degrees of freedom are off and AeroDyn's tower influence is off, so
   its properties do not enter the rotor's response).
+
+``--rosco`` closes the loop instead: OpenFAST drives ROSCO's compiled controller (the ``rosco``
+wheel's ``libdiscon.so``, ServoDyn ``PCMode = VSContrl = 5``) and jaxrotor its baseline
+controller, both from one ``DISCON.IN`` of jaxrotor's WindPACT tuning
+(:func:`jaxrotor.io.write_discon` into the wheel's NREL 5-MW example), both starting from
+the steady schedule's pitch and rotor speed at ``--wind``.
 
 jaxrotor runs ``structural_model="elastodyn"``, ``end_nodes="aerodyn"``,
 ``drag_in_induction=False``, ``rotor_coupling=False``: OpenFAST's models, as in the steady
