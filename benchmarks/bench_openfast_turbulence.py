@@ -452,7 +452,7 @@ def main() -> None:
         tt = of["Time"][keep]
         series[name] = {n: float(np.corrcoef(np.interp(tt, jx["Time"], jx[n]), of[n][keep])[0, 1])
                         for n in ("RotSpeed", "BldPitch1", "OoPDefl1", "IPDefl1", "RootMyb1", "RootMxb1", "RotTorq")
-                        if np.std(of[n][keep]) > 0}
+                        if np.std(of[n][keep]) > 1e-9}
     control = ("closed loop, OpenFAST with ROSCO's compiled controller, jaxrotor with its baseline controller, one "
                "DISCON.IN" if args.rosco else f"pitch {args.pitch:g} deg")
     print(f"\n{args.tmax:g} s at {args.wind:g} m/s, class A, seed {args.seed}, {control}; statistics "
