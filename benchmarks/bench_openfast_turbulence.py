@@ -378,7 +378,15 @@ def _stats(ch: dict[str, np.ndarray], t0: float) -> dict[str, float]:
 
 
 def _jaxrotor_channels(ds) -> dict[str, np.ndarray]:
-    return {"Time": ds.Time.values, **{n: ds[n].values for n in CHANNELS}}
+    return {"Time": ds.Time.values, **{n: ds[n].values for n in (*CHANNELS, "Azimuth")}}
+
+
+def azimuth_lag(t, of, jx) -> np.ndarray:
+    """jaxrotor's rotor azimuth minus OpenFAST's at OpenFAST's times ``t``, deg, wrapped to
+    (-180, 180]: how far apart the two rotors have turned."""
+    a_of = np.interp(t, of["Time"], np.unwrap(np.radians(of["Azimuth"])))
+    a_jx = np.interp(t, jx["Time"], np.unwrap(np.radians(jx["Azimuth"])))
+    return np.degrees(np.angle(np.exp(1j * (a_jx - a_of))))
 
 
 def main() -> None:
@@ -453,6 +461,9 @@ def main() -> None:
         series[name] = {n: float(np.corrcoef(np.interp(tt, jx["Time"], jx[n]), of[n][keep])[0, 1])
                         for n in ("RotSpeed", "BldPitch1", "OoPDefl1", "IPDefl1", "RootMyb1", "RootMxb1", "RotTorq")
                         if np.std(of[n][keep]) > 1e-9}
+        lag = azimuth_lag(tt, of, jx)
+        series[name]["azimuth lag rms (deg)"] = float(np.sqrt(np.mean(lag**2)))
+        series[name]["azimuth lag at the end (deg)"] = float(lag[-1])
     control = ("closed loop, OpenFAST with ROSCO's compiled controller, jaxrotor with its baseline controller, one "
                "DISCON.IN" if args.rosco else f"pitch {args.pitch:g} deg")
     print(f"\n{args.tmax:g} s at {args.wind:g} m/s, class A, seed {args.seed}, {control}; statistics "
@@ -469,7 +480,7 @@ def main() -> None:
         c, d = rows["OpenFAST, u only"][key], rows["jaxrotor, u only"][key]
         print(f"{key:30s} {a:13.4g} {b:13.4g} {diff(a, b):>8s} {c:11.4g} {d:11.4g} {diff(c, d):>8s}")
     for n in series["u, v, w"]:
-        print(f"{'correlation ' + n:30s} {series['u, v, w'][n]:27.4f} {'':8s} {series['u only'][n]:23.4f}")
+        print(f"{n if 'azimuth' in n else 'correlation ' + n:30s} {series['u, v, w'][n]:27.4f} {'':8s} {series['u only'][n]:23.4f}")
     print("wall (s): " + ", ".join(f"{k} {v:.1f}" for k, v in walls.items()) + " (jaxrotor warm)")
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
