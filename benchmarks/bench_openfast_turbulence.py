@@ -66,7 +66,8 @@ from jaxrotor.sweeps import damage_equivalent_load
 from jaxrotor.wind import TurbulentField, write_bts
 
 DECK = os.path.join(os.path.dirname(jr.__file__), "data", "windpact15", "openfast")
-CHANNELS = ("RotSpeed", "BldPitch1", "OoPDefl1", "IPDefl1", "RootMxb1", "RootMyb1", "RotTorq", "RotThrust", "GenPwr",
+CHANNELS = ("RotSpeed", "BldPitch1", "OoPDefl1", "IPDefl1", "RootMxb1", "RootMyb1", "RootMxb2", "RootMyb2",
+            "RootMxb3", "RootMyb3", "RotTorq", "RotThrust", "GenPwr",
             "Wind1VelX", "Wind1VelY", "Wind1VelZ")
 TOWER_FILE = """------- ELASTODYN V1.00.* TOWER INPUT FILE -------------------------------------
 Placeholder tower written by jaxrotor's benchmarks/bench_openfast_turbulence.py (tower DOFs off)
@@ -287,8 +288,8 @@ def write_deck(folder: str, bts: str, *, tmax: float, dt_out: float, hub_height:
                   + [f"          0   BlPIner({j})  - Blade inertia about the pitch axis, blade {j} (kg m^2)"
                      for j in (1, 2, 3)])
     _insert_after(ed, "HubIner", ["          0   HubIner_Teeter - Hub inertia about the teeter axis (kg m^2)"])
-    _outlist(ed, ["RotSpeed", "Azimuth", "BldPitch1", "OoPDefl1", "IPDefl1", "RootMxb1", "RootMyb1",
-                  "RotTorq", "RotThrust"])  # (ElastoDyn's RotTorq, RotThrust: the shaft's, not compared)
+    _outlist(ed, ["RotSpeed", "Azimuth", "BldPitch1", "OoPDefl1", "IPDefl1", "RootMxb1", "RootMyb1", "RootMxb2",
+                  "RootMyb2", "RootMxb3", "RootMyb3", "RotTorq", "RotThrust"])  # (ElastoDyn's RotTorq, RotThrust: the shaft's, not compared)
     srv = os.path.join(case, "WP_VSP_WTurb_ServoDyn.dat")
     # v5's ServoDyn: pitch actuator springs and dampers, a cable-control section, and no
     # extended-avrSWAP section (always on)
@@ -370,8 +371,10 @@ def _stats(ch: dict[str, np.ndarray], t0: float) -> dict[str, float]:
                      ("RotTorq", "RotTorq (kN m)"), ("RotThrust", "RotThrust (kN)"), ("GenPwr", "GenPwr (kW)")):
         out[f"{label} mean"] = float(s[n].mean())
         out[f"{label} std"] = float(s[n].std())
-    for n in ("RootMxb1", "RootMyb1"):
-        out[f"{n} DEL m=10 (kN m)"] = float(damage_equivalent_load(s[n], dur, 10.0))
+    for n in ("RootMxb", "RootMyb"):
+        dels = [float(damage_equivalent_load(s[f"{n}{j}"], dur, 10.0)) for j in (1, 2, 3)]
+        out[f"{n}1 DEL m=10 (kN m)"] = dels[0]
+        out[f"{n}1-3 DEL mean (kN m)"] = float(np.mean(dels))  # less of the blades' azimuths
     for n in ("Wind1VelX", "Wind1VelY", "Wind1VelZ"):
         out[f"hub {n} std (m/s)"] = float(s[n].std())
     return out

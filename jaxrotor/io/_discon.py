@@ -15,6 +15,9 @@ What is set, beyond the table's fields:
 - ``PC_ControlMode`` 1, ``F_LPFType`` 1, no derivative term (``PC_GS_KD``, ``PC_GS_TF`` 0),
   ``PC_MinPit`` = ``PC_FinePit``, symmetric pitch rates; the actuator ``PA_Mode`` 1 at the
   controller's ``actuator_frequency`` (ROSCO's first-order filter, what jaxrotor has);
+- ROSCO's torque law acts on the filtered generator speed: a controller on the measured
+  speed (``torque_on_filtered_speed`` False, jaxrotor's tuned one, ServoDyn's law) runs on
+  the filtered one in ROSCO, and reads back so;
 - ROSCO always holds region 3's torque from ``PC_Switch`` above fine pitch: a controller
   without a ``switch_pitch`` (jaxrotor's tuned one) keeps the template's ``PC_Switch``, and
   :func:`jaxrotor.control.read_discon` reads it back as the switch ROSCO will use;
