@@ -25,7 +25,7 @@ from ._losses import (
     prandtl_tip_loss,
 )
 from . import gdw
-from .gdw import GDWOptions, gdw_section_loads
+from .gdw import GDW_SWIRLS, GDWOptions, gdw_section_loads
 from ._rotor import CpOptimum, CpSurface, RotorPerformance, blade_thrust_torque, cp_surface, optimum_cp, rotor_performance
 
 __all__ = [
@@ -37,6 +37,7 @@ __all__ = [
     "END_NODES",
     "FixedPointInduction",
     "GDWOptions",
+    "GDW_SWIRLS",
     "INDUCED_VELOCITY_LIMIT",
     "InflowAngleBracket",
     "RotorPerformance",

@@ -676,6 +676,10 @@ def equilibrium_states(
 # the Fig. 2.5 procedure
 
 
+#: the choices of :attr:`GDWOptions.swirl`
+GDW_SWIRLS = ("bem", "momentum", "none")
+
+
 class GDWOptions(eqx.Module):
     r"""Static switches of the GDW element loads (:func:`gdw_section_loads`).
 
@@ -687,9 +691,15 @@ class GDWOptions(eqx.Module):
         fallback: ``"aerodyn"``: use the BEMT loads (and drive the states toward the
             equilibrium of those loads) where the rotor-averaged normal wind is below
             ``min_wind_speed`` (AeroDyn 14 switched GDW off below 8 m/s, where it goes
-            unstable) or the rotor-averaged BEMT axial induction exceeds
+            unstable) or the rotor-averaged axial induction exceeds
             ``max_mean_induction`` (near $a = 1/2$ the mass-flow parameter $V \to 0$: the
             state equation is singular, turbulent-wake state). ``"none"``: always GDW.
+            The induction tested is the BEMT's with ``swirl = "bem"`` (which solves the
+            BEMT at every evaluation anyway), else the wake's own ($w / v_x$), and the
+            BEMT is then solved only while the fallback is on (``lax.cond``; under
+            ``vmap`` both branches run): with ``swirl = "momentum"`` an evaluation above
+            ``min_wind_speed`` has no root find at all, the GDW's speed advantage
+            (AeroDyn 14's set-up; ``benchmarks/bench_sweep.py --inflow gdw``).
         min_wind_speed: the fallback's wind speed threshold, m/s, >= 0.
         max_mean_induction: the fallback's mean axial induction threshold, in (0, 0.5].
         states: the :class:`StateSet`.
@@ -706,7 +716,7 @@ class GDWOptions(eqx.Module):
     states: StateSet = eqx.field(static=True, default=THESIS_STATES)
 
     def __check_init__(self):
-        check.one_of("GDWOptions.swirl", self.swirl, ("bem", "momentum", "none"))
+        check.one_of("GDWOptions.swirl", self.swirl, GDW_SWIRLS)
         check.one_of("GDWOptions.fallback", self.fallback, ("aerodyn", "none"))
         if not self.min_wind_speed >= 0.0:
             raise check.InputError(f"GDWOptions.min_wind_speed: must be >= 0, got {self.min_wind_speed!r}")
@@ -822,8 +832,11 @@ def gdw_section_loads(
     u_n = jnp.mean(vx) if wind_normal is None else jnp.asarray(wind_normal, float)
 
     w = induced_velocity(states_vec, radius, azimuth, rr, opt.states)
-    need_bem = opt.swirl == "bem" or opt.fallback == "aerodyn"
-    bem = solve_sections(turbine, vx, vy, pitch, options=bem_options) if need_bem else None
+
+    def bem_solve():
+        return solve_sections(turbine, vx, vy, pitch, options=bem_options)
+
+    bem = bem_solve() if opt.swirl == "bem" else None  # (else only where the fallback is on: below)
     if opt.swirl == "bem":
         swirl = bem.tangential_induced_velocity
     elif opt.swirl == "momentum":
@@ -840,9 +853,13 @@ def gdw_section_loads(
         status=jnp.full(shape, SectionStatus.successful, int),
     )
     use_bem = jnp.asarray(False)
-    if opt.fallback == "aerodyn":
+    if opt.fallback == "aerodyn" and bem is not None:  # the BEMT solved anyway (its swirl): its induction decides
         use_bem = (u_n < opt.min_wind_speed) | (jnp.mean(bem.axial_induction) > opt.max_mean_induction)
         sections = jax.tree_util.tree_map(lambda b, g: jnp.where(use_bem, b, g), bem, sections)
+    elif opt.fallback == "aerodyn":  # the wake's own induction decides; the BEMT is solved only where it is on
+        use_bem = (u_n < opt.min_wind_speed) | (jnp.mean(sections.axial_induction) > opt.max_mean_induction)
+        gdw_sections = sections
+        sections = jax.lax.cond(use_bem, bem_solve, lambda: gdw_sections)
     if section_mask is not None:
         sections = eqx.tree_at(lambda sc: (sc.normal_load, sc.tangential_load), sections,
                                (sections.normal_load * section_mask, sections.tangential_load * section_mask))

@@ -299,3 +299,27 @@ def test_fallback_below_8_mps(turbine):
     out = section_loads(turbine, s0, vx, vy, pitch, psi, om,
                         options=gdw.GDWOptions(swirl="momentum", fallback="none"))
     assert not bool(out.fallback)
+
+
+@pytest.mark.parametrize("wind,rpm,scale,on", [(6.0, 9.0, 1.0, True), (15.0, 20.2, 1.0, False),
+                                               (15.0, 20.2, 6.0, True)])
+def test_fallback_on_the_wake_induction(turbine, wind, rpm, scale, on):
+    """With the momentum swirl the fallback tests the wake's own mean induction (no BEMT
+    solve unless it is on): below 8 m/s, or with the states scaled until the mean of w / v_x
+    passes 0.45, the loads are the BEMT's exactly; else the GDW's of ``fallback="none"``."""
+    r, om, vx, vy, psi = _sections(turbine, wind, rpm)
+    pitch = math.radians(2.0 if wind < 8 else 14.0)
+    s = scale * initial_states(turbine, vx, vy, pitch, psi, rotor_speed=om)
+    fast = gdw.GDWOptions(swirl="momentum")
+    out = section_loads(turbine, s, vx, vy, pitch, psi, om, options=fast)
+    plain = section_loads(turbine, s, vx, vy, pitch, psi, om, options=gdw.GDWOptions(swirl="momentum", fallback="none"))
+    a_wake = float(jnp.mean(plain.sections.axial_induction))
+    assert (a_wake > fast.max_mean_induction) == (scale > 1.0)  # the scaled states do pass the threshold
+    assert bool(out.fallback) == on
+    want = bem_solve(turbine, vx, vy, pitch) if on else plain.sections
+    np.testing.assert_array_equal(out.sections.normal_load, want.normal_load)
+    np.testing.assert_array_equal(out.sections.tangential_load, want.tangential_load)
+    np.testing.assert_array_equal(out.sections.axial_induction, want.axial_induction)
+    g = gdw.load_forcing(want.normal_load, r, gdw.element_widths(turbine), psi, turbine.environment.air_density,
+                         turbine.rotor.tip_radius)
+    np.testing.assert_allclose(out.forcing, g, rtol=1e-12, atol=1e-12)  # the states follow the loads used
