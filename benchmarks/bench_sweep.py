@@ -6,8 +6,13 @@ issue's figure); (b) a DLC-1.2-like sweep (``--bins`` wind bins from 4 to 24 m/s
 wall s, compilation excluded), scaling; (c) the same through a real ``dask scheduler`` with
 worker processes (``--cluster``).
 
+``--inflow bemt,gdw`` runs each case with each inflow model (the quasi-steady BEMT of every
+evaluation, the generalized dynamic wake as AeroDyn 14 ran it) side by side and prints their
+per-bin statistics, lifetime DELs and AEP against each other (from the first worker count's
+sweep: the same members, seeds and controller).
+
 Run: ``python benchmarks/bench_sweep.py [--tmax 600] [--bins 11] [--seeds 2] [--workers 1,2]
-[--cluster]``; ``--tmax 60 --bins 3 --seeds 1`` for a quick look.
+[--cluster] [--inflow bemt[,gdw]]``; ``--tmax 60 --bins 3 --seeds 1`` for a quick look.
 """
 
 from __future__ import annotations
@@ -26,25 +31,46 @@ from jaxrotor import sweeps
 OPENFAST_S_PER_S = 0.27  # issue 12: OpenFAST on this machine, wall s per simulated s
 
 
-def one_run(tmax: float) -> dict:
+def one_run(tmax: float, inflow: str) -> dict:
     """(a): two members of one chunk each at 15 m/s (the second warm)."""
-    s = sweeps.LoadCaseSettings(wind=[15.0], seeds=2, tmax=tmax, transient=min(30.0, tmax / 2), chunk=1, workers=1)
+    s = sweeps.LoadCaseSettings(wind=[15.0], seeds=2, tmax=tmax, transient=min(30.0, tmax / 2), chunk=1, workers=1,
+                                inflow_model=inflow)
     ds = sweeps.run_load_cases(jr.windpact15(), s)
     warm = tmax / ds.attrs["throughput_per_worker"]
     return dict(tmax=tmax, compile_s=ds.attrs["compile_s"], warm_s=warm, s_per_s=warm / tmax,
                 ratio=OPENFAST_S_PER_S * tmax / warm, failed=ds.attrs["failed"])
 
 
-def dlc(bins: int, seeds: int, tmax: float, workers: int, scheduler: str | None = None) -> dict:
-    """(b), (c): the sweep on ``workers`` workers (or the scheduler's)."""
+def dlc(bins: int, seeds: int, tmax: float, workers: int, inflow: str, scheduler: str | None = None):
+    """(b), (c): the sweep on ``workers`` workers (or the scheduler's); its timings and dataset."""
     kw = dict(scheduler=scheduler) if scheduler else dict(workers=workers)
     s = sweeps.LoadCaseSettings(wind=f"4:24:{bins}", seeds=seeds, tmax=tmax, transient=min(30.0, tmax / 2),
-                                chunk=1, **kw)
+                                chunk=1, inflow_model=inflow, **kw)
     t0 = time.perf_counter()
     ds = sweeps.run_load_cases(jr.windpact15(), s)
     return dict(workers=int(ds.attrs["workers"]), members=int(ds.attrs["members"]), failed=int(ds.attrs["failed"]),
                 wall_s=time.perf_counter() - t0, compile_s=float(ds.attrs["compile_s"]),
-                throughput=float(ds.attrs["throughput"]), simulated_s=float(ds.attrs["simulated_s"]))
+                throughput=float(ds.attrs["throughput"]), simulated_s=float(ds.attrs["simulated_s"])), ds
+
+
+#: the per-bin columns compared between inflow models
+COMPARED = ("power_kW_mean", "rotor_speed_rpm_mean", "pitch_deg_mean", "RootMyb1_DEL", "RootMxb1_DEL", "RotTorq_DEL",
+            "RotThrust_DEL")
+
+
+def compare(results: dict) -> None:
+    """Print the inflow models' per-bin statistics, lifetime DELs and AEP against the first's."""
+    (ref_name, ref), *others = results.items()
+    for name, res in others:
+        print(f"\n{name} against {ref_name} (per bin, the seeds' mean; DELs at 1 Hz, m = 10 blades, 4 steel):")
+        print("wind m/s | " + " | ".join(COMPARED))
+        for a, b in zip(ref["bins"], res["bins"]):
+            cells = [f"{b[k]:.4g} ({100 * (b[k] / a[k] - 1):+.1f} %)" if a[k] else f"{b[k]:.4g}" for k in COMPARED]
+            print(f"{a['wind']:g} | " + " | ".join(cells))
+        la, lb = ref["lifetime"], res["lifetime"]
+        print(f"AEP {lb['aep_MWh']:.0f} MWh ({100 * (lb['aep_MWh'] / la['aep_MWh'] - 1):+.2f} %); lifetime DELs: "
+              + ", ".join(f"{k} {lb['lifetime_DEL'][k]:.4g} ({100 * (lb['lifetime_DEL'][k] / la['lifetime_DEL'][k] - 1):+.1f} %)"
+                          for k in la["lifetime_DEL"]))
 
 
 def main():
@@ -54,50 +80,63 @@ def main():
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--workers", default="1,2", help="worker counts of (b), comma separated ('' skips (b))")
     ap.add_argument("--cluster", action="store_true", help="also through a dask scheduler and 2 worker processes")
+    ap.add_argument("--inflow", default="bemt", help="inflow models, comma separated (bemt, gdw)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
-    out = {"one_run": one_run(args.tmax)}
-    a = out["one_run"]
-    print(f"(a) one {args.tmax:g} s turbulent closed-loop run: {a['warm_s']:.1f} s warm ({a['s_per_s']:.3f} s per "
-          f"simulated s; compile {a['compile_s']:.1f} s); OpenFAST {OPENFAST_S_PER_S} s per s: {a['ratio']:.1f} x",
-          flush=True)
-    out["sweeps"] = []
-    for n in (int(w) for w in args.workers.split(",") if w.strip()):
-        r = dlc(args.bins, args.seeds, args.tmax, n)
-        out["sweeps"].append(r)
-        print(f"(b) {r['members']} members x {args.tmax:g} s on {r['workers']} workers: {r['wall_s']:.0f} s wall, "
-              f"throughput {r['throughput']:.1f} simulated s per wall s (compile excluded), {r['failed']} failed",
-              flush=True)
-    if args.cluster:
-        with tempfile.TemporaryDirectory() as d:
-            f = os.path.join(d, "scheduler.json")
-            procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--scheduler-file", f,
-                                       "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-            while not os.path.exists(f):
-                time.sleep(0.2)
-            address = json.load(open(f))["address"]
-            procs += [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-                                        "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-                      for _ in range(2)]
-            try:
-                from distributed import Client
-
-                with Client(address) as c:
-                    c.wait_for_workers(2, timeout=120)
-                r = dlc(args.bins, args.seeds, args.tmax, 2, scheduler=address)
-                out["cluster"] = r
-                print(f"(c) through dask scheduler {address}, 2 worker processes: {r['wall_s']:.0f} s wall, "
-                      f"throughput {r['throughput']:.1f}", flush=True)
-            finally:
-                for p in procs:
-                    p.kill()
-    base, *more = out["sweeps"] or [None]
-    for r in more:
-        print(f"scaling {base['workers']} -> {r['workers']} workers: throughput x {r['throughput'] / base['throughput']:.2f}, "
-              f"wall x {base['wall_s'] / r['wall_s']:.2f}")
+    out = {}
+    for inflow in args.inflow.split(","):
+        out[inflow] = res = {"one_run": one_run(args.tmax, inflow), "sweeps": []}
+        a = res["one_run"]
+        print(f"[{inflow}] (a) one {args.tmax:g} s turbulent closed-loop run: {a['warm_s']:.1f} s warm "
+              f"({a['s_per_s']:.4f} s per simulated s; compile {a['compile_s']:.1f} s); OpenFAST {OPENFAST_S_PER_S} s "
+              f"per s: {a['ratio']:.1f} x", flush=True)
+        for n in (int(w) for w in args.workers.split(",") if w.strip()):
+            r, ds = dlc(args.bins, args.seeds, args.tmax, n, inflow)
+            res["sweeps"].append(r)
+            if "bins" not in res:
+                res["bins"] = sweeps.bin_table(ds)
+                res["lifetime"] = sweeps.lifetime_summary(ds)
+            print(f"[{inflow}] (b) {r['members']} members x {args.tmax:g} s on {r['workers']} workers: "
+                  f"{r['wall_s']:.0f} s wall, throughput {r['throughput']:.1f} simulated s per wall s (compile "
+                  f"excluded), {r['failed']} failed", flush=True)
+        if args.cluster:
+            res["cluster"] = cluster(args, inflow)
+        base, *more = res["sweeps"] or [None]
+        for r in more:
+            print(f"[{inflow}] scaling {base['workers']} -> {r['workers']} workers: throughput x "
+                  f"{r['throughput'] / base['throughput']:.2f}, wall x {base['wall_s'] / r['wall_s']:.2f}")
+    with_bins = {k: v for k, v in out.items() if "bins" in v}
+    if len(with_bins) > 1:
+        compare(with_bins)
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump(out, fh, indent=1)
+            json.dump(out, fh, indent=1, default=float)
+
+
+def cluster(args, inflow: str) -> dict:
+    """(c): through a real ``dask scheduler`` and two ``dask worker`` processes."""
+    with tempfile.TemporaryDirectory() as d:
+        f = os.path.join(d, "scheduler.json")
+        procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--scheduler-file", f,
+                                   "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+        while not os.path.exists(f):
+            time.sleep(0.2)
+        address = json.load(open(f))["address"]
+        procs += [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                                    "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                  for _ in range(2)]
+        try:
+            from distributed import Client
+
+            with Client(address) as c:
+                c.wait_for_workers(2, timeout=120)
+            r, _ = dlc(args.bins, args.seeds, args.tmax, 2, inflow, scheduler=address)
+            print(f"[{inflow}] (c) through dask scheduler {address}, 2 worker processes: {r['wall_s']:.0f} s wall, "
+                  f"throughput {r['throughput']:.1f}", flush=True)
+            return r
+        finally:
+            for p in procs:
+                p.kill()
 
 
 if __name__ == "__main__":

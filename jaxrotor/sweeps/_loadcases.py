@@ -47,7 +47,7 @@ from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchSchedule
 from ..errors import SimulationError
-from ..system import (REGION2_MODES, REGION3_MODES, WIND_ESTIMATORS, Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
+from ..system import (INFLOW_MODELS, REGION2_MODES, REGION3_MODES, WIND_ESTIMATORS, Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
                       to_dataset, tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
 from ._batch import sweep
@@ -120,6 +120,10 @@ class LoadCaseSettings:
     wind_estimator: str = setting(str, "the wind estimate of tsr-wind and peak shaving: the hub wind low-passed (hub, "
                                        "ROSCO's WE_Mode 0), immersion and invariance (immersion-invariance, "
                                        "WE_Mode 1) or ROSCO's extended Kalman filter (kalman, WE_Mode 2)", default="hub", choices=WIND_ESTIMATORS, key="")
+    inflow_model: str = setting(str, "inflow: the steady BEMT at every evaluation (bemt, AeroDyn's quasi-steady "
+                                     "BEM) or the generalized dynamic wake as AeroDyn 14 ran it (gdw: momentum swirl, "
+                                     "the BEMT below 8 m/s; no root find above, about 6 x faster)", default="bemt",
+                                choices=INFLOW_MODELS, flag_aliases=("--inflow",), key="")
     rtol: float = setting(float, "relative tolerance of the step control (the load-case default: statistics within "
                                  "0.1 % and DELs within 0.23 % of a 1e-5 solve, half the steps of simulate's 1e-3)", "",
                           LOAD_CASE_TOLERANCES[0], minimum=0.0, exclusive_minimum=True, maximum=0.1, key="")
@@ -292,14 +296,20 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
         chunk=settings.chunk, workers=workers, resumed_members=sum(len(r["rows"]) for r in done.values()),
         wall_s=time.perf_counter() - t_start, compile_s=max((r["seconds"] for r in first), default=0.0),
         simulated_s=settings.tmax * len(todo), throughput=per_worker * workers,
-        throughput_per_worker=per_worker, controller="baseline", rated_wind_speed=float(schedule.rated_wind_speed),
+        throughput_per_worker=per_worker, controller="baseline", inflow_model=settings.inflow_model, rated_wind_speed=float(schedule.rated_wind_speed),
         cp_max=float(schedule.cp_max), tsr_opt=float(schedule.tsr_opt)))
     return ds
 
 
+#: the GDW's tangential induction in the load cases (``--inflow gdw``): momentum theory, as
+#: AeroDyn 14 (``jaxrotor simulate --inflow gdw --gdw-swirl momentum`` runs a member alone)
+LOAD_CASE_GDW_SWIRL = "momentum"
+
+
 def _base_system(turbine, settings: LoadCaseSettings) -> RotorSystem:
-    return system_from_case(Case(wind_speed=settings.wind[0], t_final=settings.tmax, dt_save=settings.dt_save),
-                            turbine)[0]
+    gdw = dict(gdw_swirl=LOAD_CASE_GDW_SWIRL) if settings.inflow_model == "gdw" else {}
+    return system_from_case(Case(wind_speed=settings.wind[0], t_final=settings.tmax, dt_save=settings.dt_save,
+                                 inflow_model=settings.inflow_model, **gdw), turbine)[0]
 
 
 def _fingerprint(settings: LoadCaseSettings, turbine) -> dict:
@@ -477,7 +487,8 @@ def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, ca
                   dt_save=settings.dt_save)
     jax.block_until_ready(batch.ts)
     seconds = time.perf_counter() - t0
-    shape = (settings.tmax, settings.chunk, settings.dt_save, settings.turbulence_class == "none")
+    shape = (settings.tmax, settings.chunk, settings.dt_save, settings.turbulence_class == "none",
+             settings.inflow_model)
     first = shape not in _COMPILED
     _COMPILED.setdefault(shape, seconds)
     rows = []

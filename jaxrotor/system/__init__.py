@@ -10,7 +10,7 @@ from ._integrate import (DT_MIN, STEP_ICOEFF, STEP_PCOEFF, STIFF_FREQUENCY_HZ, R
 from ._outputs import (SENSOR_NOISE, VALIDITY_LIMITS, add_sensor_noise, channel_names, resolve_noise,
                        energy_balance, parse_noise, read_netcdf, summary,
                        to_dataset, validity, write_netcdf)
-from ._rotor_system import (BladeBreak, CouplingOptions, Loads, PreparedSystem, RotorSystem, after_break, before_break,
+from ._rotor_system import (INFLOW_MODELS, BladeBreak, CouplingOptions, Loads, PreparedSystem, RotorSystem, after_break, before_break,
                             blade_pitch, evaluate, hub_wind, prepare, section_shapes, section_wind, torque_law,
                             vector_field)
 from ._state import SystemState
@@ -28,7 +28,7 @@ __all__ = [
     "Run", "refine_status", "save_times", "solve",
     "BladeBreak", "after_break", "before_break", "break_state",
     "SENSOR_NOISE", "add_sensor_noise", "channel_names", "parse_noise", "resolve_noise",
-    "Case", "FAULT_FLAGS", "REGION2_MODES", "REGION3_MODES", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
+    "Case", "FAULT_FLAGS", "INFLOW_MODELS", "REGION2_MODES", "REGION3_MODES", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
     "system_from_case",
     "OperatingSchedule", "blade_pitch", "discon_controller", "performance_splines", "WIND_ESTIMATORS", "rotor_inertia", "torque_law", "tune_baseline_controller",
 ]

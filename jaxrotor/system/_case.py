@@ -51,7 +51,7 @@ import numpy as np
 
 from .. import _validate as check
 from .._settings import Setting, key_line, setting, settings_of, toml_value
-from ..aero import END_NODES, BEMOptions
+from ..aero import END_NODES, GDW_SWIRLS, BEMOptions, GDWOptions
 from ..control import MAX_PITCH_OFFSET_DEG, DCGenerator, PitchOffset, PitchSchedule
 from ..numerics import RosenbrockW
 from ..structure import BrokenBlade, IceAccretion, PointMass, StiffnessLoss, StructureOptions
@@ -59,14 +59,12 @@ from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, WindTimeSeries, 
 from ._build import STRUCTURAL_MODELS, build_system
 from ._integrate import initial_state
 from ._outputs import parse_noise
-from ._rotor_system import CouplingOptions
+from ._rotor_system import INFLOW_MODELS, CouplingOptions
 from ._structural_jacobian import StructuralJacobian
 from ._tuning import REGION2_MODES, WIND_ESTIMATORS, discon_controller, tune_baseline_controller
 
 SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "kencarp4")
 """The choices of ``Case.ode_solver``."""
-INFLOW_MODELS = ("bemt", "gdw")
-"""The choices of ``Case.inflow_model``."""
 POLARS = ("linear", "ccblade")
 """The choices of ``Case.polars``."""
 GENERATOR_MODELS = ("torque", "dc", "dc-output")
@@ -261,6 +259,9 @@ class Case:
                         table="switches")
     inflow_model: str = setting(str, "inflow: steady BEMT or the generalized dynamic wake", default="bemt",
                                 choices=INFLOW_MODELS, flag_aliases=("--inflow",), key_aliases=("inflow",))
+    gdw_swirl: str = setting(str, "the GDW's tangential induction: from a BEMT solve of the same sections (bem, the "
+                                  "thesis) or from momentum theory (momentum, AeroDyn 14: no root find, the BEMT "
+                                  "only below 8 m/s; the load cases' GDW) or none", default="bem", choices=GDW_SWIRLS)
     end_nodes: str = setting(str, "blade nodes on the hub/tip radius: moved 1 % inward (ccblade) or with "
                                   "AeroDyn's fixed induction a = 1 (aerodyn)", default="ccblade", choices=END_NODES)
     drag_in_induction: bool = setting(bool, "drag in the induction (CCBlade usecd, AeroDyn AIDrag/TIDrag)",
@@ -383,6 +384,8 @@ class Case:
         if self.structural_model == "reduced" and self.n_flap + self.n_edge < 1:
             raise check.InputError(f"{self.source('n_flap')}, {self.source('n_edge')}: keep at least one mode "
                                    f"(n_flap + n_edge >= 1), got {self.n_flap} + {self.n_edge}")
+        self._unused("gdw_swirl", self.inflow_model != "gdw",
+                     f"applies to {self.source('inflow_model')} gdw only (got {self.inflow_model!r})")
         if self.inflow_model == "gdw" and self.end_nodes != "ccblade":
             raise check.InputError(f"{self.source('end_nodes')}: the GDW inflow supports 'ccblade' only, got "
                                    f"{self.end_nodes!r}")
@@ -606,6 +609,7 @@ def system_from_case(case: Case, turbine):
         turbine, wind=wind, pitch=pitch, structural_model=case.structural_model, n_elements=case.n_elements,
         n_flap=case.n_flap, n_edge=case.n_edge, structure_options=options,
         coupling=CouplingOptions(fsi=case.fsi), faults=model_faults(case, turbine), inflow_model=case.inflow_model,
+        gdw_options=GDWOptions(swirl=case.gdw_swirl),
         bem_options=BEMOptions(end_nodes=case.end_nodes, drag_in_induction=case.drag_in_induction),
         dc_generator=(None if case.generator == "torque" else
                       DCGenerator.rated(turbine.controller, coupled=case.generator == "dc")),

@@ -67,6 +67,27 @@ def test_steady_power_curve_is_the_schedule(steady, windpact):
     assert by_wind[8.0]["power_kW_mean"] * 1e3 == pytest.approx(ideal, rel=0.03)
 
 
+def test_the_dynamic_wake_sweep(steady, tmp_path, windpact):
+    """``--inflow gdw`` (the dynamic wake, momentum swirl, the BEMT below 8 m/s): at 6 m/s the
+    fallback's BEMT puts the rotor on the optimum tip-speed ratio; at 14 m/s the wake's own
+    loads hold rated power at a pitch near, but not equal to, the BEMT sweep's (the GDW's
+    equilibrium has no tip-loss factor: a few tenths of a degree)."""
+    status, res, out = _cli(["--workers", "1", "--wind", "6,14", "--seeds", "1", "--tmax", "10", "--transient", "5",
+                             "--chunk", "2", "--turbulence-class", "none", "--shear", "0", "--inflow", "gdw",
+                             "--out", str(tmp_path)], tmp_path)
+    assert status == 0 and res["failed"] == 0
+    ds = read_netcdf(tmp_path / "sweep.nc")
+    assert ds.attrs["inflow_model"] == "gdw"
+    by_wind = {b["wind"]: b for b in res["bins"]}
+    r_tip = float(windpact.rotor.tip_radius)
+    tsr = by_wind[6.0]["rotor_speed_rpm_mean"] * np.pi / 30.0 * r_tip / 6.0
+    assert tsr == pytest.approx(ds.attrs["tsr_opt"], rel=0.02)
+    assert by_wind[14.0]["power_kW_mean"] == pytest.approx(RATED_KW, rel=0.01)
+    bemt = {b["wind"]: b for b in steady[1]["bins"]}[14.0]["pitch_deg_mean"]
+    print(f"\n14 m/s pitch: GDW {by_wind[14.0]['pitch_deg_mean']:.3f} deg, BEMT {bemt:.3f} deg")
+    assert 0.01 < abs(by_wind[14.0]["pitch_deg_mean"] - bemt) < 1.0
+
+
 def test_files_and_json_keys(steady):
     _, res, out = steady
     for name in ("sweep.nc", "bins.csv", "power_curve.png", "del.png"):
