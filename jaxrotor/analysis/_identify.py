@@ -511,6 +511,8 @@ def _case_from_attrs(attrs: dict, where: str, case: Case | None) -> Case:
             sources.pop(name, None)
     if values.get("turbulence_seed") is None:
         sources.pop("turbulence_intensity", None)
+    if values.get("inflow_model", "bemt") != "gdw":
+        sources.pop("gdw_swirl", None)
     return Case(**values, sources=sources).validate()
 
 

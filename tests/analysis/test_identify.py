@@ -289,3 +289,17 @@ def test_auto_ranks_estimated_inflow_fits_by_their_likelihood():
     assert _negative_log_likelihood(base) == pytest.approx(1000.0 + n * (np.log(0.010) + np.log(0.020)))
     assert _negative_log_likelihood(base) < _negative_log_likelihood(other)  # 10 % larger innovations: +95
     assert other.cost < base.cost
+
+
+@pytest.mark.parametrize("inflow, swirl", [("bemt", "bem"), ("gdw", "momentum")])
+def test_a_record_of_every_setting_reads_back_as_its_case(inflow, swirl):
+    """A record carries every scalar setting of its case, used or not (as simulate writes it):
+    those its case does not use (here the GDW's swirl under the BEMT) are not read as the
+    user's choice, and those it uses come back."""
+    from jaxrotor.analysis._identify import _case_from_attrs
+
+    case = sy.Case(wind_speed=12.0, inflow_model=inflow, gdw_swirl=swirl).validate()
+    attrs = {k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))}
+    assert attrs["gdw_swirl"] == swirl
+    back = _case_from_attrs(attrs, "measured.nc", None)
+    assert (back.inflow_model, back.gdw_swirl, back.wind_speed) == (inflow, swirl, 12.0)
