@@ -153,7 +153,7 @@ def baseline(ds, y_onset, args, kind, signals, scenario, truth, lm_cost):
     nb, npar = problem.model.n_blades, problem.model.n_parameters
     def misfit(x):  # identify's data misfit (whitened with an estimated inflow)
         r = (an.model_signals(problem, x) - problem.measured) / problem.noise
-        return 0.5 * jnp.sum((r if problem.whitening is None else an._identify._whiten(r, problem.whitening)) ** 2)
+        return 0.5 * jnp.sum((r if problem.whitening is None else an._whitening.whiten(r, problem.whitening)) ** 2)
 
     misfit_and_cost = jax.jit(lambda x: (lambda m: (m, m + lam * jnp.sum(x[:nb * npar])))(misfit(x)))
     calls, reached, reached_cost, t0 = [0], [None], [None], time.perf_counter()

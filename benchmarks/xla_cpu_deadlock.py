@@ -79,7 +79,7 @@ else:
     import numpy as np
     import jaxrotor as jr
     from jaxrotor import analysis as an, system as sy
-    from jaxrotor.analysis._identify import _value_and_jacobian
+    from jaxrotor.analysis._forward import value_and_jacobian
     case_ = sy.Case(wind_speed=12.0, rpm=16.0, t_final=1.0, dt_save=0.05)
     system, y0, _ = sy.system_from_case(case_, jr.windpact15())
     with warnings.catch_warnings():
@@ -89,7 +89,7 @@ else:
         problem = an.identification_problem(ds, "ice", window=1.0)
     n = problem.n_parameters
     args = (problem, np.ones(n), np.zeros(n), 0.0)
-    call = lambda: _value_and_jacobian(np.full(n, 0.1), args)
+    call = lambda: value_and_jacobian(np.full(n, 0.1), args)
 stage("built")
 call()
 stage("execution 1 (with compilation)")

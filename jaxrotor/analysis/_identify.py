@@ -99,9 +99,7 @@ import functools
 import os
 import time
 from pathlib import Path
-from typing import ClassVar
 
-import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -109,209 +107,17 @@ import numpy as np
 
 from .. import _validate as check
 from .._settings import Setting, setting, settings_of
-from ..control import PitchOffset
 from ..errors import SimulationError
-from ..structure import IceAccretion, PointMass, StiffnessLoss
-from ..system import (
-    SENSOR_NOISE,
-    Case,
-    RotorSystem,
-    build_system,
-    case_settings,
-    loads_at,
-    prepare,
-    simulate,
-    system_from_case,
-    vector_field,
-)
-from ..wind import PowerLawShear, ShiftedWind
+from ..system import Case, RotorSystem, simulate, system_from_case
+from ..wind import PowerLawShear
+from ._fault_models import AUTO_KINDS, FAULT_MODELS, IceModel
+from ._forward import (MAX_STEPS_PER_SECOND, MAX_WIND_SHIFT, SINGLE_CPU_NOTE, IdentificationProblem,
+                       model_signals, value_and_jacobian, wind_shift)
+from ._least_squares import Fit, levenberg_marquardt
+from ._record import (DEFAULT_SIGNALS, RPM_PER_RAD_S, case_from_attrs, measured_signals, noise_std_of, signal_names,
+                      time_base)
+from ._whitening import whiten, whitening_filter
 from ._wind_estimate import rotor_effective_wind
-
-_RPM = 30.0 / np.pi
-
-# --- channels ----------------------------------------------------------------------------------
-#: channel -> (unit, meaning); the model computes these (as :func:`jaxrotor.system.to_dataset`)
-CHANNELS = {"RotSpeed": ("rpm", "rotor speed"), "GenSpeed": ("rpm", "generator speed"),
-            "GenTq": ("kN m", "generator torque"), "GenPwr": ("kW", "electrical generator power"),
-            "RotTorq": ("kN m", "rotor aerodynamic torque"), "RotThrust": ("kN", "rotor aerodynamic thrust")}
-for _j in (1, 2, 3):
-    CHANNELS.update({f"OoPDefl{_j}": ("m", f"blade {_j} out-of-plane tip deflection"),
-                     f"IPDefl{_j}": ("m", f"blade {_j} in-plane tip deflection"),
-                     f"B{_j}AeroTorq": ("kN m", f"blade {_j} aerodynamic torque"),
-                     f"B{_j}AeroThrust": ("kN", f"blade {_j} aerodynamic thrust")})
-
-#: the signals used by default: rotor speed and the three blades' tip deflections out of and in
-#: plane (a tip tracker gives both; the in-plane ones tell an inner mass from a heavier one
-#: nearby: element within 1 in 95 % of 20 random ice faults, against 65 % without them,
-#: ``benchmarks/bench_identify.py``)
-DEFAULT_SIGNALS = ("RotSpeed", "OoPDefl1", "OoPDefl2", "OoPDefl3", "IPDefl1", "IPDefl2", "IPDefl3")
-
-#: default sensor noise standard deviation per channel (in the channel's unit): a good
-#: encoder (0.01 rpm), tip deflection from blade-root strain or optical sensing (2 mm),
-#: power and torque transducers (~0.1 % of rated)
-#: the noise each fitted signal is assumed to have (channel units): the documented sensors
-#: (:data:`jaxrotor.system.SENSOR_NOISE`, what ``simulate --noise default`` adds) and, for the
-#: model-only channels, about 0.2 % of their rated values
-DEFAULT_NOISE_STD = {**{f"B{_j}AeroTorq": 0.5 for _j in (1, 2, 3)}, **{f"B{_j}AeroThrust": 0.2 for _j in (1, 2, 3)},
-                     **SENSOR_NOISE}
-
-
-def _channel(name: str, states, loads, efficiency):
-    """One channel at every saved time, in the units of :data:`CHANNELS`."""
-    if name == "RotSpeed":
-        return states.rotor_speed * _RPM
-    if name == "GenSpeed":
-        return loads.generator_speed * _RPM
-    if name == "GenTq":
-        return loads.generator_torque / 1e3
-    if name == "GenPwr":
-        return loads.generator_torque * loads.generator_speed * efficiency / 1e3
-    if name == "RotTorq":
-        return jnp.sum(loads.blade_torque, -1) / 1e3
-    if name == "RotThrust":
-        return jnp.sum(loads.blade_thrust, -1) / 1e3
-    j = int(name[-1]) - 1 if name[-1].isdigit() else int(name[1]) - 1
-    if name.startswith("OoPDefl"):
-        return loads.tip_oop[:, j]
-    if name.startswith("IPDefl"):
-        return -loads.tip_ip[:, j]
-    if name.endswith("AeroTorq"):
-        return loads.blade_torque[:, j] / 1e3
-    return loads.blade_thrust[:, j] / 1e3
-
-
-# --- fault parametrisations ---------------------------------------------------------------------
-class FaultModel(eqx.Module):
-    r"""A fault kind as parameters $x_{b,k}$ on every blade $b$, ``n_parameters`` per blade.
-
-    A new fault kind is a subclass with its ``faults`` and ``magnitudes``, registered in
-    :data:`FAULT_MODELS`, and an identification strategy in :data:`_STRATEGIES`.
-
-    Attributes:
-        n_blades: B (static).
-        n_elements: m, elements per blade (static).
-    """
-
-    kind: ClassVar[str] = ""
-    magnitude_name: ClassVar[str] = ""
-    n_blades: int = eqx.field(static=True)
-    n_elements: int = eqx.field(static=True)
-
-    @property
-    def n_parameters(self) -> int:
-        """Parameters per blade (m for the per-element kinds)."""
-        return self.n_elements
-
-    def faults(self, x) -> tuple:
-        """The faults of parameters ``x``, shape (B, n_parameters) (traceable): structural
-        ones and :class:`jaxrotor.control.PitchOffset`, as :func:`jaxrotor.system.build_system`
-        takes them."""
-        raise NotImplementedError
-
-    def magnitudes(self, x) -> np.ndarray:
-        """The user-facing magnitude of each parameter (``magnitude_name``), shape of ``x``."""
-        raise NotImplementedError
-
-
-class IceModel(FaultModel):
-    r"""Ice: $x_{b,e} \ge 0$ = the element's added mass over its own mass, i.e. its mass
-    density times ``mass_factor`` $= 1 + x_{b,e}$ (:class:`jaxrotor.structure.IceAccretion`;
-    the CLI's ``--ice BLADE:ELEMENT:FACTOR``)."""
-
-    kind: ClassVar[str] = "ice"
-    magnitude_name: ClassVar[str] = "mass_factor"
-
-    def faults(self, x):
-        every = tuple(range(self.n_elements))
-        return tuple(IceAccretion(b, every, mass_factor=(1.0 + x[b])[:, None]) for b in range(self.n_blades))
-
-    def magnitudes(self, x):
-        return 1.0 + np.asarray(x)
-
-
-class StiffnessModel(FaultModel):
-    r"""Stiffness loss: the element's bending stiffness (flap and edge) times
-    $1 - \text{fraction} = e^{-x_{b,e}}$ (:class:`jaxrotor.structure.StiffnessLoss`; the
-    CLI's ``--stiffness-loss BLADE:ELEMENT:FRACTION``): any $x \ge 0$ is a valid fraction in
-    $[0, 1)$."""
-
-    kind: ClassVar[str] = "stiffness"
-    magnitude_name: ClassVar[str] = "stiffness_fraction"
-
-    def faults(self, x):
-        every = tuple(range(self.n_elements))
-        frac = [(1.0 - jnp.exp(-x[b]))[:, None] for b in range(self.n_blades)]
-        return tuple(StiffnessLoss(b, every, flap_fraction=f, edge_fraction=f) for b, f in enumerate(frac))
-
-    def magnitudes(self, x):
-        return 1.0 - np.exp(-np.asarray(x))
-
-
-class PitchOffsetModel(FaultModel):
-    r"""Pitch misalignment: $x_{b,0}$ = blade $b$'s pitch offset from the collective pitch,
-    deg, of either sign (:class:`jaxrotor.control.PitchOffset`; the CLI's
-    ``--pitch-offset BLADE:DEG``)."""
-
-    kind: ClassVar[str] = "pitch-offset"
-    magnitude_name: ClassVar[str] = "pitch_offset_deg"
-
-    @property
-    def n_parameters(self) -> int:
-        return 1
-
-    def faults(self, x):
-        return (PitchOffset(None, jnp.deg2rad(x[:, 0])),)
-
-    def magnitudes(self, x):
-        return np.asarray(x)
-
-
-class PointMassModel(FaultModel):
-    r"""A concentrated mass on a blade: $x_{b,0} \ge 0$ its mass in units of
-    ``mass_scale`` and $x_{b,1}$ its radius as $r = r_h + (R - r_h)\,\sigma(x_{b,1})$ (the
-    logistic $\sigma$ keeps it on the blade; :class:`jaxrotor.structure.PointMass`, the
-    CLI's ``--point-mass BLADE:RADIUS_M:KG``).
-
-    Attributes:
-        hub_radius: $r_h$, m (static).
-        tip_radius: $R$, m (static).
-        mass_scale: kg per unit of $x_{b,0}$ (static).
-    """
-
-    kind: ClassVar[str] = "point-mass"
-    magnitude_name: ClassVar[str] = "added_mass_kg"
-    hub_radius: float = eqx.field(static=True, default=0.0)
-    tip_radius: float = eqx.field(static=True, default=1.0)
-    mass_scale: float = eqx.field(static=True, default=100.0)
-
-    @property
-    def n_parameters(self) -> int:
-        return 2
-
-    def radius(self, u):
-        """$r(u)$, m."""
-        return self.hub_radius + (self.tip_radius - self.hub_radius) * jax.nn.sigmoid(u)
-
-    def position(self, radius) -> float:
-        """$u(r)$, the inverse of :meth:`radius` (concrete)."""
-        s = np.clip((radius - self.hub_radius) / (self.tip_radius - self.hub_radius), 1e-6, 1 - 1e-6)
-        return float(np.log(s / (1.0 - s)))
-
-    def faults(self, x):
-        return (PointMass(None, self.radius(x[:, 1]), self.mass_scale * x[:, 0]),)
-
-    def magnitudes(self, x):
-        return self.mass_scale * np.asarray(x)[..., 0]
-
-
-#: fault kind -> its :class:`FaultModel`
-FAULT_MODELS = {"ice": IceModel, "stiffness": StiffnessModel, "pitch-offset": PitchOffsetModel,
-                "point-mass": PointMassModel}
-
-#: the kinds ``fault="auto"`` compares (a point mass is the concentrated form of a mass
-#: fault: ``"point-mass"`` refines ice's answer when asked for)
-AUTO_KINDS = ("ice", "stiffness", "pitch-offset")
-
 
 # --- settings -----------------------------------------------------------------------------------
 #: where the model's wind comes from (:class:`IdentifySettings` ``inflow``)
@@ -386,405 +192,6 @@ class IdentifySettings:
 def identify_settings() -> tuple[Setting, ...]:
     """The declarations of every :class:`IdentifySettings` setting (the CLI's flags)."""
     return settings_of(IdentifySettings)
-
-
-# --- the measured record ------------------------------------------------------------------------
-def _signal_names(text, source: str) -> tuple[str, ...]:
-    names = tuple(text.split(",")) if isinstance(text, str) else tuple(text)
-    names = tuple(n.strip() for n in names)
-    if not names or any(not n for n in names):
-        raise check.InputError(f"{source}: give comma-separated channel names, got {text!r}")
-    for n in names:
-        if n not in CHANNELS:
-            raise check.InputError(f"{source}: unknown channel {n!r} (known: {', '.join(CHANNELS)})")
-    if len(set(names)) != len(names):
-        raise check.InputError(f"{source}: a channel is given twice, got {text!r}")
-    return names
-
-
-def _noise(text, names, source: str, recorded=None) -> np.ndarray:
-    if text is None:  # the noise the record states (simulate --noise), else the typical sensors'
-        recorded = recorded or {}
-        return np.array([float(recorded.get(n, DEFAULT_NOISE_STD[n])) for n in names])
-    if isinstance(text, str):
-        try:
-            values = [float(v) for v in text.split(",")]
-        except ValueError:
-            raise check.InputError(f"{source}: must be numbers separated by ',', got {text!r}") from None
-    else:
-        values = list(np.atleast_1d(np.asarray(text, float)))
-    if len(values) == 1:
-        values = values * len(names)
-    if len(values) != len(names):
-        raise check.InputError(f"{source}: one value, or one per signal ({len(names)}: {', '.join(names)}), got "
-                               f"{len(values)} values")
-    out = np.asarray(values, float)
-    if not np.all(np.isfinite(out)) or np.any(out <= 0):
-        raise check.InputError(f"{source}: every value must be finite and > 0, got {text!r}")
-    return out
-
-
-def _time_base(ds, where: str) -> np.ndarray:
-    """The record's ``Time``, checked: finite, increasing, uniform."""
-    if "Time" not in ds.variables:
-        raise check.InputError(f"{where}: no 'Time' coordinate (a record written by jaxrotor simulate has one)")
-    t = np.asarray(ds["Time"].values, float)
-    if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
-        raise check.InputError(f"{where}: Time must be a finite 1-D time base of >= 2 samples, got {t[:5]!r}")
-    dt = np.diff(t)
-    if np.any(dt <= 0):
-        i = int(np.argmax(dt <= 0))
-        raise check.InputError(f"{where}: Time must increase, got Time[{i + 1}] = {t[i + 1]:g} s after "
-                               f"Time[{i}] = {t[i]:g} s")
-    if np.max(dt) - np.min(dt) > 1e-6 * max(np.max(dt), 1e-12) + 1e-9:
-        raise check.InputError(f"{where}: Time must be uniformly sampled, got intervals from {np.min(dt):g} to "
-                               f"{np.max(dt):g} s")
-    return t
-
-
-def measured_signals(ds, names, t_start: float, t_end: float, sample_rate: float, where: str = "measured"):
-    """The measured samples to fit: the file's samples in ``[t_start, t_end]``, decimated.
-
-    Args:
-        ds: the measured ``xarray.Dataset`` (a ``Time`` coordinate in s).
-        names: the channels.
-        t_start: first time, s.
-        t_end: last time, s.
-        sample_rate: Hz; the file's interval is kept if it is coarser.
-        where: the file name, for messages.
-
-    Returns:
-        ``(times, values)``: shape (n,), (n, k).
-
-    Raises:
-        InputError: no ``Time``, a time base that is not finite, increasing and uniform,
-            a window outside the record, a missing channel, or a NaN in a used sample
-            (naming the field and the value).
-    """
-    t = _time_base(ds, where)
-    dt = np.diff(t)
-    if t_start < t[0] - 1e-9 or t_end > t[-1] + 1e-9:
-        raise check.InputError(f"{where}: the fitted window {t_start:g}-{t_end:g} s is outside the record's Time "
-                               f"{t[0]:g}-{t[-1]:g} s")
-    for n in names:
-        if n not in ds.variables:
-            have = [c for c in CHANNELS if c in ds.variables]
-            raise check.InputError(f"{where}: channel {n!r} is not in the record (it has: {', '.join(have) or 'none'})")
-    stride = max(1, int(round(1.0 / (sample_rate * float(np.mean(dt))))))
-    idx = np.nonzero((t >= t_start - 1e-9) & (t <= t_end + 1e-9))[0]
-    idx = idx[(idx - idx[0]) % stride == 0]
-    if idx.size < 2:
-        raise check.InputError(f"{where}: fewer than 2 samples in the window {t_start:g}-{t_end:g} s")
-    values = np.stack([np.asarray(ds[n].values, float)[idx] for n in names], axis=1)
-    bad = ~np.isfinite(values)
-    if bad.any():
-        i, k = np.argwhere(bad)[0]
-        raise check.InputError(f"{where}: {names[k]} at Time = {t[idx[i]]:g} s must be finite, got "
-                               f"{float(values[i, k])!r}")
-    return t[idx], values
-
-
-def _case_from_attrs(attrs: dict, where: str, case: Case | None) -> Case:
-    if case is not None:
-        return dataclasses.replace(case, faults=()).validate()
-    values, sources = {}, {}
-    for s in case_settings():
-        # the output stem and the sensor noise describe the record, not the turbine's case
-        if s.name in attrs and s.name not in ("output", "noise", "noise_seed"):
-            v = attrs[s.name]
-            if s.type is bool:
-                v = bool(v)
-            elif s.type is int:
-                v = int(v)
-            elif s.type is float:
-                v = float(v)
-            elif s.type is str:
-                v = str(v)
-            else:
-                continue
-            values[s.name] = v
-            sources[s.name] = f"{where}: attribute {s.name}"
-    # simulate writes every scalar setting, used or not: those the case does not use are
-    # not the user's choice here
-    if values.get("structural_model", "reduced") != "reduced":
-        for name in ("n_flap", "n_edge"):
-            sources.pop(name, None)
-    if values.get("turbulence_seed") is None:
-        sources.pop("turbulence_intensity", None)
-    if values.get("inflow_model", "bemt") != "gdw":
-        sources.pop("gdw_swirl", None)
-    return Case(**values, sources=sources).validate()
-
-
-# --- the forward model --------------------------------------------------------------------------
-class _Problem(eqx.Module):
-    """Everything the residual needs (a pytree: arrays traced, the rest static).
-
-    The parameter vector is flat: the fault's $x_{b,k}$ row by row (B x ``n_parameters``),
-    then, with ``fit_wind``, the mean wind speed's shift, m/s."""
-
-    system: RotorSystem
-    y0: object
-    t0: jax.Array
-    t1: jax.Array
-    ts: jax.Array
-    measured: jax.Array
-    noise: jax.Array
-    model: FaultModel
-    signals: tuple = eqx.field(static=True)
-    n_flap: int = eqx.field(static=True)
-    n_edge: int = eqx.field(static=True)
-    n_elements: int = eqx.field(static=True)
-    rtol: float = eqx.field(static=True)
-    atol: float = eqx.field(static=True)
-    max_steps: int = eqx.field(static=True)
-    fit_wind: bool = eqx.field(static=True, default=False)
-    wind_speed: float = eqx.field(static=True, default=float("nan"))
-    #: the Jacobian's solves carry only the tangents a stage needs (a long refinement
-    #: window), not every parameter's (one compilation for every stage of a short one)
-    sparse_tangents: bool = eqx.field(static=True, default=False)
-    #: with an estimated inflow: each signal's whitening filter, shape (k, p + 1), and the
-    #: intact model's cost on the whitened residual (:func:`_with_residual_whitening`); else None
-    whitening: jax.Array | None = None
-    intact_cost: jax.Array | None = None
-
-    @property
-    def n_fault(self) -> int:
-        """The fault's parameters, B x ``n_parameters``."""
-        return self.model.n_blades * self.model.n_parameters
-
-    @property
-    def n_parameters(self) -> int:
-        """Every parameter: the fault's, and the wind shift with ``fit_wind``."""
-        return self.n_fault + int(self.fit_wind)
-
-    @property
-    def wind_index(self) -> list[int]:
-        """The flat index of the wind shift (empty without ``fit_wind``)."""
-        return [self.n_fault] if self.fit_wind else []
-
-
-#: the largest mean-wind shift ``fit_wind`` considers, m/s: the shift is
-#: $W \tanh(u / W)$ of its parameter $u$ (slope 1 at 0), so that a trial step of the solver
-#: cannot reverse the wind
-MAX_WIND_SHIFT = 5.0
-
-#: the forward solves of the identification stop after this many steps per simulated second
-#: (a steady 12 m/s run takes about 12 per second; a trial point with an extreme magnitude,
-#: whose blade the adaptive step resolves with tiny steps, is rejected instead of running
-#: for minutes through every tangent)
-MAX_STEPS_PER_SECOND = 400
-
-
-def wind_shift(u):
-    """The mean-wind shift of the parameter $u$, m/s (:data:`MAX_WIND_SHIFT`)."""
-    return MAX_WIND_SHIFT * jnp.tanh(u / MAX_WIND_SHIFT)
-
-
-def _faulted(problem: _Problem, x) -> RotorSystem:
-    s = problem.system
-    x = jnp.ravel(x)
-    model = problem.model
-    built = build_system(s.turbine, wind=s.wind, pitch=s.pitch, structural_model=s.structural_model,
-                         n_elements=problem.n_elements, n_flap=problem.n_flap, n_edge=problem.n_edge,
-                         structure_options=s.structure.options,
-                         faults=model.faults(x[:problem.n_fault].reshape(model.n_blades, model.n_parameters)))
-    s = eqx.tree_at(lambda q: (q.structure, q.pitch), s, (built.structure, built.pitch))
-    if problem.fit_wind:
-        s = eqx.tree_at(lambda q: q.wind, s, ShiftedWind(s.wind, wind_shift(x[problem.n_fault])))
-    return s
-
-
-def _all_finite(tree):
-    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(a)) for a in jax.tree_util.tree_leaves(tree)]))
-
-
-def _guarded_field(t, y, args):
-    """The vector field, NaN (a rejected step) at a non-finite state, which it evaluates as
-    the finite ``y_safe`` instead: the BEM's implicit derivatives raise on non-finite input,
-    and a diverging trial point of the solver must only be rejected."""
-    system, y_safe = args
-    ok = _all_finite(y)
-    y_in = jax.tree_util.tree_map(lambda a, b: jnp.where(ok, a, b), y, y_safe)
-    return jax.tree_util.tree_map(lambda a: jnp.where(ok, a, jnp.nan), vector_field(t, y_in, system))
-
-
-def model_signals(problem: _Problem, x):
-    """The simulated signals at the fitted times for fault parameters ``x``.
-
-    Args:
-        problem: the identification problem.
-        x: the parameters (:class:`_Problem`): the fault's, shape (B, n_parameters) or
-            flat, then the wind shift (m/s) with ``fit_wind``.
-
-    Returns:
-        Shape (n, k), in the units of :data:`CHANNELS`.
-    """
-    system = prepare(_faulted(problem, x))
-    sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(_guarded_field), diffrax.Tsit5(), problem.t0, problem.t1, 1e-3, problem.y0,
-        args=(system, problem.y0),
-        saveat=diffrax.SaveAt(ts=problem.ts),
-        stepsize_controller=diffrax.PIDController(rtol=problem.rtol, atol=problem.atol, pcoeff=0.0, icoeff=1.0),
-        max_steps=problem.max_steps, adjoint=diffrax.ForwardMode(), throw=False)
-    # a solve stopped early (max_steps: an extreme trial point) leaves inf states; evaluate
-    # the loads on the initial state there and give NaN signals, which the solver rejects
-    leaves = jax.tree_util.tree_leaves(sol.ys)
-    finite = jnp.all(jnp.stack([jnp.all(jnp.isfinite(a.reshape(a.shape[0], -1)), axis=1) for a in leaves]), axis=0)
-    ys = jax.tree_util.tree_map(lambda a, a0: jnp.where(finite.reshape((-1,) + (1,) * (a.ndim - 1)), a, a0[None]),
-                                sol.ys, problem.y0)
-    loads = loads_at(system, problem.ts, ys)
-    ctrl = problem.system.turbine.controller
-    eff = ctrl.generator_efficiency if ctrl is not None else 1.0
-    out = jnp.stack([_channel(n, ys, loads, eff) for n in problem.signals], axis=1)
-    return jnp.where(finite[:, None], out, jnp.nan)
-
-
-def _residuals(theta, args):
-    r"""Noise-normalised residuals (whitened with an estimated inflow) and the penalty rows;
-    $x = m_2 \theta^2 + m_1 \theta$ (all flat, shape (P,))."""
-    problem, mask_sq, mask_lin, sqrt_lam = args
-    x = mask_sq * theta**2 + mask_lin * theta
-    r = (model_signals(problem, x) - problem.measured) / problem.noise
-    if problem.whitening is not None:
-        r = _whiten(r, problem.whitening)
-    return jnp.concatenate([r.ravel(), sqrt_lam * mask_sq * theta])
-
-
-#: tangents propagated together (vmapped) in one forward solve, the chunks one after the
-#: other (``lax.map``); None: all at once (``jax.jacfwd``, the fastest).
-TANGENT_CHUNK = None
-
-#: Measured with jaxlib 0.10.2 on CPU: a forward solve with vmapped tangents can deadlock
-#: XLA's CPU runtime when the process may use more than one CPU (the main thread waits in
-#: ``CpuPjRtRawLoadedExecutable::Execute`` with every worker idle: 3 of 3 runs of a 45-tangent
-#: Jacobian on 2 CPUs hung on their first or second execution, with or without async
-#: dispatch, Eigen threading or XNNPACK; pinned to one CPU, 3 of 3 ran, 0.15 s warm for 1 s
-#: simulated). :func:`identify` warns when the process may use more than one CPU.
-SINGLE_CPU_NOTE = ("XLA's CPU runtime (jaxlib 0.10.2) can deadlock on the vmapped forward-mode solves of identify "
-                   "when the process may use more than one CPU: pin it to one before JAX starts (taskset -c 0 "
-                   "python ..., or os.sched_setaffinity(0, {0}) before importing jax)")
-
-
-def _value_and_jacobian(theta, args, chunk: int = TANGENT_CHUNK, columns=None):
-    """``(r, J)``: the residuals and their Jacobian by forward mode (``jax.jvp`` through
-    ``diffrax``: the residual is 10-40 times longer than the parameter vector, so reverse
-    mode would need that many more solves). One compilation per fault kind and problem
-    shape serves every stage, the Fisher information and the benchmark (every argument is
-    an array: new values do not recompile).
-
-    Args:
-        theta: the parameters, shape (P,) (or any shape of P elements).
-        args: ``(problem, mask_sq, mask_lin, sqrt_lam)`` (:func:`_residuals`; the masks
-            of theta's shape).
-        chunk: tangents vmapped together (:data:`TANGENT_CHUNK`).
-        columns: the flat indices of the columns a stage needs; on a problem with
-            ``sparse_tangents`` only these are computed (the others are zero).
-
-    Returns:
-        ``(r, J)`` as numpy arrays, shapes (N,), (N, P).
-    """
-    problem, mask_sq, mask_lin, sqrt_lam = args
-    flat = lambda v: jnp.ravel(jnp.asarray(v, float))  # noqa: E731
-    n = int(np.size(theta))
-    cols = np.arange(n) if columns is None or not problem.sparse_tangents else np.unique(np.asarray(columns, int))
-    try:
-        r, jac_cols = _value_and_jacobian_jit(flat(theta), (problem, flat(mask_sq), flat(mask_lin),
-                                                            jnp.asarray(sqrt_lam, float)),
-                                              jnp.asarray(np.eye(n)[cols]), chunk)
-    except eqx.EquinoxRuntimeError:
-        # a trial point whose derivatives are not finite (a solver inside the model met a
-        # non-finite input): no residual, which Levenberg-Marquardt rejects like a NaN one
-        rows = int(problem.measured.size) + n
-        return np.full(rows, np.nan), np.zeros((rows, n))
-    jac = np.zeros((len(r), n))
-    jac[:, cols] = np.asarray(jac_cols)
-    return np.asarray(r), jac
-
-
-@eqx.filter_jit
-def _value_and_jacobian_jit(theta, args, basis, chunk):
-    """The residuals and their derivatives along the rows of ``basis`` (k, P): shapes
-    (N,), (N, k)."""
-    k, n = basis.shape
-    chunk = k if chunk is None else min(chunk, k)
-    n_chunks = -(-k // chunk)
-    basis = jnp.concatenate([basis, jnp.zeros((n_chunks * chunk - k, n))]).reshape(n_chunks, chunk, n)
-    fun = lambda th: _residuals(th, args)  # noqa: E731
-    r, cols = jax.lax.map(lambda vs: jax.vmap(lambda v: jax.jvp(fun, (theta,), (v,)), out_axes=(None, 0))(vs),
-                          basis)
-    return r[0], cols.reshape(n_chunks * chunk, -1)[:k].T
-
-
-# --- Levenberg-Marquardt ------------------------------------------------------------------------
-@dataclasses.dataclass
-class _Fit:
-    theta: np.ndarray
-    r: np.ndarray
-    jac: np.ndarray
-    r0: np.ndarray
-    jac0: np.ndarray
-    cost: float
-    iterations: int
-    evaluations: int
-    converged: bool
-    history: list
-
-
-def _levenberg_marquardt(args, theta0, free, max_iterations, xtol=1e-6, ftol=1e-6, gtol=1e-9,
-                         columns=None) -> _Fit:
-    r"""Levenberg-Marquardt with Marquardt's diagonal scaling and Nielsen's damping update
-    on the parameters ``free`` (indices) of the flat ``theta``.
-
-    Each trial point costs one :func:`_value_and_jacobian` (with the tangents of ``columns``,
-    default ``free``, where the problem has ``sparse_tangents``); the step solves
-    $(J^\top J + \mu\, \mathrm{diag}(J^\top J)) \delta = -J^\top r$.
-    """
-    theta = np.array(theta0, float).ravel()
-    free = np.asarray(free, int)
-    columns = free if columns is None else np.union1d(free, columns)
-    r, jac = _value_and_jacobian(theta, args, columns=columns)
-    if not np.all(np.isfinite(r)):
-        raise SimulationError("identify: the model's signals are not finite at the start of a fit (the case, the "
-                              "record's onset state or the noise level): nothing to fit from")
-    r0, jac0 = r, jac
-    evaluations, cost = 1, 0.5 * float(r @ r)
-    history = [cost]
-    mu, nu, converged, it, rejected = 1e-3, 2.0, False, 0, 0
-    for it in range(1, max_iterations + 1):
-        j = jac[:, free]
-        a, g = j.T @ j, j.T @ r
-        d = np.maximum(np.diag(a), 1e-12 * max(np.max(np.diag(a)), 1e-300))
-        if np.max(np.abs(g)) <= gtol * max(1.0, cost):
-            converged = True
-            break
-        step = np.linalg.solve(a + mu * np.diag(d), -g)
-        trial = theta.copy()
-        trial[free] += step
-        r_t, jac_t = _value_and_jacobian(trial, args, columns=columns)
-        evaluations += 1
-        cost_t = 0.5 * float(r_t @ r_t) if np.all(np.isfinite(r_t)) else np.inf
-        predicted = -(step @ g) - 0.5 * step @ a @ step
-        rho = (cost - cost_t) / predicted if predicted > 0 else -1.0
-        if rho > 0:
-            rejected = 0
-            small = np.linalg.norm(step) <= xtol * (np.linalg.norm(theta[free]) + xtol)
-            flat = cost - cost_t <= ftol * cost
-            theta, r, jac, cost = trial, r_t, jac_t, cost_t
-            history.append(cost)
-            mu *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
-            nu = 2.0
-            if small or flat:
-                converged = True
-                break
-        else:
-            mu *= nu
-            nu *= 2.0
-            rejected += 1
-            if rejected >= 4 and predicted <= 1e-6 * max(cost, 1e-300):
-                converged = True  # no step the local model trusts improves the cost
-                break
-    return _Fit(theta, r, jac, r0, jac0, cost, it, evaluations, converged, history)
 
 
 # --- the result -----------------------------------------------------------------------------------
@@ -923,10 +330,10 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     """The problem of one fault kind: the intact system, the state at the onset, the samples."""
     from ..turbine import load_openfast, windpact15
 
-    names = _signal_names(settings.signals, settings.sources.get("signals", "identify.signals"))
+    names = signal_names(settings.signals, settings.sources.get("signals", "identify.signals"))
     recorded = {n: ds[n].attrs["noise_std"] for n in names if n in ds and "noise_std" in ds[n].attrs}
-    noise = _noise(settings.noise_std, names, settings.sources.get("noise_std", "identify.noise_std"), recorded)
-    case = _case_from_attrs(dict(ds.attrs), where, case)
+    noise = noise_std_of(settings.noise_std, names, settings.sources.get("noise_std", "identify.noise_std"), recorded)
+    case = case_from_attrs(dict(ds.attrs), where, case)
     if settings.inflow == "estimated":  # the record's field is replaced: not generated or read
         case = dataclasses.replace(case, turbulence_seed=None, turbulence_intensity=None, bts=None, wind_step=None,
                                    wind_ramp=None, sources={k: v for k, v in case.sources.items()
@@ -939,7 +346,7 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
     onset_source = settings.sources.get("onset", "identify.onset")
     if onset is None:
         onset, onset_source = float(ds.attrs.get("fault_onset", 0.0)), f"{where}: attribute fault_onset"
-    t = _time_base(ds, where)
+    t = time_base(ds, where)
     if not t[0] - 1e-9 <= onset < t[-1]:
         raise check.InputError(f"{onset_source}: the fault onset {onset:g} s must lie in the record's Time "
                                f"{t[0]:g}-{t[-1]:g} s")
@@ -961,7 +368,7 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
         y_onset = simulate(system, onset, y0, dt_save=onset, rtol=case.rtol, atol=case.atol).y_end
     else:
         y_onset = y0
-    problem = _Problem(system=system, y0=y_onset, t0=jnp.asarray(onset, float), t1=jnp.asarray(ts[-1], float),
+    problem = IdentificationProblem(system=system, y0=y_onset, t0=jnp.asarray(onset, float), t1=jnp.asarray(ts[-1], float),
                        ts=jnp.asarray(ts), measured=jnp.asarray(values), noise=jnp.asarray(noise),
                        model=IceModel(n_blades=system.n_blades, n_elements=case.n_elements),
                        signals=names, n_flap=case.n_flap, n_edge=case.n_edge, n_elements=case.n_elements,
@@ -977,13 +384,13 @@ def _setup(ds, where, kind, settings, turbine, case, start_state):
 def _with_estimated_inflow(system: RotorSystem, ds, where: str) -> RotorSystem:
     """The system with the record's rotor-effective wind (:func:`rotor_effective_wind`)
     in place of its hub-height wind, under the case's shear."""
-    t = _time_base(ds, where)
+    t = time_base(ds, where)
     pitch_names = [f"BldPitch{b + 1}" for b in range(system.n_blades)]
     for name in ("RotSpeed", "GenTq", *pitch_names):
         if name not in ds:
             raise check.InputError(f"{where}: the estimated inflow needs the channel {name}, which the record lacks")
     pitch = np.deg2rad(np.mean([np.asarray(ds[n].values, float) for n in pitch_names], axis=0))
-    wind = rotor_effective_wind(system, t, np.asarray(ds["RotSpeed"].values, float) / _RPM,
+    wind = rotor_effective_wind(system, t, np.asarray(ds["RotSpeed"].values, float) / RPM_PER_RAD_S,
                                 np.asarray(ds["GenTq"].values, float) * 1e3, pitch, where=where)
     if isinstance(system.wind, PowerLawShear):
         return eqx.tree_at(lambda s: s.wind.base, system, wind)
@@ -995,61 +402,12 @@ def _with_estimated_inflow(system: RotorSystem, ds, where: str) -> RotorSystem:
 _signals_jit = eqx.filter_jit(lambda problem, x: model_signals(problem, x))
 
 
-#: the order of the autoregressive model of an estimated inflow's residual (at the fitted
-#: samples: 1 s of memory at the default 10 Hz), at most a quarter of the samples
-WHITENING_ORDER = 10
-
-
-def whitening_filter(e: np.ndarray, order: int = WHITENING_ORDER) -> tuple[np.ndarray, np.ndarray]:
-    r"""An autoregressive model of each column of a residual and the filter that whitens it:
-    $e_i = \sum_{j=1}^{p} a_j e_{i-j} + w_i$ with $w$ white of variance $s^2$ (Yule-Walker
-    on the biased autocorrelation, which gives a stable model; Ljung, *System
-    Identification*, 2nd ed., 1999, ch. 7.2 and 10.1: the prediction-error method for
-    coloured noise). Least squares on the filtered residual $w_i = e_i - \sum_j a_j
-    e_{i-j}$, weighted by $1/s$, is the maximum-likelihood fit under that noise, and its
-    $J^\top J$ the Fisher information.
-
-    Args:
-        e: residuals, shape (n, k) (each column's mean is removed).
-        order: $p$, at most n / 4.
-
-    Returns:
-        ``(coefficients, s)``: shape (k, p + 1), each row $[1, -a_1, \dots, -a_p]$, and the
-        innovation standard deviations $s$, shape (k,), in the residual's units.
-    """
-    from scipy.linalg import solve_toeplitz
-
-    e = np.asarray(e, float) - np.mean(e, axis=0)
-    n, k = e.shape
-    p = int(min(order, n // 4))
-    coefficients, s = np.zeros((k, p + 1)), np.zeros(k)
-    for c in range(k):
-        z = e[:, c]
-        acf = np.array([z[: n - lag] @ z[lag:] for lag in range(p + 1)]) / n
-        if acf[0] <= 0.0:
-            coefficients[c, 0] = 1.0
-            continue
-        a = solve_toeplitz(acf[:p], acf[1:]) if p > 0 else np.zeros(0)
-        coefficients[c] = np.r_[1.0, -a]
-        s[c] = np.sqrt(max(acf[0] - a @ acf[1:], 1e-12 * acf[0]))
-    return coefficients, s
-
-
-def _whiten(r, coefficients):
-    """The residual (n, k) through each column's whitening filter (:func:`whitening_filter`),
-    the history before the first sample taken as zero."""
-    p = coefficients.shape[1] - 1
-    n = r.shape[0]
-    padded = jnp.concatenate([jnp.zeros((p, r.shape[1])), r])
-    return sum(coefficients[:, j] * padded[p - j: p - j + n] for j in range(p + 1))
-
-
-def _intact_residual(problem: _Problem) -> np.ndarray:
+def _intact_residual(problem: IdentificationProblem) -> np.ndarray:
     """The intact model's signals minus the record, shape (n, k), in the signals' units."""
     return np.asarray(_signals_jit(problem, jnp.zeros(problem.n_parameters))) - np.asarray(problem.measured)
 
 
-def _with_residual_whitening(problem: _Problem, x=None, intact=None) -> _Problem:
+def _with_residual_whitening(problem: IdentificationProblem, x=None, intact=None) -> IdentificationProblem:
     r"""An estimated inflow leaves a residual the sensor noise does not explain (what the
     disc-averaged wind cannot say about each blade's inflow), coloured in time. Each signal
     gets an autoregressive model of the model's residual at the parameters ``x`` (flat,
@@ -1070,7 +428,7 @@ def _with_residual_whitening(problem: _Problem, x=None, intact=None) -> _Problem
         raise SimulationError("identify: the model with the estimated inflow did not run over the window")
     coefficients, s = whitening_filter(e)
     s = np.maximum(s, 1e-12)
-    intact_cost = 0.5 * float(jnp.sum(_whiten(jnp.asarray(intact / s), jnp.asarray(coefficients)) ** 2))
+    intact_cost = 0.5 * float(jnp.sum(whiten(jnp.asarray(intact / s), jnp.asarray(coefficients)) ** 2))
     return dataclasses.replace(problem, noise=jnp.asarray(s), whitening=jnp.asarray(coefficients),
                                intact_cost=jnp.asarray(intact_cost))
 
@@ -1083,7 +441,7 @@ WHITENING_PASSES = 3
 WHITENING_TOLERANCE = 1e-2
 
 
-def _fit_with_noise_model(problem: _Problem, masks, theta, free, settings, columns=None):
+def _fit_with_noise_model(problem: IdentificationProblem, masks, theta, free, settings, columns=None):
     r"""Levenberg-Marquardt from ``theta`` over ``free`` (``masks``: ``(mask_sq, mask_lin,
     sqrt_lam)``, :func:`_residuals`). With an estimated inflow the noise model is estimated
     with the parameters: the whitening filter on the residual at ``theta``, a fit, the filter
@@ -1108,7 +466,7 @@ def _fit_with_noise_model(problem: _Problem, masks, theta, free, settings, colum
         if problem.whitening is not None:
             problem = _with_residual_whitening(problem, start, intact)
             evaluations += 1
-        fit = _levenberg_marquardt((problem, *masks), theta, np.asarray(free, int), settings.max_iterations,
+        fit = levenberg_marquardt((problem, *masks), theta, np.asarray(free, int), settings.max_iterations,
                                    columns=columns)
         iterations, evaluations, theta = iterations + fit.iterations, evaluations + fit.evaluations, fit.theta
         if np.all(np.abs(to_x(theta)[free] - start[free]) <= WHITENING_TOLERANCE * np.maximum(np.abs(start[free]), 1.0)):
@@ -1116,7 +474,7 @@ def _fit_with_noise_model(problem: _Problem, masks, theta, free, settings, colum
     return fit, problem, iterations, evaluations
 
 
-def _refinement_problem(ds, where: str, problem: _Problem, settings: IdentifySettings) -> _Problem | None:
+def _refinement_problem(ds, where: str, problem: IdentificationProblem, settings: IdentifySettings) -> IdentificationProblem | None:
     """The same problem on the ``refine_window`` from the onset, with sparse tangents (None
     without a refinement window longer than the window)."""
     if settings.refine_window is None or settings.refine_window <= settings.window:
@@ -1131,7 +489,7 @@ def _refinement_problem(ds, where: str, problem: _Problem, settings: IdentifySet
     return long if problem.whitening is None else _with_residual_whitening(long)
 
 
-def _with_kind(problem: _Problem, kind: str) -> _Problem:
+def _with_kind(problem: IdentificationProblem, kind: str) -> IdentificationProblem:
     """The same record and case with the :class:`FaultModel` of another fault kind."""
     nb, m = problem.model.n_blades, problem.model.n_elements
     rotor = problem.system.turbine.rotor
@@ -1140,13 +498,13 @@ def _with_kind(problem: _Problem, kind: str) -> _Problem:
     return eqx.tree_at(lambda p: p.model, problem, FAULT_MODELS[kind](n_blades=nb, n_elements=m, **extra))
 
 
-def _expected_cost(problem: _Problem) -> float:
+def _expected_cost(problem: IdentificationProblem) -> float:
     r"""The cost the noise alone gives: $\tfrac12 N$ for $N$ samples of white noise of the
     stated $\sigma_k$ (with an estimated inflow: of the whitened residual's innovations)."""
     return 0.5 * int(problem.measured.size)
 
 
-def _noise_bound(problem: _Problem) -> float:
+def _noise_bound(problem: IdentificationProblem) -> float:
     """The largest cost the noise explains: 4 x its expectation, plus 5 sigma."""
     expected = _expected_cost(problem)
     return 4.0 * expected + 5.0 * np.sqrt(expected)
@@ -1157,7 +515,7 @@ def _noise_bound(problem: _Problem) -> float:
 DETECTION_COST_DROP = 12.5
 
 
-def _verdict(fit: _Fit, problem: _Problem, kind: str, where: str, max_iterations: int) -> tuple[bool, str]:
+def _verdict(fit: Fit, problem: IdentificationProblem, kind: str, where: str, max_iterations: int) -> tuple[bool, str]:
     """``(converged, message)`` of a final fit: converged and consistent with the noise
     (with an estimated inflow: converged, consistent with the measured residual and
     lowering the intact model's cost by :data:`DETECTION_COST_DROP`)."""
@@ -1180,11 +538,11 @@ def _verdict(fit: _Fit, problem: _Problem, kind: str, where: str, max_iterations
     return True, f"{kind} on {where}: cost {fit.cost:.4g} (noise and unmodelled inflow ~{expected:.4g}; {note})"
 
 
-def _fisher(problem: _Problem, x, index) -> tuple[np.ndarray, np.ndarray]:
+def _fisher(problem: IdentificationProblem, x, index) -> tuple[np.ndarray, np.ndarray]:
     """The Fisher information $J^\top J$ of the noise-normalised signals in the linear
     parameters ``x`` (flat) over the flat ``index``, and the residuals: one solve."""
     ones, zeros = np.ones(problem.n_parameters), np.zeros(problem.n_parameters)
-    r, jac = _value_and_jacobian(x, (problem, zeros, ones, 0.0), columns=index)
+    r, jac = value_and_jacobian(x, (problem, zeros, ones, 0.0), columns=index)
     jd = jac[: int(problem.measured.size)][:, index]
     return jd.T @ jd, r
 
@@ -1205,11 +563,11 @@ def _weak_combinations(fisher: np.ndarray, labels) -> list:
             for k in range(len(w)) if w[k] < 1e-2 * w[-1] or k == 0]
 
 
-def _wind(problem: _Problem, theta) -> float | None:
+def _wind(problem: IdentificationProblem, theta) -> float | None:
     return problem.wind_speed + float(wind_shift(theta[problem.n_fault])) if problem.fit_wind else None
 
 
-def _wind_slope(problem: _Problem, theta) -> float:
+def _wind_slope(problem: IdentificationProblem, theta) -> float:
     """d(shift)/du at the result: the wind's bound in m/s from its parameter's."""
     return float(1.0 - np.tanh(theta[problem.n_fault] / MAX_WIND_SHIFT) ** 2) if problem.fit_wind else 1.0
 
@@ -1218,8 +576,8 @@ def _wind_slope(problem: _Problem, theta) -> float:
 N_SCREENED = 2
 
 
-def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start: float,
-                          long: _Problem | None = None) -> Identification:
+def _identify_elementwise(problem: IdentificationProblem, settings: IdentifySettings, t_start: float,
+                          long: IdentificationProblem | None = None) -> Identification:
     """Ice or stiffness loss: localisation over every element, refinement of one (module
     docstring); with a ``long`` problem (``refine_window``) the located element's magnitude
     and the wind are refined once more on it, and the bounds are its."""
@@ -1233,7 +591,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
     # 1. localisation: every blade and element, the L1 penalty lam * sum(x) = lam * sum(theta^2)
     sqrt_lam = jnp.sqrt(settings.sparsity * 2.0 * _expected_cost(problem))
     theta0 = np.r_[np.full(nf, np.sqrt(0.02)), np.zeros(len(wind))]
-    fit = _levenberg_marquardt((problem, mask_sq, mask_lin, sqrt_lam), theta0, np.arange(problem.n_parameters),
+    fit = levenberg_marquardt((problem, mask_sq, mask_lin, sqrt_lam), theta0, np.arange(problem.n_parameters),
                                settings.max_iterations)
     iterations, evaluations = fit.iterations, fit.evaluations
     x_loc = (fit.theta[:nf] ** 2).reshape(nb, m)
@@ -1265,7 +623,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
             th = np.zeros(problem.n_parameters)
             th[i] = np.sqrt(x0)
             th[wind] = fit.theta[wind]
-            f = _levenberg_marquardt((problem, sq, mask_lin, 0.0), th, np.array([i, *wind]),
+            f = levenberg_marquardt((problem, sq, mask_lin, 0.0), th, np.array([i, *wind]),
                                      settings.max_iterations)
             iterations, evaluations = iterations + f.iterations, evaluations + f.evaluations
             if best_f is None or f.cost < best_f.cost:
@@ -1384,7 +742,7 @@ def _identify_elementwise(problem: _Problem, settings: IdentifySettings, t_start
 RESCREEN_COST_DROP = 4.5
 
 
-def _rescreened(long: _Problem, fit, i_best: int, blade: int, m: int, wind, settings, masks_at):
+def _rescreened(long: IdentificationProblem, fit, i_best: int, blade: int, m: int, wind, settings, masks_at):
     r"""The long window's fit ``fit`` at the flat location ``i_best``, screened against the
     blade's other elements (not its neighbours): at the fit, with $J$ the linear
     parameters' Jacobian (one solve with the blade's tangents) and $r$ the residual, the
@@ -1405,7 +763,7 @@ def _rescreened(long: _Problem, fit, i_best: int, blade: int, m: int, wind, sett
     x[wind] = fit.theta[wind]
     columns = [blade * m + e for e in range(m)]
     ones, zeros = np.ones(long.n_parameters), np.zeros(long.n_parameters)
-    r, jac = _value_and_jacobian(x, (long, zeros, ones, 0.0), columns=columns + list(wind))
+    r, jac = value_and_jacobian(x, (long, zeros, ones, 0.0), columns=columns + list(wind))
     n = int(long.measured.size)
     r, jac = r[:n], jac[:n]
     base = r - jac[:, i_best] * x[i_best]  # the residual without the fault's linear part
@@ -1431,7 +789,7 @@ def _rescreened(long: _Problem, fit, i_best: int, blade: int, m: int, wind, sett
     theta[best_j] = np.sqrt(float(np.clip(best_x, 1e-3, 3.0)))
     theta[wind] = fit.theta[wind]
     free = np.array([best_j, *wind])
-    other = _levenberg_marquardt((long, *masks_at(best_j)), theta, free, settings.max_iterations)
+    other = levenberg_marquardt((long, *masks_at(best_j)), theta, free, settings.max_iterations)
     its, evs = other.iterations, other.evaluations + 1
     if not other.cost < fit.cost - RESCREEN_COST_DROP:
         return None, fit, long, i_best, its, evs
@@ -1454,8 +812,8 @@ def _rescreened(long: _Problem, fit, i_best: int, blade: int, m: int, wind, sett
 RELATIVE_OFFSET_INFLOWS = ("estimated",)
 
 
-def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_start: float,
-                           long: _Problem | None = None) -> Identification:
+def _identify_pitch_offset(problem: IdentificationProblem, settings: IdentifySettings, t_start: float,
+                           long: IdentificationProblem | None = None) -> Identification:
     r"""A pitch misalignment: (1) every blade's offset (and the wind) fitted together from
     zero; the blade is the one of the largest $|\Delta\beta|$; (2) its offset alone refined
     (the other blades at the collective pitch). The bound is that of the offset with the
@@ -1471,14 +829,14 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
     short = problem
     nb, wind = model.n_blades, problem.wind_index
     ones, zeros = np.ones(problem.n_parameters), np.zeros(problem.n_parameters)
-    every = _levenberg_marquardt((problem, zeros, ones, 0.0), zeros, np.arange(problem.n_parameters),
+    every = levenberg_marquardt((problem, zeros, ones, 0.0), zeros, np.arange(problem.n_parameters),
                                  settings.max_iterations)
     blade = int(np.argmax(np.abs(every.theta[:nb])))
     others = [b for b in range(nb) if b != blade]
     th = np.zeros(problem.n_parameters)
     th[blade] = every.theta[blade]
     th[wind] = every.theta[wind]
-    best = _levenberg_marquardt((problem, zeros, ones, 0.0), th, np.array([blade, *wind]), settings.max_iterations)
+    best = levenberg_marquardt((problem, zeros, ones, 0.0), th, np.array([blade, *wind]), settings.max_iterations)
     relative = settings.inflow in RELATIVE_OFFSET_INFLOWS
 
     def finish(problem, best, iterations, evaluations, every_blade=False) -> Identification:
@@ -1541,7 +899,7 @@ def _identify_pitch_offset(problem: _Problem, settings: IdentifySettings, t_star
 
 
 def _refined_on(long, finish, located: Identification, masks, theta, free, settings, columns=None,
-                short: _Problem | None = None) -> Identification:
+                short: IdentificationProblem | None = None) -> Identification:
     """``located`` (the short window's result) without a ``long`` problem; else its fit
     ``theta`` refined on ``long`` over ``free`` (``masks``: ``(mask_sq, mask_lin,
     sqrt_lam)``; ``columns``: the tangents, default ``free``), its result by ``finish``
@@ -1568,8 +926,8 @@ def _with_localisation_bounds(result: Identification, located: Identification) -
                                                         f"the magnitude's bound {gain:.3g} x smaller)")
 
 
-def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start: float,
-                         long: _Problem | None = None) -> Identification:
+def _identify_point_mass(problem: IdentificationProblem, settings: IdentifySettings, t_start: float,
+                         long: IdentificationProblem | None = None) -> Identification:
     r"""A point mass: (1) the ice identification (mass spread over elements) finds the
     blade, the element and the added mass; (2) the mass $m$ and its radius $r$ are refined
     from there. The Fisher information is reported in $(m, r)$ and the weak combination in
@@ -1593,7 +951,7 @@ def _identify_point_mass(problem: _Problem, settings: IdentifySettings, t_start:
         shift = np.clip((ice.wind_speed - problem.wind_speed) / MAX_WIND_SHIFT, -0.999, 0.999)
         th[wind] = MAX_WIND_SHIFT * np.arctanh(shift)
     free = np.array([i_m, i_r, *wind])
-    best = _levenberg_marquardt((problem, sq, lin, 0.0), th, free, settings.max_iterations)
+    best = levenberg_marquardt((problem, sq, lin, 0.0), th, free, settings.max_iterations)
 
     def finish(problem, best, iterations, evaluations) -> Identification:
         """Bounds, verdict and result at the fit ``best`` on ``problem``."""

@@ -36,7 +36,7 @@ import numpy as np
 import jax.numpy as jnp
 import jaxrotor as jr
 from jaxrotor import analysis as an, system as sy
-from jaxrotor.analysis._identify import _value_and_jacobian
+from jaxrotor.analysis._forward import value_and_jacobian
 
 out = sys.argv[1]
 N_ELEMENTS, T_FINAL, WINDOW, BLADE, ELEMENT, FACTOR, SIGNALS = json.loads(sys.argv[2])
@@ -54,7 +54,8 @@ res["clean"] = an.identify(ds, "ice", **kw).to_dict()
 # the long window's rescreening (identify with a refine_window) from a fit at a wrong element
 # of the right blade: element 1 instead of 4
 from types import SimpleNamespace
-from jaxrotor.analysis._identify import _levenberg_marquardt, _rescreened
+from jaxrotor.analysis._identify import _rescreened
+from jaxrotor.analysis._least_squares import levenberg_marquardt
 problem = an.identification_problem(ds, "ice", signals=SIGNALS, window=WINDOW)
 m = N_ELEMENTS
 def masks_at(i):
@@ -64,7 +65,7 @@ def masks_at(i):
 wrong = (BLADE - 1) * m
 theta = np.zeros(problem.n_parameters)
 theta[wrong] = np.sqrt(0.5)
-start = _levenberg_marquardt((problem, *masks_at(wrong)), theta, np.array([wrong]), 6)
+start = levenberg_marquardt((problem, *masks_at(wrong)), theta, np.array([wrong]), 6)
 note, fit, _, i, _, _ = _rescreened(problem, start, wrong, BLADE - 1, m, [], SimpleNamespace(max_iterations=6), masks_at)
 res["rescreen"] = dict(note=note, element=i - (BLADE - 1) * m + 1, factor=1.0 + float(fit.theta[i]) ** 2,
                        cost=float(fit.cost), wrong_cost=float(start.cost))
@@ -81,10 +82,10 @@ i = (c["blade"] - 1) * m + c["element"] - 1
 x = np.zeros(3 * m)
 x[i] = c["mass_factor"] - 1.0
 args = (problem, np.zeros((3, m)), np.ones((3, m)), 0.0)
-r, jac = _value_and_jacobian(x.reshape(3, m), args)
+r, jac = value_and_jacobian(x.reshape(3, m), args)
 h = 1e-3
-rp = _value_and_jacobian((x + h * np.eye(3 * m)[i]).reshape(3, m), args)[0]
-rm = _value_and_jacobian((x - h * np.eye(3 * m)[i]).reshape(3, m), args)[0]
+rp = value_and_jacobian((x + h * np.eye(3 * m)[i]).reshape(3, m), args)[0]
+rm = value_and_jacobian((x - h * np.eye(3 * m)[i]).reshape(3, m), args)[0]
 n = int(problem.measured.size)
 res["jacobian"] = dict(ad=jac[:n, i].tolist(), fd=((rp - rm)[:n] / (2 * h)).tolist())
 code = jr.cli.main(["identify", str(noisy_path), "--signals", ",".join(SIGNALS), "--window", str(WINDOW),
@@ -296,10 +297,10 @@ def test_a_record_of_every_setting_reads_back_as_its_case(inflow, swirl):
     """A record carries every scalar setting of its case, used or not (as simulate writes it):
     those its case does not use (here the GDW's swirl under the BEMT) are not read as the
     user's choice, and those it uses come back."""
-    from jaxrotor.analysis._identify import _case_from_attrs
+    from jaxrotor.analysis._record import case_from_attrs
 
     case = sy.Case(wind_speed=12.0, inflow_model=inflow, gdw_swirl=swirl).validate()
     attrs = {k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))}
     assert attrs["gdw_swirl"] == swirl
-    back = _case_from_attrs(attrs, "measured.nc", None)
+    back = case_from_attrs(attrs, "measured.nc", None)
     assert (back.inflow_model, back.gdw_swirl, back.wind_speed) == (inflow, swirl, 12.0)

@@ -153,7 +153,7 @@ def test_whitening_filter_of_an_autoregressive_sequence():
     assert c[0, 1] == pytest.approx(-phi, abs=0.02)
     assert np.max(np.abs(c[0, 2:])) < 0.03 and np.max(np.abs(c[1, 1:])) < 0.03
     assert s[0] == pytest.approx(1.0, rel=0.03) and s[1] == pytest.approx(0.3, rel=0.03)
-    out = np.asarray(an._identify._whiten(np.c_[ar, white], c))
+    out = np.asarray(an._whitening.whiten(np.c_[ar, white], c))
     lag1 = lambda x: np.corrcoef(x[:-1], x[1:])[0, 1]  # noqa: E731
     assert lag1(ar) > 0.75 and abs(lag1(out[:, 0])) < 0.03
     np.testing.assert_allclose(out[5:, 0], w[5:], atol=0.1)
