@@ -386,6 +386,9 @@ class Case:
                                    f"(n_flap + n_edge >= 1), got {self.n_flap} + {self.n_edge}")
         self._unused("gdw_swirl", self.inflow_model != "gdw",
                      f"applies to {self.source('inflow_model')} gdw only (got {self.inflow_model!r})")
+        if self.gdw_swirl != "bem" and self.inflow_model != "gdw":  # (a Python caller's, without a source)
+            raise check.InputError(f"{self.source('gdw_swirl')} = {self.gdw_swirl!r} applies to "
+                                   f"{self.source('inflow_model')} 'gdw' only, got {self.inflow_model!r}")
         if self.inflow_model == "gdw" and self.end_nodes != "ccblade":
             raise check.InputError(f"{self.source('end_nodes')}: the GDW inflow supports 'ccblade' only, got "
                                    f"{self.end_nodes!r}")

@@ -39,6 +39,10 @@ def test_case_errors_name_the_key(tmp_path):
         Case(shear_exponent=1.5).validate()
     with pytest.raises(jr.InputError, match="Case.t_final"):
         Case(t_final=float("nan")).validate()
+    with pytest.raises(jr.InputError, match="Case.gdw_swirl = 'momentum' applies to Case.inflow_model 'gdw' only, "
+                                            "got 'bemt'"):
+        Case(gdw_swirl="momentum").validate()
+    assert Case(gdw_swirl="momentum", inflow_model="gdw").validate().gdw_swirl == "momentum"
     with pytest.raises(jr.InputError, match="not found"):
         read_case(tmp_path / "missing.toml")
 
