@@ -689,9 +689,11 @@ class GDWOptions(eqx.Module):
             ``VINDINF``: $a'(1 + a') v_y^2 = w (v_x - w)$, no BEM solve: cheap) or
             ``"none"``.
         fallback: ``"aerodyn"``: use the BEMT loads (and drive the states toward the
-            equilibrium of those loads) where the rotor-averaged normal wind is below
-            ``min_wind_speed`` (AeroDyn 14 switched GDW off below 8 m/s, where it goes
-            unstable) or the rotor-averaged axial induction exceeds
+            equilibrium of those loads) where the run's mean wind speed is below
+            ``min_wind_speed`` (AeroDyn 14 switched GDW off for a wind file whose mean
+            was below 8 m/s, once per run, "an empirical guess" of where it goes
+            unstable; FAST 8 refused such a run: ``mean_wind_speed`` of
+            :func:`gdw_section_loads`) or the rotor-averaged axial induction exceeds
             ``max_mean_induction`` (near $a = 1/2$ the mass-flow parameter $V \to 0$: the
             state equation is singular, turbulent-wake state). ``"none"``: always GDW.
             The induction tested is the BEMT's with ``swirl = "bem"`` (which solves the
@@ -782,6 +784,7 @@ def gdw_section_loads(
     *,
     wind_normal=None,
     wind_inplane=0.0,
+    mean_wind_speed=None,
     options: GDWOptions = GDWOptions(),
     bem_options: BEMOptions = BEMOptions(),
     section_mask=None,
@@ -809,6 +812,12 @@ def gdw_section_loads(
         wind_normal: rotor-averaged wind normal to the rotor, m/s; default: the mean of
             ``vx`` over all sections.
         wind_inplane: $\mu$, m/s (skewed flow).
+        mean_wind_speed: the run's mean hub-height wind speed, m/s (the wind field's
+            ``mean_hub_speed()``), which the fallback's wind test compares with
+            ``options.min_wind_speed``: a run-level decision, as AeroDyn 14's (tested on
+            the wind file's mean when it started), so that a turbulent run near the
+            threshold does not switch between the two models' loads with every gust.
+            None: ``wind_normal`` at this instant (a steady or uncoupled evaluation).
         section_mask: 1 where a section exists, 0 where it does not (beyond a broken
             blade's tip), shape (B, n), or None: the missing sections' loads are zero and
             do not force the wake.
@@ -853,11 +862,12 @@ def gdw_section_loads(
         status=jnp.full(shape, SectionStatus.successful, int),
     )
     use_bem = jnp.asarray(False)
+    low_wind = (u_n if mean_wind_speed is None else jnp.asarray(mean_wind_speed, float)) < opt.min_wind_speed
     if opt.fallback == "aerodyn" and bem is not None:  # the BEMT solved anyway (its swirl): its induction decides
-        use_bem = (u_n < opt.min_wind_speed) | (jnp.mean(bem.axial_induction) > opt.max_mean_induction)
+        use_bem = low_wind | (jnp.mean(bem.axial_induction) > opt.max_mean_induction)
         sections = jax.tree_util.tree_map(lambda b, g: jnp.where(use_bem, b, g), bem, sections)
     elif opt.fallback == "aerodyn":  # the wake's own induction decides; the BEMT is solved only where it is on
-        use_bem = (u_n < opt.min_wind_speed) | (jnp.mean(sections.axial_induction) > opt.max_mean_induction)
+        use_bem = low_wind | (jnp.mean(sections.axial_induction) > opt.max_mean_induction)
         gdw_sections = sections
         sections = jax.lax.cond(use_bem, bem_solve, lambda: gdw_sections)
     if section_mask is not None:

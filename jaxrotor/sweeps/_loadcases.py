@@ -122,7 +122,8 @@ class LoadCaseSettings:
                                        "WE_Mode 1) or ROSCO's extended Kalman filter (kalman, WE_Mode 2)", default="hub", choices=WIND_ESTIMATORS, key="")
     inflow_model: str = setting(str, "inflow: the steady BEMT at every evaluation (bemt, AeroDyn's quasi-steady "
                                      "BEM) or the generalized dynamic wake as AeroDyn 14 ran it (gdw: momentum swirl, "
-                                     "the BEMT below 8 m/s; no root find above, about 6 x faster)", default="bemt",
+                                     "the BEMT for a member whose mean wind is below 8 m/s; no root find above, "
+                                     "about 6 x faster)", default="bemt",
                                 choices=INFLOW_MODELS, flag_aliases=("--inflow",), key="")
     rtol: float = setting(float, "relative tolerance of the step control (the load-case default: statistics within "
                                  "0.1 % and DELs within 0.23 % of a 1e-5 solve, half the steps of simulate's 1e-3)", "",

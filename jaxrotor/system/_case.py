@@ -261,7 +261,8 @@ class Case:
                                 choices=INFLOW_MODELS, flag_aliases=("--inflow",), key_aliases=("inflow",))
     gdw_swirl: str = setting(str, "the GDW's tangential induction: from a BEMT solve of the same sections (bem, the "
                                   "thesis) or from momentum theory (momentum, AeroDyn 14: no root find, the BEMT "
-                                  "only below 8 m/s; the load cases' GDW) or none", default="bem", choices=GDW_SWIRLS)
+                                  "only for a run whose mean wind is below 8 m/s; the load cases' GDW) "
+                                  "or none", default="bem", choices=GDW_SWIRLS)
     end_nodes: str = setting(str, "blade nodes on the hub/tip radius: moved 1 % inward (ccblade) or with "
                                   "AeroDyn's fixed induction a = 1 (aerodyn)", default="ccblade", choices=END_NODES)
     drag_in_induction: bool = setting(bool, "drag in the induction (CCBlade usecd, AeroDyn AIDrag/TIDrag)",

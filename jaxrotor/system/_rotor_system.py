@@ -597,6 +597,7 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     inflow_rate = None if state.inflow is None else jnp.zeros_like(state.inflow)
     if s.coupling.aerodynamics and s.inflow_model == "gdw":
         out = gdw_section_loads(turbine, state.inflow, vx, vy, theta, psi, omega, wind_normal=jnp.mean(u),
+                                mean_wind_speed=s.wind.mean_hub_speed(),
                                 options=s.gdw_options, bem_options=s.bem_options, section_mask=s.section_mask)
         sec, inflow_rate = out.sections, out.derivative
     elif s.coupling.aerodynamics:

@@ -3,7 +3,8 @@ IEC Kaimal turbulence generator.
 
 Every field implements :class:`AbstractWindField`: ``velocity(t, y, z)`` (longitudinal
 speed, m/s; ``t`` s, ``y`` lateral m, ``z`` height above ground m; broadcasting, jit-,
-vmap- and grad-safe) and ``velocity_uvw(t, y, z)``.
+vmap- and grad-safe), ``velocity_uvw(t, y, z)`` and ``mean_hub_speed()`` (the field's
+stated mean at hub height, m/s).
 """
 
 from ._fields import (

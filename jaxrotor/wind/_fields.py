@@ -89,6 +89,15 @@ class AbstractWindField(eqx.Module):
         zero = jnp.zeros_like(u)
         return u, zero, zero
 
+    @abc.abstractmethod
+    def mean_hub_speed(self) -> Float[Array, ""]:
+        """The field's mean longitudinal wind speed at hub height, m/s, scalar: what a
+        wind file's header or summary states as its mean (TurbSim's ``uhub``, InflowWind's
+        ``MWS``). A run-level quantity, as AeroDyn 14 tested it once per run to decide
+        whether its dynamic wake may be used (below 8 m/s it may not,
+        :class:`jaxrotor.aero.GDWOptions`).
+        """
+
 
 # ---------------------------------------------------------------------------------------
 # Uniform fields
@@ -113,6 +122,10 @@ class SteadyWind(AbstractWindField):
     def velocity(self, t, y, z):
         t, _, _ = _points(t, y, z)
         return jnp.broadcast_to(self.speed, t.shape)
+
+    def mean_hub_speed(self):
+        """``speed``, m/s."""
+        return self.speed
 
 
 class ShiftedWind(AbstractWindField):
@@ -145,6 +158,10 @@ class ShiftedWind(AbstractWindField):
     def velocity_uvw(self, t, y, z):
         u, v, w = self.base.velocity_uvw(t, y, z)
         return u + self.shift, v, w
+
+    def mean_hub_speed(self):
+        """The base's mean plus ``shift``, m/s."""
+        return self.base.mean_hub_speed() + self.shift
 
 
 def _interp_right_continuous(t, times, values):
@@ -224,6 +241,16 @@ class WindTimeSeries(AbstractWindField):
     def velocity(self, t, y, z):
         t, _, _ = _points(t, y, z)
         return _interp_right_continuous(t, self.times, self.speeds)
+
+    def mean_hub_speed(self):
+        r"""The time average over the series' span, m/s (trapezoidal, exact for the
+        piecewise-linear series; a jump's zero-width segment adds nothing):
+        $\frac{1}{t_{n-1} - t_0} \sum_i \frac{U_i + U_{i+1}}{2} (t_{i+1} - t_i)$; the
+        mean of the speeds if the span is zero."""
+        dt = jnp.diff(self.times)
+        span = self.times[-1] - self.times[0]
+        area = jnp.sum(0.5 * (self.speeds[1:] + self.speeds[:-1]) * dt)
+        return jnp.where(span > 0, area / jnp.where(span > 0, span, 1.0), jnp.mean(self.speeds))
 
     @classmethod
     def step(
@@ -380,6 +407,10 @@ class PowerLawShear(AbstractWindField):
         u, v, w = self.base.velocity_uvw(t, y, jnp.broadcast_to(self.hub_height, z.shape))
         p = self.profile(z)
         return u * p, v * p, w
+
+    def mean_hub_speed(self):
+        """The base's (the profile is 1 at hub height), m/s."""
+        return self.base.mean_hub_speed()
 
 
 # ---------------------------------------------------------------------------------------
@@ -657,3 +688,8 @@ class TurbulentField(AbstractWindField):
             zero = jnp.zeros_like(vel[0])
             return vel[0], zero, zero
         return vel[0], vel[1], vel[2]
+
+    def mean_hub_speed(self):
+        """``mean_speed``, m/s: the field's nominal hub-height mean (TurbSim's ``uhub``),
+        not a sample mean of the grid."""
+        return self.mean_speed

@@ -323,3 +323,23 @@ def test_fallback_on_the_wake_induction(turbine, wind, rpm, scale, on):
     g = gdw.load_forcing(want.normal_load, r, gdw.element_widths(turbine), psi, turbine.environment.air_density,
                          turbine.rotor.tip_radius)
     np.testing.assert_allclose(out.forcing, g, rtol=1e-12, atol=1e-12)  # the states follow the loads used
+
+
+@pytest.mark.parametrize("wind,rpm,mean_wind,on", [(9.0, 17.0, 7.5, True), (6.5, 12.0, 8.5, False),
+                                                   (6.5, 12.0, None, True)])
+def test_fallback_decides_on_the_run_mean_wind(turbine, wind, rpm, mean_wind, on):
+    """Given the run's mean wind (``mean_wind_speed``, the field's ``mean_hub_speed()``),
+    the 8 m/s test is made on it, not on the wind at this instant (AeroDyn 14 decided once
+    per run on the wind file's mean): a 9 m/s gust in a 7.5 m/s run keeps the BEMT's loads,
+    a 6.5 m/s lull in an 8.5 m/s run keeps the wake's; without it, the instant decides."""
+    r, om, vx, vy, psi = _sections(turbine, wind, rpm)
+    pitch = math.radians(1.0)
+    s = initial_states(turbine, vx, vy, pitch, psi, rotor_speed=om)
+    fast = gdw.GDWOptions(swirl="momentum")
+    out = section_loads(turbine, s, vx, vy, pitch, psi, om, mean_wind_speed=mean_wind, options=fast)
+    plain = section_loads(turbine, s, vx, vy, pitch, psi, om, options=gdw.GDWOptions(swirl="momentum", fallback="none"))
+    assert float(jnp.mean(plain.sections.axial_induction)) < fast.max_mean_induction  # the wind test alone decides
+    assert bool(out.fallback) == on
+    want = bem_solve(turbine, vx, vy, pitch) if on else plain.sections
+    np.testing.assert_array_equal(out.sections.normal_load, want.normal_load)
+    np.testing.assert_array_equal(out.sections.tangential_load, want.tangential_load)

@@ -34,6 +34,9 @@ class _NaNAfter(AbstractWindField):
     def velocity(self, t, y, z):
         return jnp.where(t > self.t_bad, jnp.nan, 15.0) + 0.0 * y
 
+    def mean_hub_speed(self):
+        return jnp.asarray(15.0)
+
 
 @pytest.fixture(scope="module")
 def nan_wind_system(windpact):

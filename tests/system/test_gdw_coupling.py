@@ -50,3 +50,30 @@ def test_gdw_runs_through_sheared_and_ramped_wind(kind):
         assert np.ptp(thrust[-10:, 0]) > 0.01 * thrust[-10:, 0].mean()
     else:
         assert thrust[-1].sum() > thrust[0].sum()  # more wind, more thrust
+
+
+def test_the_fallback_follows_the_run_mean_wind():
+    """In the coupled system the GDW's 8 m/s test is made on the wind field's mean
+    (``mean_hub_speed()``), not on the wind at the instant: at t = 0 both runs see 9 m/s,
+    but the one falling to 5 m/s (mean 7 m/s) has the BEMT's loads and the steady 9 m/s one
+    the wake's."""
+    import equinox as eqx
+    import jax.numpy as jnp
+
+    from jaxrotor.aero import GDWOptions
+    from jaxrotor.wind import WindTimeSeries
+
+    turbine = jr.windpact15()
+    om = 17.0 * np.pi / 30.0
+    pitch = np.radians(1.0)
+    falling = WindTimeSeries(jnp.array([0.0, 20.0]), jnp.array([9.0, 5.0]))
+    induction = {}
+    for name, wind, model in (("falling", falling, "gdw"), ("steady", 9.0, "gdw"), ("bemt", 9.0, "bemt")):
+        system = sy.build_system(turbine, wind=wind, pitch=pitch, inflow_model=model,
+                                 gdw_options=GDWOptions(swirl="momentum"))
+        y0 = sy.initial_state(system, om)
+        _, loads = eqx.filter_jit(sy.evaluate)(system, jnp.asarray(0.0), y0)
+        induction[name] = np.asarray(loads.axial_induction)
+    assert float(falling.mean_hub_speed()) == 7.0
+    np.testing.assert_allclose(induction["falling"], induction["bemt"], rtol=1e-12)
+    assert np.max(np.abs(induction["steady"] - induction["bemt"])) > 0.02

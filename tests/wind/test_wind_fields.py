@@ -12,6 +12,7 @@ from jaxrotor._validate import InputError
 from jaxrotor.wind import (
     AbstractWindField,
     PowerLawShear,
+    ShiftedWind,
     SteadyWind,
     TurbulentField,
     WindTimeSeries,
@@ -174,6 +175,29 @@ def test_shear_on_time_series_uses_hub_speed():
     u, v, w = _uvw(sh, 5.0, 0.0, 160.0)
     np.testing.assert_allclose(u, 9.0 * 2.0**0.2)
     assert v == 0 and w == 0
+
+
+def test_mean_hub_speed_of_every_field():
+    """``mean_hub_speed()`` (the run-level mean the dynamic wake's fallback tests): the
+    stated speed, the shift added, a series' exact time average (a symmetric smoothed
+    step: the mean of its two levels; an exact jump: the mean of its two values), the
+    base's under shear; traced (jit) and differentiable."""
+    steady = SteadyWind(9.0)
+    series = WindTimeSeries(jnp.array([0.0, 10.0, 20.0]), jnp.array([10.0, 10.0, 16.0]))
+    cases = [
+        (steady, 9.0),
+        (ShiftedWind(steady, -0.5), 8.5),
+        (series, (100.0 + 130.0) / 20.0),  # trapezoids: 10 x 10 + 10 x 13
+        (WindTimeSeries.ramp(0.0, 10.0, 8.0, 12.0), 10.0),
+        (WindTimeSeries.step(5.0, 10.0, 18.0, rise_time=2.0), 14.0),
+        (WindTimeSeries.step(5.0, 10.0, 18.0), 14.0),
+        (PowerLawShear(series, hub_height=80.0, exponent=0.3), 11.5),
+        (_linear_field(), 10.0),  # its advection speed (TurbSim's uhub), not the grid's sample mean
+    ]
+    for field, want in cases:
+        assert float(jax.jit(lambda f: f.mean_hub_speed())(field)) == pytest.approx(want, rel=1e-12), field
+    g = jax.grad(lambda s: WindTimeSeries(jnp.array([0.0, 10.0, 20.0]), s).mean_hub_speed())(series.speeds)
+    np.testing.assert_allclose(g, [0.25, 0.5, 0.25])
 
 
 # --------------------------------------------------------------------------- gridded field
