@@ -1,18 +1,19 @@
 """Load-case sweep benchmark (``jaxrotor.sweeps.run_load_cases``): (a) one turbulent
 closed-loop run of ``--tmax`` s (class A, 15 m/s, baseline controller), warm, against
-OpenFAST's 0.27 s of wall time per simulated second for this turbine on this machine (the
-issue's figure); (b) a DLC-1.2-like sweep (``--bins`` wind bins from 4 to 24 m/s x
+OpenFAST's wall time per simulated second for this turbine (``OPENFAST_S_PER_S``: 0.144 s,
+re-measured on this machine; the issue's 0.27 s was an earlier machine's); (b) a DLC-1.2-like sweep (``--bins`` wind bins from 4 to 24 m/s x
 ``--seeds`` seeds x ``--tmax`` s) on 1 and 2 workers: total wall, throughput (simulated s per
 wall s, compilation excluded), scaling; (c) the same through a real ``dask scheduler`` with
 worker processes (``--cluster``).
 
 ``--inflow bemt,gdw`` runs each case with each inflow model (the quasi-steady BEMT of every
-evaluation, the generalized dynamic wake as AeroDyn 14 ran it) side by side and prints their
+evaluation, the generalized dynamic wake with the BEMT below the rated wind, ``gdw:8`` the same
+with AeroDyn 14's 8 m/s threshold) side by side and prints their
 per-bin statistics, lifetime DELs and AEP against each other (from the first worker count's
 sweep: the same members, seeds and controller).
 
 Run: ``python benchmarks/bench_sweep.py [--tmax 600] [--bins 11] [--seeds 2] [--workers 1,2]
-[--cluster] [--inflow bemt[,gdw]]``; ``--tmax 60 --bins 3 --seeds 1`` for a quick look.
+[--cluster] [--inflow bemt[,gdw[,gdw:8]]]``; ``--tmax 60 --bins 3 --seeds 1`` for a quick look.
 """
 
 from __future__ import annotations
@@ -28,13 +29,25 @@ import time
 import jaxrotor as jr
 from jaxrotor import sweeps
 
-OPENFAST_S_PER_S = 0.27  # issue 12: OpenFAST on this machine, wall s per simulated s
+#: OpenFAST v5 (Release, double) on the 15 m/s class A 600 s run with ROSCO, wall s per simulated
+#: s on one core of this session's machine (2026-12-23, bench_openfast_turbulence.py --rosco
+#: --tmax 600: 87.0 and 85.7 s; results/openfast_rosco_15mps_600s.json). The issue's 0.27 was
+#: measured on an earlier, slower machine (jaxrotor's same runs took 2-3 x longer there).
+OPENFAST_S_PER_S = 0.144
+
+
+def _inflow(spec: str) -> tuple[str, dict]:
+    """``bemt``, ``gdw`` (the load cases' default threshold: the rated wind) or ``gdw:W``
+    (``gdw_min_wind = W`` m/s, e.g. ``gdw:8``: AeroDyn 14's rule)."""
+    name, _, threshold = spec.partition(":")
+    return name, (dict(gdw_min_wind=float(threshold)) if threshold else {})
 
 
 def one_run(tmax: float, inflow: str) -> dict:
     """(a): two members of one chunk each at 15 m/s (the second warm)."""
+    name, extra = _inflow(inflow)
     s = sweeps.LoadCaseSettings(wind=[15.0], seeds=2, tmax=tmax, transient=min(30.0, tmax / 2), chunk=1, workers=1,
-                                inflow_model=inflow)
+                                inflow_model=name, **extra)
     ds = sweeps.run_load_cases(jr.windpact15(), s)
     warm = tmax / ds.attrs["throughput_per_worker"]
     return dict(tmax=tmax, compile_s=ds.attrs["compile_s"], warm_s=warm, s_per_s=warm / tmax,
@@ -44,8 +57,9 @@ def one_run(tmax: float, inflow: str) -> dict:
 def dlc(bins: int, seeds: int, tmax: float, workers: int, inflow: str, scheduler: str | None = None):
     """(b), (c): the sweep on ``workers`` workers (or the scheduler's); its timings and dataset."""
     kw = dict(scheduler=scheduler) if scheduler else dict(workers=workers)
+    name, extra = _inflow(inflow)
     s = sweeps.LoadCaseSettings(wind=f"4:24:{bins}", seeds=seeds, tmax=tmax, transient=min(30.0, tmax / 2),
-                                chunk=1, inflow_model=inflow, **kw)
+                                chunk=1, inflow_model=name, **extra, **kw)
     t0 = time.perf_counter()
     ds = sweeps.run_load_cases(jr.windpact15(), s)
     return dict(workers=int(ds.attrs["workers"]), members=int(ds.attrs["members"]), failed=int(ds.attrs["failed"]),
@@ -80,7 +94,8 @@ def main():
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--workers", default="1,2", help="worker counts of (b), comma separated ('' skips (b))")
     ap.add_argument("--cluster", action="store_true", help="also through a dask scheduler and 2 worker processes")
-    ap.add_argument("--inflow", default="bemt", help="inflow models, comma separated (bemt, gdw)")
+    ap.add_argument("--inflow", default="bemt", help="inflow models, comma separated (bemt, gdw, gdw:W with "
+                                                        "--gdw-min-wind W, e.g. gdw:8)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
     out = {}

@@ -47,7 +47,7 @@ from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchSchedule
 from ..errors import SimulationError
-from ..system import (INFLOW_MODELS, REGION2_MODES, REGION3_MODES, WIND_ESTIMATORS, Case, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
+from ..system import (INFLOW_MODELS, REGION2_MODES, REGION3_MODES, WIND_ESTIMATORS, Case, OperatingSchedule, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
                       to_dataset, tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
 from ._batch import sweep
@@ -125,6 +125,10 @@ class LoadCaseSettings:
                                      "the BEMT for a member whose mean wind is below 8 m/s; no root find above, "
                                      "about 6 x faster)", default="bemt",
                                 choices=INFLOW_MODELS, flag_aliases=("--inflow",), key="")
+    gdw_min_wind: float | None = setting(float, "with --inflow gdw: the BEMT for the members whose mean wind is "
+                                                "below this (default: the rated wind speed: below rated the "
+                                                "heavily loaded rotor's 10-state wake makes up to 6 % more power; "
+                                                "8: AeroDyn 14's rule)", "m/s", None, minimum=0.0, key="")
     rtol: float = setting(float, "relative tolerance of the step control (the load-case default: statistics within "
                                  "0.1 % and DELs within 0.23 % of a 1e-5 solve, half the steps of simulate's 1e-3)", "",
                           LOAD_CASE_TOLERANCES[0], minimum=0.0, exclusive_minimum=True, maximum=0.1, key="")
@@ -181,6 +185,9 @@ class LoadCaseSettings:
             raise check.InputError(f"{self.source('wind_estimator')} is used by {self.source('region2')} tsr-wind and "
                                    f"{self.source('peak_shaving')} only (got {self.source('region2')} {self.region2} "
                                    "without peak shaving)")
+        if self.gdw_min_wind is not None and self.inflow_model != "gdw":
+            raise check.InputError(f"{self.source('gdw_min_wind')} applies to {self.source('inflow_model')} gdw only "
+                                   f"(got {self.inflow_model!r})")
         if self.transient >= self.tmax:
             raise check.InputError(f"{self.source('transient')}: the transient {self.transient:g} s must be shorter "
                                    f"than the run ({self.source('tmax')} {self.tmax:g} s)")
@@ -297,18 +304,27 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
         chunk=settings.chunk, workers=workers, resumed_members=sum(len(r["rows"]) for r in done.values()),
         wall_s=time.perf_counter() - t_start, compile_s=max((r["seconds"] for r in first), default=0.0),
         simulated_s=settings.tmax * len(todo), throughput=per_worker * workers,
-        throughput_per_worker=per_worker, controller="baseline", inflow_model=settings.inflow_model, rated_wind_speed=float(schedule.rated_wind_speed),
+        throughput_per_worker=per_worker, controller="baseline", inflow_model=settings.inflow_model,
+        **({"gdw_min_wind_speed": gdw_min_wind(settings, schedule)} if settings.inflow_model == "gdw" else {}),
+        rated_wind_speed=float(schedule.rated_wind_speed),
         cp_max=float(schedule.cp_max), tsr_opt=float(schedule.tsr_opt)))
     return ds
 
 
 #: the GDW's tangential induction in the load cases (``--inflow gdw``): momentum theory, as
-#: AeroDyn 14 (``jaxrotor simulate --inflow gdw --gdw-swirl momentum`` runs a member alone)
+#: AeroDyn 14 (``jaxrotor simulate --inflow gdw --gdw-swirl momentum --gdw-min-wind W``, W the
+#: sweep's ``gdw_min_wind_speed`` attribute, runs a member alone)
 LOAD_CASE_GDW_SWIRL = "momentum"
 
 
-def _base_system(turbine, settings: LoadCaseSettings) -> RotorSystem:
-    gdw = dict(gdw_swirl=LOAD_CASE_GDW_SWIRL) if settings.inflow_model == "gdw" else {}
+def gdw_min_wind(settings: LoadCaseSettings, schedule: OperatingSchedule) -> float:
+    """The load cases' GDW threshold, m/s: ``settings.gdw_min_wind``, by default the
+    schedule's rated wind speed (the members below it run the BEMT)."""
+    return float(schedule.rated_wind_speed) if settings.gdw_min_wind is None else float(settings.gdw_min_wind)
+
+
+def _base_system(turbine, settings: LoadCaseSettings, min_wind: float = 8.0) -> RotorSystem:
+    gdw = dict(gdw_swirl=LOAD_CASE_GDW_SWIRL, gdw_min_wind=min_wind) if settings.inflow_model == "gdw" else {}
     return system_from_case(Case(wind_speed=settings.wind[0], t_final=settings.tmax, dt_save=settings.dt_save,
                                  inflow_model=settings.inflow_model, **gdw), turbine)[0]
 
@@ -460,7 +476,8 @@ def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, ca
     if cache_dir is not None and jax.config.jax_compilation_cache_dir is None:
         jax.config.update("jax_compilation_cache_dir", cache_dir)
     todo = members(settings)
-    system = dataclasses.replace(_base_system(turbine, settings), controller=controller)
+    system = dataclasses.replace(_base_system(turbine, settings, gdw_min_wind(settings, schedule)),
+                                 controller=controller)
     rotor = turbine.rotor
     rated_rotor_speed = float(controller.torque.rated_generator_speed) / float(turbine.drivetrain.gearbox_ratio)
     hub = float(rotor.hub_height)

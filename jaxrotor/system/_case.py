@@ -263,6 +263,9 @@ class Case:
                                   "thesis) or from momentum theory (momentum, AeroDyn 14: no root find, the BEMT "
                                   "only for a run whose mean wind is below 8 m/s; the load cases' GDW) "
                                   "or none", default="bem", choices=GDW_SWIRLS)
+    gdw_min_wind: float = setting(float, "the GDW's fallback: the BEMT for a run whose mean hub-height wind is below "
+                                         "this (AeroDyn 14's rule, 8; the load cases use the rated wind speed)", "m/s",
+                                  8.0, minimum=0.0)
     end_nodes: str = setting(str, "blade nodes on the hub/tip radius: moved 1 % inward (ccblade) or with "
                                   "AeroDyn's fixed induction a = 1 (aerodyn)", default="ccblade", choices=END_NODES)
     drag_in_induction: bool = setting(bool, "drag in the induction (CCBlade usecd, AeroDyn AIDrag/TIDrag)",
@@ -389,6 +392,11 @@ class Case:
                      f"applies to {self.source('inflow_model')} gdw only (got {self.inflow_model!r})")
         if self.gdw_swirl != "bem" and self.inflow_model != "gdw":  # (a Python caller's, without a source)
             raise check.InputError(f"{self.source('gdw_swirl')} = {self.gdw_swirl!r} applies to "
+                                   f"{self.source('inflow_model')} 'gdw' only, got {self.inflow_model!r}")
+        self._unused("gdw_min_wind", self.inflow_model != "gdw",
+                     f"applies to {self.source('inflow_model')} gdw only (got {self.inflow_model!r})")
+        if self.gdw_min_wind != 8.0 and self.inflow_model != "gdw":  # (a Python caller's, without a source)
+            raise check.InputError(f"{self.source('gdw_min_wind')} = {self.gdw_min_wind!r} applies to "
                                    f"{self.source('inflow_model')} 'gdw' only, got {self.inflow_model!r}")
         if self.inflow_model == "gdw" and self.end_nodes != "ccblade":
             raise check.InputError(f"{self.source('end_nodes')}: the GDW inflow supports 'ccblade' only, got "
@@ -613,7 +621,7 @@ def system_from_case(case: Case, turbine):
         turbine, wind=wind, pitch=pitch, structural_model=case.structural_model, n_elements=case.n_elements,
         n_flap=case.n_flap, n_edge=case.n_edge, structure_options=options,
         coupling=CouplingOptions(fsi=case.fsi), faults=model_faults(case, turbine), inflow_model=case.inflow_model,
-        gdw_options=GDWOptions(swirl=case.gdw_swirl),
+        gdw_options=GDWOptions(swirl=case.gdw_swirl, min_wind_speed=case.gdw_min_wind),
         bem_options=BEMOptions(end_nodes=case.end_nodes, drag_in_induction=case.drag_in_induction),
         dc_generator=(None if case.generator == "torque" else
                       DCGenerator.rated(turbine.controller, coupled=case.generator == "dc")),

@@ -43,6 +43,8 @@ def test_case_errors_name_the_key(tmp_path):
                                             "got 'bemt'"):
         Case(gdw_swirl="momentum").validate()
     assert Case(gdw_swirl="momentum", inflow_model="gdw").validate().gdw_swirl == "momentum"
+    with pytest.raises(jr.InputError, match="Case.gdw_min_wind = 11.0 applies to Case.inflow_model 'gdw' only"):
+        Case(gdw_min_wind=11.0).validate()
     with pytest.raises(jr.InputError, match="not found"):
         read_case(tmp_path / "missing.toml")
 

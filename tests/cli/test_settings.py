@@ -75,7 +75,7 @@ def test_every_toml_key_round_trips(tmp_path, setting):
         extra["controller"] = "baseline"
     if setting.name == "wind_estimator":
         extra["region2"] = "tsr-wind"
-    if setting.name == "gdw_swirl":
+    if setting.name in ("gdw_swirl", "gdw_min_wind"):
         extra["inflow_model"] = "gdw"
     for table, key in _names(setting):
         head = "".join(f"{k} = {_toml(x)}\n" for k, x in extra.items())  # top-level keys before any table
@@ -200,6 +200,9 @@ BAD = [
     ("simulate", ["--pitch", "200"], "--pitch: must be in [-90, 90] deg, got 200 deg"),
     ("simulate", ["--gdw-swirl", "momentum"], "--gdw-swirl applies to --inflow-model gdw only (got 'bemt')"),
     ("sweep", ["--inflow", "dbemt"], "--inflow: must be one of 'bemt', 'gdw', got the string 'dbemt'"),
+    ("simulate", ["--gdw-min-wind", "11"], "--gdw-min-wind applies to --inflow-model gdw only (got 'bemt')"),
+    ("sweep", ["--gdw-min-wind", "11"], "--gdw-min-wind applies to sweep.inflow_model gdw only (got 'bemt')"),
+    ("sweep", ["--inflow", "gdw", "--gdw-min-wind", "-1"], "--gdw-min-wind: must be >= 0 m/s, got -1 m/s"),
     ("simulate", ["--bts", "/missing.bts"], "--bts: file not found: /missing.bts"),
     ("simulate", ["--ice", "9:99:2"], "--ice 9:99:2: blade 9 does not exist (blades 1..3)"),
     ("simulate", ["--ice", "1:99:2"], "--ice 1:99:2: element 99 does not exist (elements 1..15 from the root"),

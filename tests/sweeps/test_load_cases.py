@@ -68,16 +68,18 @@ def test_steady_power_curve_is_the_schedule(steady, windpact):
 
 
 def test_the_dynamic_wake_sweep(steady, tmp_path, windpact):
-    """``--inflow gdw`` (the dynamic wake, momentum swirl, the BEMT below 8 m/s): at 6 m/s the
-    fallback's BEMT puts the rotor on the optimum tip-speed ratio; at 14 m/s the wake's own
-    loads hold rated power at a pitch near, but not equal to, the BEMT sweep's (the GDW's
-    equilibrium has no tip-loss factor: a few tenths of a degree)."""
+    """``--inflow gdw`` (the dynamic wake, momentum swirl, the BEMT for the members below the
+    rated wind speed by default): at 6 m/s the fallback's BEMT puts the rotor on the optimum
+    tip-speed ratio; at 14 m/s the wake's own loads hold rated power at a pitch near, but not
+    equal to, the BEMT sweep's (the two models' steady loads differ: a few tenths of a
+    degree)."""
     status, res, out = _cli(["--workers", "1", "--wind", "6,14", "--seeds", "1", "--tmax", "10", "--transient", "5",
                              "--chunk", "2", "--turbulence-class", "none", "--shear", "0", "--inflow", "gdw",
                              "--out", str(tmp_path)], tmp_path)
     assert status == 0 and res["failed"] == 0
     ds = read_netcdf(tmp_path / "sweep.nc")
     assert ds.attrs["inflow_model"] == "gdw"
+    assert ds.attrs["gdw_min_wind_speed"] == ds.attrs["rated_wind_speed"]  # the default: the BEMT below rated
     by_wind = {b["wind"]: b for b in res["bins"]}
     r_tip = float(windpact.rotor.tip_radius)
     tsr = by_wind[6.0]["rotor_speed_rpm_mean"] * np.pi / 30.0 * r_tip / 6.0
