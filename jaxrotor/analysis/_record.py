@@ -201,5 +201,6 @@ def case_from_attrs(attrs: dict, where: str, case: Case | None) -> Case:
     if values.get("turbulence_seed") is None:
         sources.pop("turbulence_intensity", None)
     if values.get("inflow_model", "bemt") != "gdw":
-        sources.pop("gdw_swirl", None)
+        for name in ("gdw_swirl", "gdw_min_wind"):
+            sources.pop(name, None)
     return Case(**values, sources=sources).validate()

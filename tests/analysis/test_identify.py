@@ -292,15 +292,15 @@ def test_auto_ranks_estimated_inflow_fits_by_their_likelihood():
     assert other.cost < base.cost
 
 
-@pytest.mark.parametrize("inflow, swirl", [("bemt", "bem"), ("gdw", "momentum")])
-def test_a_record_of_every_setting_reads_back_as_its_case(inflow, swirl):
+@pytest.mark.parametrize("inflow, swirl, min_wind", [("bemt", "bem", 8.0), ("gdw", "momentum", 11.0)])
+def test_a_record_of_every_setting_reads_back_as_its_case(inflow, swirl, min_wind):
     """A record carries every scalar setting of its case, used or not (as simulate writes it):
-    those its case does not use (here the GDW's swirl under the BEMT) are not read as the
-    user's choice, and those it uses come back."""
+    those its case does not use (here the GDW's swirl and threshold under the BEMT) are not
+    read as the user's choice, and those it uses come back."""
     from jaxrotor.analysis._record import case_from_attrs
 
-    case = sy.Case(wind_speed=12.0, inflow_model=inflow, gdw_swirl=swirl).validate()
+    case = sy.Case(wind_speed=12.0, inflow_model=inflow, gdw_swirl=swirl, gdw_min_wind=min_wind).validate()
     attrs = {k: v for k, v in vars(case).items() if isinstance(v, (int, float, str))}
-    assert attrs["gdw_swirl"] == swirl
+    assert (attrs["gdw_swirl"], attrs["gdw_min_wind"]) == (swirl, min_wind)
     back = case_from_attrs(attrs, "measured.nc", None)
-    assert (back.inflow_model, back.gdw_swirl, back.wind_speed) == (inflow, swirl, 12.0)
+    assert (back.inflow_model, back.gdw_swirl, back.gdw_min_wind, back.wind_speed) == (inflow, swirl, min_wind, 12.0)
