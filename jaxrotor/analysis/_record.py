@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import _validate as check
-from ..system import SENSOR_NOISE, Case, case_settings
+from ..system import GDW_SETTINGS, SENSOR_NOISE, Case, case_settings
 
 #: rpm per rad/s
 RPM_PER_RAD_S = 30.0 / np.pi
@@ -201,6 +201,6 @@ def case_from_attrs(attrs: dict, where: str, case: Case | None) -> Case:
     if values.get("turbulence_seed") is None:
         sources.pop("turbulence_intensity", None)
     if values.get("inflow_model", "bemt") != "gdw":
-        for name in ("gdw_swirl", "gdw_min_wind"):
+        for name in GDW_SETTINGS:
             sources.pop(name, None)
     return Case(**values, sources=sources).validate()

@@ -195,6 +195,11 @@ def fault_from_text(kind: str, text: str, flag: str) -> FaultSetting:
     return FaultSetting(kind, source=source, **values).validate()
 
 
+#: the settings that apply to ``inflow_model = "gdw"`` only (an error under the BEMT if given;
+#: a record's attributes of them are not the user's choice under the BEMT)
+GDW_SETTINGS = ("gdw_swirl", "gdw_min_wind")
+
+
 @dataclasses.dataclass
 class Case:
     """Settings of one simulation (module docstring).
@@ -388,16 +393,13 @@ class Case:
         if self.structural_model == "reduced" and self.n_flap + self.n_edge < 1:
             raise check.InputError(f"{self.source('n_flap')}, {self.source('n_edge')}: keep at least one mode "
                                    f"(n_flap + n_edge >= 1), got {self.n_flap} + {self.n_edge}")
-        self._unused("gdw_swirl", self.inflow_model != "gdw",
-                     f"applies to {self.source('inflow_model')} gdw only (got {self.inflow_model!r})")
-        if self.gdw_swirl != "bem" and self.inflow_model != "gdw":  # (a Python caller's, without a source)
-            raise check.InputError(f"{self.source('gdw_swirl')} = {self.gdw_swirl!r} applies to "
-                                   f"{self.source('inflow_model')} 'gdw' only, got {self.inflow_model!r}")
-        self._unused("gdw_min_wind", self.inflow_model != "gdw",
-                     f"applies to {self.source('inflow_model')} gdw only (got {self.inflow_model!r})")
-        if self.gdw_min_wind != 8.0 and self.inflow_model != "gdw":  # (a Python caller's, without a source)
-            raise check.InputError(f"{self.source('gdw_min_wind')} = {self.gdw_min_wind!r} applies to "
-                                   f"{self.source('inflow_model')} 'gdw' only, got {self.inflow_model!r}")
+        for name in GDW_SETTINGS:
+            self._unused(name, self.inflow_model != "gdw",
+                         f"applies to {self.source('inflow_model')} gdw only (got {self.inflow_model!r})")
+            value = getattr(self, name)
+            if value != Case.__dataclass_fields__[name].default and self.inflow_model != "gdw":  # (a Python caller's)
+                raise check.InputError(f"{self.source(name)} = {value!r} applies to "
+                                       f"{self.source('inflow_model')} 'gdw' only, got {self.inflow_model!r}")
         if self.inflow_model == "gdw" and self.end_nodes != "ccblade":
             raise check.InputError(f"{self.source('end_nodes')}: the GDW inflow supports 'ccblade' only, got "
                                    f"{self.end_nodes!r}")
