@@ -6,6 +6,7 @@
   (:mod:`._loadcases`).
 * Fatigue and energy: rainflow damage-equivalent loads, their lifetime weighting over wind
   bins by the IEC Rayleigh distribution, the annual energy production (:mod:`._fatigue`).
+* CPU cores for the sweep's worker processes: a core of its own each (:mod:`._workers`).
 """
 
 from ._batch import METHODS, sweep
@@ -14,8 +15,10 @@ from ._loadcases import (CUT_IN, CUT_OUT, DEL_CHANNELS, LOAD_CASE_TOLERANCES, SE
 from ._fatigue import (HOURS_PER_YEAR, IEC_MEAN_WIND_SPEED, WOEHLER_EXPONENTS, annual_energy_production,
                        damage_equivalent_load, damage_rate, lifetime_damage_equivalent_load, rainflow_cycles,
                        rayleigh_cdf, wind_bin_probabilities, wind_bin_weights, woehler_exponent)
+from ._workers import LOCK_DIR, can_pin, claim_cores, lock_dir, pin_threads
 
 __all__ = ["CUT_IN", "CUT_OUT", "DEL_CHANNELS", "LOAD_CASE_TOLERANCES", "SERIES", "LoadCaseSettings", "Member", "bin_table",
            "lifetime_summary", "load_case_settings", "members", "run_load_cases", "HOURS_PER_YEAR", "IEC_MEAN_WIND_SPEED", "METHODS", "WOEHLER_EXPONENTS", "annual_energy_production",
            "damage_equivalent_load", "damage_rate", "lifetime_damage_equivalent_load", "rainflow_cycles",
-           "rayleigh_cdf", "sweep", "wind_bin_probabilities", "wind_bin_weights", "woehler_exponent"]
+           "rayleigh_cdf", "sweep", "wind_bin_probabilities", "wind_bin_weights", "woehler_exponent",
+           "LOCK_DIR", "can_pin", "claim_cores", "lock_dir", "pin_threads"]

@@ -51,6 +51,7 @@ from ..system import (INFLOW_MODELS, REGION2_MODES, REGION3_MODES, WIND_ESTIMATO
                       to_dataset, tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
 from ._batch import sweep
+from ._workers import claim_cores, describe
 from ._fatigue import (IEC_MEAN_WIND_SPEED, annual_energy_production, damage_equivalent_load, damage_rate,
                        lifetime_damage_equivalent_load, wind_bin_weights, woehler_exponent)
 
@@ -106,6 +107,11 @@ class LoadCaseSettings:
                                 "process, without Dask)", "", 0, minimum=0, maximum=4096, key="")
     scheduler: str | None = setting(str, "address of a running Dask scheduler to run on instead "
                                          "(tcp://HOST:PORT)", metavar="ADDR", key="")
+    pin_cores: bool = setting(bool, "each Dask worker process holds CPU cores of its own (one per worker thread, a "
+                                    "lock file per core of the host) and runs its members there: XLA's thread pool "
+                                    "is held to them (2 pinned workers 1.4 x the throughput of 2 unpinned ones on 2 "
+                                    "cores); a worker that finds none free runs unpinned; --workers 1 (this "
+                                    "process) is never pinned", default=True, key="")
     region3: str = setting(str, "the controller above rated: constant generator torque (torque) or constant power "
                                 "(power, ROSCO's VS_ConstPower 1; a --discon file's VS_ConstPower decides for it)",
                            default="torque", choices=REGION3_MODES, key="")
@@ -301,7 +307,10 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
     ds.attrs.update(dict(
         members=len(todo), failed=int(sum(r["status"] != "ok" for r in rows)), tmax_s=settings.tmax,
         transient_s=settings.transient, turbulence_class=settings.turbulence_class, wind_class=settings.wind_class,
-        chunk=settings.chunk, workers=workers, resumed_members=sum(len(r["rows"]) for r in done.values()),
+        chunk=settings.chunk, workers=workers, pin_cores=int(settings.pin_cores),
+        worker_placement="; ".join(sorted({r["worker"] for r in results.values()
+                                       if r["lo"] not in done and r["worker"] != "-"})),
+        resumed_members=sum(len(r["rows"]) for r in done.values()),
         wall_s=time.perf_counter() - t_start, compile_s=max((r["seconds"] for r in first), default=0.0),
         simulated_s=settings.tmax * len(todo), throughput=per_worker * workers,
         throughput_per_worker=per_worker, controller="baseline", inflow_model=settings.inflow_model,
@@ -332,7 +341,7 @@ def _base_system(turbine, settings: LoadCaseSettings, min_wind: float = 8.0) -> 
 def _fingerprint(settings: LoadCaseSettings, turbine) -> dict:
     """What makes two sweeps the same (not where they run): the settings, the DISCON.IN's
     content and the turbine's (a hash of its arrays and structure)."""
-    out = {k: v for k, v in dataclasses.asdict(settings).items() if k not in ("sources", "workers", "scheduler")}
+    out = {k: v for k, v in dataclasses.asdict(settings).items() if k not in ("sources", "workers", "scheduler", "pin_cores")}
     if settings.discon is not None:  # the file's content, not only its name
         out["discon"] = hashlib.sha256(Path(settings.discon).read_bytes()).hexdigest()
     leaves, treedef = jax.tree_util.tree_flatten(turbine)
@@ -412,7 +421,7 @@ def _engine(settings: LoadCaseSettings, progress):
 def _run(engine, chunks, turbine, settings, controller, schedule, cache, finished) -> int:
     """Run the chunks on the engine (None: this process); ``finished(lo, result)`` as each
     ends. Returns the number of workers used."""
-    if engine is None:
+    if engine is None:  # this process: never pinned (its XLA pool may use the idle cores: jaxrotor.sweeps._workers)
         for idx in chunks:
             finished(idx[0], run_chunk(turbine, settings, controller, schedule, idx, cache))
         return 1
@@ -421,7 +430,8 @@ def _run(engine, chunks, turbine, settings, controller, schedule, cache, finishe
     client, cluster = engine
     try:
         n = max(len(client.scheduler_info()["workers"]), 1)
-        futures = {client.submit(run_chunk, turbine, settings, controller, schedule, idx, cache, pure=False): idx
+        futures = {client.submit(run_chunk, turbine, settings, controller, schedule, idx, cache, settings.pin_cores,
+                                 pure=False): idx
                    for idx in chunks}
         for fut in as_completed(futures):
             idx = futures[fut]
@@ -457,7 +467,8 @@ def _failed_row(k: int, reason: str) -> dict:
 _COMPILED: dict = {}
 
 
-def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, cache_dir: str | None = None) -> dict:
+def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, cache_dir: str | None = None,
+              pin: bool = False) -> dict:
     """Run one chunk of members (a task of the sweep; on a worker or in this process).
 
     Args:
@@ -467,12 +478,16 @@ def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, ca
         schedule: its :class:`jaxrotor.system.OperatingSchedule`.
         idx: the members' indices (0-based, consecutive).
         cache_dir: a persistent JAX compilation cache shared with the other workers.
+        pin: claim free cores of this host for this process (a Dask worker: one per worker
+            thread) for the rest of its life and pin its threads to them
+            (:func:`jaxrotor.sweeps.claim_cores`) before running.
 
     Returns:
         ``{"lo", "rows", "seconds", "first", "worker"}``: the first member's index, one
         result per member (channels, statistics, status, message), the chunk's wall time,
         whether it compiled, and the process that ran it.
     """
+    cores = claim_cores(_worker_threads()) if pin else None
     if cache_dir is not None and jax.config.jax_compilation_cache_dir is None:
         jax.config.update("jax_compilation_cache_dir", cache_dir)
     todo = members(settings)
@@ -513,7 +528,19 @@ def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, ca
     for j, k in enumerate(idx):
         sim = jax.tree_util.tree_map(lambda a: a[j], batch)
         rows.append({"member": k, **_member_result(_with_inputs(system, fields[j], pitches[j]), sim, settings)})
-    return {"lo": idx[0], "rows": rows, "seconds": seconds, "first": first, "worker": f"pid {os.getpid()}"}
+    return {"lo": idx[0], "rows": rows, "seconds": seconds, "first": first,
+            "worker": f"pid {os.getpid()}" + (f", {describe(cores)}" if pin else "")}
+
+
+def _worker_threads() -> int:
+    """The threads of the Dask worker running this task (1 outside a worker)."""
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+    except (ImportError, ValueError):
+        return 1
+    return max(int(getattr(getattr(worker, "state", worker), "nthreads", 1) or 1), 1)
 
 
 _make_field = jax.jit(generate_turbulence)

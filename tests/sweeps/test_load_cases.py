@@ -53,6 +53,7 @@ def test_steady_power_curve_is_the_schedule(steady, windpact):
     status, res, out = steady
     assert status == 0 and res["members"] == 3 and res["failed"] == 0
     ds = read_netcdf(out / "sweep.nc")
+    assert ds.attrs["pin_cores"] == 1 and ds.attrs["worker_placement"] == f"pid {os.getpid()}"  # never pinned
     by_wind = {b["wind"]: b for b in res["bins"]}
     for v in (14.0, 18.0):  # region 3: rated power and speed, the pitch increasing with the wind
         assert by_wind[v]["power_kW_mean"] == pytest.approx(RATED_KW, rel=0.01)
@@ -75,10 +76,11 @@ def test_the_dynamic_wake_sweep(steady, tmp_path, windpact):
     degree)."""
     status, res, out = _cli(["--workers", "1", "--wind", "6,14", "--seeds", "1", "--tmax", "10", "--transient", "5",
                              "--chunk", "2", "--turbulence-class", "none", "--shear", "0", "--inflow", "gdw",
-                             "--out", str(tmp_path)], tmp_path)
+                             "--no-pin-cores", "--out", str(tmp_path)], tmp_path)
     assert status == 0 and res["failed"] == 0
     ds = read_netcdf(tmp_path / "sweep.nc")
     assert ds.attrs["inflow_model"] == "gdw"
+    assert ds.attrs["pin_cores"] == 0 and ds.attrs["worker_placement"] == f"pid {os.getpid()}"
     assert ds.attrs["gdw_min_wind_speed"] == ds.attrs["rated_wind_speed"]  # the default: the BEMT below rated
     by_wind = {b["wind"]: b for b in res["bins"]}
     r_tip = float(windpact.rotor.tip_radius)
@@ -191,7 +193,8 @@ def cluster(tmp_path_factory, steady):
         time.sleep(0.2)
     address = json.loads(sched_file.read_text())["address"]
     workers = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--no-nanny",
-                                 "--nthreads", "1", "--no-dashboard"], env=_env(), stdout=subprocess.DEVNULL,
+                                 "--nthreads", "1", "--no-dashboard"],
+                                env=dict(_env(), JAXROTOR_CORE_LOCKS=str(d / "cores")), stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL) for _ in range(2)]
     procs += workers
     try:
@@ -224,6 +227,9 @@ def test_a_killed_worker_does_not_lose_or_repeat_members(cluster, steady, tmp_pa
     out = run.stdout.read()
     assert run.wait(timeout=600) == 0, "".join(log)[-3000:]
     assert killed is not None
+    done = [line for line in log if "done (chunk" in line]
+    if sweeps.can_pin() and len(os.sched_getaffinity(0)) >= 2:  # each worker on a core of its own (their lock dir)
+        assert done and all(", core " in line for line in done), done
     res = json.loads(out.strip().splitlines()[-1])
     assert res["members"] == 3 and res["failed"] == 0
     ds = read_netcdf(tmp_path / "sweep.nc")
