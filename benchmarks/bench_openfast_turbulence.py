@@ -1,7 +1,7 @@
 """jaxrotor and OpenFAST side by side on one shared turbulent ``.bts`` (issue 12, part 2).
 
     python benchmarks/bench_openfast_turbulence.py --openfast PATH/TO/openfast [--wind 15]
-        [--tmax 150] [--seed 1] [--skew] [--ua] [--rosco] [--out DIR] [--json FILE]
+        [--tmax 150] [--seed 1] [--skew] [--ua] [--rosco] [--rotor-coupling] [--out DIR] [--json FILE]
 
 One class A Kaimal field of jaxrotor's generator (7 x 7 points over 84 m, dt 0.05 s, the
 three components u, v, w) is written as a TurbSim ``.bts`` (``jaxrotor.wind.write_bts``);
@@ -406,6 +406,9 @@ def main() -> None:
     ap.add_argument("--rosco", action="store_true",
                     help="closed loop: OpenFAST driving ROSCO's compiled controller (the rosco wheel's libdiscon.so), "
                          "jaxrotor its baseline controller, both on one DISCON.IN of jaxrotor's WindPACT tuning")
+    ap.add_argument("--rotor-coupling", action="store_true",
+                    help="jaxrotor with its rotor-elastic coupling terms (ElastoDyn's multibody equations couple the "
+                         "rotor's rotation and the blades' deflection too; off: the thesis' comparison with FAST)")
     ap.add_argument("--out", default="/tmp/jaxrotor-openfast-turbulence", help="work folder")
     ap.add_argument("--json", default=os.path.join(os.path.dirname(__file__), "results", "openfast_turbulence.json"))
     args = ap.parse_args()
@@ -415,7 +418,7 @@ def main() -> None:
         sys.exit(0)
     os.makedirs(args.out, exist_ok=True)
     common = dict(pitch=args.pitch, rpm=args.rpm, t_final=args.tmax, structural_model="elastodyn",
-                  end_nodes="aerodyn", drag_in_induction=False, rotor_coupling=False)
+                  end_nodes="aerodyn", drag_in_induction=False, rotor_coupling=args.rotor_coupling)
     turbine = jr.windpact15()
     rosco = None
     if args.rosco:

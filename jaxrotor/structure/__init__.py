@@ -39,14 +39,14 @@ from ._operators import (
     rayleigh_coefficients,
     with_rayleigh_damping,
 )
-from ._reduced import assumed_mode_model, compare_reduction, modal_basis, modal_reduction, static_deflection
+from ._reduced import ASSUMED_MODE_DAMPING, assumed_mode_model, compare_reduction, elastodyn_damping, modal_basis, modal_reduction, static_deflection
 from .elements import ElementProperties, element_properties, hermite
 
 __all__ = [
     "BilinearCrack", "BladeOperators", "BrokenBlade", "CampbellData", "ElementProperties", "IceAccretion",
     "ModalResult", "PointMass", "RotorModel", "StiffnessLoss", "StructureOptions", "accelerations",
     "break_blade", "break_radius", "broken_fem_blade",
-    "assumed_mode_model", "blade_azimuths", "blade_fem_operators", "blade_modes", "blade_modes_summary",
+    "ASSUMED_MODE_DAMPING", "assumed_mode_model", "elastodyn_damping", "blade_azimuths", "blade_fem_operators", "blade_modes", "blade_modes_summary",
     "build_rotor_model", "campbell", "compare_reduction", "effective_stiffness", "element_shape_at",
     "element_properties", "elements", "energies", "fem_operators", "generalized_eigh", "hermite",
     "modal_basis", "modal_damping_ratios", "modal_reduction", "plot_campbell", "point_mass_operators",

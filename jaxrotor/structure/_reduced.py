@@ -185,7 +185,13 @@ def _poly_mode(coeffs, x, length):
     return w, dw
 
 
-def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1"), twisted: bool = False) -> RotorModel:
+#: the damping of an assumed-mode model: the FEM's Rayleigh matrix projected on the modes
+#: (the thesis), or ElastoDyn's rule per mode (:func:`elastodyn_damping`)
+ASSUMED_MODE_DAMPING = ("projected", "elastodyn")
+
+
+def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1"), twisted: bool = False,
+                       damping: str = "projected") -> RotorModel:
     r"""The thesis' assumed-mode model (Eqs. 3.36-3.37): $u(x, t) = \sum_i \phi_i(x)\, q_i(t)$
     with the ElastoDyn polynomial mode shapes of ``blade_data`` (:class:`jaxrotor.StructuralBlade`,
     ``flap_mode_1``, ``flap_mode_2``, ``edge_mode_1``; unit tip deflection).
@@ -213,12 +219,16 @@ def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1"), 
         blade_data: the :class:`jaxrotor.StructuralBlade` with the mode-shape polynomials.
         modes: the modes kept, from ``"flap1"``, ``"flap2"``, ``"edge1"``.
         twisted: use ElastoDyn's twisted shape functions.
+        damping: ``"projected"``: the FEM's Rayleigh damping projected on the modes (a
+            Rayleigh pair matched at two frequencies damps every other mode differently:
+            ElastoDyn's second flap mode 11.5 % for the deck's 3.882 %); ``"elastodyn"``:
+            ElastoDyn's rule, each mode its own ratio (:func:`elastodyn_damping`).
 
     Returns:
         The assumed-mode :class:`RotorModel`, one coordinate per mode and blade.
 
     Raises:
-        InputError: an unknown mode name.
+        InputError: an unknown mode name or damping rule.
 
     ??? cite "References"
 
@@ -230,7 +240,51 @@ def assumed_mode_model(model: RotorModel, blade_data, modes=("flap1", "edge1"), 
     modes = tuple(modes)
     for m in modes:
         check.one_of("assumed_mode_model.modes", m, ("flap1", "flap2", "edge1"))
-    return _assumed_mode_jit(model, blade_data, modes, bool(twisted))
+    check.one_of("assumed_mode_model.damping", damping, ASSUMED_MODE_DAMPING)
+    reduced = _assumed_mode_jit(model, blade_data, modes, bool(twisted))
+    if damping == "elastodyn" and model.options.damping:
+        reduced = elastodyn_damping(reduced, modes, blade_data)
+    return reduced
+
+
+def elastodyn_damping(model: RotorModel, modes, blade_data) -> RotorModel:
+    r"""ElastoDyn's structural damping of an assumed-mode model: each mode $L$ damped by its
+    own ratio $\zeta_L$ at its non-rotating frequency $f_L$, by a column of the stiffness
+    of its family (flap or edge; no flap-edge damping):
+
+    $$C_{IL} = \frac{\zeta_L\, K_{IL}}{\pi f_L}, \qquad f_L = \frac{1}{2\pi}
+    \sqrt{K_{LL} / M_{LL}}, \qquad I, L \text{ both flap or both edge}$$
+
+    (ElastoDyn.f90 ``Coeff``: ``CBF(K,I,L) = 0.01 BldFlDmp(L) KBF(K,I,L) / (pi FreqBF(K,L,1))``,
+    ``CBE`` likewise; $K$, $M$ here the projected elastic stiffness and mass, whose flap
+    frequencies are ElastoDyn's within 0.2 % for the first flap and edge modes of the bundled
+    WindPACT deck, 2 % for the second flap mode). For a single
+    mode this is $2 \zeta \omega M$, what the Rayleigh pair of
+    :func:`jaxrotor.structure.build_rotor_model` gives at the first flap and edge
+    frequencies; the two differ at every other mode (the second flap mode: 11.5 % against
+    the deck's 3.882 %).
+
+    Args:
+        model: an assumed-mode :class:`RotorModel` with the coordinates ``modes``.
+        modes: its mode names, from ``"flap1"``, ``"flap2"``, ``"edge1"``.
+        blade_data: the :class:`jaxrotor.StructuralBlade` (``flap_damping``,
+            ``edge_damping``: fractions of critical).
+
+    Returns:
+        The model with each blade's ``damping`` replaced.
+    """
+    zeta = jnp.stack([blade_data.flap_damping[0] if m == "flap1" else blade_data.flap_damping[1] if m == "flap2"
+                      else blade_data.edge_damping[0] for m in modes])
+    family = np.array([m.startswith("edge") for m in modes])
+    same = jnp.asarray(family[:, None] == family[None, :])
+
+    def one(ops):
+        k, m = ops.stiffness, ops.mass
+        freq = jnp.sqrt(jnp.diag(k) / jnp.diag(m)) / (2 * jnp.pi)
+        c = jnp.where(same, k * (zeta / (jnp.pi * freq))[None, :], 0.0)
+        return eqx.tree_at(lambda o: o.damping, ops, c)
+
+    return eqx.tree_at(lambda mm: mm.blades, model, jax.vmap(one)(model.blades))
 
 
 def _twisted_mode(coeffs, x, length, span_fraction, twist, edge: bool, n_fine: int = 4001):

@@ -53,7 +53,8 @@ def build_system(
             blade file's 2 flap + 1 edge polynomial mode shapes with their curvature along
             the twisted principal axes (:func:`jaxrotor.structure.assumed_mode_model`,
             ``twisted=True``), Ritz-projected on the FEM with ElastoDyn's midpoint sampling
-            of the blade properties.
+            of the blade properties, each mode damped by its own ratio of the deck
+            (ElastoDyn's rule, :func:`jaxrotor.structure.elastodyn_damping`).
         n_elements: FEM elements per blade (thesis: 15).
         n_flap: flap modes per blade of the ``"reduced"`` model, >= 0.
         n_edge: edge modes per blade of the ``"reduced"`` model, >= 0 (with ``n_flap``
@@ -110,7 +111,8 @@ def build_system(
     model = build_rotor_model(turbine, n_elements, structure_options, faults=faults, sampling=sampling)
     fem = model
     if structural_model == "elastodyn":
-        model = assumed_mode_model(model, turbine.structural_blade, ("flap1", "flap2", "edge1"), twisted=True)
+        model = assumed_mode_model(model, turbine.structural_blade, ("flap1", "flap2", "edge1"), twisted=True,
+                                   damping="elastodyn")
     if structural_model == "reduced":
         for name, n in (("n_flap", n_flap), ("n_edge", n_edge)):
             if not isinstance(n, int) or n < 0:

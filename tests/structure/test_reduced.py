@@ -6,6 +6,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+import jaxrotor as jr
 from jaxrotor import structure as S
 
 RPM = np.pi / 30.0
@@ -119,6 +120,41 @@ def test_elastodyn_model_matches_elastodyn_mass_and_frequencies(elastodyn_model,
     res = modes_fn(elastodyn_model.blade(0), elastodyn_model.options, 0.0, 0.0)
     f = np.sort(np.asarray(res.frequencies_hz))
     np.testing.assert_allclose(f, [1.225, 1.854, 3.72], rtol=0.012)
+
+
+def test_elastodyn_damping_is_elastodyns_rule(windpact, elastodyn_model):
+    """ElastoDyn's CBF = zeta_L KBF(:, L) / (pi f_L) (ElastoDyn.f90 Coeff), written out here
+    from ElastoDyn's own midpoint integrals of the deck's polynomials (KBF = sum EI phi''^2
+    dx, MBF = sum m phi^2 dx, 15 elements): the model's diagonal damping within 1 % of
+    them (3 % for the second flap mode, whose projected stiffness is 2 % below ElastoDyn's
+    sum), each mode at the deck's ratio (3.882, 3.882, 5.9 %), no flap-edge damping; the
+    FEM's Rayleigh pair projected damps the second flap mode 3 x more."""
+    sb = windpact.structural_blade
+    fem = S.build_rotor_model(windpact, options=S.StructureOptions(gravity=False), sampling="midpoint")
+    ed = S.assumed_mode_model(fem, sb, ("flap1", "flap2", "edge1"), twisted=True, damping="elastodyn")
+    c, k, m = (np.asarray(getattr(ed.blades, n)[0]) for n in ("damping", "stiffness", "mass"))
+    length = float(fem.elements.length[0])
+    xi = (np.arange(15) + 0.5) / 15
+    frac = np.asarray(sb.span_fraction)
+    pw = np.arange(2, 7)
+    for i, (coef, stiff, zeta) in enumerate(((sb.flap_mode_1, sb.flap_stiffness, sb.flap_damping[0]),
+                                             (sb.flap_mode_2, sb.flap_stiffness, sb.flap_damping[1]),
+                                             (sb.edge_mode_1, sb.edge_stiffness, sb.edge_damping[0]))):
+        coef = np.asarray(coef)
+        curv = np.sum(coef * pw * (pw - 1) * xi[:, None] ** (pw - 2), 1) / length**2
+        shape = np.sum(coef * xi[:, None] ** pw, 1)
+        kbf = np.sum(np.interp(xi, frac, np.asarray(stiff)) * curv**2) * length / 15
+        mbf = np.sum(np.interp(xi, frac, np.asarray(sb.mass_density)) * shape**2) * length / 15
+        cbf = float(zeta) * kbf / (np.pi * np.sqrt(kbf / mbf) / (2 * np.pi))
+        # (the FEM-projected second flap mode is 2 % softer than ElastoDyn's midpoint sum)
+        assert c[i, i] == pytest.approx(cbf, rel=0.03 if i == 1 else 0.01)
+        assert c[i, i] / (2 * np.sqrt(k[i, i] * m[i, i])) == pytest.approx(float(zeta), rel=1e-9)
+    assert c[0, 2] == c[2, 0] == c[1, 2] == c[2, 1] == 0.0
+    assert c[0, 1] == pytest.approx(float(sb.flap_damping[1]) * k[0, 1] / (np.pi * np.sqrt(k[1, 1] / m[1, 1]) / (2 * np.pi)))
+    rayleigh = np.asarray(S.assumed_mode_model(fem, sb, ("flap1", "flap2", "edge1"), twisted=True).blades.damping[0])
+    assert rayleigh[1, 1] / (2 * np.sqrt(k[1, 1] * m[1, 1])) > 2.5 * float(sb.flap_damping[1])
+    with pytest.raises(jr.InputError, match="assumed_mode_model.damping"):
+        S.assumed_mode_model(fem, sb, ("flap1",), damping="rayleigh")
 
 
 def test_twisted_shapes_without_twist_are_the_plain_shapes(windpact, wp_model):
