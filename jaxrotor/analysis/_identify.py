@@ -41,7 +41,9 @@ close to the true one; the screening finds the element.) (3) With a ``refine_win
 longer than the ``window`` (10 minutes of turbulent data), the located fault's magnitude
 and the wind are refined once more over it, each solve carrying only their tangents and
 those of the Fisher information's neighbours (3-4, not every element's), and the bounds
-are that window's; there the blade's other elements are screened once more at that fit
+are that window's; there the fault walks to a neighbouring element while that lowers the
+long window's cost (:func:`_walked_to_neighbour`), and the blade's other elements are
+screened once more at that fit
 (:func:`_rescreened`: one solve with the blade's tangents, the linearised move of the
 mass to each element, the best refined and taken where it lowers the long window's cost
 by :data:`RESCREEN_COST_DROP` under one noise model): with the field unknown, 60 s had
@@ -727,14 +729,65 @@ def _identify_elementwise(problem: IdentificationProblem, settings: IdentifySett
     fit, long, its, evs = _fit_with_noise_model(long, masks_at(i_best), best.theta, [i_best, *wind], settings,
                                                 columns=neighbourhood(i_best) + wind)
     iterations, evaluations = iterations + its, evaluations + evs
-    moved, fit, long, i_final, its, evs = _rescreened(long, fit, i_best, blade, m, wind, settings, masks_at)
+    walked, fit, long, i_walk, its, evs = _walked_to_neighbour(long, fit, i_best, m, wind, settings, masks_at,
+                                                               model.kind == "ice")
+    iterations, evaluations = iterations + its, evaluations + evs
+    moved, fit, long, i_final, its, evs = _rescreened(long, fit, i_walk, blade, m, wind, settings, masks_at)
     iterations, evaluations = iterations + its, evaluations + evs
     result = finish(long, fit, iterations, evaluations, i_final)
-    if moved is None:
+    if walked is None and moved is None:
         return _with_localisation_bounds(result, located)
     (a, b), (la, lb) = result.window_s, located.window_s  # (the short window's bounds are another element's)
     return dataclasses.replace(result, message=result.message + f" (located on {la:g}-{lb:g} s, refined on "
-                                                                f"{a:g}-{b:g} s){moved}")
+                                                                f"{a:g}-{b:g} s){walked or ''}{moved or ''}")
+
+
+def _walked_to_neighbour(long: IdentificationProblem, fit, i_best: int, m: int, wind, settings, masks_at, ice: bool):
+    r"""The long window's fit at ``i_best`` against its neighbours on the blade: each
+    neighbour's magnitude is fitted on the long window (for ice from the same added first
+    moment, $x_n = x_i\, m_i r_i / (m_n r_n)$, what the localisation's window determined
+    best), under the incumbent's noise model, and the fault walks to the lower cost until
+    it beats both neighbours (the localisation's own refinement, on the long window: a few
+    seconds can leave a mass on the element beside its own with the same moment and a
+    factor 10-30 % off; measured on 20 steady 12 m/s faults located on 5 s and refined on
+    60 s with the deflections: 5 on a neighbour, their factors -5 to +21 % off). The
+    winner is then fitted under its own noise model (:func:`_fit_with_noise_model`).
+
+    Returns:
+        ``(note, fit, problem, i, iterations, evaluations)``: ``note`` the message's
+        addition where the fault moved (else None).
+    """
+    b, e0 = divmod(i_best, m)
+    weight = _element_masses(long.system)[b] * _element_radii(long.system)[b] if ice else np.ones(m)
+    tried = {e0}
+    e, best = e0, fit
+    iterations = evaluations = 0
+    for _ in range(m):
+        todo = [n for n in (e - 1, e + 1) if 0 <= n < m and n not in tried]
+        better = None
+        for n in todo:
+            tried.add(n)
+            theta = np.zeros(long.n_parameters)
+            x0 = float(best.theta[b * m + e] ** 2) * weight[e] / weight[n]
+            theta[b * m + n] = np.sqrt(float(np.clip(x0, 1e-3, 3.0)))
+            theta[wind] = best.theta[wind]
+            f = levenberg_marquardt((long, *masks_at(b * m + n)), theta, np.array([b * m + n, *wind]),
+                                    settings.max_iterations)
+            iterations, evaluations = iterations + f.iterations, evaluations + f.evaluations + 1
+            if f.cost < best.cost and (better is None or f.cost < better[1].cost):
+                better = (n, f)
+        if better is None:
+            break
+        e, best = better
+    if e == e0:
+        return None, fit, long, i_best, iterations, evaluations
+    note = (f"; moved from element {e0 + 1} to its neighbour {e + 1} on the refinement window (cost "
+            f"{fit.cost:.6g} there against {best.cost:.6g})")
+    if long.whitening is None:
+        return note, best, long, b * m + e, iterations, evaluations
+    final, problem, its2, evs2 = _fit_with_noise_model(long, masks_at(b * m + e), best.theta,
+                                                       np.array([b * m + e, *wind]), settings)
+    return note, final, problem, b * m + e, iterations + its2, evaluations + evs2
 
 
 #: the long window's rescreening moves the fault to another element of its blade where that

@@ -69,6 +69,16 @@ start = levenberg_marquardt((problem, *masks_at(wrong)), theta, np.array([wrong]
 note, fit, _, i, _, _ = _rescreened(problem, start, wrong, BLADE - 1, m, [], SimpleNamespace(max_iterations=6), masks_at)
 res["rescreen"] = dict(note=note, element=i - (BLADE - 1) * m + 1, factor=1.0 + float(fit.theta[i]) ** 2,
                        cost=float(fit.cost), wrong_cost=float(start.cost))
+# the long window's walk to a neighbour, from a fit on the element inboard of the fault's
+from jaxrotor.analysis._identify import _walked_to_neighbour
+inboard = (BLADE - 1) * m + ELEMENT - 2
+theta = np.zeros(problem.n_parameters)
+theta[inboard] = np.sqrt(FACTOR - 1.0)
+start = levenberg_marquardt((problem, *masks_at(inboard)), theta, np.array([inboard]), 6)
+note, fit, _, i, _, _ = _walked_to_neighbour(problem, start, inboard, m, [], SimpleNamespace(max_iterations=6), masks_at,
+                                             True)
+res["walk"] = dict(note=note, element=i - (BLADE - 1) * m + 1, factor=1.0 + float(fit.theta[i]) ** 2,
+                   cost=float(fit.cost), start_cost=float(start.cost))
 rng = np.random.default_rng(1)
 noisy = ds.copy()
 for name in SIGNALS:
@@ -149,6 +159,16 @@ def test_refinement_window_rescreens_the_blade(runs):
     assert res["element"] == ELEMENT and res["factor"] == pytest.approx(FACTOR, rel=0.03)
     assert res["cost"] < res["wrong_cost"] - an._identify.RESCREEN_COST_DROP
     assert res["note"].startswith(f"; moved from element 1 to {ELEMENT} on the refinement window")
+
+
+def test_refinement_window_walks_to_the_neighbour(runs):
+    """The long window's walk (identify with a refine_window): a fit on the element inboard
+    of the fault's, whose factor makes up the moment, moves to the fault's element, the
+    magnitude within 3 %, at a lower cost, and says so."""
+    res = runs["walk"]
+    assert res["element"] == ELEMENT and res["factor"] == pytest.approx(FACTOR, rel=0.03)
+    assert res["cost"] < res["start_cost"]
+    assert res["note"].startswith(f"; moved from element {ELEMENT - 1} to its neighbour {ELEMENT} on the refinement")
 
 
 def test_ice_with_noise_within_its_bound(runs):
