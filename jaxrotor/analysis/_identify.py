@@ -747,11 +747,16 @@ def _walked_to_neighbour(long: IdentificationProblem, fit, i_best: int, m: int, 
     neighbour's magnitude is fitted on the long window (for ice from the same added first
     moment, $x_n = x_i\, m_i r_i / (m_n r_n)$, what the localisation's window determined
     best), under the incumbent's noise model, and the fault walks to the lower cost until
-    it beats both neighbours (the localisation's own refinement, on the long window: a few
-    seconds can leave a mass on the element beside its own with the same moment and a
-    factor 10-30 % off; measured on 20 steady 12 m/s faults located on 5 s and refined on
-    60 s with the deflections: 5 on a neighbour, their factors -5 to +21 % off). The
-    winner is then fitted under its own noise model (:func:`_fit_with_noise_model`).
+    it beats both neighbours: the localisation's own refinement, on the long window (a few
+    seconds can leave a mass on the element beside its own with the moment right and the
+    factor off: 20 steady 12 m/s faults located on 5 s and refined on 60 s with the
+    deflections, 5 on a neighbour, their factors -5 to +21 % off, all 20 on their element
+    after the walk). No margin: the lowest cost is the maximum-likelihood element, and
+    with :data:`RESCREEN_COST_DROP` (4.5) three of those five stayed put. Where the record
+    cannot tell the neighbours apart (the rotor speed alone sees the first moment) the walk
+    goes along the blade on noise, keeping the moment, at 1.2-1.8 x the wall time (4 trials
+    of 600 s). The winner is then fitted under its own noise model
+    (:func:`_fit_with_noise_model`).
 
     Returns:
         ``(note, fit, problem, i, iterations, evaluations)``: ``note`` the message's
