@@ -93,8 +93,8 @@ def main() -> None:
     t = np.asarray(sim.ts)
     ld, st = sim.loads, sim.states
     model = system.structure
-    ops = jax_first(model.blades)
-    rh = float(jax_first(model.elements).hub_radius)
+    ops = model.blade(0)
+    rh = float(turbine.rotor.hub_radius)
     q, qdot = np.asarray(st.q)[:, 0], np.asarray(st.qdot)[:, 0]
     qdd = np.gradient(qdot, t, axis=0)
     omega = np.asarray(st.rotor_speed)
@@ -150,13 +150,6 @@ def main() -> None:
         h = np.abs(pai) / paa
         print(f"  {label}: " + ", ".join(f"{fq:.2f} Hz {np.interp(fq, f, h):.2f}" for fq in (0.34, 0.68, 1.02, 1.2,
                                                                                           1.36, 1.6, 2.0)))
-
-
-def jax_first(tree):
-    """Blade 1's entry of a per-blade pytree."""
-    import jax
-
-    return jax.tree_util.tree_map(lambda a: a[0], tree)
 
 
 if __name__ == "__main__":

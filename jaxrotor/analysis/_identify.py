@@ -788,11 +788,19 @@ def _walked_to_neighbour(long: IdentificationProblem, fit, i_best: int, m: int, 
         return None, fit, long, i_best, iterations, evaluations
     note = (f"; moved from element {e0 + 1} to its neighbour {e + 1} on the refinement window (cost "
             f"{fit.cost:.6g} there against {best.cost:.6g})")
+    return _moved(note, long, best, b * m + e, wind, settings, masks_at, iterations, evaluations)
+
+
+def _moved(note: str, long: IdentificationProblem, fit, i: int, wind, settings, masks_at, iterations: int,
+           evaluations: int):
+    """The long window's fault moved to the flat location ``i`` (``fit`` there, under the
+    incumbent's noise model): with an estimated inflow, fitted once more under its own
+    (:func:`_fit_with_noise_model`). Returns ``(note, fit, problem, i, iterations,
+    evaluations)``, as :func:`_walked_to_neighbour` and :func:`_rescreened`."""
     if long.whitening is None:
-        return note, best, long, b * m + e, iterations, evaluations
-    final, problem, its2, evs2 = _fit_with_noise_model(long, masks_at(b * m + e), best.theta,
-                                                       np.array([b * m + e, *wind]), settings)
-    return note, final, problem, b * m + e, iterations + its2, evaluations + evs2
+        return note, fit, long, i, iterations, evaluations
+    final, problem, its, evs = _fit_with_noise_model(long, masks_at(i), fit.theta, np.array([i, *wind]), settings)
+    return note, final, problem, i, iterations + its, evaluations + evs
 
 
 #: the long window's rescreening moves the fault to another element of its blade where that
@@ -853,10 +861,7 @@ def _rescreened(long: IdentificationProblem, fit, i_best: int, blade: int, m: in
         return None, fit, long, i_best, its, evs
     note = (f"; moved from element {e_best + 1} to {best_j - blade * m + 1} on the refinement window (cost "
             f"{fit.cost:.6g} there against {other.cost:.6g}, under the first one's noise model)")
-    if long.whitening is None:
-        return note, other, long, best_j, its, evs
-    final, problem, its2, evs2 = _fit_with_noise_model(long, masks_at(best_j), other.theta, free, settings)
-    return note, final, problem, best_j, its + its2, evs + evs2
+    return _moved(note, long, other, best_j, wind, settings, masks_at, its, evs)
 
 
 #: with an estimated inflow, a pitch offset is fitted as every blade's and reported relative

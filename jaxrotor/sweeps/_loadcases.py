@@ -341,7 +341,8 @@ def _base_system(turbine, settings: LoadCaseSettings, min_wind: float = 8.0) -> 
 def _fingerprint(settings: LoadCaseSettings, turbine) -> dict:
     """What makes two sweeps the same (not where they run): the settings, the DISCON.IN's
     content and the turbine's (a hash of its arrays and structure)."""
-    out = {k: v for k, v in dataclasses.asdict(settings).items() if k not in ("sources", "workers", "scheduler", "pin_cores")}
+    placement = ("sources", "workers", "scheduler", "pin_cores")
+    out = {k: v for k, v in dataclasses.asdict(settings).items() if k not in placement}
     if settings.discon is not None:  # the file's content, not only its name
         out["discon"] = hashlib.sha256(Path(settings.discon).read_bytes()).hexdigest()
     leaves, treedef = jax.tree_util.tree_flatten(turbine)

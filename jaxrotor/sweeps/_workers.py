@@ -45,6 +45,7 @@ def lock_dir() -> str:
     """The lock files' directory: ``$JAXROTOR_CORE_LOCKS`` or :data:`LOCK_DIR`."""
     return os.environ.get("JAXROTOR_CORE_LOCKS") or LOCK_DIR
 
+
 #: the claim of this process: ``(cores, open lock files)`` (the files stay open while it lives)
 _HELD: dict = {}
 
@@ -114,7 +115,7 @@ def claim_cores(n: int = 1) -> frozenset[int] | None:
 
 
 def describe(cores) -> str:
-    """``"core 1"``, ``"cores 0-1"`` or ``"unpinned"``: how a chunk's process ran."""
+    """``"core 1"``, ``"cores 0,1"`` or ``"unpinned"``: how a chunk's process ran."""
     if not cores:
         return "unpinned"
     cs = sorted(cores)
