@@ -7,8 +7,9 @@ wall s, compilation excluded), scaling; (c) the same through a real ``dask sched
 worker processes (``--cluster``).
 
 ``--inflow bemt,gdw`` runs each case with each inflow model (the quasi-steady BEMT of every
-evaluation, the generalized dynamic wake with the BEMT below the rated wind, ``gdw:8`` the same
-with AeroDyn 14's 8 m/s threshold) side by side and prints their
+evaluation, ``bemt:bracket`` the same solved by the bracketed root find instead of Newton's
+method from the tabulated root, the generalized dynamic wake with the BEMT below the rated
+wind, ``gdw:8`` the same with AeroDyn 14's 8 m/s threshold) side by side and prints their
 per-bin statistics, lifetime DELs and AEP against each other (from the first worker count's
 sweep: the same members, seeds and controller).
 
@@ -17,7 +18,7 @@ sweep: the same members, seeds and controller).
 pinned).
 
 Run: ``python benchmarks/bench_sweep.py [--tmax 600] [--bins 11] [--seeds 2] [--workers 1,2]
-[--cluster] [--inflow bemt[,gdw[,gdw:8]]] [--pin on,off]``; ``--tmax 60 --bins 3 --seeds 1`` for a quick look.
+[--cluster] [--inflow bemt[,bemt:bracket[,gdw[,gdw:8]]]] [--pin on,off]``; ``--tmax 60 --bins 3 --seeds 1`` for a quick look.
 """
 
 from __future__ import annotations
@@ -42,13 +43,16 @@ OPENFAST_S_PER_S = 0.130
 
 
 def _inflow(spec: str) -> tuple[str, dict]:
-    """``bemt``, ``gdw`` (the load cases' default threshold: the rated wind) or ``gdw:W``
-    (``gdw_min_wind = W`` m/s, e.g. ``gdw:8``: AeroDyn 14's rule)."""
-    name, _, threshold = spec.partition(":")
-    if name not in jr.system.INFLOW_MODELS or (threshold and name != "gdw"):
-        raise SystemExit(f"bench_sweep.py: --inflow: {spec!r} is not bemt, gdw or gdw:W")
+    """``bemt`` (the tabulated induction, the default), ``bemt:bracket`` (the bracketed root
+    find at every evaluation), ``gdw`` (the load cases' default threshold: the rated wind) or
+    ``gdw:W`` (``gdw_min_wind = W`` m/s, e.g. ``gdw:8``: AeroDyn 14's rule)."""
+    name, _, suffix = spec.partition(":")
+    if name == "bemt" and suffix in ("", *jr.system.INDUCTION_SOLVERS):
+        return name, (dict(induction_solver=suffix) if suffix else {})
+    if name != "gdw":
+        raise SystemExit(f"bench_sweep.py: --inflow: {spec!r} is not bemt, bemt:bracket, gdw or gdw:W")
     try:
-        return name, (dict(gdw_min_wind=float(threshold)) if threshold else {})
+        return name, (dict(gdw_min_wind=float(suffix)) if suffix else {})
     except ValueError:
         raise SystemExit(f"bench_sweep.py: --inflow: the threshold of {spec!r} must be a number (m/s)") from None
 
@@ -110,8 +114,8 @@ def main():
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--workers", default="1,2", help="worker counts of (b), comma separated ('' skips (b))")
     ap.add_argument("--cluster", action="store_true", help="also through a dask scheduler and 2 worker processes")
-    ap.add_argument("--inflow", default="bemt", help="inflow models, comma separated (bemt, gdw, gdw:W with "
-                                                        "--gdw-min-wind W, e.g. gdw:8)")
+    ap.add_argument("--inflow", default="bemt", help="inflow models, comma separated (bemt, bemt:bracket, gdw, "
+                                                        "gdw:W with --gdw-min-wind W, e.g. gdw:8)")
     ap.add_argument("--pin", default="on", help="worker placement of (b) and (c), comma separated: on (each process "
                                                   "on a core of its own, the default), off (unpinned)")
     ap.add_argument("--json", default=None)

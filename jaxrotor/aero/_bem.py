@@ -96,16 +96,19 @@ inflow angle, zero induction and a status that says why (:class:`SectionStatus`)
 from __future__ import annotations
 
 import abc
+import dataclasses
 import enum
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import lineax as lx
+import numpy as np
 import optimistix as optx
 from jaxtyping import Array, Bool, Float, Int
 
 from .._validate import one_of
+from ..errors import InputError
 from ..numerics import Chandrupatla, first_point
 from ..turbine import PolarTable, Turbine
 from ._losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust, prandtl_hub_loss, prandtl_tip_loss
@@ -321,7 +324,9 @@ class AbstractInductionSolver(eqx.Module):
     def inflow_angle(self, s: _Sections) -> tuple:
         r"""Solve for the inflow angle of every section: ``(phi, status)``, or
         ``(phi, status, at_geometric)`` where the solver has evaluated the residual's terms
-        at the geometric inflow angle anyway (what a section without a solution gets).
+        at the geometric inflow angle anyway (what a section without a solution gets), or
+        ``(phi, status, at_geometric, at_root)`` where it has them at the root too
+        (``at_geometric`` may then be None).
 
         Args:
             s: the sections' inputs in the mirrored frame ($v_x, v_y \ge 0$; module
@@ -402,11 +407,11 @@ class InflowAngleBracket(AbstractInductionSolver):
           Engineering Software 28 (1997) 145-149.
     """
 
-    rtol: float = 4.0 * float(jnp.finfo(jnp.float64).eps)
-    atol: float = 1e-13
+    rtol: float = eqx.field(static=True, default=4.0 * float(jnp.finfo(jnp.float64).eps))
+    atol: float = eqx.field(static=True, default=1e-13)
     max_steps: int = eqx.field(static=True, default=100)
     n_scan: int = eqx.field(static=True, default=3)
-    residual_rtol: float = 1e-13
+    residual_rtol: float = eqx.field(static=True, default=1e-13)
     far_on_demand: bool = eqx.field(static=True, default=True)
 
     def __check_init__(self):
@@ -527,11 +532,11 @@ class FixedPointInduction(AbstractInductionSolver):
           PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
     """
 
-    rtol: float = 1e-12
-    atol: float = 1e-12
+    rtol: float = eqx.field(static=True, default=1e-12)
+    atol: float = eqx.field(static=True, default=1e-12)
     max_steps: int = eqx.field(static=True, default=500)
-    relaxation: float = 1.0
-    initial_induction: float = 0.3
+    relaxation: float = eqx.field(static=True, default=1.0)
+    initial_induction: float = eqx.field(static=True, default=0.3)
 
     def inflow_angle(self, s):
         opt = s.options
@@ -573,6 +578,264 @@ class FixedPointInduction(AbstractInductionSolver):
         ok = (sol.result == optx.RESULTS.successful) & jnp.isfinite(phi)
         status = jnp.where(ok, SectionStatus.successful, SectionStatus.max_steps)
         return jnp.where(jnp.isfinite(phi), phi, jnp.arctan2(s.vx, s.vy)), jnp.broadcast_to(status, phi.shape)
+
+
+#: :class:`InflowAngleTable` accepts a last Newton step of at most this fraction of the one
+#: before it (quadratic convergence: the root is then within about this fraction of the
+#: last step), or of at most :data:`ROUND_OFF_STEP` rad
+CONTRACTION = 0.01
+ROUND_OFF_STEP = 1e-12
+
+
+class InflowAngleTable(AbstractInductionSolver):
+    r"""Newton's method on Ning's residual from a tabulated root: the root of
+    :class:`InflowAngleBracket`, for the many solves of a time simulation, at a third of
+    its cost.
+
+    Ning's residual is homogeneous of degree one in $(v_x, v_y)$ (each of its two terms
+    is one of them times a function of $\phi$), so a section's root depends on its inflow
+    only through the geometric inflow angle $\phi_0 = \operatorname{atan2}(v_x, v_y)$,
+    and otherwise on its pitch $\theta_p$ (and on its fixed radius, chord, twist and
+    polar). :meth:`build` solves the bracket once for every section on a grid of
+    $\phi_0 \in [0, \pi/2]$ (``inflow_angles`` nodes) times
+    $\theta_p \in$ ``pitch_range_deg`` (``pitches`` nodes). A solve then, per section:
+
+    1. interpolates the root bilinearly in its cell (the guess);
+    2. takes ``newton_steps`` Newton steps $\phi \leftarrow \phi - R/R_\phi$
+       ($R_\phi$ by forward-mode AD), which carry no gradient;
+    3. takes one more, through which the gradients flow: at the root it gives
+       $\partial\phi/\partial p = -R_p / R_\phi$ for every input $p$, the implicit
+       function theorem (what ``optimistix.ImplicitAdjoint`` gives the bracket), without
+       differentiating the steps before it. The residual's terms at the root (induction
+       factors, polar, loss factor) are those of this step's point, carried to the root
+       to first order along their tangents (the error is of the order of the step
+       squared): no further evaluation.
+
+    A section's result is accepted where its inflow is in the windmill quadrant
+    ($v_x, v_y \ge 0$) with $\phi_0$ above the first node spacing (not the degenerate
+    root $\phi \to 0$ of no wind), its pitch within the table, the four nodes of its cell were
+    solved with roots within ``cell_spread`` rad of each other (so no switch between
+    roots of the residual lies inside the cell: the guess is near the root the bracket
+    chooses), the root is within ``cell_spread`` of the guess, and the Newton steps
+    converge quadratically: the last step at most ``step_tol`` rad and at most
+    :data:`CONTRACTION` times the one before it (with ``newton_steps`` >= 1; a slow, linear
+    convergence, e.g. near $\phi_0 = 0$, can take a small step far from the root). Where any section is not accepted, the bracket solves
+    them all (``jax.lax.cond``: only then; under ``vmap`` the two branches both run) and
+    gives their roots to the sections not accepted. So the root is the bracket's to
+    within about the square of ``step_tol`` over the residual's curvature (measured on
+    the WindPACT rotor, ``tests/aero/test_bem_table.py``). A table built for other
+    sections (another chord, twist, radius, polar or BEM options than the solve's) is
+    not used: the bracket solves.
+
+    As constructed (``root`` None) it solves as its ``bracket``; a
+    :class:`jaxrotor.system.RotorSystem` with an unbuilt table builds it once per solve
+    (:func:`jaxrotor.system.prepare`); build it once yourself
+    (``InflowAngleTable().build(turbine, options)``) to share it between solves.
+
+    Attributes:
+        bracket: the bracket solver of the table's nodes and of the fallback.
+        inflow_angles: nodes of $\phi_0$ over $[0, \pi/2]$.
+        pitch_range_deg: the pitch range of the table, deg.
+        pitches: nodes of the pitch over ``pitch_range_deg``.
+        newton_steps: Newton steps before the differentiable one.
+        step_tol: the largest last Newton step accepted, rad.
+        cell_spread: the largest spread of a cell's node roots, and distance of the root
+            from the guess, accepted, rad.
+        options: the BEM corrections the table was built with (None: not built).
+        root: the mirrored-frame root at each node, rad, shape
+            (n, ``inflow_angles``, ``pitches``) for the n sections (None: not built).
+        usable: whether each cell's guess can be used, shape
+            (n, ``inflow_angles`` - 1, ``pitches`` - 1).
+        sections: the sections the table was built for: radius, chord, twist, m and
+            rad, each shape (n,), the hub and tip radius, m, and the polars.
+        serves: whether the table serves the solves' sections (:meth:`checked`), or None:
+            each solve compares the sections' data with the table's.
+
+    ??? cite "References"
+
+        - S. A. Ning, "A simple solution method for the blade element momentum equations
+          with guaranteed convergence", Wind Energy 17(9), 1327-1345, 2014.
+    """
+
+    bracket: InflowAngleBracket = eqx.field(static=True, default=InflowAngleBracket())
+    inflow_angles: int = eqx.field(static=True, default=46)
+    pitch_range_deg: tuple[float, float] = eqx.field(static=True, default=(-10.0, 44.0))
+    pitches: int = eqx.field(static=True, default=28)
+    newton_steps: int = eqx.field(static=True, default=2)
+    step_tol: float = eqx.field(static=True, default=1e-6)
+    cell_spread: float = eqx.field(static=True, default=0.1)
+    options: BEMOptions | None = eqx.field(static=True, default=None)
+    root: Float[Array, "n n_phi n_pitch"] | None = None
+    usable: Bool[Array, "n n_phi-1 n_pitch-1"] | None = None
+    sections: tuple | None = None
+    serves: Bool[Array, ""] | None = None
+
+    def __check_init__(self):
+        lo, hi = self.pitch_range_deg
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise InputError(f"InflowAngleTable.pitch_range_deg: needs lower < upper, got {self.pitch_range_deg}")
+        for name in ("inflow_angles", "pitches"):
+            if getattr(self, name) < 2:
+                raise InputError(f"InflowAngleTable.{name}: needs at least 2 nodes, got {getattr(self, name)}")
+        if self.newton_steps < 0:
+            raise InputError(f"InflowAngleTable.newton_steps: must be >= 0, got {self.newton_steps}")
+
+    @property
+    def built(self) -> bool:
+        """Whether the table has been built (:meth:`build`)."""
+        return self.root is not None
+
+    def build(self, turbine: Turbine, options: BEMOptions = BEMOptions()) -> InflowAngleTable:
+        """The solver with its table for the sections of ``turbine`` (no gradient flows
+        into the table: the last Newton step carries it).
+
+        Args:
+            turbine: the turbine whose sections (:func:`section_radius`) are tabulated.
+            options: the BEM corrections of the solves it will serve.
+
+        Returns:
+            The :class:`InflowAngleTable` with ``options``, ``root``, ``usable`` and
+            ``sections`` set.
+        """
+        turbine = jax.lax.stop_gradient(turbine)
+        phi0 = jnp.linspace(0.0, 0.5 * jnp.pi, self.inflow_angles)
+        pitch = jnp.radians(jnp.linspace(*self.pitch_range_deg, self.pitches))
+        nodes_phi, nodes_pitch = (a.reshape(-1) for a in jnp.meshgrid(phi0, pitch, indexing="ij"))
+        n = section_radius(turbine, options).shape[0]
+        cols = lambda a: jnp.broadcast_to(a[:, None], (a.shape[0], n))  # noqa: E731
+        s, *_ = _section_inputs(turbine, cols(jnp.sin(nodes_phi)), cols(jnp.cos(nodes_phi)), nodes_pitch, options)
+        phi, status = self.bracket.inflow_angle(s)[:2]
+        grid = lambda a: a.reshape(self.inflow_angles, self.pitches, n).transpose(2, 0, 1)  # noqa: E731
+        root, solved = grid(phi), grid(status == SectionStatus.successful)
+        corners = jnp.stack([root[:, :-1, :-1], root[:, 1:, :-1], root[:, :-1, 1:], root[:, 1:, 1:]])
+        usable = (solved[:, :-1, :-1] & solved[:, 1:, :-1] & solved[:, :-1, 1:] & solved[:, 1:, 1:]
+                  & (jnp.max(corners, axis=0) - jnp.min(corners, axis=0) <= self.cell_spread))
+        sections = (s.radius[:n], s.chord[:n], turbine.aero_blade.twist, s.hub_radius, s.tip_radius, s.polars)
+        return dataclasses.replace(self, options=options, root=root, usable=usable, sections=sections)
+
+    def checked(self, turbine: Turbine, options: BEMOptions = BEMOptions()) -> InflowAngleTable:
+        """The table with ``serves`` set: whether it was built for the sections of
+        ``turbine`` with ``options`` (their data compared with the table's, once, instead
+        of at every solve; :func:`jaxrotor.system.prepare` does this).
+
+        Args:
+            turbine: the turbine of the solves.
+            options: their BEM corrections.
+
+        Returns:
+            The :class:`InflowAngleTable` with ``serves`` a bool (traced under ``jit``).
+        """
+        if not self.built:
+            return self
+        s, *_ = _section_inputs(turbine, jnp.ones(()), jnp.ones(()), jnp.zeros(()), options)
+        return dataclasses.replace(self, serves=jnp.asarray(self._serves(s)))
+
+    def _serves(self, s: _Sections):
+        """Whether the table was built for these sections: False (static) or a traced
+        bool, the sections' data compared with the table's."""
+        radius, chord, twist, hub, tip, polars = self.sections
+        if (s.options != self.options or polars.alpha.shape != s.polars.alpha.shape
+                or polars.cl.shape != s.polars.cl.shape or radius.shape[0] != s.polars.cl.shape[0]):
+            return False
+        k = s.section
+        same = lambda a, b: jnp.all(a == b)  # noqa: E731
+        return (same(radius[k], s.radius) & same(chord[k], s.chord) & same(hub, s.hub_radius) & same(tip, s.tip_radius)
+                & same(polars.alpha, s.polars.alpha) & same(polars.cl, s.polars.cl) & same(polars.cd, s.polars.cd))
+
+    def inflow_angle(self, s):
+        if not self.built:
+            return self.bracket.inflow_angle(s)
+        serves = self._serves(s) if self.serves is None else self.serves
+        if serves is False:
+            return self.bracket.inflow_angle(s)
+        twist = self.sections[2]
+        # 1. the guess: bilinear in the cell of (phi_0, pitch)
+        phi0 = jnp.arctan2(s.vx, s.vy)  # mirrored frame: [0, pi/2]
+        pitch = s.theta - twist[s.section]
+        lo, hi = (float(np.radians(v)) for v in self.pitch_range_deg)
+        u = phi0 * ((self.inflow_angles - 1) / (0.5 * np.pi))
+        v = (pitch - lo) * ((self.pitches - 1) / (hi - lo))
+        # (the first cell, phi_0 below one node spacing, holds the degenerate root phi -> 0 of
+        # no wind: left to the bracket)
+        inside = (s.sx > 0) & (s.sy > 0) & (u >= 1.0) & (v >= 0.0) & (v <= self.pitches - 1) & jnp.isfinite(u) & serves
+        i = jnp.clip(jnp.floor(jnp.where(inside, u, 0.0)), 0, self.inflow_angles - 2).astype(int)
+        j = jnp.clip(jnp.floor(jnp.where(inside, v, 0.0)), 0, self.pitches - 2).astype(int)
+        fu, fv = jnp.clip(u - i, 0.0, 1.0), jnp.clip(v - j, 0.0, 1.0)
+        k = s.section
+        r = self.root
+        guess = ((1.0 - fu) * ((1.0 - fv) * r[k, i, j] + fv * r[k, i, j + 1])
+                 + fu * ((1.0 - fv) * r[k, i + 1, j] + fv * r[k, i + 1, j + 1]))
+        guess = jax.lax.stop_gradient(jnp.where(inside, guess, phi0))
+
+        # 2. Newton steps without gradient
+        still = jax.lax.stop_gradient(s)
+        ones = jnp.ones_like(guess)
+        phi, previous = guess, jnp.full_like(guess, jnp.inf)
+        for _ in range(self.newton_steps):
+            res, slope = jax.jvp(lambda p: _evaluate(p, still).residual, (phi,), (ones,))
+            previous = res / jnp.where(slope == 0, 1.0, slope)
+            phi = phi - previous
+        # 3. the last one with the gradient (the implicit function theorem), the residual's
+        # terms carried along their tangents to its root
+        phi = jax.lax.stop_gradient(phi)
+        at, tangent = jax.jvp(lambda p: _evaluate(p, s), (phi,), (ones,))
+        slope = jax.lax.stop_gradient(tangent.residual)
+        step = -at.residual / jnp.where(slope == 0, 1.0, slope)
+        root = phi + step
+        at_root = jax.tree_util.tree_map(lambda a, da: a + da * step, at, tangent)
+        # converging quadratically: the last step small, and small against the one before it
+        # (a slow, linear convergence, e.g. across a kink of the polar, can take a small
+        # step far from the root)
+        converging = (jnp.abs(step) <= self.step_tol) & (
+            jnp.abs(step) <= jnp.maximum(CONTRACTION * jnp.abs(previous), ROUND_OFF_STEP))
+        accepted = (inside & self.usable[k, i, j] & (slope != 0) & converging
+                    & (jnp.abs(root - guess) <= self.cell_spread))
+        successful = jnp.full(root.shape, SectionStatus.successful)
+
+        def with_bracket():
+            phi_b, status_b = self.bracket.inflow_angle(s)[:2]
+            phi_m = jnp.where(accepted, root, phi_b)
+            return phi_m, jnp.where(accepted, successful, status_b), _evaluate(phi_m, s)
+
+        phi, status, at_root = jax.lax.cond(jnp.all(accepted), lambda: (root, successful, at_root), with_bracket)
+        return phi, status, None, at_root
+
+
+#: the tables :func:`inflow_angle_table` has built in this process, by solver, options and
+#: the sections' data
+_TABLES: dict = {}
+
+
+def inflow_angle_table(turbine: Turbine, options: BEMOptions = BEMOptions(),
+                       solver: InflowAngleTable = InflowAngleTable()) -> InflowAngleTable:
+    """``solver`` with its table built for the sections of ``turbine``, once per process for
+    the same sections (the table of a turbine whose aerodynamic data, BEM options and
+    solver settings are equal is reused: a sweep's chunks and an identification's solves
+    build it once).
+
+    Args:
+        turbine: the turbine (concrete arrays: a traced one is built every call).
+        options: the BEM corrections of the solves.
+        solver: the table's settings (unbuilt).
+
+    Returns:
+        The built :class:`InflowAngleTable`.
+    """
+    blade, rotor = turbine.aero_blade, turbine.rotor
+    data = (blade.radius, blade.chord, blade.twist, blade.polars.alpha, blade.polars.cl, blade.polars.cd,
+            rotor.hub_radius, rotor.tip_radius)
+    if any(isinstance(x, jax.core.Tracer) for x in data):
+        return solver.build(turbine, options)
+    import hashlib
+
+    digest = hashlib.sha256(b"".join(np.ascontiguousarray(np.asarray(x, float)).tobytes() for x in data))
+    key = (repr(solver), repr(options), rotor.n_blades, digest.hexdigest())
+    if key not in _TABLES:
+        _TABLES[key] = _build_table(solver, turbine, options)
+    return _TABLES[key]
+
+
+_build_table = eqx.filter_jit(lambda solver, turbine, options: solver.build(turbine, options))
 
 
 class SectionSolution(eqx.Module):
@@ -711,43 +974,11 @@ def loads_at_load_radii(loads: Float[Array, "... n"], options: BEMOptions = BEMO
     return jnp.pad(loads, pad)
 
 
-def solve_sections(
-    turbine: Turbine,
-    vx: Float[Array, " n"],
-    vy: Float[Array, " n"],
-    pitch: Float[Array, ""],
-    *,
-    options: BEMOptions = BEMOptions(),
-    solver: AbstractInductionSolver = InflowAngleBracket(),
-) -> SectionSolution:
-    r"""Solve the steady BEM equations at every section of one blade (or of several).
-
-    Args:
-        turbine: the turbine (aero blade, rotor radii, air density).
-        vx: relative inflow $v_x$ normal to the rotor plane at each section (wind minus
-            blade out-of-plane velocity), m/s, shape (n,) or (B, n) for B blades at once;
-            positive downwind; any sign, 0 included (no wind).
-        vy: relative inflow $v_y$ in the rotor plane ($\Omega r$ plus blade in-plane
-            velocity against the rotation), m/s, shape (n,) or (B, n); positive for normal
-            rotation; any sign, 0 included (parked).
-        pitch: blade pitch, rad (positive to feather: lowers the angle of attack), scalar
-            or (B,).
-        options: corrections (:class:`BEMOptions`).
-        solver: :class:`InflowAngleBracket` (default) or :class:`FixedPointInduction`.
-
-    Returns:
-        :class:`SectionSolution` at the radii of :func:`section_radius`, every field of the
-        broadcast shape of ``vx`` and ``vy`` ((n,) or (B, n)). Sections without a physical
-        solution carry zero induction and say why in ``status`` (module docstring); the
-        loads are continuous through $v_y = 0$.
-
-    ??? cite "References"
-
-        - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications",
-          PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
-        - S. A. Ning, "A simple solution method for the blade element momentum equations
-          with guaranteed convergence", Wind Energy 17(9), 1327-1345, 2014.
-    """
+def _section_inputs(turbine: Turbine, vx, vy, pitch, options: BEMOptions):
+    """The flat induction problem of :func:`solve_sections`: ``(s, shape, fixed0, radius0,
+    finite)``: the sections in the mirrored frame (:class:`_Sections`, shape (B n,)), the
+    broadcast shape of the inputs, AeroDyn's fixed-induction nodes and the section radii
+    (shape (n,)), and where the inputs are finite."""
     blade, rotor = turbine.aero_blade, turbine.rotor
     radius0 = section_radius(turbine, options)
     # AeroDyn's fixed-induction nodes (F = 0 by construction) are solved at CCBlade's
@@ -792,18 +1023,62 @@ def solve_sections(
         n_blades=rotor.n_blades,
         options=options,
     )
+    return s, shape, fixed0, radius0, finite
+
+
+def solve_sections(
+    turbine: Turbine,
+    vx: Float[Array, " n"],
+    vy: Float[Array, " n"],
+    pitch: Float[Array, ""],
+    *,
+    options: BEMOptions = BEMOptions(),
+    solver: AbstractInductionSolver = InflowAngleBracket(),
+) -> SectionSolution:
+    r"""Solve the steady BEM equations at every section of one blade (or of several).
+
+    Args:
+        turbine: the turbine (aero blade, rotor radii, air density).
+        vx: relative inflow $v_x$ normal to the rotor plane at each section (wind minus
+            blade out-of-plane velocity), m/s, shape (n,) or (B, n) for B blades at once;
+            positive downwind; any sign, 0 included (no wind).
+        vy: relative inflow $v_y$ in the rotor plane ($\Omega r$ plus blade in-plane
+            velocity against the rotation), m/s, shape (n,) or (B, n); positive for normal
+            rotation; any sign, 0 included (parked).
+        pitch: blade pitch, rad (positive to feather: lowers the angle of attack), scalar
+            or (B,).
+        options: corrections (:class:`BEMOptions`).
+        solver: :class:`InflowAngleBracket` (default) or :class:`FixedPointInduction`.
+
+    Returns:
+        :class:`SectionSolution` at the radii of :func:`section_radius`, every field of the
+        broadcast shape of ``vx`` and ``vy`` ((n,) or (B, n)). Sections without a physical
+        solution carry zero induction and say why in ``status`` (module docstring); the
+        loads are continuous through $v_y = 0$.
+
+    ??? cite "References"
+
+        - D. Ju, "Modeling of a Wind Turbine Rotor-Blade System and its Applications",
+          PhD thesis, University of Calgary, 2017, doi:10.11575/PRISM/26945.
+        - S. A. Ning, "A simple solution method for the blade element momentum equations
+          with guaranteed convergence", Wind Energy 17(9), 1327-1345, 2014.
+    """
+    s, shape, fixed0, radius0, finite = _section_inputs(turbine, vx, vy, pitch, options)
+    tile = lambda v: jnp.broadcast_to(v, shape).reshape(-1)  # noqa: E731
+    radius, chord = s.radius, s.chord
     solved = solver.inflow_angle(s)
     phi_m, status = solved[0], solved[1]
-    ind = _evaluate(phi_m, s)
+    ind = solved[3] if len(solved) > 3 else _evaluate(phi_m, s)
     u, v, w, status = _induced_velocities(s, phi_m, ind, status)
     ok = status == SectionStatus.successful
     # no physical solution: the geometric inflow angle, no induction (evaluated only when a
     # section needs it)
-    if len(solved) > 2:  # the solver evaluated the geometric angle already
+    if len(solved) > 2 and solved[2] is not None:  # the solver evaluated the geometric angle already
         ind = jax.tree_util.tree_map(lambda a, b: jnp.where(ok, a, b), ind, solved[2])
     else:
-        ind = jax.lax.cond(jnp.all(ok), lambda: ind,
-                           lambda: _evaluate(jnp.where(ok, phi_m, jnp.arctan2(s.vx, s.vy)), s))
+        # (the geometric angle kept eps from 0, as the bracket's evaluation of it)
+        phi_geom = jnp.clip(jnp.arctan2(s.vx, s.vy), _EPS_PHI, jnp.pi - _EPS_PHI)
+        ind = jax.lax.cond(jnp.all(ok), lambda: ind, lambda: _evaluate(jnp.where(ok, phi_m, phi_geom), s))
     phi, alpha, cl, cd, loss = ind.phi, ind.alpha, ind.cl, ind.cd, ind.loss
     if options.end_nodes == "aerodyn":
         # AeroDyn's fixed inductions a = 1, a' = 0: phi = atan2(0, vy), i.e. the mirrored

@@ -91,7 +91,8 @@ from jaxtyping import Array, Bool, Float
 
 from .. import _validate as check
 from ..turbine import Turbine
-from ._bem import BEMOptions, SectionSolution, SectionStatus, blade_element_loads, section_radius, solve_sections
+from ._bem import (AbstractInductionSolver, BEMOptions, InflowAngleBracket, SectionSolution, SectionStatus,
+                   blade_element_loads, section_radius, solve_sections)
 
 __all__ = [
     "THESIS_STATES",
@@ -787,6 +788,7 @@ def gdw_section_loads(
     mean_wind_speed=None,
     options: GDWOptions = GDWOptions(),
     bem_options: BEMOptions = BEMOptions(),
+    bem_solver: AbstractInductionSolver = InflowAngleBracket(),
     section_mask=None,
 ) -> GDWLoads:
     r"""Element loads with the GDW induced velocity and the state derivative (Fig. 2.5).
@@ -824,6 +826,7 @@ def gdw_section_loads(
         options: :class:`GDWOptions`.
         bem_options: the corrections of the BEMT solves it needs (the swirl ``"bem"`` and
             the fallback).
+        bem_solver: their induction solver.
 
     Returns:
         The :class:`GDWLoads`.
@@ -843,7 +846,7 @@ def gdw_section_loads(
     w = induced_velocity(states_vec, radius, azimuth, rr, opt.states)
 
     def bem_solve():
-        return solve_sections(turbine, vx, vy, pitch, options=bem_options)
+        return solve_sections(turbine, vx, vy, pitch, options=bem_options, solver=bem_solver)
 
     bem = bem_solve() if opt.swirl == "bem" else None  # (else only where the fallback is on: below)
     if opt.swirl == "bem":

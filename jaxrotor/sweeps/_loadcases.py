@@ -47,7 +47,7 @@ from .. import _validate as check
 from .._settings import Setting, setting, settings_of
 from ..control import PitchSchedule
 from ..errors import SimulationError
-from ..system import (INFLOW_MODELS, REGION2_MODES, REGION3_MODES, WIND_ESTIMATORS, Case, OperatingSchedule, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
+from ..system import (INDUCTION_SOLVERS, INFLOW_MODELS, REGION2_MODES, REGION3_MODES, WIND_ESTIMATORS, Case, OperatingSchedule, RotorSystem, RunStatus, Simulation, discon_controller, initial_state, system_from_case,
                       to_dataset, tune_baseline_controller)
 from ..wind import PowerLawShear, SteadyWind, TurbulenceParams, generate_turbulence
 from ._batch import sweep
@@ -131,6 +131,9 @@ class LoadCaseSettings:
                                      "the BEMT for a member whose mean wind is below 8 m/s; no root find above, "
                                      "about 6 x faster)", default="bemt",
                                 choices=INFLOW_MODELS, flag_aliases=("--inflow",), key="")
+    induction_solver: str = setting(str, "the BEMT's induction solve: Newton's method from a tabulated root (table, "
+                                         "the bracket's root to about 1e-12 rad in half the time) or the bracketed root "
+                                         "find (bracket)", default="table", choices=INDUCTION_SOLVERS, key="")
     gdw_min_wind: float | None = setting(float, "with --inflow gdw: the BEMT for the members whose mean wind is "
                                                 "below this (default: the rated wind speed: below rated the "
                                                 "heavily loaded rotor's 10-state wake makes up to 6 % more power; "
@@ -335,7 +338,8 @@ def gdw_min_wind(settings: LoadCaseSettings, schedule: OperatingSchedule) -> flo
 def _base_system(turbine, settings: LoadCaseSettings, min_wind: float = 8.0) -> RotorSystem:
     gdw = dict(gdw_swirl=LOAD_CASE_GDW_SWIRL, gdw_min_wind=min_wind) if settings.inflow_model == "gdw" else {}
     return system_from_case(Case(wind_speed=settings.wind[0], t_final=settings.tmax, dt_save=settings.dt_save,
-                                 inflow_model=settings.inflow_model, **gdw), turbine)[0]
+                                 inflow_model=settings.inflow_model, induction_solver=settings.induction_solver, **gdw),
+                            turbine)[0]
 
 
 def _fingerprint(settings: LoadCaseSettings, turbine) -> dict:

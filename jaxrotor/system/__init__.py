@@ -2,7 +2,7 @@
 
 from ..errors import SimulationError
 from ._build import STRUCTURAL_MODELS, build_system
-from ._case import (FAULT_FLAGS, GDW_SETTINGS, REGION3_MODES, Case, FaultSetting, case_settings, fault_from_text, model_faults, read_case,
+from ._case import (FAULT_FLAGS, GDW_SETTINGS, INDUCTION_SOLVERS, REGION3_MODES, Case, FaultSetting, case_settings, fault_from_text, model_faults, read_case,
                     system_from_case)
 from ._integrate import (DT_MIN, STEP_ICOEFF, STEP_PCOEFF, STIFF_FREQUENCY_HZ, Run, RunStatus, Simulation, SolveSettings, default_solver,
                          break_state, explain_failure, highest_frequency_hz, initial_state, loads_at, refine_status, save_times,
@@ -28,7 +28,7 @@ __all__ = [
     "Run", "refine_status", "save_times", "solve",
     "BladeBreak", "after_break", "before_break", "break_state",
     "SENSOR_NOISE", "add_sensor_noise", "channel_names", "parse_noise", "resolve_noise",
-    "Case", "FAULT_FLAGS", "GDW_SETTINGS", "INFLOW_MODELS", "REGION2_MODES", "REGION3_MODES", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
+    "Case", "FAULT_FLAGS", "GDW_SETTINGS", "INDUCTION_SOLVERS", "INFLOW_MODELS", "REGION2_MODES", "REGION3_MODES", "FaultSetting", "case_settings", "fault_from_text", "model_faults", "read_case",
     "system_from_case",
     "OperatingSchedule", "blade_pitch", "discon_controller", "performance_splines", "WIND_ESTIMATORS", "rotor_inertia", "torque_law", "tune_baseline_controller",
 ]

@@ -51,7 +51,7 @@ import numpy as np
 
 from .. import _validate as check
 from .._settings import Setting, key_line, setting, settings_of, toml_value
-from ..aero import END_NODES, GDW_SWIRLS, BEMOptions, GDWOptions
+from ..aero import END_NODES, GDW_SWIRLS, BEMOptions, GDWOptions, InflowAngleBracket, inflow_angle_table
 from ..control import MAX_PITCH_OFFSET_DEG, DCGenerator, PitchOffset, PitchSchedule
 from ..numerics import RosenbrockW
 from ..structure import BrokenBlade, IceAccretion, PointMass, StiffnessLoss, StructureOptions
@@ -67,6 +67,10 @@ SOLVERS = ("auto", "tsit5", "dopri5", "dopri8", "rosenbrock-w", "kvaerno5", "ken
 """The choices of ``Case.ode_solver``."""
 POLARS = ("linear", "ccblade")
 """The choices of ``Case.polars``."""
+INDUCTION_SOLVERS = ("table", "bracket")
+"""The choices of ``Case.induction_solver``: :class:`jaxrotor.aero.InflowAngleTable` (built
+once per process and turbine, :func:`jaxrotor.aero.inflow_angle_table`) or
+:class:`jaxrotor.aero.InflowAngleBracket`."""
 GENERATOR_MODELS = ("torque", "dc", "dc-output")
 #: the ``controller`` choices of a :class:`Case`
 CONTROLLERS = ("none", "baseline")
@@ -271,6 +275,10 @@ class Case:
     gdw_min_wind: float = setting(float, "the GDW's fallback: the BEMT for a run whose mean hub-height wind is below "
                                          "this (AeroDyn 14's rule, 8; the load cases use the rated wind speed)", "m/s",
                                   8.0, minimum=0.0)
+    induction_solver: str = setting(str, "the BEMT's induction solve at every evaluation: Newton's method from a "
+                                         "tabulated root (table: the bracket's root to about 1e-12 rad, half the "
+                                         "time of a run) or the bracketed root find itself (bracket)",
+                                    default="table", choices=INDUCTION_SOLVERS)
     end_nodes: str = setting(str, "blade nodes on the hub/tip radius: moved 1 % inward (ccblade) or with "
                                   "AeroDyn's fixed induction a = 1 (aerodyn)", default="ccblade", choices=END_NODES)
     drag_in_induction: bool = setting(bool, "drag in the induction (CCBlade usecd, AeroDyn AIDrag/TIDrag)",
@@ -617,6 +625,9 @@ def system_from_case(case: Case, turbine):
     if case.generator != "torque" and turbine.controller is None:
         raise check.InputError(f"{case.source('generator')} = {case.generator!r}: the turbine {turbine.name!r} has no "
                                "torque controller to size the DC generator on")
+    bem_options = BEMOptions(end_nodes=case.end_nodes, drag_in_induction=case.drag_in_induction)
+    bem_solver = (inflow_angle_table(turbine, bem_options) if case.induction_solver == "table"
+                  else InflowAngleBracket())
     options = StructureOptions(gravity=case.gravity, centrifugal_stiffening=case.centrifugal_stiffening,
                                rotor_coupling=case.rotor_coupling)
     system = build_system(
@@ -624,7 +635,7 @@ def system_from_case(case: Case, turbine):
         n_flap=case.n_flap, n_edge=case.n_edge, structure_options=options,
         coupling=CouplingOptions(fsi=case.fsi), faults=model_faults(case, turbine), inflow_model=case.inflow_model,
         gdw_options=GDWOptions(swirl=case.gdw_swirl, min_wind_speed=case.gdw_min_wind),
-        bem_options=BEMOptions(end_nodes=case.end_nodes, drag_in_induction=case.drag_in_induction),
+        bem_options=bem_options, bem_solver=bem_solver,
         dc_generator=(None if case.generator == "torque" else
                       DCGenerator.rated(turbine.controller, coupled=case.generator == "dc")),
     )

@@ -49,7 +49,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float
 
 from .. import _validate as check
-from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket, gdw_section_loads, load_radii,
+from ..aero import (AbstractInductionSolver, BEMOptions, GDWOptions, InflowAngleBracket, InflowAngleTable, gdw_section_loads, load_radii,
                     loads_at_load_radii, section_radius, solve_sections)
 from ..control import (BaselineController, DCGenerator, PitchSchedule, controller_rates, current_rate,
                        current_reference, dc_generator_outputs, dc_generator_torque, generator_torque, loop_torque,
@@ -176,7 +176,7 @@ class RotorSystem(eqx.Module):
     pitch: PitchSchedule
     coupling: CouplingOptions = eqx.field(static=True, default=CouplingOptions())
     bem_options: BEMOptions = eqx.field(static=True, default=BEMOptions())
-    bem_solver: AbstractInductionSolver = eqx.field(static=True, default=InflowAngleBracket())
+    bem_solver: AbstractInductionSolver = InflowAngleBracket()
     inflow_model: str = eqx.field(static=True, default="bemt")
     gdw_options: GDWOptions = eqx.field(static=True, default=GDWOptions())
     structural_model: str = eqx.field(static=True, default="custom")
@@ -259,6 +259,8 @@ class PreparedSystem(eqx.Module):
         load_torque: the blade torque per unit in-plane load at each load radius, m^2,
             shape (B, P2).
         mass_inverse: inverse of each blade's (constant) mass matrix, shape (B, k, k).
+        bem_solver: ``system.bem_solver``, an :class:`jaxrotor.aero.InflowAngleTable` with
+            its table built for ``turbine`` (with the BEMT inflow).
         section_mask: 1 where a section carries load, 0 beyond a broken blade's tip, shape
             (B, P), or None (all loaded).
     """
@@ -272,6 +274,7 @@ class PreparedSystem(eqx.Module):
     load_edge: Float[Array, "B k P2"]
     load_torque: Float[Array, "B P2"]
     mass_inverse: Float[Array, "B k k"]
+    bem_solver: AbstractInductionSolver
     section_mask: Float[Array, "B P"] | None = None
 
     # the primary inputs, read through
@@ -280,7 +283,6 @@ class PreparedSystem(eqx.Module):
     pitch = property(lambda self: self.system.pitch)
     coupling = property(lambda self: self.system.coupling)
     bem_options = property(lambda self: self.system.bem_options)
-    bem_solver = property(lambda self: self.system.bem_solver)
     inflow_model = property(lambda self: self.system.inflow_model)
     gdw_options = property(lambda self: self.system.gdw_options)
     dc_generator = property(lambda self: self.system.dc_generator)
@@ -313,8 +315,13 @@ def prepare(system: RotorSystem | PreparedSystem) -> PreparedSystem:
     if system.blade_tip_radius is not None:
         # a section at the broken tip itself (to round-off) keeps its load
         mask = (radius[None, :] <= system.blade_tip_radius[:, None] * (1.0 + 1e-12)).astype(radius.dtype)
+    solver = system.bem_solver
+    if isinstance(solver, InflowAngleTable) and system.coupling.aerodynamics:
+        if not solver.built:
+            solver = solver.build(system.turbine, system.bem_options)
+        solver = solver.checked(system.turbine, system.bem_options)
     return PreparedSystem(system=system, structure=structure, radius=radius, shape_flap=flap, shape_edge=edge,
-                          load_flap=lf, load_edge=le, load_torque=lt,
+                          load_flap=lf, load_edge=le, load_torque=lt, bem_solver=solver,
                           mass_inverse=jnp.linalg.inv(structure.blades.mass), section_mask=mask)
 
 
@@ -598,7 +605,8 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     if s.coupling.aerodynamics and s.inflow_model == "gdw":
         out = gdw_section_loads(turbine, state.inflow, vx, vy, theta, psi, omega, wind_normal=jnp.mean(u),
                                 mean_wind_speed=s.wind.mean_hub_speed(),
-                                options=s.gdw_options, bem_options=s.bem_options, section_mask=s.section_mask)
+                                options=s.gdw_options, bem_options=s.bem_options, bem_solver=s.bem_solver,
+                                section_mask=s.section_mask)
         sec, inflow_rate = out.sections, out.derivative
     elif s.coupling.aerodynamics:
         sec = solve_sections(turbine, vx, vy, theta, options=s.bem_options, solver=s.bem_solver)
