@@ -526,7 +526,7 @@ def run_chunk(turbine, settings: LoadCaseSettings, controller, schedule, idx, ca
     jax.block_until_ready(batch.ts)
     seconds = time.perf_counter() - t0
     shape = (settings.tmax, settings.chunk, settings.dt_save, settings.turbulence_class == "none",
-             settings.inflow_model)
+             settings.inflow_model, settings.induction_solver)
     first = shape not in _COMPILED
     _COMPILED.setdefault(shape, seconds)
     rows = []
