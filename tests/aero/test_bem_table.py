@@ -113,6 +113,7 @@ def test_gradient_is_the_bracket_gradient_and_finite_differences(windpact, table
     # Newton step, not from the table (which would not serve a perturbed turbine)
     g_table = jax.jit(jax.grad(lambda *a: thrust(*a, table), argnums=(0, 1, 2)))(*args)
     g_bracket = jax.jit(jax.grad(lambda *a: thrust(*a, InflowAngleBracket()), argnums=(0, 1, 2)))(*args)
+    assert float(jnp.max(jnp.abs(g_table[0]))) > 0 and float(g_table[1]) > 0  # thrust rises with chord and wind
     for gt, gb in zip(g_table, g_bracket):
         np.testing.assert_allclose(np.asarray(gt), np.asarray(gb), rtol=1e-8, atol=1e-8 * float(jnp.max(jnp.abs(gb))))
     f = jax.jit(lambda w: thrust(chord, w, args[2], table))
@@ -163,20 +164,19 @@ def test_aerodyn_end_nodes(windpact, solve):
 
 
 def test_the_coupled_right_hand_side_is_the_same(windpact):
-    """The system's derivative in turbulence (blades moving, pitch offsets) with the table
-    and with the bracket."""
+    """The system's derivative in sheared wind, the blades moving, at three azimuths, with
+    the table and with the bracket."""
     sy = jr.system
-    field = jr.wind.generate_turbulence(jr.wind.TurbulenceParams(15.0, hub_height=float(windpact.rotor.hub_height),
-                                                                 duration=20.0), jax.random.key(4))
-    base = sy.build_system(windpact, wind=field, pitch=jr.control.PitchSchedule.constant(np.radians(10.0)),
+    wind = jr.wind.PowerLawShear(jr.wind.SteadyWind(15.0), hub_height=float(windpact.rotor.hub_height), exponent=0.3)
+    base = sy.build_system(windpact, wind=wind, pitch=jr.control.PitchSchedule.constant(np.radians(10.0)),
                            structural_model="reduced")
     y = sy.initial_state(base, 2.0)
     rng = np.random.default_rng(5)
     y = eqx.tree_at(lambda s: (s.q, s.qdot), y, (jnp.asarray(rng.normal(0, 0.05, y.q.shape)),
                                                  jnp.asarray(rng.normal(0, 0.3, y.qdot.shape))))
-    f = eqx.filter_jit(lambda system, t: sy.evaluate(system, t, y))
-    for t in (0.3, 4.1, 11.7):
-        da, la = f(dataclasses.replace(base, bem_solver=InflowAngleTable()), jnp.asarray(t))
-        db, lb = f(base, jnp.asarray(t))
+    f = eqx.filter_jit(lambda system, psi: sy.evaluate(system, 0.0, eqx.tree_at(lambda s: s.azimuth, y, psi)))
+    for psi in (0.3, 2.1, 4.0):
+        da, la = f(dataclasses.replace(base, bem_solver=InflowAngleTable()), jnp.asarray(psi))
+        db, lb = f(base, jnp.asarray(psi))
         for x, z in zip(jax.tree_util.tree_leaves(da), jax.tree_util.tree_leaves(db)):
             np.testing.assert_allclose(np.asarray(x), np.asarray(z), rtol=1e-9, atol=1e-9)
