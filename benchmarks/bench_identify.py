@@ -226,6 +226,8 @@ def main():
     ap.add_argument("--baseline-budget", type=int, default=1500, help="simulations the baseline may use")
     ap.add_argument("--max-iterations", type=int, default=15)
     ap.add_argument("--signals", default=None, help="the fitted channels (noise added)")
+    ap.add_argument("--induction-solver", choices=sy.INDUCTION_SOLVERS, default="table",
+                    help="the BEMT's induction solve of the record and of every simulation of the fit")
     ap.add_argument("--json", default=None, help="write the trials to this JSON file")
     ap.add_argument("--only", default=None,
                     help="comma-separated trial numbers to run (0-based); the others are drawn, not run, so that "
@@ -248,7 +250,8 @@ def main():
     extra = {} if args.turbulence is None else dict(turbulence_seed=args.seed + 1,
                                                     turbulence_intensity=args.turbulence)
     record_s = max(args.window, args.refine_window or 0.0)
-    case = sy.Case(wind_speed=12.0, rpm=10.0, t_final=ONSET + record_s, dt_save=0.05, **extra)
+    case = sy.Case(wind_speed=12.0, rpm=10.0, t_final=ONSET + record_s, dt_save=0.05,
+                   induction_solver=args.induction_solver, **extra)
     system, _, _ = sy.system_from_case(case, turbine)
     masses, radii = an._identify._element_masses(system), an._identify._element_radii(system)
     y_nominal = onset_state(turbine, case, 12.0)  # the intact steady state at 60 s
