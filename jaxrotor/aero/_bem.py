@@ -13,16 +13,19 @@ factors multiply the whole of them, as in AeroDyn 15 and CCBlade. Thesis Eq. 2.2
 the induction to the wind part only and adds the blade velocities afterwards; the two
 differ by $a V_{op}$ (and $a' V_{ip}$), second order in small blade motion.
 
-Two solvers:
+Three solvers:
 
 * :class:`InflowAngleBracket` (default): Ning's (2014) one-equation residual in $\phi$,
   bracketed in $(0, \pi/2]$, $[-\pi/4, 0)$ (propeller brake) or $[\pi/2, \pi)$ and solved
   by Chandrupatla's method: guaranteed convergence.
+* :class:`InflowAngleTable`: the bracket's root by Newton's method from a root tabulated
+  over the geometric inflow angle and the pitch, the bracket where that cannot be trusted
+  (the time simulations' default: many solves of the same sections).
 * :class:`FixedPointInduction`: the thesis' iteration on $(a, a')$ (Fig. 2.4), not
   guaranteed to converge (an optional relaxation factor helps).
 
-Gradients through either solve use the implicit function theorem (``optimistix``
-``ImplicitAdjoint``), not unrolled iterations.
+Gradients through every solve use the implicit function theorem (``optimistix``
+``ImplicitAdjoint``; the table's last Newton step), not unrolled iterations.
 
 Sign handling. The residual is written for $v_x \ge 0$, $v_y \ge 0$. Other quadrants
 (reversed flow, a rotor turning backwards) are mapped onto it by mirroring: with
@@ -589,8 +592,8 @@ ROUND_OFF_STEP = 1e-12
 
 class InflowAngleTable(AbstractInductionSolver):
     r"""Newton's method on Ning's residual from a tabulated root: the root of
-    :class:`InflowAngleBracket`, for the many solves of a time simulation, at a third of
-    its cost.
+    :class:`InflowAngleBracket`, for the many solves of a time simulation, at less than half
+    its cost (48 against 115 us for 3 x 17 sections on one core).
 
     Ning's residual is homogeneous of degree one in $(v_x, v_y)$ (each of its two terms
     is one of them times a function of $\phi$), so a section's root depends on its inflow
