@@ -1,6 +1,6 @@
 """Load-case sweep benchmark (``jaxrotor.sweeps.run_load_cases``): (a) one turbulent
 closed-loop run of ``--tmax`` s (class A, 15 m/s, baseline controller), warm, against
-OpenFAST's wall time per simulated second for this turbine (``OPENFAST_S_PER_S``: 0.130 s,
+OpenFAST's wall time per simulated second for this turbine (``OPENFAST_S_PER_S``: 0.129 s,
 re-measured on this machine; the issue's 0.27 s was an earlier machine's); (b) a DLC-1.2-like sweep (``--bins`` wind bins from 4 to 24 m/s x
 ``--seeds`` seeds x ``--tmax`` s) on 1 and 2 workers: total wall, throughput (simulated s per
 wall s, compilation excluded), scaling; (c) the same through a real ``dask scheduler`` with
@@ -36,10 +36,11 @@ from jaxrotor import sweeps
 
 #: OpenFAST v5 (Release, double) on the 15 m/s class A 600 s run with ROSCO, wall s per simulated
 #: s on one core of this machine: 2026-12-24, the deck of bench_openfast_turbulence.py --rosco
-#: --tmax 600 run again on core 0 beside jaxrotor on core 1, 77.9 and 77.7 s (2026-12-23: 87.0
-#: and 85.7 s, 0.144; results/openfast_rosco_15mps_600s.json). The issue's 0.27 was measured
-#: on an earlier, slower machine (jaxrotor's same runs took 2-3 x longer there).
-OPENFAST_S_PER_S = 0.130
+#: --tmax 600 run again on core 0 beside jaxrotor on core 1, 77.9 and 77.7 s, later 77.0 and
+#: 76.9 s (2026-12-23: 87.0 and 85.7 s, 0.144; results/openfast_rosco_15mps_600s.json). The
+#: issue's 0.27 was measured on an earlier, slower machine (jaxrotor's same runs took 2-3 x
+#: longer there).
+OPENFAST_S_PER_S = 0.129
 
 
 def _inflow(spec: str) -> tuple[str, dict]:
