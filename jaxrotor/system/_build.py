@@ -77,8 +77,11 @@ def build_system(
         inflow_model: ``"bemt"`` (default) or ``"gdw"`` (generalized dynamic wake, thesis
             ch. 2.2).
         gdw_options: the GDW switches (:class:`jaxrotor.aero.GDWOptions`).
-        bem_solver: the induction solver (:class:`jaxrotor.InflowAngleBracket`, default, or
-            :class:`jaxrotor.FixedPointInduction`).
+        bem_solver: the induction solver (:class:`jaxrotor.InflowAngleBracket`, default,
+            :class:`jaxrotor.InflowAngleTable`, the same root at less than half the cost of
+            an evaluation, built once per solve unless built already, e.g. by
+            :func:`jaxrotor.aero.inflow_angle_table`, which a :class:`jaxrotor.system.Case`
+            uses, or :class:`jaxrotor.FixedPointInduction`).
         dc_generator: a DC generator model (:class:`jaxrotor.control.DCGenerator`; e.g.
             ``DCGenerator.rated(turbine.controller)``), or None (the torque law alone).
         controller: a closed-loop :class:`jaxrotor.control.BaselineController` (e.g. from

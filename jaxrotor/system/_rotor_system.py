@@ -133,7 +133,9 @@ class RotorSystem(eqx.Module):
             (``pitch.blade_offset``, :class:`jaxrotor.control.PitchSchedule`).
         coupling: :class:`CouplingOptions`.
         bem_options: the steady BEMT corrections (also those of the GDW's BEMT parts).
-        bem_solver: the induction solver.
+        bem_solver: the induction solver (an unbuilt
+            :class:`jaxrotor.aero.InflowAngleTable` is built by :func:`prepare`, once per
+            solve; a built one is checked against the turbine's sections there).
         inflow_model: ``"bemt"`` (steady BEMT at every evaluation) or ``"gdw"`` (Peters-He
             generalized dynamic wake, thesis ch. 2.2: the state carries the wake states,
             :mod:`jaxrotor.aero.gdw`).
