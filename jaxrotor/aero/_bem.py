@@ -110,7 +110,7 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array, Bool, Float, Int
 
-from .._validate import one_of
+from .._validate import one_of, positive
 from ..errors import InputError
 from ..numerics import Chandrupatla, first_point
 from ..turbine import PolarTable, Turbine
@@ -674,14 +674,17 @@ class InflowAngleTable(AbstractInductionSolver):
     serves: Bool[Array, ""] | None = None
 
     def __check_init__(self):
+        owner = "InflowAngleTable"
         lo, hi = self.pitch_range_deg
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-            raise InputError(f"InflowAngleTable.pitch_range_deg: needs lower < upper, got {self.pitch_range_deg}")
-        for name in ("inflow_angles", "pitches"):
-            if getattr(self, name) < 2:
-                raise InputError(f"InflowAngleTable.{name}: needs at least 2 nodes, got {getattr(self, name)}")
-        if self.newton_steps < 0:
-            raise InputError(f"InflowAngleTable.newton_steps: must be >= 0, got {self.newton_steps}")
+            raise InputError(f"{owner}.pitch_range_deg: needs lower < upper, got {self.pitch_range_deg}")
+        for name in ("inflow_angles", "pitches", "newton_steps"):
+            v, least = getattr(self, name), 0 if name == "newton_steps" else 2
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < least:
+                raise InputError(f"{owner}.{name}: must be an integer >= {least}"
+                                 + ("" if name == "newton_steps" else " (nodes)") + f", got {v!r}")
+        positive(owner, "step_tol", self.step_tol)
+        positive(owner, "cell_spread", self.cell_spread)
 
     @property
     def built(self) -> bool:
@@ -824,6 +827,8 @@ def inflow_angle_table(turbine: Turbine, options: BEMOptions = BEMOptions(),
     Returns:
         The built :class:`InflowAngleTable`.
     """
+    if not isinstance(solver, InflowAngleTable) or solver.built:
+        raise InputError(f"inflow_angle_table: solver must be an unbuilt InflowAngleTable, got {solver!r}")
     blade, rotor = turbine.aero_blade, turbine.rotor
     data = (blade.radius, blade.chord, blade.twist, blade.polars.alpha, blade.polars.cl, blade.polars.cd,
             rotor.hub_radius, rotor.tip_radius)

@@ -147,10 +147,18 @@ def test_the_table_is_built_once_per_turbine_and_options(windpact):
 def test_bad_table_settings_are_refused():
     with pytest.raises(jr.InputError, match="pitch_range_deg.*lower < upper"):
         InflowAngleTable(pitch_range_deg=(30.0, 10.0))
-    with pytest.raises(jr.InputError, match="inflow_angles: needs at least 2 nodes, got 1"):
+    with pytest.raises(jr.InputError, match=r"inflow_angles: must be an integer >= 2 \(nodes\), got 1"):
         InflowAngleTable(inflow_angles=1)
-    with pytest.raises(jr.InputError, match="newton_steps: must be >= 0, got -1"):
+    with pytest.raises(jr.InputError, match="pitches: must be an integer >= 2 .*, got nan"):
+        InflowAngleTable(pitches=float("nan"))
+    with pytest.raises(jr.InputError, match="newton_steps: must be an integer >= 0, got -1"):
         InflowAngleTable(newton_steps=-1)
+    with pytest.raises(jr.InputError, match="step_tol: must be > 0, got -1"):
+        InflowAngleTable(step_tol=-1.0)
+    with pytest.raises(jr.InputError, match="cell_spread: must be finite, got nan"):
+        InflowAngleTable(cell_spread=float("nan"))
+    with pytest.raises(jr.InputError, match="solver must be an unbuilt InflowAngleTable, got InflowAngleBracket"):
+        inflow_angle_table(jr.windpact15(), solver=InflowAngleBracket())
 
 
 def test_aerodyn_end_nodes(windpact, solve):
