@@ -213,6 +213,7 @@ class _Sections(eqx.Module):
     radius: Float[Array, " n"]
     chord: Float[Array, " n"]
     theta: Float[Array, " n"]  # twist + pitch, rad
+    twist: Float[Array, " n"]  # rad
     solidity: Float[Array, " n"]  # sigma' = B c / (2 pi r)
     vx: Float[Array, " n"]
     vy: Float[Array, " n"]
@@ -746,7 +747,8 @@ class InflowAngleTable(AbstractInductionSolver):
         k = s.section
         same = lambda a, b: jnp.all(a == b)  # noqa: E731
         return (same(radius[k], s.radius) & same(chord[k], s.chord) & same(hub, s.hub_radius) & same(tip, s.tip_radius)
-                & same(polars.alpha, s.polars.alpha) & same(polars.cl, s.polars.cl) & same(polars.cd, s.polars.cd))
+                & same(polars.alpha, s.polars.alpha) & same(polars.cl, s.polars.cl) & same(polars.cd, s.polars.cd)
+                & same(twist[k], s.twist))
 
     def inflow_angle(self, s):
         if not self.built:
@@ -754,10 +756,9 @@ class InflowAngleTable(AbstractInductionSolver):
         serves = self._serves(s) if self.serves is None else self.serves
         if serves is False:
             return self.bracket.inflow_angle(s)
-        twist = self.sections[2]
         # 1. the guess: bilinear in the cell of (phi_0, pitch)
         phi0 = jnp.arctan2(s.vx, s.vy)  # mirrored frame: [0, pi/2]
-        pitch = s.theta - twist[s.section]
+        pitch = s.theta - s.twist
         lo, hi = (float(np.radians(v)) for v in self.pitch_range_deg)
         u = phi0 * ((self.inflow_angles - 1) / (0.5 * np.pi))
         v = (pitch - lo) * ((self.pitches - 1) / (hi - lo))
@@ -1019,6 +1020,7 @@ def _section_inputs(turbine: Turbine, vx, vy, pitch, options: BEMOptions):
         radius=radius,
         chord=chord,
         theta=theta,
+        twist=tile(blade.twist),
         solidity=rotor.n_blades * chord / (2.0 * jnp.pi * radius),
         vx=jnp.abs(vx),
         vy=jnp.abs(vy),

@@ -131,6 +131,11 @@ def test_a_table_for_other_sections_is_not_used(windpact, table, solve):
     a = solve(other, vx, vy, pitch, table.checked(other))
     b = solve(other, vx, vy, pitch, InflowAngleBracket())
     np.testing.assert_array_equal(np.asarray(a.inflow_angle), np.asarray(b.inflow_angle))
+    # another twist: the same (the table's pitch is the section's angle less its own twist)
+    twisted = eqx.tree_at(lambda t: t.aero_blade.twist, windpact, windpact.aero_blade.twist + 0.02)
+    assert not bool(table.checked(twisted).serves)
+    np.testing.assert_array_equal(np.asarray(solve(twisted, vx, vy, pitch, table).inflow_angle),
+                                  np.asarray(solve(twisted, vx, vy, pitch, InflowAngleBracket()).inflow_angle))
     # other BEM options: not served either (a static decision)
     options = jr.aero.BEMOptions(drag_in_induction=False)
     assert table.checked(windpact, options).serves.item() is False
