@@ -101,6 +101,7 @@ from __future__ import annotations
 import abc
 import dataclasses
 import enum
+import hashlib
 
 import equinox as eqx
 import jax
@@ -714,9 +715,8 @@ class InflowAngleTable(AbstractInductionSolver):
         phi, status = self.bracket.inflow_angle(s)[:2]
         grid = lambda a: a.reshape(self.inflow_angles, self.pitches, n).transpose(2, 0, 1)  # noqa: E731
         root, solved = grid(phi), grid(status == SectionStatus.successful)
-        corners = jnp.stack([root[:, :-1, :-1], root[:, 1:, :-1], root[:, :-1, 1:], root[:, 1:, 1:]])
-        usable = (solved[:, :-1, :-1] & solved[:, 1:, :-1] & solved[:, :-1, 1:] & solved[:, 1:, 1:]
-                  & (jnp.max(corners, axis=0) - jnp.min(corners, axis=0) <= self.cell_spread))
+        corners = lambda a: jnp.stack([a[:, :-1, :-1], a[:, 1:, :-1], a[:, :-1, 1:], a[:, 1:, 1:]])  # noqa: E731
+        usable = jnp.all(corners(solved), axis=0) & (jnp.ptp(corners(root), axis=0) <= self.cell_spread)
         sections = (s.radius[:n], s.chord[:n], turbine.aero_blade.twist, s.hub_radius, s.tip_radius, s.polars)
         return dataclasses.replace(self, options=options, root=root, usable=usable, sections=sections)
 
@@ -835,8 +835,6 @@ def inflow_angle_table(turbine: Turbine, options: BEMOptions = BEMOptions(),
             rotor.hub_radius, rotor.tip_radius)
     if any(isinstance(x, jax.core.Tracer) for x in data):
         return solver.build(turbine, options)
-    import hashlib
-
     digest = hashlib.sha256(b"".join(np.ascontiguousarray(np.asarray(x, float)).tobytes() for x in data))
     key = (repr(solver), repr(options), rotor.n_blades, digest.hexdigest())
     if key not in _TABLES:
@@ -1058,7 +1056,8 @@ def solve_sections(
         pitch: blade pitch, rad (positive to feather: lowers the angle of attack), scalar
             or (B,).
         options: corrections (:class:`BEMOptions`).
-        solver: :class:`InflowAngleBracket` (default) or :class:`FixedPointInduction`.
+        solver: :class:`InflowAngleBracket` (default), :class:`InflowAngleTable` or
+            :class:`FixedPointInduction`.
 
     Returns:
         :class:`SectionSolution` at the radii of :func:`section_radius`, every field of the

@@ -132,7 +132,7 @@ class LoadCaseSettings:
                                      "about 6 x faster)", default="bemt",
                                 choices=INFLOW_MODELS, flag_aliases=("--inflow",), key="")
     induction_solver: str = setting(str, "the BEMT's induction solve: Newton's method from a tabulated root (table, "
-                                         "the bracket's root to about 1e-12 rad in half the time) or the bracketed root "
+                                         "the bracket's root within 1e-10 rad in half the time) or the bracketed root "
                                          "find (bracket)", default="table", choices=INDUCTION_SOLVERS, key="")
     gdw_min_wind: float | None = setting(float, "with --inflow gdw: the BEMT for the members whose mean wind is "
                                                 "below this (default: the rated wind speed: below rated the "

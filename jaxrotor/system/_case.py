@@ -276,7 +276,7 @@ class Case:
                                          "this (AeroDyn 14's rule, 8; the load cases use the rated wind speed)", "m/s",
                                   8.0, minimum=0.0)
     induction_solver: str = setting(str, "the BEMT's induction solve at every evaluation: Newton's method from a "
-                                         "tabulated root (table: the bracket's root to about 1e-12 rad, half the "
+                                         "tabulated root (table: the bracket's root within 1e-10 rad, half the "
                                          "time of a run) or the bracketed root find itself (bracket)",
                                     default="table", choices=INDUCTION_SOLVERS)
     end_nodes: str = setting(str, "blade nodes on the hub/tip radius: moved 1 % inward (ccblade) or with "

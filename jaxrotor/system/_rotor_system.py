@@ -261,8 +261,8 @@ class PreparedSystem(eqx.Module):
         load_torque: the blade torque per unit in-plane load at each load radius, m^2,
             shape (B, P2).
         mass_inverse: inverse of each blade's (constant) mass matrix, shape (B, k, k).
-        bem_solver: ``system.bem_solver``, an :class:`jaxrotor.aero.InflowAngleTable` with
-            its table built for ``turbine`` (with the BEMT inflow).
+        bem_solver: ``system.bem_solver``; an :class:`jaxrotor.aero.InflowAngleTable` with
+            its table built and checked for ``turbine`` (with the aerodynamics on).
         section_mask: 1 where a section carries load, 0 beyond a broken blade's tip, shape
             (B, P), or None (all loaded).
     """
