@@ -590,6 +590,9 @@ class FixedPointInduction(AbstractInductionSolver):
 #: last step), or of at most :data:`ROUND_OFF_STEP` rad
 CONTRACTION = 0.01
 ROUND_OFF_STEP = 1e-12
+#: the relative difference within which a solve's section data (radius, chord, twist,
+#: polars) are the table's own (:meth:`InflowAngleTable.checked`): round-off only
+SAME_DATA_RTOL = 1e-12
 
 
 class InflowAngleTable(AbstractInductionSolver):
@@ -745,7 +748,10 @@ class InflowAngleTable(AbstractInductionSolver):
                 or polars.cl.shape != s.polars.cl.shape or radius.shape[0] != s.polars.cl.shape[0]):
             return False
         k = s.section
-        same = lambda a, b: jnp.all(a == b)  # noqa: E731
+        # equal to round-off: the sections' radii are derived (section_radius), and a build
+        # under jit and a check outside it differ by ~1e-15 m (with == the table was then
+        # silently not used: every solve went to the bracket)
+        same = lambda a, b: jnp.all(jnp.abs(a - b) <= SAME_DATA_RTOL * (1.0 + jnp.abs(b)))  # noqa: E731
         return (same(radius[k], s.radius) & same(chord[k], s.chord) & same(hub, s.hub_radius) & same(tip, s.tip_radius)
                 & same(polars.alpha, s.polars.alpha) & same(polars.cl, s.polars.cl) & same(polars.cd, s.polars.cd)
                 & same(twist[k], s.twist))

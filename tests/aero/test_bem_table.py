@@ -193,3 +193,22 @@ def test_the_coupled_right_hand_side_is_the_same(windpact):
         db, lb = f(base, jnp.asarray(psi))
         for x, z in zip(jax.tree_util.tree_leaves(da), jax.tree_util.tree_leaves(db)):
             np.testing.assert_allclose(np.asarray(x), np.asarray(z), rtol=1e-9, atol=1e-9)
+
+
+def test_a_prepared_system_uses_its_table(windpact):
+    """The table serves the system it was built for, whether the system is prepared
+    eagerly or under ``jit``: the sections' radii are derived, and a build under ``jit``
+    and a check outside it differ by round-off (~1e-15 m), which an exact comparison took
+    for other sections (every solve then went to the bracket: right, and twice as slow)."""
+    sy = jr.system
+    base = sy.build_system(windpact, wind=jr.wind.SteadyWind(12.0), pitch=jr.control.PitchSchedule.constant(0.0),
+                           structural_model="reduced")
+    base = dataclasses.replace(base, bem_solver=InflowAngleTable())
+    assert bool(sy.prepare(base).bem_solver.serves)
+    assert bool(eqx.filter_jit(sy.prepare)(base).bem_solver.serves)
+    # a radius off by round-off is the same section; one off by 1 mm is not (the inner
+    # nodes: an end node on the hub or tip radius is moved inward, CCBlade's rule)
+    r = windpact.aero_blade.radius
+    moved = lambda dr: eqx.tree_at(lambda t: t.aero_blade.radius, windpact, r.at[1:-1].add(dr))  # noqa: E731
+    assert bool(inflow_angle_table(windpact).checked(moved(1e-14 * r[1:-1])).serves)
+    assert not bool(inflow_angle_table(windpact).checked(moved(1e-3)).serves)
