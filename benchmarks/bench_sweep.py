@@ -65,8 +65,10 @@ def one_run(tmax: float, inflow: str) -> dict:
                                 inflow_model=name, **extra)
     ds = sweeps.run_load_cases(jr.windpact15(), s)
     warm = tmax / ds.attrs["throughput_per_worker"]
+    steps, rejected = float(ds.solver_steps.values[-1]), float(ds.solver_rejected_steps.values[-1])
     return dict(tmax=tmax, compile_s=ds.attrs["compile_s"], warm_s=warm, s_per_s=warm / tmax,
-                ratio=OPENFAST_S_PER_S * tmax / warm, failed=ds.attrs["failed"])
+                ratio=OPENFAST_S_PER_S * tmax / warm, failed=ds.attrs["failed"], steps=steps, rejected=rejected,
+                us_per_step=warm / steps * 1e6)
 
 
 def dlc(bins: int, seeds: int, tmax: float, workers: int, inflow: str, scheduler: str | None = None,
@@ -132,7 +134,9 @@ def main():
         a = res["one_run"]
         print(f"[{inflow}] (a) one {args.tmax:g} s turbulent closed-loop run: {a['warm_s']:.1f} s warm "
               f"({a['s_per_s']:.4f} s per simulated s; compile {a['compile_s']:.1f} s); OpenFAST {OPENFAST_S_PER_S} s "
-              f"per s: {a['ratio']:.1f} x", flush=True)
+              f"per s: {a['ratio']:.1f} x; {a['steps']:.0f} steps ({a['steps'] / args.tmax:.1f} per simulated s, "
+              f"{a['rejected']:.0f} rejected), {a['us_per_step']:.0f} us per step with the loads at the save times",
+              flush=True)
         for pin in pins:
             for n in (int(w) for w in args.workers.split(",") if w.strip()):
                 r, ds = dlc(args.bins, args.seeds, args.tmax, n, inflow, pin=pin)

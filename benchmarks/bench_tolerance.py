@@ -6,7 +6,7 @@ steps, wall time, and the change of the statistics a load engineer reports (over
 rotor speed mean and std, tip deflection mean and std, power, pitch std, blade-1 root
 moment DELs with m = 10) against the reference.
 
-Run: ``python benchmarks/bench_tolerance.py [--tmax 150] [--wind 5,11,24]``
+Run: ``python benchmarks/bench_tolerance.py [--tmax 150] [--wind 5,11,24] [--tolerances 1e-2:1e-2,3e-2:3e-2]``
 (``benchmarks/results/load_case_tolerance.txt``: its output, 2026-12-21, with 15 m/s from the
 same script's earlier form).
 """
@@ -37,18 +37,29 @@ def statistics(system, sim, tmax: float) -> dict:
                 pwr=float(sel.GenPwr.mean()), pitch_std=float(sel.BldPitch1.std()))
 
 
+def _change(value: float, reference: float) -> str:
+    """The relative change in %, or the absolute one where the reference is 0 (the pitch's
+    standard deviation below rated)."""
+    return f"{(value / reference - 1) * 100:+.2f}%" if reference else f"{value - reference:+.2g} abs"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tmax", type=float, default=150.0)
     ap.add_argument("--wind", default="5,11,24")
+    ap.add_argument("--tolerances", default=None,
+                    help="rtol:atol pairs after the reference, comma-separated (default: simulate's 1e-3:1e-4 "
+                         "and the load cases')")
     args = ap.parse_args()
+    pairs = ([(1e-3, 1e-4), sweeps.LOAD_CASE_TOLERANCES] if args.tolerances is None
+             else [tuple(float(x) for x in p.split(":")) for p in args.tolerances.split(",")])
     for wind in (float(v) for v in args.wind.split(",")):
         rpm = min(20.46, 7.26 * wind / 35.0 * 30.0 / np.pi)
         case = sy.Case(wind_speed=wind, rpm=rpm, t_final=args.tmax, turbulence_seed=3, controller="baseline")
         system, y0, _ = sy.system_from_case(case, jr.windpact15())
         print("wind", wind, flush=True)
         ref = None
-        for rtol, atol in [(1e-5, 1e-6), (1e-3, 1e-4), sweeps.LOAD_CASE_TOLERANCES]:
+        for rtol, atol in [(1e-5, 1e-6), *pairs]:
             t0 = time.perf_counter()
             sim = sy.simulate(system, args.tmax, y0, rtol=rtol, atol=atol)
             jax.block_until_ready(sim.ts)
@@ -57,7 +68,7 @@ def main():
             ref = ref or m
             print(f"rtol {rtol:g} atol {atol:g}: steps {int(sim.stats['num_steps'])} "
                   f"(rej {int(sim.stats['num_rejected_steps'])}) {wall:.1f} s; "
-                  + " ".join(f"{k} {v:.5g} ({(v / ref[k] - 1) * 100:+.2f}%)" for k, v in m.items()), flush=True)
+                  + " ".join(f"{k} {v:.5g} ({_change(v, ref[k])})" for k, v in m.items()), flush=True)
 
 
 if __name__ == "__main__":

@@ -252,7 +252,8 @@ def run_load_cases(turbine, settings: LoadCaseSettings, *, progress=None, store=
         :data:`SERIES` per member (OpenFAST units), the coordinates ``wind_speed`` (m/s),
         ``shear_exponent`` and ``seed`` of every member, the per-member statistics
         (``power_kW_mean``, ``rotor_speed_rpm_mean``, ``pitch_deg_mean``, ``<channel>_DEL``
-        for :data:`DEL_CHANNELS`, ``status`` and ``message``) and the timings in its
+        for :data:`DEL_CHANNELS`, ``solver_steps`` and ``solver_rejected_steps``: the
+        integrator's steps tried and rejected, ``status`` and ``message``) and the timings in its
         attributes (``compile_s``, ``wall_s``, ``simulated_s``, ``throughput``: simulated
         s per wall s of the chunks run warm, over the workers).
 
@@ -606,6 +607,9 @@ def _member_result(system: RotorSystem, sim: Simulation, settings: LoadCaseSetti
     stats["power_kW_mean"] = float(np.mean(series["GenPwr"][keep])) if ok else np.nan
     stats["rotor_speed_rpm_mean"] = float(np.mean(series["RotSpeed"][keep])) if ok else np.nan
     stats["pitch_deg_mean"] = float(np.mean(series["BldPitch1"][keep])) if ok else np.nan
+    # the step control's work (whether or not the member succeeded): what its time went on
+    stats["solver_steps"] = int(np.asarray(sim.stats["num_steps"]))
+    stats["solver_rejected_steps"] = int(np.asarray(sim.stats["num_rejected_steps"]))
     for name in DEL_CHANNELS:
         m = woehler_exponent(name)
         y = series[name][keep]

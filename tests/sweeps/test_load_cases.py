@@ -145,6 +145,11 @@ def test_turbulent_seeds(tmp_path, windpact):
     assert 0.3 < np.std(u[0]) < 4.0  # turbulent: class A's sigma at 13 m/s is 2.5 m/s, less over 12 s
     dels = ds.RootMyb1_DEL.values
     assert dels.min() <= res["bins"][0]["RootMyb1_DEL_kNm"] <= dels.max()
+    # the integrator's work per member: the explicit Tsit5 cannot step past its stability
+    # limit on the 3.9 Hz second flap mode (|lambda h| < ~3.5: h < 0.14 s), and rejects few
+    steps, rejected = ds.solver_steps.values, ds.solver_rejected_steps.values
+    assert np.all(steps >= 12.0 / 0.14) and np.all(steps < 12.0 / 0.01)
+    assert np.all((0 <= rejected) & (rejected < 0.3 * steps))
 
 
 @pytest.mark.parametrize("flags, message", [
