@@ -54,11 +54,16 @@ class ControlWarning(JaxrotorWarning):
     field, its value and what is used instead)."""
 
 
+class PerformanceWarning(JaxrotorWarning):
+    """A setting that is honoured, but more slowly than it should be (e.g. a tabulated
+    solver built for other blade sections: the bracket then solves instead)."""
+
+
 class UndefinedCoefficientsWarning(JaxrotorWarning):
     """An operating point without wind: the rotor coefficients are undefined (NaN)."""
 
 
 __all__ = [
-    "InputError", "JaxrotorError", "JaxrotorWarning", "PlausibilityWarning", "SimulationError",
+    "InputError", "JaxrotorError", "JaxrotorWarning", "PerformanceWarning", "PlausibilityWarning", "SimulationError",
     "UndefinedCoefficientsWarning", "ValidityWarning",
 ]

@@ -102,6 +102,7 @@ import abc
 import dataclasses
 import enum
 import hashlib
+import warnings
 
 import equinox as eqx
 import jax
@@ -111,8 +112,8 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array, Bool, Float, Int
 
-from .._validate import one_of, positive
-from ..errors import InputError
+from .._validate import is_concrete, one_of, positive
+from ..errors import InputError, PerformanceWarning
 from ..numerics import Chandrupatla, first_point
 from ..turbine import PolarTable, Turbine
 from ._losses import BUHL_SWITCH_K, axial_induction, axial_induction_from_thrust, prandtl_hub_loss, prandtl_tip_loss
@@ -633,7 +634,9 @@ class InflowAngleTable(AbstractInductionSolver):
     within about the square of ``step_tol`` over the residual's curvature (measured on
     the WindPACT rotor, ``tests/aero/test_bem_table.py``). A table built for other
     sections (another chord, twist, radius, polar or BEM options than the solve's) is
-    not used: the bracket solves.
+    not used: the bracket solves (:meth:`checked` says so with a
+    :class:`jaxrotor.errors.PerformanceWarning` naming what differs, where that is known
+    outside ``jit``).
 
     As constructed (``root`` None) it solves as its ``bracket``; a
     :class:`jaxrotor.system.RotorSystem` with an unbuilt table builds it once per solve
@@ -738,23 +741,43 @@ class InflowAngleTable(AbstractInductionSolver):
         if not self.built:
             return self
         s, *_ = _section_inputs(turbine, jnp.ones(()), jnp.ones(()), jnp.zeros(()), options)
-        return dataclasses.replace(self, serves=jnp.asarray(self._serves(s)))
+        serves = jnp.asarray(self._serves(s))
+        if is_concrete(serves) and not bool(serves):  # (known only outside jit: said once per check)
+            differ = [name for name, same in self._agreement(s).items() if not bool(same)]
+            warnings.warn(f"InflowAngleTable: built for other sections than these ({', '.join(differ)} differ): "
+                          "every solve goes to the bracket (the same results, about 2 x slower); build the table "
+                          "for this turbine and these BEM options (jaxrotor.aero.inflow_angle_table)",
+                          PerformanceWarning, stacklevel=2)
+        return dataclasses.replace(self, serves=serves)
 
-    def _serves(self, s: _Sections):
-        """Whether the table was built for these sections: False (static) or a traced
-        bool, the sections' data compared with the table's."""
+    def _agreement(self, s: _Sections) -> dict:
+        """Per item of the sections' data, whether the table's is the same (a bool, traced
+        under ``jit``); ``{"BEM options or table shapes": False}`` where they differ
+        statically."""
         radius, chord, twist, hub, tip, polars = self.sections
         if (s.options != self.options or polars.alpha.shape != s.polars.alpha.shape
                 or polars.cl.shape != s.polars.cl.shape or radius.shape[0] != s.polars.cl.shape[0]):
-            return False
+            return {"BEM options or table shapes": False}
         k = s.section
         # equal to round-off: the sections' radii are derived (section_radius), and a build
         # under jit and a check outside it differ by ~1e-15 m (with == the table was then
         # silently not used: every solve went to the bracket)
         same = lambda a, b: jnp.all(jnp.abs(a - b) <= SAME_DATA_RTOL * (1.0 + jnp.abs(b)))  # noqa: E731
-        return (same(radius[k], s.radius) & same(chord[k], s.chord) & same(hub, s.hub_radius) & same(tip, s.tip_radius)
-                & same(polars.alpha, s.polars.alpha) & same(polars.cl, s.polars.cl) & same(polars.cd, s.polars.cd)
-                & same(twist[k], s.twist))
+        return {"radius": same(radius[k], s.radius), "chord": same(chord[k], s.chord),
+                "hub radius": same(hub, s.hub_radius), "tip radius": same(tip, s.tip_radius),
+                "polar angles": same(polars.alpha, s.polars.alpha), "lift": same(polars.cl, s.polars.cl),
+                "drag": same(polars.cd, s.polars.cd), "twist": same(twist[k], s.twist)}
+
+    def _serves(self, s: _Sections):
+        """Whether the table was built for these sections: False (static) or a traced
+        bool, the sections' data compared with the table's."""
+        agree = list(self._agreement(s).values())
+        if any(a is False for a in agree):
+            return False
+        out = agree[0]
+        for a in agree[1:]:
+            out = out & a
+        return out
 
     def inflow_angle(self, s):
         if not self.built:

@@ -5,6 +5,7 @@ its last Newton step) against the bracket's and finite differences, a table buil
 sections left unused, and the coupled system's right-hand side with either solver."""
 
 import dataclasses
+import warnings
 
 import equinox as eqx
 import jax
@@ -126,19 +127,25 @@ def test_a_table_for_other_sections_is_not_used(windpact, table, solve):
     is the bracket's for that turbine, and a gradient through a traced chord still works."""
     other = eqx.tree_at(lambda t: t.aero_blade.chord, windpact, windpact.aero_blade.chord * 1.1)
     assert bool(table.checked(windpact).serves)
-    assert not bool(table.checked(other).serves)
+    # said, with what differs (outside jit, where it is known)
+    with pytest.warns(jr.errors.PerformanceWarning, match=r"other sections than these \(chord differ\): every "
+                                                          r"solve goes to the bracket"):
+        checked_other = table.checked(other)
+    assert not bool(checked_other.serves)
     vx, vy, pitch = _envelope(windpact, m=50, seed=2)
-    a = solve(other, vx, vy, pitch, table.checked(other))
+    a = solve(other, vx, vy, pitch, checked_other)
     b = solve(other, vx, vy, pitch, InflowAngleBracket())
     np.testing.assert_array_equal(np.asarray(a.inflow_angle), np.asarray(b.inflow_angle))
     # another twist: the same (the table's pitch is the section's angle less its own twist)
     twisted = eqx.tree_at(lambda t: t.aero_blade.twist, windpact, windpact.aero_blade.twist + 0.02)
-    assert not bool(table.checked(twisted).serves)
+    with pytest.warns(jr.errors.PerformanceWarning, match=r"\(twist differ\)"):
+        assert not bool(table.checked(twisted).serves)
     np.testing.assert_array_equal(np.asarray(solve(twisted, vx, vy, pitch, table).inflow_angle),
                                   np.asarray(solve(twisted, vx, vy, pitch, InflowAngleBracket()).inflow_angle))
     # other BEM options: not served either (a static decision)
     options = jr.aero.BEMOptions(drag_in_induction=False)
-    assert table.checked(windpact, options).serves.item() is False
+    with pytest.warns(jr.errors.PerformanceWarning, match=r"\(BEM options or table shapes differ\)"):
+        assert table.checked(windpact, options).serves.item() is False
 
 
 def test_the_table_is_built_once_per_turbine_and_options(windpact):
@@ -204,11 +211,14 @@ def test_a_prepared_system_uses_its_table(windpact):
     base = sy.build_system(windpact, wind=jr.wind.SteadyWind(12.0), pitch=jr.control.PitchSchedule.constant(0.0),
                            structural_model="reduced")
     base = dataclasses.replace(base, bem_solver=InflowAngleTable())
-    assert bool(sy.prepare(base).bem_solver.serves)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", jr.errors.PerformanceWarning)  # nothing to say: the table serves
+        assert bool(sy.prepare(base).bem_solver.serves)
     assert bool(eqx.filter_jit(sy.prepare)(base).bem_solver.serves)
     # a radius off by round-off is the same section; one off by 1 mm is not (the inner
     # nodes: an end node on the hub or tip radius is moved inward, CCBlade's rule)
     r = windpact.aero_blade.radius
     moved = lambda dr: eqx.tree_at(lambda t: t.aero_blade.radius, windpact, r.at[1:-1].add(dr))  # noqa: E731
     assert bool(inflow_angle_table(windpact).checked(moved(1e-14 * r[1:-1])).serves)
-    assert not bool(inflow_angle_table(windpact).checked(moved(1e-3)).serves)
+    with pytest.warns(jr.errors.PerformanceWarning, match=r"\(radius differ\)"):
+        assert not bool(inflow_angle_table(windpact).checked(moved(1e-3)).serves)
