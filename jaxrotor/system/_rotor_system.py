@@ -71,7 +71,8 @@ class CouplingOptions(eqx.Module):
     are in :class:`jaxrotor.structure.StructureOptions`.
 
     Attributes:
-        fsi: blade elastic velocities in the BEM inflow (thesis Eq. 2.26).
+        fsi: blade elastic velocities in the BEM inflow (thesis Eq. 2.26), and the wind
+            sampled at the blades' deflected downwind position (:func:`section_wind`).
         aerodynamics: aerodynamic loads on (off: a rotor spinning in vacuum).
         generator: generator torque on (off: free-wheeling rotor).
     """
@@ -463,10 +464,19 @@ class Loads(eqx.Module):
     generator_voltage: Float[Array, ""] | None = None
 
 
-def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
+def section_wind(system: RotorSystem | PreparedSystem, t, azimuth, out_of_plane=None):
     r"""The free wind at every section's rotating position, resolved on the rotor axes.
 
-    $y = -r \sin\psi_j$, $z = z_{hub} + r \cos\psi_j$ (module docstring). Of the wind
+    $y = -r \sin\psi_j$, $z = z_{hub} + r \cos\psi_j$ (module docstring), and downwind
+    $x = x_{apex} + \delta_x$: the rotor apex ``overhang cos(shaft_tilt)`` from the tower
+    axis (:attr:`jaxrotor.turbine.Rotor.apex_x`) plus the section's out-of-plane
+    deflection $\delta_x$, where InflowWind samples the deflected blade nodes. Only a
+    turbulent field depends on $x$ (its frozen turbulence reaches $x$ a time $x/U$ after
+    the tower axis). Measured against OpenFAST on a shared 600 s turbulent field: sampling
+    at $x = 0$ instead (WindPACT's apex is 3.3 m upwind, 0.22 s at 15 m/s) made the flap
+    root moment's correlation with OpenFAST's 0.971 instead of 0.999 and its DEL 2.7 % high
+    instead of 1.4 % (``benchmarks/bench_openfast_turbulence.py``). The in-plane deflection
+    is not added to $y$, $z$ (0.1-0.3 m on a grid of 14 m). Of the wind
     components $(u, v, w)$ (downwind, lateral to the left looking downwind, up), $u$ is
     normal to the rotor plane and
     $u_t = v \cos\psi_j + w \sin\psi_j = -\mathbf{V} \cdot \mathbf{e}_t$ is the
@@ -484,6 +494,8 @@ def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
         system: the system.
         t: time, s.
         azimuth: rotor azimuth $\psi$, rad.
+        out_of_plane: each section's downwind deflection $\delta_x$, m, shape (B, P), or
+            None (the undeflected rotor).
 
     Returns:
         ``(psi, u, u_t)``: the blade azimuths $\psi_j$, rad, shape (B,), the wind normal
@@ -491,25 +503,28 @@ def section_wind(system: RotorSystem | PreparedSystem, t, azimuth):
         (B, P) each.
     """
     r = system.radius
+    rotor = system.turbine.rotor
     psi = blade_azimuths(azimuth, system.n_blades)
     sin, cos = jnp.sin(psi)[:, None], jnp.cos(psi)[:, None]
     y = -r[None, :] * sin
-    z = system.turbine.rotor.hub_height + r[None, :] * cos
-    u, v, w = system.wind.velocity_uvw(t, y, z)
+    z = rotor.hub_height + r[None, :] * cos
+    x = rotor.apex_x if out_of_plane is None else rotor.apex_x + out_of_plane
+    u, v, w = system.wind.velocity_uvw(t, y, z, x=x)
     return psi, u, v * cos + w * sin
 
 
 def hub_wind(system: RotorSystem | PreparedSystem, t) -> Float[Array, ""]:
-    r"""The free wind's horizontal speed at the hub, $\sqrt{u^2 + v^2}$ at $(y, z) = (0,
-    z_{hub})$, m/s: what OpenFAST's ServoDyn hands a controller (``HorWindV``, swap-array
-    entry 27), for the baseline controller's wind-speed estimate
-    (:mod:`jaxrotor.control._tracking`).
+    r"""The free wind's horizontal speed at the hub, $\sqrt{u^2 + v^2}$ at $(x, y, z) =
+    (x_{apex}, 0, z_{hub})$, m/s: what OpenFAST's ServoDyn hands a controller
+    (``HorWindV``, InflowWind's wind at the hub position, swap-array entry 27), for the
+    baseline controller's wind-speed estimate (:mod:`jaxrotor.control._tracking`).
 
     Args:
         system: the system.
         t: time, s.
     """
-    u, v, _ = system.wind.velocity_uvw(t, jnp.zeros(()), jnp.asarray(system.turbine.rotor.hub_height, float))
+    rotor = system.turbine.rotor
+    u, v, _ = system.wind.velocity_uvw(t, jnp.zeros(()), jnp.asarray(rotor.hub_height, float), x=rotor.apex_x)
     return jnp.sqrt(u * u + v * v)
 
 
@@ -590,17 +605,20 @@ def evaluate(system: RotorSystem | PreparedSystem, t: Float[Array, ""],
     omega = state.rotor_speed
     law = torque_law(s)
 
-    # 1. wind at the rotating sections
-    psi, u, u_t = section_wind(s, t, state.azimuth)
+    # 1. wind at the rotating sections (FSI: at their deflected downwind position)
+    def rotor_axes(coords):  # a blade motion at the sections on the rotor axes: (out of plane, in plane)
+        flap = jnp.einsum("bpk,bk->bp", s.shape_flap, coords)
+        edge = jnp.einsum("bpk,bk->bp", s.shape_edge, coords)
+        return jnp.cos(th) * flap - jnp.sin(th) * edge, jnp.sin(th) * flap + jnp.cos(th) * edge
+
+    psi, u, u_t = section_wind(s, t, state.azimuth, rotor_axes(state.q)[0] if s.coupling.fsi else None)
 
     # 2. blade elastic velocities at the sections (FSI)
     vx, vy = u, omega * jnp.broadcast_to(r, (nb, p)) + u_t
     if s.coupling.fsi:
-        sf, se = jnp.sin(th), jnp.cos(th)
-        df = jnp.einsum("bpk,bk->bp", s.shape_flap, state.qdot)
-        de = jnp.einsum("bpk,bk->bp", s.shape_edge, state.qdot)
-        vx = vx - (se * df - sf * de)
-        vy = vy + (sf * df + se * de)
+        out_of_plane, in_plane = rotor_axes(state.qdot)
+        vx = vx - out_of_plane
+        vy = vy + in_plane
 
     # 3. aerodynamics (GDW: induced velocity from the wake states, thesis Fig. 2.5)
     inflow_rate = None if state.inflow is None else jnp.zeros_like(state.inflow)

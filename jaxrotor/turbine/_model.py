@@ -153,6 +153,11 @@ class Rotor(eqx.Module):
         hub_height: height of the rotor centre above ground, m.
         hub_mass: hub mass, kg.
         hub_inertia: hub inertia about the rotor axis, kg m^2.
+        overhang: distance from the yaw (tower) axis to the rotor apex along the shaft, m
+            (ElastoDyn's ``OverHang``: negative for an upwind rotor). The apex lies
+            ``overhang cos(shaft_tilt)`` downwind of the tower axis, where a turbulent
+            field's frozen turbulence reaches the rotor (InflowWind samples the blades
+            there; :func:`jaxrotor.system.section_wind`).
     """
 
     n_blades: int = eqx.field(static=True)
@@ -163,9 +168,10 @@ class Rotor(eqx.Module):
     hub_height: Float[Array, ""]
     hub_mass: Float[Array, ""]
     hub_inertia: Float[Array, ""]
+    overhang: Float[Array, ""]
 
     def __init__(self, n_blades, hub_radius, tip_radius, precone=0.0, shaft_tilt=0.0,
-                 hub_height=84.2876, hub_mass=0.0, hub_inertia=0.0):
+                 hub_height=84.2876, hub_mass=0.0, hub_inertia=0.0, overhang=0.0):
         self.n_blades = int(n_blades)
         self.hub_radius = _f(hub_radius)
         self.tip_radius = _f(tip_radius)
@@ -174,6 +180,7 @@ class Rotor(eqx.Module):
         self.hub_height = _f(hub_height)
         self.hub_mass = _f(hub_mass)
         self.hub_inertia = _f(hub_inertia)
+        self.overhang = _f(overhang)
 
     def __check_init__(self):
         owner = "Rotor"
@@ -191,6 +198,13 @@ class Rotor(eqx.Module):
         check.positive(owner, "hub_height", self.hub_height)
         check.nonnegative(owner, "hub_mass", self.hub_mass)
         check.nonnegative(owner, "hub_inertia", self.hub_inertia)
+        check.finite(owner, "overhang", self.overhang)
+
+    @property
+    def apex_x(self):
+        """Downwind position of the rotor apex from the tower axis, m:
+        ``overhang cos(shaft_tilt)`` (InflowWind's x of the hub)."""
+        return self.overhang * jnp.cos(self.shaft_tilt)
 
     @property
     def blade_length(self):

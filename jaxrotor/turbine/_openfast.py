@@ -1065,6 +1065,7 @@ def load_openfast(
         hub_height=hub_height,
         hub_mass=ed.number("HubMass", 0.0),
         hub_inertia=ed.number("HubIner"),
+        overhang=ed.number("OverHang"),
     )
     drivetrain_kw = dict(
         gearbox_ratio=ed.number("GBRatio"),

@@ -54,7 +54,10 @@ class AbstractWindField(eqx.Module):
     """Interface of every wind field.
 
     Subclasses implement :meth:`velocity`; :meth:`velocity_uvw` defaults to a purely
-    longitudinal wind ``(u, 0, 0)``.
+    longitudinal wind ``(u, 0, 0)``. :meth:`velocity_uvw` also takes the downwind position
+    ``x`` (m, from the tower axis, as InflowWind's): a field uniform in ``x`` (steady, a
+    time series, a shear on one of them, as InflowWind's uniform wind) ignores it; a
+    turbulent field advects its frozen turbulence (:class:`TurbulentField`).
     """
 
     @abc.abstractmethod
@@ -71,20 +74,22 @@ class AbstractWindField(eqx.Module):
         """
 
     def velocity_uvw(
-        self, t: ArrayLike, y: ArrayLike, z: ArrayLike
+        self, t: ArrayLike, y: ArrayLike, z: ArrayLike, *, x: ArrayLike = 0.0
     ) -> tuple[Float[Array, "..."], Float[Array, "..."], Float[Array, "..."]]:
         """Wind velocity components: longitudinal (downwind), lateral, vertical.
 
-        The default is ``(velocity(t, y, z), 0, 0)``.
+        The default is ``(velocity(t, y, z), 0, 0)``, the same at every ``x``.
 
         Args:
             t: time, s.
             y: lateral position, m.
             z: height above ground, m (``t``, ``y``, ``z`` broadcast).
+            x: downwind position from the tower axis, m (ignored here: uniform in ``x``).
 
         Returns:
             ``(u, v, w)``, m/s, each the broadcast shape.
         """
+        del x
         u = self.velocity(t, y, z)
         zero = jnp.zeros_like(u)
         return u, zero, zero
@@ -155,8 +160,8 @@ class ShiftedWind(AbstractWindField):
     def velocity(self, t, y, z):
         return self.base.velocity(t, y, z) + self.shift
 
-    def velocity_uvw(self, t, y, z):
-        u, v, w = self.base.velocity_uvw(t, y, z)
+    def velocity_uvw(self, t, y, z, *, x=0.0):
+        u, v, w = self.base.velocity_uvw(t, y, z, x=x)
         return u + self.shift, v, w
 
     def mean_hub_speed(self):
@@ -402,9 +407,9 @@ class PowerLawShear(AbstractWindField):
         t, y, z = _points(t, y, z)
         return self.base.velocity(t, y, jnp.broadcast_to(self.hub_height, z.shape)) * self.profile(z)
 
-    def velocity_uvw(self, t, y, z):
+    def velocity_uvw(self, t, y, z, *, x=0.0):
         t, y, z = _points(t, y, z)
-        u, v, w = self.base.velocity_uvw(t, y, jnp.broadcast_to(self.hub_height, z.shape))
+        u, v, w = self.base.velocity_uvw(t, y, jnp.broadcast_to(self.hub_height, z.shape), x=x)
         p = self.profile(z)
         return u * p, v * p, w
 
