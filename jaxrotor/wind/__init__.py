@@ -3,8 +3,9 @@ IEC Kaimal turbulence generator.
 
 Every field implements :class:`AbstractWindField`: ``velocity(t, y, z)`` (longitudinal
 speed, m/s; ``t`` s, ``y`` lateral m, ``z`` height above ground m; broadcasting, jit-,
-vmap- and grad-safe), ``velocity_uvw(t, y, z)`` and ``mean_hub_speed()`` (the field's
-stated mean at hub height, m/s).
+vmap- and grad-safe), ``velocity_uvw(t, y, z, *, x=0.0)`` (the three components at
+downwind position ``x`` from the tower axis, m: only a turbulent field's frozen turbulence
+depends on it) and ``mean_hub_speed()`` (the field's stated mean at hub height, m/s).
 """
 
 from ._fields import (
