@@ -741,9 +741,10 @@ class InflowAngleTable(AbstractInductionSolver):
         if not self.built:
             return self
         s, *_ = _section_inputs(turbine, jnp.ones(()), jnp.ones(()), jnp.zeros(()), options)
-        serves = jnp.asarray(self._serves(s))
+        agreement = self._agreement(s)
+        serves = jnp.asarray(_all_agree(agreement))
         if is_concrete(serves) and not bool(serves):  # (known only outside jit: said once per check)
-            differ = [name for name, same in self._agreement(s).items() if not bool(same)]
+            differ = [name for name, same in agreement.items() if not bool(same)]
             warnings.warn(f"InflowAngleTable: built for other sections than these ({', '.join(differ)} differ): "
                           "every solve goes to the bracket (the same results, about 2 x slower); build the table "
                           "for this turbine and these BEM options (jaxrotor.aero.inflow_angle_table)",
@@ -768,21 +769,10 @@ class InflowAngleTable(AbstractInductionSolver):
                 "polar angles": same(polars.alpha, s.polars.alpha), "lift": same(polars.cl, s.polars.cl),
                 "drag": same(polars.cd, s.polars.cd), "twist": same(twist[k], s.twist)}
 
-    def _serves(self, s: _Sections):
-        """Whether the table was built for these sections: False (static) or a traced
-        bool, the sections' data compared with the table's."""
-        agree = list(self._agreement(s).values())
-        if any(a is False for a in agree):
-            return False
-        out = agree[0]
-        for a in agree[1:]:
-            out = out & a
-        return out
-
     def inflow_angle(self, s):
         if not self.built:
             return self.bracket.inflow_angle(s)
-        serves = self._serves(s) if self.serves is None else self.serves
+        serves = _all_agree(self._agreement(s)) if self.serves is None else self.serves
         if serves is False:
             return self.bracket.inflow_angle(s)
         # 1. the guess: bilinear in the cell of (phi_0, pitch)
@@ -837,6 +827,14 @@ class InflowAngleTable(AbstractInductionSolver):
         return phi, status, None, at_root
 
 
+def _all_agree(agreement: dict):
+    """Whether every item of :meth:`InflowAngleTable._agreement` agrees: False (static)
+    where one differs statically, else a (possibly traced) bool."""
+    if any(a is False for a in agreement.values()):
+        return False
+    return jnp.all(jnp.stack([jnp.asarray(a) for a in agreement.values()]))
+
+
 #: the tables :func:`inflow_angle_table` has built in this process, by solver, options and
 #: the sections' data
 _TABLES: dict = {}
@@ -862,7 +860,7 @@ def inflow_angle_table(turbine: Turbine, options: BEMOptions = BEMOptions(),
     blade, rotor = turbine.aero_blade, turbine.rotor
     data = (blade.radius, blade.chord, blade.twist, blade.polars.alpha, blade.polars.cl, blade.polars.cd,
             rotor.hub_radius, rotor.tip_radius)
-    if any(isinstance(x, jax.core.Tracer) for x in data):
+    if not is_concrete(data):
         return solver.build(turbine, options)
     digest = hashlib.sha256(b"".join(np.ascontiguousarray(np.asarray(x, float)).tobytes() for x in data))
     key = (repr(solver), repr(options), rotor.n_blades, digest.hexdigest())
